@@ -1,0 +1,319 @@
+//! Task allocation at reset (SPEC 3, eqs. 4-8): Apollonius circles, the advantage matrix and
+//! the exact optimal assignment under "each pursuer one evader, each evader at least one".
+
+use crate::config::AllocationRule;
+
+/// The Apollonius circle of a pursuer P and an evader E (eq. 3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ApolloniusCircle {
+    /// Speed ratio k = v_E / v_P.
+    pub k: f64,
+    /// Centre C = (E - k^2 P) / (1 - k^2).
+    pub centre: [f64; 2],
+    /// Radius R = k |E - P| / |1 - k^2|.
+    pub radius: f64,
+}
+
+/// Smallest |1 - k^2| (and pursuer speed) used, so that k = 1 or a standing pursuer gives a
+/// huge but finite circle instead of a division by zero (SPEC 8).
+const MIN_DENOMINATOR: f64 = 1e-9;
+
+/// The Apollonius circle for pursuer position `p` with speed `v_p` and evader `e` with `v_e`.
+/// Works for k < 1 and k > 1 (SPEC 8: |1 - k^2| in the radius).
+pub fn apollonius_circle(p: [f64; 2], v_p: f64, e: [f64; 2], v_e: f64) -> ApolloniusCircle {
+    let k = v_e / v_p.max(MIN_DENOMINATOR);
+    let mut denom = 1.0 - k * k;
+    if denom.abs() < MIN_DENOMINATOR {
+        denom = if denom < 0.0 {
+            -MIN_DENOMINATOR
+        } else {
+            MIN_DENOMINATOR
+        };
+    }
+    let k2 = k * k;
+    let centre = [(e[0] - k2 * p[0]) / denom, (e[1] - k2 * p[1]) / denom];
+    let dist = ((e[0] - p[0]).powi(2) + (e[1] - p[1]).powi(2)).sqrt();
+    ApolloniusCircle {
+        k,
+        centre,
+        radius: k * dist / denom.abs(),
+    }
+}
+
+/// The advantage X_ij of a pursuer at `p` over its Apollonius circle `c`.
+pub fn advantage(rule: AllocationRule, p: [f64; 2], c: &ApolloniusCircle) -> f64 {
+    match rule {
+        // eq. 4: X = C_x - R, the left-most x of the circle.
+        AllocationRule::PaperEq4 => c.centre[0] - c.radius,
+        // Rotation-invariant variant (SPEC 8): minus the distance from the pursuer to the
+        // farthest point of the circle, i.e. the worst case it must fly to meet the evader.
+        AllocationRule::RotationInvariant => {
+            let d = ((c.centre[0] - p[0]).powi(2) + (c.centre[1] - p[1]).powi(2)).sqrt();
+            -(d + c.radius)
+        }
+    }
+}
+
+/// The outcome of the allocation: advantage matrix, each pursuer's evader, team flags.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Allocation {
+    /// Number of pursuers n.
+    pub n: usize,
+    /// Number of evaders m.
+    pub m: usize,
+    /// X_ij row-major, n rows of m.
+    pub advantage: Vec<f64>,
+    /// target[i] = the evader assigned to pursuer i.
+    pub target: Vec<usize>,
+    /// team[i]: two or more pursuers share pursuer i's evader.
+    pub team: Vec<bool>,
+}
+
+impl Allocation {
+    /// X_ij.
+    pub fn advantage_of(&self, pursuer: usize, evader: usize) -> f64 {
+        self.advantage[pursuer * self.m + evader]
+    }
+
+    /// The pursuers assigned to `evader`.
+    pub fn pursuers_of(&self, evader: usize) -> impl Iterator<Item = usize> + '_ {
+        (0..self.n).filter(move |&i| self.target[i] == evader)
+    }
+
+    /// sum_i X_{i, target(i)}, the objective of eq. 7.
+    pub fn total_advantage(&self) -> f64 {
+        (0..self.n)
+            .map(|i| self.advantage_of(i, self.target[i]))
+            .sum()
+    }
+}
+
+/// Builds the advantage matrix from positions and speeds, then assigns optimally.
+pub fn allocate(
+    rule: AllocationRule,
+    pursuers: &[([f64; 2], f64)],
+    evaders: &[([f64; 2], f64)],
+) -> Allocation {
+    let (n, m) = (pursuers.len(), evaders.len());
+    let mut advantage = Vec::with_capacity(n * m);
+    for &(p, v_p) in pursuers {
+        for &(e, v_e) in evaders {
+            advantage.push(self::advantage(rule, p, &apollonius_circle(p, v_p, e, v_e)));
+        }
+    }
+    let target = optimal_assignment(&advantage, n, m);
+    let team = team_flags(&target, m);
+    Allocation {
+        n,
+        m,
+        advantage,
+        target,
+        team,
+    }
+}
+
+/// team[i] is true when two or more pursuers share pursuer i's evader.
+pub fn team_flags(target: &[usize], m: usize) -> Vec<bool> {
+    let mut count = vec![0usize; m];
+    for &j in target {
+        count[j] += 1;
+    }
+    target.iter().map(|&j| count[j] >= 2).collect()
+}
+
+/// The assignment maximising sum X_ij (eqs. 7-8) with each pursuer taking exactly one evader
+/// and each evader at least one pursuer; requires n >= m >= 1.
+///
+/// Reduction to an n x n assignment problem (Hungarian, O(n^3)): m columns, one per evader,
+/// that must each be filled, and n - m free columns in which a pursuer earns its best X.
+/// Any feasible assignment picks one pursuer per evader for the first m columns and lets the
+/// rest take a value no better than their best, so the optimum of the square problem is the
+/// optimum of the original.
+pub fn optimal_assignment(advantage: &[f64], n: usize, m: usize) -> Vec<usize> {
+    assert!(
+        n >= m && m >= 1,
+        "optimal_assignment needs n >= m >= 1 (n = {n}, m = {m})"
+    );
+    assert_eq!(advantage.len(), n * m, "advantage must have n * m entries");
+    let row = |i: usize| &advantage[i * m..(i + 1) * m];
+    let best: Vec<usize> = (0..n)
+        .map(|i| {
+            let r = row(i);
+            (0..m).fold(0, |b, j| if r[j] > r[b] { j } else { b })
+        })
+        .collect();
+    let mut cost = vec![0.0; n * n];
+    for i in 0..n {
+        for c in 0..n {
+            cost[i * n + c] = if c < m { -row(i)[c] } else { -row(i)[best[i]] };
+        }
+    }
+    hungarian_min(&cost, n)
+        .into_iter()
+        .enumerate()
+        .map(|(i, c)| if c < m { c } else { best[i] })
+        .collect()
+}
+
+/// Minimum-cost perfect matching of a square `n x n` row-major cost matrix; returns the
+/// column of each row. Shortest augmenting paths with row and column potentials.
+fn hungarian_min(cost: &[f64], n: usize) -> Vec<usize> {
+    // 1-based arrays; index 0 is the virtual column/row of the augmenting search.
+    let mut u = vec![0.0f64; n + 1];
+    let mut v = vec![0.0f64; n + 1];
+    let mut row_of_col = vec![0usize; n + 1];
+    let mut way = vec![0usize; n + 1];
+    let mut min_slack = vec![0.0f64; n + 1];
+    let mut used = vec![false; n + 1];
+    for i in 1..=n {
+        row_of_col[0] = i;
+        let mut col = 0usize;
+        min_slack.fill(f64::INFINITY);
+        used.fill(false);
+        loop {
+            used[col] = true;
+            let row = row_of_col[col];
+            let mut delta = f64::INFINITY;
+            let mut next_col = 0usize;
+            for j in 1..=n {
+                if used[j] {
+                    continue;
+                }
+                let slack = cost[(row - 1) * n + (j - 1)] - u[row] - v[j];
+                if slack < min_slack[j] {
+                    min_slack[j] = slack;
+                    way[j] = col;
+                }
+                if min_slack[j] < delta {
+                    delta = min_slack[j];
+                    next_col = j;
+                }
+            }
+            for j in 0..=n {
+                if used[j] {
+                    u[row_of_col[j]] += delta;
+                    v[j] -= delta;
+                } else {
+                    min_slack[j] -= delta;
+                }
+            }
+            col = next_col;
+            if row_of_col[col] == 0 {
+                break;
+            }
+        }
+        // Flip the augmenting path back to the virtual column.
+        loop {
+            let prev = way[col];
+            row_of_col[col] = row_of_col[prev];
+            col = prev;
+            if col == 0 {
+                break;
+            }
+        }
+    }
+    let mut col_of_row = vec![0usize; n];
+    for j in 1..=n {
+        col_of_row[row_of_col[j] - 1] = j - 1;
+    }
+    col_of_row
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Best objective over every assignment that gives each evader at least one pursuer.
+    fn brute_force(adv: &[f64], n: usize, m: usize) -> f64 {
+        let mut best = f64::NEG_INFINITY;
+        let mut choice = vec![0usize; n];
+        loop {
+            let mut covered = vec![false; m];
+            for &j in &choice {
+                covered[j] = true;
+            }
+            if covered.iter().all(|&c| c) {
+                let value: f64 = (0..n).map(|i| adv[i * m + choice[i]]).sum();
+                best = best.max(value);
+            }
+            // next choice in base m
+            let mut i = 0;
+            loop {
+                if i == n {
+                    return best;
+                }
+                choice[i] += 1;
+                if choice[i] < m {
+                    break;
+                }
+                choice[i] = 0;
+                i += 1;
+            }
+        }
+    }
+
+    fn feasible(target: &[usize], m: usize) -> bool {
+        (0..m).all(|j| target.contains(&j))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        #[test]
+        fn assignment_matches_brute_force(
+            (n, m, adv) in (1usize..=7).prop_flat_map(|n| (Just(n), 1usize..=n))
+                .prop_flat_map(|(n, m)| (Just(n), Just(m), proptest::collection::vec(-500.0f64..500.0, n * m)))
+        ) {
+            let target = optimal_assignment(&adv, n, m);
+            prop_assert!(feasible(&target, m), "infeasible {target:?}");
+            let value: f64 = (0..n).map(|i| adv[i * m + target[i]]).sum();
+            let best = brute_force(&adv, n, m);
+            prop_assert!((value - best).abs() < 1e-6 * (1.0 + best.abs()), "got {value}, brute force {best}");
+        }
+    }
+
+    #[test]
+    fn k_equal_one_and_standing_pursuer_stay_finite() {
+        let c = apollonius_circle([0.0, 0.0], 2.0, [10.0, 0.0], 2.0);
+        assert!(c.centre[0].is_finite() && c.radius.is_finite());
+        let c = apollonius_circle([0.0, 0.0], 0.0, [10.0, 0.0], 2.0);
+        assert!(c.centre[0].is_finite() && c.radius.is_finite());
+    }
+
+    #[test]
+    fn slower_evader_circle_contains_evader_and_excludes_pursuer() {
+        // k = 0.5: C = (E - P/4) / (3/4), R = 0.5 |E - P| / 0.75.
+        let c = apollonius_circle([0.0, 0.0], 2.0, [30.0, 0.0], 1.0);
+        assert!((c.centre[0] - 40.0).abs() < 1e-12 && c.centre[1].abs() < 1e-12);
+        assert!((c.radius - 20.0).abs() < 1e-12);
+        assert!((advantage(AllocationRule::PaperEq4, [0.0, 0.0], &c) - 20.0).abs() < 1e-12);
+        assert!(
+            (advantage(AllocationRule::RotationInvariant, [0.0, 0.0], &c) + 60.0).abs() < 1e-12
+        );
+    }
+
+    #[test]
+    fn rotation_invariant_rule_ignores_rotation_but_eq4_does_not() {
+        let rotate = |p: [f64; 2], a: f64| {
+            [
+                p[0] * a.cos() - p[1] * a.sin(),
+                p[0] * a.sin() + p[1] * a.cos(),
+            ]
+        };
+        let (p, e) = ([12.0, -40.0], [130.0, 75.0]);
+        let c0 = apollonius_circle(p, 2.3, e, 1.1);
+        let c1 = apollonius_circle(rotate(p, 1.0), 2.3, rotate(e, 1.0), 1.1);
+        let inv0 = advantage(AllocationRule::RotationInvariant, p, &c0);
+        let inv1 = advantage(AllocationRule::RotationInvariant, rotate(p, 1.0), &c1);
+        assert!((inv0 - inv1).abs() < 1e-9);
+        let eq4_0 = advantage(AllocationRule::PaperEq4, p, &c0);
+        let eq4_1 = advantage(AllocationRule::PaperEq4, rotate(p, 1.0), &c1);
+        assert!((eq4_0 - eq4_1).abs() > 1.0);
+    }
+
+    #[test]
+    fn team_flags_mark_shared_evaders() {
+        assert_eq!(team_flags(&[0, 1, 0, 1], 2), vec![true; 4]);
+        assert_eq!(team_flags(&[0, 1, 1], 2), vec![false, true, true]);
+    }
+}

@@ -1,0 +1,511 @@
+//! The scenario configuration: one TOML file describes a battlefield (SPEC 1-6, Table 1).
+//!
+//! Every value the paper gives comes from Table 1; every value it leaves out has a default
+//! chosen in `docs/defaults.md` (SPEC 8). Unknown keys and invalid values are rejected with
+//! an error naming the key and the value.
+
+use crate::error::ConfigError;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// A whole scenario: field, episode, both sides, sensing, evader behaviour, allocation, reward.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScenarioConfig {
+    /// The rectangle [0, W] x [0, H] (SPEC 1).
+    pub field: FieldConfig,
+    /// Time step and step limit.
+    pub episode: EpisodeConfig,
+    /// The pursuers ("our UAVs").
+    pub pursuers: SideConfig,
+    /// The evaders ("enemy UAVs").
+    pub evaders: SideConfig,
+    /// Capture, detection, communication and team radii.
+    pub sensing: SensingConfig,
+    /// Which manoeuvre the evaders fly (SPEC 4).
+    pub evader_strategy: EvaderStrategyConfig,
+    /// Task allocation at reset (SPEC 3).
+    pub allocation: AllocationConfig,
+    /// Reward weights and distances (SPEC 6, eqs. 31-39).
+    pub reward: RewardConfig,
+}
+
+/// The battlefield rectangle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FieldConfig {
+    /// Width W in metres (Table 1: 500).
+    pub width: f64,
+    /// Height H in metres (Table 1: 500).
+    pub height: f64,
+}
+
+/// Episode timing.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EpisodeConfig {
+    /// Step length dt in seconds (not in the paper).
+    pub dt: f64,
+    /// Steps after which an episode is truncated (not in the paper).
+    pub max_steps: u32,
+}
+
+/// One side's count, limits and spawn region.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SideConfig {
+    /// Number of UAVs on this side (n pursuers, m evaders, n >= m >= 1).
+    pub count: usize,
+    /// Speed range [lo, hi] in m/s; the new speed of eq. 2 is clamped to it.
+    pub speed_range: [f64; 2],
+    /// Linear acceleration range in m/s^2; requested values are clipped to it.
+    pub a_v_range: [f64; 2],
+    /// Angular acceleration (heading rate) range in rad/s^2; requested values are clipped to it.
+    pub a_alpha_range: [f64; 2],
+    /// Spawn positions are uniform in the field shrunk by this margin on every side (m).
+    pub spawn_margin: f64,
+    /// Initial heading = direction to the field centre + uniform(-spread, spread), in degrees;
+    /// 180 gives a uniformly random heading.
+    pub heading_spread_deg: f64,
+}
+
+/// Radii that decide captures, evasion, communication and teams.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensingConfig {
+    /// Capture radius d_E (m): a pursuer within it of an active evader captures it.
+    pub capture_radius: f64,
+    /// An intelligent evader reacts to pursuers within this radius (m).
+    pub detection_radius: f64,
+    /// A pursuer observes other pursuers within this range (m).
+    pub comm_range: f64,
+    /// A sub-team "forms" (r_team) when all its members are within this radius of their evader (m).
+    pub team_radius: f64,
+}
+
+/// One evader manoeuvre (SPEC 4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EvaderStrategy {
+    /// Keeps its heading, speed varies (eqs. 9-10).
+    Straight,
+    /// Sinusoid about its initial heading at constant speed (eqs. 11-15).
+    Curve,
+    /// Flees perpendicular to the centroid of the pursuers it detects (eqs. 16-19).
+    Intelligent,
+}
+
+impl EvaderStrategy {
+    /// All strategies, in the order used by mix weights.
+    pub const ALL: [EvaderStrategy; 3] = [
+        EvaderStrategy::Straight,
+        EvaderStrategy::Curve,
+        EvaderStrategy::Intelligent,
+    ];
+
+    /// The lowercase name used in configs and trajectory files.
+    pub fn name(self) -> &'static str {
+        match self {
+            EvaderStrategy::Straight => "straight",
+            EvaderStrategy::Curve => "curve",
+            EvaderStrategy::Intelligent => "intelligent",
+        }
+    }
+}
+
+/// Which manoeuvre evaders fly: one fixed, or a per-episode random mix.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StrategyChoice {
+    /// Every evader flies straight.
+    Straight,
+    /// Every evader flies the curve.
+    Curve,
+    /// Every evader is intelligent.
+    Intelligent,
+    /// Each evader draws a manoeuvre each episode with the mix weights.
+    Mix,
+}
+
+impl StrategyChoice {
+    /// Parses `straight|curve|intelligent|mix`.
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "straight" => Some(StrategyChoice::Straight),
+            "curve" => Some(StrategyChoice::Curve),
+            "intelligent" => Some(StrategyChoice::Intelligent),
+            "mix" => Some(StrategyChoice::Mix),
+            _ => None,
+        }
+    }
+
+    /// The lowercase name.
+    pub fn name(self) -> &'static str {
+        match self {
+            StrategyChoice::Straight => "straight",
+            StrategyChoice::Curve => "curve",
+            StrategyChoice::Intelligent => "intelligent",
+            StrategyChoice::Mix => "mix",
+        }
+    }
+}
+
+/// Evader behaviour parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EvaderStrategyConfig {
+    /// `straight`, `curve`, `intelligent` or `mix`.
+    pub kind: StrategyChoice,
+    /// Mix weights of (straight, curve, intelligent); used when `kind = "mix"`.
+    pub mix_weights: [f64; 3],
+    /// k_c (m): amplitude and wavelength scale of the curve, offset k_c sin((s - m_c) / k_c).
+    pub curve_k: f64,
+    /// m_c (m): phase of the curve along the initial heading.
+    pub curve_m: f64,
+}
+
+/// Advantage rule used by the allocation (SPEC 3, SPEC 8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AllocationRule {
+    /// Eq. 4 as printed: X = C_x - R, the circle's left-most x.
+    #[serde(rename = "paper-eq4")]
+    PaperEq4,
+    /// X = -(|C - P| + R): minus the distance from the pursuer to the circle's far side.
+    #[serde(rename = "rotation-invariant")]
+    RotationInvariant,
+}
+
+impl AllocationRule {
+    /// The name used in configs and trajectory headers.
+    pub fn name(self) -> &'static str {
+        match self {
+            AllocationRule::PaperEq4 => "paper-eq4",
+            AllocationRule::RotationInvariant => "rotation-invariant",
+        }
+    }
+}
+
+/// Task allocation settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AllocationConfig {
+    /// `paper-eq4` or `rotation-invariant`.
+    pub rule: AllocationRule,
+}
+
+/// Reward weights and distances of eqs. 31-39.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardConfig {
+    /// beta of r_d = beta (dis - dis_next), per metre closed.
+    pub distance_weight: f64,
+    /// gamma_r of r_a = gamma_r cos(phi).
+    pub alignment_weight: f64,
+    /// r_final when the pursuer captures its evader (paper: +20).
+    pub capture_bonus: f64,
+    /// r_bound when the pursuer leaves the field (paper: -20), given as a positive magnitude.
+    pub exit_penalty: f64,
+    /// r_bound for the pursuers assigned to an evader that leaves the field (paper: -20).
+    pub evader_exit_penalty: f64,
+    /// r_team, once per sub-team when it forms (paper: +10).
+    pub team_bonus: f64,
+    /// r_danger inside d_danger (paper: -20), given as a positive magnitude.
+    pub danger_penalty: f64,
+    /// d_danger (m): another pursuer closer than this costs the full danger penalty.
+    pub danger_distance: f64,
+    /// d_safe (m): beyond it no danger penalty; linear in between.
+    pub safe_distance: f64,
+}
+
+impl Default for FieldConfig {
+    fn default() -> Self {
+        FieldConfig {
+            width: 500.0,
+            height: 500.0,
+        }
+    }
+}
+
+impl Default for EpisodeConfig {
+    fn default() -> Self {
+        EpisodeConfig {
+            dt: 1.0,
+            max_steps: 300,
+        }
+    }
+}
+
+impl SideConfig {
+    /// Table 1 pursuer limits.
+    pub fn paper_pursuers(count: usize) -> Self {
+        SideConfig {
+            count,
+            speed_range: [1.0, 2.5],
+            a_v_range: [-1.0, 1.0],
+            a_alpha_range: [-PI / 6.0, PI / 6.0],
+            spawn_margin: 0.0,
+            heading_spread_deg: 180.0,
+        }
+    }
+
+    /// Table 1 evader limits.
+    pub fn paper_evaders(count: usize) -> Self {
+        SideConfig {
+            speed_range: [2.0, 5.0],
+            ..SideConfig::paper_pursuers(count)
+        }
+    }
+}
+
+impl Default for SideConfig {
+    fn default() -> Self {
+        SideConfig::paper_pursuers(1)
+    }
+}
+
+impl Default for SensingConfig {
+    fn default() -> Self {
+        SensingConfig {
+            capture_radius: 30.0,
+            detection_radius: 100.0,
+            comm_range: 250.0,
+            team_radius: 60.0,
+        }
+    }
+}
+
+impl Default for EvaderStrategyConfig {
+    fn default() -> Self {
+        EvaderStrategyConfig {
+            kind: StrategyChoice::Mix,
+            mix_weights: [1.0, 1.0, 1.0],
+            curve_k: 40.0,
+            curve_m: 20.0 * PI,
+        }
+    }
+}
+
+impl Default for AllocationConfig {
+    fn default() -> Self {
+        AllocationConfig {
+            rule: AllocationRule::RotationInvariant,
+        }
+    }
+}
+
+impl Default for RewardConfig {
+    fn default() -> Self {
+        RewardConfig {
+            distance_weight: 1.0,
+            alignment_weight: 0.1,
+            capture_bonus: 20.0,
+            exit_penalty: 20.0,
+            evader_exit_penalty: 20.0,
+            team_bonus: 10.0,
+            danger_penalty: 20.0,
+            danger_distance: 5.0,
+            safe_distance: 15.0,
+        }
+    }
+}
+
+impl Default for ScenarioConfig {
+    fn default() -> Self {
+        ScenarioConfig::paper(4, 2)
+    }
+}
+
+impl ScenarioConfig {
+    /// The paper's scenario (Table 1 plus the documented defaults) with n pursuers and m evaders.
+    pub fn paper(n: usize, m: usize) -> Self {
+        ScenarioConfig {
+            field: FieldConfig::default(),
+            episode: EpisodeConfig::default(),
+            pursuers: SideConfig::paper_pursuers(n),
+            evaders: SideConfig::paper_evaders(m),
+            sensing: SensingConfig::default(),
+            evader_strategy: EvaderStrategyConfig::default(),
+            allocation: AllocationConfig::default(),
+            reward: RewardConfig::default(),
+        }
+    }
+
+    /// Parses and validates a TOML scenario.
+    pub fn from_toml_str(text: &str) -> Result<Self, ConfigError> {
+        let config: ScenarioConfig =
+            toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Parses and validates a TOML table (e.g. a file whose other sections belong elsewhere).
+    pub fn from_toml_table(table: toml::Table) -> Result<Self, ConfigError> {
+        let config: ScenarioConfig = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| ConfigError::Parse(e.to_string()))?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// The TOML text of this config (round-trips through `from_toml_str`).
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("scenario config always serialises")
+    }
+
+    /// Number of pursuers n.
+    pub fn n_pursuers(&self) -> usize {
+        self.pursuers.count
+    }
+
+    /// Number of evaders m.
+    pub fn n_evaders(&self) -> usize {
+        self.evaders.count
+    }
+
+    /// Checks every value; the first problem found is returned with its key and value.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        positive("field.width", self.field.width)?;
+        positive("field.height", self.field.height)?;
+        positive("episode.dt", self.episode.dt)?;
+        if self.episode.max_steps == 0 {
+            return Err(ConfigError::invalid(
+                "episode.max_steps",
+                0,
+                "must be at least 1",
+            ));
+        }
+        for (name, side) in [("pursuers", &self.pursuers), ("evaders", &self.evaders)] {
+            validate_side(name, side, &self.field)?;
+        }
+        if self.pursuers.count < self.evaders.count {
+            return Err(ConfigError::invalid(
+                "pursuers.count",
+                self.pursuers.count,
+                &format!(
+                    "must be at least evaders.count = {} (every evader needs a pursuer)",
+                    self.evaders.count
+                ),
+            ));
+        }
+        positive("sensing.capture_radius", self.sensing.capture_radius)?;
+        non_negative("sensing.detection_radius", self.sensing.detection_radius)?;
+        non_negative("sensing.comm_range", self.sensing.comm_range)?;
+        non_negative("sensing.team_radius", self.sensing.team_radius)?;
+
+        let strategy = &self.evader_strategy;
+        for (i, w) in strategy.mix_weights.iter().enumerate() {
+            non_negative(&format!("evader_strategy.mix_weights[{i}]"), *w)?;
+        }
+        if strategy.kind == StrategyChoice::Mix && strategy.mix_weights.iter().sum::<f64>() <= 0.0 {
+            return Err(ConfigError::invalid(
+                "evader_strategy.mix_weights",
+                format!("{:?}", strategy.mix_weights),
+                "must have a positive sum when kind = \"mix\"",
+            ));
+        }
+        positive("evader_strategy.curve_k", strategy.curve_k)?;
+        finite("evader_strategy.curve_m", strategy.curve_m)?;
+
+        let r = &self.reward;
+        finite("reward.distance_weight", r.distance_weight)?;
+        finite("reward.alignment_weight", r.alignment_weight)?;
+        finite("reward.capture_bonus", r.capture_bonus)?;
+        finite("reward.exit_penalty", r.exit_penalty)?;
+        finite("reward.evader_exit_penalty", r.evader_exit_penalty)?;
+        finite("reward.team_bonus", r.team_bonus)?;
+        finite("reward.danger_penalty", r.danger_penalty)?;
+        non_negative("reward.danger_distance", r.danger_distance)?;
+        non_negative("reward.safe_distance", r.safe_distance)?;
+        if r.safe_distance < r.danger_distance {
+            return Err(ConfigError::invalid(
+                "reward.safe_distance",
+                r.safe_distance,
+                &format!(
+                    "must be at least reward.danger_distance = {}",
+                    r.danger_distance
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn validate_side(name: &str, side: &SideConfig, field: &FieldConfig) -> Result<(), ConfigError> {
+    if side.count == 0 {
+        return Err(ConfigError::invalid(
+            &format!("{name}.count"),
+            0,
+            "must be at least 1",
+        ));
+    }
+    range(&format!("{name}.speed_range"), side.speed_range)?;
+    non_negative(&format!("{name}.speed_range[0]"), side.speed_range[0])?;
+    if side.speed_range[1] <= 0.0 {
+        return Err(ConfigError::invalid(
+            &format!("{name}.speed_range[1]"),
+            side.speed_range[1],
+            "top speed must be positive",
+        ));
+    }
+    range(&format!("{name}.a_v_range"), side.a_v_range)?;
+    range(&format!("{name}.a_alpha_range"), side.a_alpha_range)?;
+    let key = format!("{name}.spawn_margin");
+    non_negative(&key, side.spawn_margin)?;
+    if 2.0 * side.spawn_margin >= field.width.min(field.height) {
+        return Err(ConfigError::invalid(
+            &key,
+            side.spawn_margin,
+            "leaves no room to spawn: twice the margin must be below the field's smaller side",
+        ));
+    }
+    let key = format!("{name}.heading_spread_deg");
+    non_negative(&key, side.heading_spread_deg)?;
+    if side.heading_spread_deg > 180.0 {
+        return Err(ConfigError::invalid(
+            &key,
+            side.heading_spread_deg,
+            "must be at most 180",
+        ));
+    }
+    Ok(())
+}
+
+fn finite(key: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(key, value, "must be a finite number"))
+    }
+}
+
+fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
+    finite(key, value)?;
+    if value > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(key, value, "must be positive"))
+    }
+}
+
+fn non_negative(key: &str, value: f64) -> Result<(), ConfigError> {
+    finite(key, value)?;
+    if value >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(key, value, "must not be negative"))
+    }
+}
+
+fn range(key: &str, value: [f64; 2]) -> Result<(), ConfigError> {
+    finite(&format!("{key}[0]"), value[0])?;
+    finite(&format!("{key}[1]"), value[1])?;
+    if value[0] <= value[1] {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            key,
+            format!("[{}, {}]", value[0], value[1]),
+            "lower bound must not exceed upper bound",
+        ))
+    }
+}

@@ -1,0 +1,658 @@
+//! The environment API, in the spirit of PettingZoo's ParallelEnv: `reset(seed)` and
+//! `step(actions)` over the n pursuers, with the evaders driven by their manoeuvres.
+//!
+//! One step (SPEC 1-6): evaders choose accelerations from the pre-step state; every active
+//! UAV moves by eq. 2; evaders within the capture radius of any pursuer are captured (they
+//! leave the game and freeze); then any still-active UAV outside the closed rectangle
+//! [0, W] x [0, H] fails the mission. Failure outranks success in the same step. Rewards
+//! follow eqs. 31-39 with every term recorded. The game is a team game: termination and
+//! truncation are shared by all pursuers.
+
+use crate::allocation::{allocate, Allocation};
+use crate::config::{EvaderStrategy, ScenarioConfig, SideConfig, StrategyChoice};
+use crate::dynamics::{step_eq2, Limits, UavState};
+use crate::error::SimError;
+use crate::evader::{evader_accelerations, EvaderContext, EvaderPlan};
+use crate::observation::{
+    observation_dim, write_all_observations, ObservationInput, ObservationScale,
+};
+use crate::reward::{alignment_term, danger_term, distance_term, RewardTerms};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::f64::consts::PI;
+
+/// How an episode stands after a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Outcome {
+    /// Still going.
+    Running,
+    /// Every evader captured (terminated).
+    Success,
+    /// An active UAV left the field (terminated).
+    Failure,
+    /// Step limit reached (truncated, not terminated).
+    Truncated,
+}
+
+impl Outcome {
+    /// Ended by termination (success or failure).
+    pub fn terminated(self) -> bool {
+        matches!(self, Outcome::Success | Outcome::Failure)
+    }
+
+    /// Ended by the step limit.
+    pub fn truncated(self) -> bool {
+        self == Outcome::Truncated
+    }
+
+    /// Ended either way.
+    pub fn is_done(self) -> bool {
+        self != Outcome::Running
+    }
+
+    /// `success`, `failure`, `truncated` or `running`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Running => "running",
+            Outcome::Success => "success",
+            Outcome::Failure => "failure",
+            Outcome::Truncated => "truncated",
+        }
+    }
+}
+
+/// A UAV: pursuers are numbered 0..n, evaders n..n+m, in `out_of_bounds` and the like.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum AgentId {
+    /// Pursuer i (`p{i}`).
+    Pursuer(usize),
+    /// Evader j (`e{j}`).
+    Evader(usize),
+}
+
+impl std::fmt::Display for AgentId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            AgentId::Pursuer(i) => write!(f, "p{i}"),
+            AgentId::Evader(j) => write!(f, "e{j}"),
+        }
+    }
+}
+
+/// What a step reports besides observations and rewards.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepInfo {
+    /// Every pursuer's reward terms; `reward_terms[i].total()` is its reward.
+    pub reward_terms: Vec<RewardTerms>,
+    /// Evaders captured at this step.
+    pub captured: Vec<usize>,
+    /// UAVs that left the field at this step.
+    pub out_of_bounds: Vec<AgentId>,
+    /// Pursuer pairs closer than `reward.danger_distance` after the step.
+    pub collisions: usize,
+    /// The episode's state after the step.
+    pub outcome: Outcome,
+}
+
+/// The result of `PursuitEnv::step`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Step {
+    /// Each pursuer's observation.
+    pub observations: Vec<Vec<f32>>,
+    /// Each pursuer's reward r_i.
+    pub rewards: Vec<f32>,
+    /// The episode ended by success or failure (no bootstrap).
+    pub terminated: bool,
+    /// The episode hit the step limit (bootstrap).
+    pub truncated: bool,
+    /// Reward terms, events and outcome.
+    pub info: StepInfo,
+}
+
+/// One battlefield episode at a time, seeded at reset.
+#[derive(Debug, Clone)]
+pub struct PursuitEnv {
+    config: ScenarioConfig,
+    pursuer_limits: Limits,
+    evader_limits: Limits,
+    scale: ObservationScale,
+    rng: ChaCha8Rng,
+    seed: u64,
+    t: u32,
+    outcome: Outcome,
+    pursuers: Vec<UavState>,
+    evaders: Vec<UavState>,
+    evader_active: Vec<bool>,
+    plans: Vec<EvaderPlan>,
+    allocation: Allocation,
+    team_formed: Vec<bool>,
+    // Per-step records, reused so that a step allocates nothing.
+    applied: Vec<(f64, f64)>,
+    evader_requests: Vec<(f64, f64)>,
+    distance_before: Vec<f64>,
+    terms: Vec<RewardTerms>,
+    captured_now: Vec<usize>,
+    out_now: Vec<AgentId>,
+    collisions_now: usize,
+}
+
+impl PursuitEnv {
+    /// A new environment; the config must already be valid (see `ScenarioConfig::validate`).
+    /// The environment is reset with seed 0; call `reset` to choose the episode.
+    pub fn new(config: ScenarioConfig) -> Self {
+        let (n, m) = (config.n_pursuers(), config.n_evaders());
+        let scale = ObservationScale {
+            width: config.field.width,
+            height: config.field.height,
+            top_speed: config.pursuers.speed_range[1].max(config.evaders.speed_range[1]),
+            comm_range: config.sensing.comm_range,
+        };
+        let mut env = PursuitEnv {
+            pursuer_limits: Limits::of_side(&config.pursuers),
+            evader_limits: Limits::of_side(&config.evaders),
+            scale,
+            rng: ChaCha8Rng::seed_from_u64(0),
+            seed: 0,
+            t: 0,
+            outcome: Outcome::Running,
+            pursuers: vec![UavState::default(); n],
+            evaders: vec![UavState::default(); m],
+            evader_active: vec![true; m],
+            plans: Vec::with_capacity(m),
+            allocation: Allocation::default(),
+            team_formed: vec![false; m],
+            applied: vec![(0.0, 0.0); n + m],
+            evader_requests: vec![(0.0, 0.0); m],
+            distance_before: vec![0.0; n],
+            terms: vec![RewardTerms::default(); n],
+            captured_now: Vec::with_capacity(m),
+            out_now: Vec::with_capacity(n + m),
+            collisions_now: 0,
+            config,
+        };
+        env.reset_state(0);
+        env
+    }
+
+    /// Pursuer ids `p0..p{n-1}` (the learning agents).
+    pub fn agents(&self) -> Vec<String> {
+        (0..self.n())
+            .map(|i| AgentId::Pursuer(i).to_string())
+            .collect()
+    }
+
+    /// Number of pursuers n.
+    pub fn n(&self) -> usize {
+        self.pursuers.len()
+    }
+
+    /// Number of evaders m.
+    pub fn m(&self) -> usize {
+        self.evaders.len()
+    }
+
+    /// Length of each pursuer's observation.
+    pub fn observation_dim(&self) -> usize {
+        observation_dim(self.m())
+    }
+
+    /// Length of each pursuer's action: (a_v, a_alpha), normalised.
+    pub fn action_dim(&self) -> usize {
+        2
+    }
+
+    /// Bounds of every action component: policies output [-1, 1], scaled to the limits.
+    pub fn action_bounds(&self) -> (f32, f32) {
+        (-1.0, 1.0)
+    }
+
+    /// The scenario.
+    pub fn config(&self) -> &ScenarioConfig {
+        &self.config
+    }
+
+    /// Starts episode `seed` and returns every pursuer's observation.
+    pub fn reset(&mut self, seed: u64) -> Vec<Vec<f32>> {
+        self.reset_state(seed);
+        let mut flat = vec![0.0; self.n() * self.observation_dim()];
+        self.write_observations(&mut flat);
+        flat.chunks(self.observation_dim())
+            .map(<[f32]>::to_vec)
+            .collect()
+    }
+
+    /// Starts episode `seed` and writes the observations into `obs` (n * obs_dim floats).
+    pub fn reset_into(&mut self, seed: u64, obs: &mut [f32]) {
+        self.reset_state(seed);
+        self.write_observations(obs);
+    }
+
+    fn reset_state(&mut self, seed: u64) {
+        self.seed = seed;
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+        self.t = 0;
+        self.outcome = Outcome::Running;
+        let (width, height) = (self.config.field.width, self.config.field.height);
+        for p in self.pursuers.iter_mut() {
+            *p = spawn(&self.config.pursuers, width, height, &mut self.rng);
+        }
+        for e in self.evaders.iter_mut() {
+            *e = spawn(&self.config.evaders, width, height, &mut self.rng);
+        }
+        self.evader_active.fill(true);
+        self.team_formed.fill(false);
+        self.plans.clear();
+        for e in &self.evaders {
+            let strategy = draw_strategy(&self.config, &mut self.rng);
+            self.plans.push(EvaderPlan {
+                strategy,
+                start: [e.x, e.y],
+                base_heading: e.heading,
+            });
+        }
+        let pursuers: Vec<_> = self.pursuers.iter().map(|p| ([p.x, p.y], p.v)).collect();
+        let evaders: Vec<_> = self.evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
+        self.allocation = allocate(self.config.allocation.rule, &pursuers, &evaders);
+        self.applied.fill((0.0, 0.0));
+        self.terms.fill(RewardTerms::default());
+        self.captured_now.clear();
+        self.out_now.clear();
+        self.collisions_now = 0;
+    }
+
+    /// Steps with one normalised (a_v, a_alpha) pair per pursuer.
+    pub fn step(&mut self, actions: &[[f32; 2]]) -> Result<Step, SimError> {
+        let flat: Vec<f32> = actions.iter().flatten().copied().collect();
+        let mut rewards = vec![0.0; self.n()];
+        let mut obs = vec![0.0; self.n() * self.observation_dim()];
+        let outcome = self.step_into(&flat, &mut obs, &mut rewards)?;
+        Ok(Step {
+            observations: obs
+                .chunks(self.observation_dim())
+                .map(<[f32]>::to_vec)
+                .collect(),
+            rewards,
+            terminated: outcome.terminated(),
+            truncated: outcome.truncated(),
+            info: self.step_info(),
+        })
+    }
+
+    /// The info of the last step.
+    pub fn step_info(&self) -> StepInfo {
+        StepInfo {
+            reward_terms: self.terms.clone(),
+            captured: self.captured_now.clone(),
+            out_of_bounds: self.out_now.clone(),
+            collisions: self.collisions_now,
+            outcome: self.outcome,
+        }
+    }
+
+    /// The allocation-free step: `actions` holds 2n normalised numbers, `obs` receives
+    /// n * obs_dim, `rewards` n. Reward terms and events of the step are then readable
+    /// through the accessors.
+    pub fn step_into(
+        &mut self,
+        actions: &[f32],
+        obs: &mut [f32],
+        rewards: &mut [f32],
+    ) -> Result<Outcome, SimError> {
+        self.check_actions(actions, 0)?;
+        self.advance(actions);
+        self.write_observations(obs);
+        for (r, terms) in rewards.iter_mut().zip(&self.terms) {
+            *r = terms.total() as f32;
+        }
+        Ok(self.outcome)
+    }
+
+    /// Refuses a wrong-length or non-finite action; `env` names the batch slot in errors.
+    pub(crate) fn check_actions(&self, actions: &[f32], env: usize) -> Result<(), SimError> {
+        if self.outcome.is_done() {
+            return Err(SimError::EpisodeOver);
+        }
+        if actions.len() != 2 * self.n() {
+            return Err(SimError::ActionLength {
+                expected: 2 * self.n(),
+                got: actions.len(),
+            });
+        }
+        if let Some(k) = actions.iter().position(|a| !a.is_finite()) {
+            return Err(SimError::NonFiniteAction {
+                env,
+                agent: AgentId::Pursuer(k / 2).to_string(),
+                component: if k % 2 == 0 { "a_v" } else { "a_alpha" },
+                value: actions[k],
+            });
+        }
+        Ok(())
+    }
+
+    /// Moves the world one step with checked actions and records rewards and events.
+    pub(crate) fn advance(&mut self, actions: &[f32]) {
+        let (n, m) = (self.n(), self.m());
+        let dt = self.config.episode.dt;
+
+        // Evaders decide from the pre-step state (SPEC 4).
+        {
+            let ctx = EvaderContext {
+                pursuers: &self.pursuers,
+                detection_radius: self.config.sensing.detection_radius,
+                params: &self.config.evader_strategy,
+                limits: &self.evader_limits,
+                dt,
+            };
+            for j in 0..m {
+                self.evader_requests[j] = if self.evader_active[j] {
+                    evader_accelerations(&self.plans[j], &self.evaders[j], &ctx, &mut self.rng)
+                } else {
+                    (0.0, 0.0)
+                };
+            }
+        }
+        for i in 0..n {
+            let e = &self.evaders[self.allocation.target[i]];
+            let p = &self.pursuers[i];
+            self.distance_before[i] = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
+        }
+
+        // eq. 2 for every active UAV; captured evaders stay frozen.
+        for i in 0..n {
+            let (a_v, a_alpha) = self
+                .pursuer_limits
+                .scale_normalised(actions[2 * i] as f64, actions[2 * i + 1] as f64);
+            self.applied[i] = step_eq2(
+                &mut self.pursuers[i],
+                a_v,
+                a_alpha,
+                &self.pursuer_limits,
+                dt,
+            );
+        }
+        for j in 0..m {
+            self.applied[n + j] = if self.evader_active[j] {
+                let (a_v, a_alpha) = self.evader_requests[j];
+                step_eq2(&mut self.evaders[j], a_v, a_alpha, &self.evader_limits, dt)
+            } else {
+                (0.0, 0.0)
+            };
+        }
+        self.t += 1;
+
+        // Captures, then exits of those still in the game.
+        let capture2 = self.config.sensing.capture_radius.powi(2);
+        self.captured_now.clear();
+        for j in 0..m {
+            if !self.evader_active[j] {
+                continue;
+            }
+            let e = self.evaders[j];
+            if self
+                .pursuers
+                .iter()
+                .any(|p| (p.x - e.x).powi(2) + (p.y - e.y).powi(2) <= capture2)
+            {
+                self.captured_now.push(j);
+            }
+        }
+        let (width, height) = (self.config.field.width, self.config.field.height);
+        let outside =
+            |s: &UavState| !(0.0..=width).contains(&s.x) || !(0.0..=height).contains(&s.y);
+        self.out_now.clear();
+        for i in 0..n {
+            if outside(&self.pursuers[i]) {
+                self.out_now.push(AgentId::Pursuer(i));
+            }
+        }
+        for j in 0..m {
+            if self.evader_active[j] && !self.captured_now.contains(&j) && outside(&self.evaders[j])
+            {
+                self.out_now.push(AgentId::Evader(j));
+            }
+        }
+
+        self.compute_rewards(capture2);
+
+        for &j in &self.captured_now {
+            self.evader_active[j] = false;
+        }
+        self.outcome = if !self.out_now.is_empty() {
+            Outcome::Failure
+        } else if self.evader_active.iter().all(|&a| !a) {
+            Outcome::Success
+        } else if self.t >= self.config.episode.max_steps {
+            Outcome::Truncated
+        } else {
+            Outcome::Running
+        };
+    }
+
+    /// eqs. 31-39 for every pursuer; evader activity is still the pre-capture one here.
+    fn compute_rewards(&mut self, capture2: f64) {
+        let cfg = &self.config.reward;
+        let n = self.n();
+        for i in 0..n {
+            let target = self.allocation.target[i];
+            let p = self.pursuers[i];
+            let mut terms = RewardTerms::default();
+            if self.evader_active[target] {
+                // Shaping terms only while the pursuer's evader is in the game (SPEC 8).
+                let e = self.evaders[target];
+                let dis_next = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
+                terms.distance = distance_term(cfg, self.distance_before[i], dis_next);
+                terms.alignment = alignment_term(cfg, &p, &e);
+                if self.captured_now.contains(&target) && dis_next * dis_next <= capture2 {
+                    terms.capture = cfg.capture_bonus;
+                }
+            }
+            if self.out_now.contains(&AgentId::Pursuer(i)) {
+                terms.boundary -= cfg.exit_penalty;
+            }
+            if self.out_now.contains(&AgentId::Evader(target)) {
+                terms.boundary -= cfg.evader_exit_penalty;
+            }
+            let nearest = (0..n)
+                .filter(|&k| k != i)
+                .map(|k| {
+                    let q = &self.pursuers[k];
+                    ((q.x - p.x).powi(2) + (q.y - p.y).powi(2)).sqrt()
+                })
+                .fold(f64::INFINITY, f64::min);
+            terms.danger = danger_term(cfg, nearest);
+            self.terms[i] = terms;
+        }
+
+        // r_team (SPEC 8): once per sub-team of two or more, at the first step when all its
+        // members are within the team radius of their still-active evader.
+        let team2 = self.config.sensing.team_radius.powi(2);
+        for j in 0..self.m() {
+            if self.team_formed[j] || !self.evader_active[j] {
+                continue;
+            }
+            let e = self.evaders[j];
+            let mut members = 0;
+            let mut all_close = true;
+            for i in self.allocation.pursuers_of(j) {
+                members += 1;
+                let p = &self.pursuers[i];
+                all_close &= (p.x - e.x).powi(2) + (p.y - e.y).powi(2) <= team2;
+            }
+            if members >= 2 && all_close {
+                self.team_formed[j] = true;
+                for i in 0..n {
+                    if self.allocation.target[i] == j {
+                        self.terms[i].team = cfg.team_bonus;
+                    }
+                }
+            }
+        }
+
+        let danger2 = cfg.danger_distance.powi(2);
+        self.collisions_now = 0;
+        for a in 0..n {
+            for b in a + 1..n {
+                let (p, q) = (&self.pursuers[a], &self.pursuers[b]);
+                if (p.x - q.x).powi(2) + (p.y - q.y).powi(2) <= danger2 {
+                    self.collisions_now += 1;
+                }
+            }
+        }
+    }
+
+    /// Writes every pursuer's observation (the global state) into `obs`.
+    pub fn write_observations(&self, obs: &mut [f32]) {
+        let input = ObservationInput {
+            pursuers: &self.pursuers,
+            evaders: &self.evaders,
+            evader_active: &self.evader_active,
+            target: &self.allocation.target,
+            team: &self.allocation.team,
+        };
+        write_all_observations(&input, &self.scale, obs);
+    }
+
+    /// Seed of the current episode.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Steps taken in the current episode.
+    pub fn t(&self) -> u32 {
+        self.t
+    }
+
+    /// The episode's state.
+    pub fn outcome(&self) -> Outcome {
+        self.outcome
+    }
+
+    /// Pursuer states.
+    pub fn pursuers(&self) -> &[UavState] {
+        &self.pursuers
+    }
+
+    /// Evader states (captured ones frozen where they were caught).
+    pub fn evaders(&self) -> &[UavState] {
+        &self.evaders
+    }
+
+    /// Whether each evader is still in the game.
+    pub fn evader_active(&self) -> &[bool] {
+        &self.evader_active
+    }
+
+    /// Each evader's manoeuvre this episode.
+    pub fn evader_strategies(&self) -> impl Iterator<Item = EvaderStrategy> + '_ {
+        self.plans.iter().map(|p| p.strategy)
+    }
+
+    /// The allocation made at reset.
+    pub fn allocation(&self) -> &Allocation {
+        &self.allocation
+    }
+
+    /// Pursuer limits.
+    pub fn pursuer_limits(&self) -> &Limits {
+        &self.pursuer_limits
+    }
+
+    /// Evader limits.
+    pub fn evader_limits(&self) -> &Limits {
+        &self.evader_limits
+    }
+
+    /// Accelerations applied in the last step, pursuers then evaders (after clipping).
+    pub fn applied_accelerations(&self) -> &[(f64, f64)] {
+        &self.applied
+    }
+
+    /// Reward terms of the last step.
+    pub fn reward_terms(&self) -> &[RewardTerms] {
+        &self.terms
+    }
+
+    /// Evaders captured in the last step.
+    pub fn captured_now(&self) -> &[usize] {
+        &self.captured_now
+    }
+
+    /// UAVs that left the field in the last step.
+    pub fn out_of_bounds_now(&self) -> &[AgentId] {
+        &self.out_now
+    }
+
+    /// Pursuer pairs within the danger distance after the last step.
+    pub fn collisions_now(&self) -> usize {
+        self.collisions_now
+    }
+
+    /// Places the UAVs by hand (tests and what-if studies); the allocation is recomputed.
+    pub fn set_states(
+        &mut self,
+        pursuers: &[UavState],
+        evaders: &[UavState],
+        strategies: &[EvaderStrategy],
+    ) {
+        assert_eq!(pursuers.len(), self.n(), "one state per pursuer");
+        assert_eq!(evaders.len(), self.m(), "one state per evader");
+        assert_eq!(strategies.len(), self.m(), "one strategy per evader");
+        self.pursuers.copy_from_slice(pursuers);
+        self.evaders.copy_from_slice(evaders);
+        for (plan, (e, &s)) in self.plans.iter_mut().zip(evaders.iter().zip(strategies)) {
+            *plan = EvaderPlan {
+                strategy: s,
+                start: [e.x, e.y],
+                base_heading: e.heading,
+            };
+        }
+        let p: Vec<_> = pursuers.iter().map(|p| ([p.x, p.y], p.v)).collect();
+        let e: Vec<_> = evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
+        self.allocation = allocate(self.config.allocation.rule, &p, &e);
+        self.evader_active.fill(true);
+        self.team_formed.fill(false);
+        self.t = 0;
+        self.outcome = Outcome::Running;
+    }
+}
+
+/// A spawn inside the field shrunk by the side's margin; heading toward the centre plus a
+/// uniform deviation of at most the side's spread; speed uniform in its range.
+fn spawn(side: &SideConfig, width: f64, height: f64, rng: &mut ChaCha8Rng) -> UavState {
+    let margin = side.spawn_margin;
+    let x = rng.random_range(margin..=width - margin);
+    let y = rng.random_range(margin..=height - margin);
+    let spread = side.heading_spread_deg.to_radians();
+    let to_centre = (height * 0.5 - y).atan2(width * 0.5 - x);
+    let heading = if spread >= PI {
+        rng.random_range(-PI..PI)
+    } else {
+        to_centre + rng.random_range(-spread..=spread)
+    };
+    let [lo, hi] = side.speed_range;
+    let v = if hi > lo {
+        rng.random_range(lo..=hi)
+    } else {
+        lo
+    };
+    UavState { x, y, v, heading }
+}
+
+fn draw_strategy(config: &ScenarioConfig, rng: &mut ChaCha8Rng) -> EvaderStrategy {
+    match config.evader_strategy.kind {
+        StrategyChoice::Straight => EvaderStrategy::Straight,
+        StrategyChoice::Curve => EvaderStrategy::Curve,
+        StrategyChoice::Intelligent => EvaderStrategy::Intelligent,
+        StrategyChoice::Mix => {
+            let w = config.evader_strategy.mix_weights;
+            let mut u = rng.random_range(0.0..w.iter().sum::<f64>());
+            for (k, &wk) in w.iter().enumerate() {
+                if u < wk {
+                    return EvaderStrategy::ALL[k];
+                }
+                u -= wk;
+            }
+            EvaderStrategy::ALL[w.iter().rposition(|&x| x > 0.0).unwrap_or(0)]
+        }
+    }
+}

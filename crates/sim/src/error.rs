@@ -1,0 +1,89 @@
+//! Typed errors of the simulator: bad configuration and bad actions.
+
+use std::fmt;
+
+/// A scenario configuration that cannot be used.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ConfigError {
+    /// The TOML text did not parse, or named a key the scenario does not know.
+    Parse(String),
+    /// A key holds a value outside what the model allows.
+    Invalid {
+        /// Dotted key, e.g. `episode.dt`.
+        key: String,
+        /// The offending value as written.
+        value: String,
+        /// What the value must satisfy.
+        reason: String,
+    },
+}
+
+impl ConfigError {
+    pub(crate) fn invalid(key: &str, value: impl fmt::Display, reason: &str) -> Self {
+        ConfigError::Invalid {
+            key: key.to_string(),
+            value: value.to_string(),
+            reason: reason.to_string(),
+        }
+    }
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ConfigError::Parse(msg) => write!(f, "invalid scenario config: {msg}"),
+            ConfigError::Invalid { key, value, reason } => {
+                write!(f, "invalid scenario config: `{key}` = {value}: {reason}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+/// An action or call the environment refuses.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimError {
+    /// The action slice has the wrong length.
+    ActionLength {
+        /// Expected number of floats (2 per pursuer, times the batch size for a `VecEnv`).
+        expected: usize,
+        /// Number given.
+        got: usize,
+    },
+    /// An action component is NaN or infinite.
+    NonFiniteAction {
+        /// Environment index within a batch (0 for a single environment).
+        env: usize,
+        /// Pursuer id, e.g. `p1`.
+        agent: String,
+        /// `a_v` or `a_alpha`.
+        component: &'static str,
+        /// The value given.
+        value: f32,
+    },
+    /// `step` was called on an episode that has already ended; call `reset` first.
+    EpisodeOver,
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimError::ActionLength { expected, got } => {
+                write!(f, "action has {got} numbers, expected {expected} (2 per pursuer)")
+            }
+            SimError::NonFiniteAction {
+                env,
+                agent,
+                component,
+                value,
+            } => write!(
+                f,
+                "action {component} of pursuer {agent} in env {env} is {value}; actions must be finite"
+            ),
+            SimError::EpisodeOver => write!(f, "step called after the episode ended; call reset"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}

@@ -1,0 +1,197 @@
+//! Policies without learning: uniform random actions and a scripted interceptor.
+//!
+//! The scripted interceptor reads the true state (it is a baseline, not an observer): each
+//! pursuer flies at full speed toward the predicted interception point of its assigned
+//! evader (lead pursuit), clamped inside the field; once its evader is captured it helps with
+//! the nearest evader still in the game; near an edge it turns back in before it leaves.
+
+use crate::dynamics::{wrap_angle, UavState};
+use crate::env::PursuitEnv;
+use rand::Rng;
+
+/// A pursuer policy that fills 2n normalised actions for one environment.
+pub trait Policy {
+    /// Writes (u_v, u_alpha) in [-1, 1] for every pursuer of `env` into `actions`.
+    fn act(&mut self, env: &PursuitEnv, actions: &mut [f32]);
+}
+
+/// Uniform random actions in [-1, 1].
+pub struct RandomPolicy<R: Rng> {
+    rng: R,
+}
+
+impl<R: Rng> RandomPolicy<R> {
+    /// A random policy drawing from `rng`.
+    pub fn new(rng: R) -> Self {
+        RandomPolicy { rng }
+    }
+}
+
+impl<R: Rng> Policy for RandomPolicy<R> {
+    fn act(&mut self, _env: &PursuitEnv, actions: &mut [f32]) {
+        for a in actions.iter_mut() {
+            *a = self.rng.random_range(-1.0..=1.0);
+        }
+    }
+}
+
+/// Lead pursuit toward the predicted interception point, within the limits.
+#[derive(Debug, Clone, Default)]
+pub struct ScriptedInterceptor;
+
+impl Policy for ScriptedInterceptor {
+    fn act(&mut self, env: &PursuitEnv, actions: &mut [f32]) {
+        let cfg = env.config();
+        let dt = cfg.episode.dt;
+        let (width, height) = (cfg.field.width, cfg.field.height);
+        let limits = env.pursuer_limits();
+        let top_speed = limits.speed[1];
+        let evaders = env.evaders();
+        let active = env.evader_active();
+        for (i, p) in env.pursuers().iter().enumerate() {
+            let own = env.allocation().target[i];
+            let target = if active[own] {
+                Some(own)
+            } else {
+                nearest_active(p, evaders, active)
+            };
+            let aim = match target {
+                Some(j) => {
+                    let point = interception_point(p, top_speed, &evaders[j]);
+                    // Aim inside the field: an interception beyond the edge is a failure anyway.
+                    let margin = top_speed * dt;
+                    [
+                        point[0].clamp(margin, width - margin),
+                        point[1].clamp(margin, height - margin),
+                    ]
+                }
+                None => [width * 0.5, height * 0.5],
+            };
+            let mut desired = (aim[1] - p.y).atan2(aim[0] - p.x);
+            if heading_out_soon(p, limits.a_alpha[1], dt, width, height) {
+                desired = (height * 0.5 - p.y).atan2(width * 0.5 - p.x);
+            }
+            let a_alpha = wrap_angle(desired - p.heading) / dt;
+            actions[2 * i] = 1.0;
+            actions[2 * i + 1] = normalise(a_alpha, limits.a_alpha);
+        }
+    }
+}
+
+/// The point where a pursuer flying straight at `speed` meets an evader holding its current
+/// velocity: the smallest t > 0 with |E + V_E t - P| = speed t. Without a solution (an evader
+/// faster and moving away) it aims at the evader itself.
+pub fn interception_point(p: &UavState, speed: f64, e: &UavState) -> [f64; 2] {
+    let (dx, dy) = (e.x - p.x, e.y - p.y);
+    let (sin, cos) = e.heading.sin_cos();
+    let (vx, vy) = (e.v * cos, e.v * sin);
+    let a = vx * vx + vy * vy - speed * speed;
+    let b = 2.0 * (dx * vx + dy * vy);
+    let c = dx * dx + dy * dy;
+    let t = if a.abs() < 1e-12 {
+        if b < 0.0 {
+            Some(-c / b)
+        } else {
+            None
+        }
+    } else {
+        let disc = b * b - 4.0 * a * c;
+        if disc < 0.0 {
+            None
+        } else {
+            let sq = disc.sqrt();
+            let (t1, t2) = ((-b - sq) / (2.0 * a), (-b + sq) / (2.0 * a));
+            let (lo, hi) = if t1 < t2 { (t1, t2) } else { (t2, t1) };
+            if lo > 0.0 {
+                Some(lo)
+            } else if hi > 0.0 {
+                Some(hi)
+            } else {
+                None
+            }
+        }
+    };
+    match t {
+        Some(t) => [e.x + vx * t, e.y + vy * t],
+        None => [e.x, e.y],
+    }
+}
+
+fn nearest_active(p: &UavState, evaders: &[UavState], active: &[bool]) -> Option<usize> {
+    evaders
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| active[*j])
+        .map(|(j, e)| (j, (e.x - p.x).powi(2) + (e.y - p.y).powi(2)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(j, _)| j)
+}
+
+/// True when, turning at the full rate, the pursuer would still be outside the field within
+/// the few steps a half turn takes.
+fn heading_out_soon(p: &UavState, max_rate: f64, dt: f64, width: f64, height: f64) -> bool {
+    let turn_steps = (std::f64::consts::PI / (max_rate * dt).max(1e-9)).ceil();
+    let reach = p.v * dt * (turn_steps + 1.0);
+    let (sin, cos) = p.heading.sin_cos();
+    let (x, y) = (p.x + reach * cos * 0.5, p.y + reach * sin * 0.5);
+    !(0.0..=width).contains(&x) || !(0.0..=height).contains(&y)
+}
+
+/// Maps an acceleration inside `range` to the normalised [-1, 1] action.
+fn normalise(value: f64, range: [f64; 2]) -> f32 {
+    if range[1] <= range[0] {
+        return 0.0;
+    }
+    ((2.0 * (value - range[0]) / (range[1] - range[0]) - 1.0).clamp(-1.0, 1.0)) as f32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interception_point_is_reached_at_equal_times() {
+        let p = UavState {
+            x: 0.0,
+            y: 0.0,
+            v: 2.0,
+            heading: 0.0,
+        };
+        let e = UavState {
+            x: 100.0,
+            y: 0.0,
+            v: 1.5,
+            heading: std::f64::consts::FRAC_PI_2,
+        };
+        let point = interception_point(&p, 2.5, &e);
+        let t_p = (point[0].powi(2) + point[1].powi(2)).sqrt() / 2.5;
+        let t_e = ((point[0] - 100.0).powi(2) + point[1].powi(2)).sqrt() / 1.5;
+        assert!((t_p - t_e).abs() < 1e-9);
+        assert!(point[1] > 0.0);
+    }
+
+    #[test]
+    fn faster_evader_fleeing_is_aimed_at_directly() {
+        let p = UavState {
+            x: 0.0,
+            y: 0.0,
+            v: 2.0,
+            heading: 0.0,
+        };
+        let e = UavState {
+            x: 100.0,
+            y: 0.0,
+            v: 4.0,
+            heading: 0.0,
+        };
+        assert_eq!(interception_point(&p, 2.5, &e), [100.0, 0.0]);
+    }
+
+    #[test]
+    fn normalise_inverts_scale() {
+        let range = [-0.5, 0.5];
+        assert_eq!(normalise(0.0, range), 0.0);
+        assert_eq!(normalise(0.5, range), 1.0);
+        assert_eq!(normalise(-3.0, range), -1.0);
+    }
+}

@@ -1,0 +1,176 @@
+//! A batch of B environments stepped in one call, with auto-reset, writing flat
+//! preallocated buffers (no allocation per step). Environments are independent, so the
+//! batch is stepped in parallel over rayon's current pool and the result does not depend on
+//! the thread count.
+
+use crate::config::ScenarioConfig;
+use crate::env::{Outcome, PursuitEnv};
+use crate::error::SimError;
+use rand::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+/// Environments per rayon task: enough work per task to amortise scheduling.
+const MIN_ENVS_PER_TASK: usize = 32;
+
+struct Slot {
+    env: PursuitEnv,
+    /// Draws each new episode's seed for this slot.
+    seeds: ChaCha8Rng,
+}
+
+/// B environments with flat buffers laid out env-major.
+pub struct VecEnv {
+    slots: Vec<Slot>,
+    n: usize,
+    obs_dim: usize,
+    /// Observations, B x n x obs_dim; after an auto-reset, the new episode's first ones.
+    pub observations: Vec<f32>,
+    /// Final observations of episodes that ended at the last step, B x n x obs_dim; only
+    /// slots with `terminated` or `truncated` set hold meaningful values.
+    pub final_observations: Vec<f32>,
+    /// Rewards of the last step, B x n.
+    pub rewards: Vec<f32>,
+    /// The episode ended by success or failure at the last step, B.
+    pub terminated: Vec<bool>,
+    /// The episode hit the step limit at the last step, B.
+    pub truncated: Vec<bool>,
+    /// The outcome of the last step, B.
+    pub outcomes: Vec<Outcome>,
+    /// Evaders captured at the last step, B.
+    pub captures: Vec<u32>,
+    /// Pursuer pairs within the danger distance after the last step, B.
+    pub collisions: Vec<u32>,
+}
+
+impl VecEnv {
+    /// B environments of one scenario; slot b's episode seeds come from a stream seeded by
+    /// (`seed`, b). The first episodes are reset at once.
+    pub fn new(config: &ScenarioConfig, batch: usize, seed: u64) -> Self {
+        assert!(batch >= 1, "a VecEnv needs at least one environment");
+        let prototype = PursuitEnv::new(config.clone());
+        let (n, obs_dim) = (prototype.n(), prototype.observation_dim());
+        let slots = (0..batch)
+            .map(|b| Slot {
+                env: prototype.clone(),
+                seeds: ChaCha8Rng::seed_from_u64(slot_seed(seed, b as u64)),
+            })
+            .collect();
+        let mut v = VecEnv {
+            slots,
+            n,
+            obs_dim,
+            observations: vec![0.0; batch * n * obs_dim],
+            final_observations: vec![0.0; batch * n * obs_dim],
+            rewards: vec![0.0; batch * n],
+            terminated: vec![false; batch],
+            truncated: vec![false; batch],
+            outcomes: vec![Outcome::Running; batch],
+            captures: vec![0; batch],
+            collisions: vec![0; batch],
+        };
+        let per_env = n * obs_dim;
+        for (slot, obs) in v
+            .slots
+            .iter_mut()
+            .zip(v.observations.chunks_exact_mut(per_env))
+        {
+            let episode_seed = slot.seeds.next_u64();
+            slot.env.reset_into(episode_seed, obs);
+        }
+        v
+    }
+
+    /// Number of environments B.
+    pub fn batch(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Pursuers per environment n.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// Observation length per pursuer.
+    pub fn observation_dim(&self) -> usize {
+        self.obs_dim
+    }
+
+    /// Environment b (for its state, allocation and events).
+    pub fn env(&self, b: usize) -> &PursuitEnv {
+        &self.slots[b].env
+    }
+
+    /// Steps all B environments with `actions` (B x n x 2 normalised numbers), resetting
+    /// those whose episode ends. Every action is checked before anything moves, so a bad
+    /// action leaves the batch untouched.
+    pub fn step(&mut self, actions: &[f32]) -> Result<(), SimError> {
+        let per_action = self.n * 2;
+        if actions.len() != self.batch() * per_action {
+            return Err(SimError::ActionLength {
+                expected: self.batch() * per_action,
+                got: actions.len(),
+            });
+        }
+        for (b, (slot, a)) in self
+            .slots
+            .iter()
+            .zip(actions.chunks_exact(per_action))
+            .enumerate()
+        {
+            slot.env.check_actions(a, b)?;
+        }
+        let per_obs = self.n * self.obs_dim;
+        self.slots
+            .par_iter_mut()
+            .zip(actions.par_chunks_exact(per_action))
+            .zip(self.observations.par_chunks_exact_mut(per_obs))
+            .zip(self.final_observations.par_chunks_exact_mut(per_obs))
+            .zip(self.rewards.par_chunks_exact_mut(self.n))
+            .zip(self.terminated.par_iter_mut())
+            .zip(self.truncated.par_iter_mut())
+            .zip(self.outcomes.par_iter_mut())
+            .zip(self.captures.par_iter_mut())
+            .zip(self.collisions.par_iter_mut())
+            .with_min_len(MIN_ENVS_PER_TASK)
+            .for_each(
+                |(
+                    (
+                        (
+                            ((((((slot, a), obs), final_obs), rewards), terminated), truncated),
+                            outcome,
+                        ),
+                        captures,
+                    ),
+                    collisions,
+                )| {
+                    let env = &mut slot.env;
+                    env.advance(a);
+                    for (r, terms) in rewards.iter_mut().zip(env.reward_terms()) {
+                        *r = terms.total() as f32;
+                    }
+                    *outcome = env.outcome();
+                    *terminated = outcome.terminated();
+                    *truncated = outcome.truncated();
+                    *captures = env.captured_now().len() as u32;
+                    *collisions = env.collisions_now() as u32;
+                    if outcome.is_done() {
+                        env.write_observations(final_obs);
+                        let episode_seed = slot.seeds.next_u64();
+                        env.reset_into(episode_seed, obs);
+                    } else {
+                        env.write_observations(obs);
+                    }
+                },
+            );
+        Ok(())
+    }
+}
+
+/// Decorrelates (seed, slot) pairs before they seed a slot's stream (splitmix64 finaliser).
+fn slot_seed(seed: u64, slot: u64) -> u64 {
+    let mut z = seed ^ slot.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
