@@ -82,9 +82,7 @@ impl Allocation {
 
     /// sum_i X_{i, target(i)}, the objective of eq. 7.
     pub fn total_advantage(&self) -> f64 {
-        (0..self.n)
-            .map(|i| self.advantage_of(i, self.target[i]))
-            .sum()
+        (0..self.n).map(|i| self.advantage_of(i, self.target[i])).sum()
     }
 }
 
@@ -287,19 +285,12 @@ mod tests {
         assert!((c.centre[0] - 40.0).abs() < 1e-12 && c.centre[1].abs() < 1e-12);
         assert!((c.radius - 20.0).abs() < 1e-12);
         assert!((advantage(AllocationRule::PaperEq4, [0.0, 0.0], &c) - 20.0).abs() < 1e-12);
-        assert!(
-            (advantage(AllocationRule::RotationInvariant, [0.0, 0.0], &c) + 60.0).abs() < 1e-12
-        );
+        assert!((advantage(AllocationRule::RotationInvariant, [0.0, 0.0], &c) + 60.0).abs() < 1e-12);
     }
 
     #[test]
     fn rotation_invariant_rule_ignores_rotation_but_eq4_does_not() {
-        let rotate = |p: [f64; 2], a: f64| {
-            [
-                p[0] * a.cos() - p[1] * a.sin(),
-                p[0] * a.sin() + p[1] * a.cos(),
-            ]
-        };
+        let rotate = |p: [f64; 2], a: f64| [p[0] * a.cos() - p[1] * a.sin(), p[0] * a.sin() + p[1] * a.cos()];
         let (p, e) = ([12.0, -40.0], [130.0, 75.0]);
         let c0 = apollonius_circle(p, 2.3, e, 1.1);
         let c1 = apollonius_circle(rotate(p, 1.0), 2.3, rotate(e, 1.0), 1.1);

@@ -332,8 +332,7 @@ impl ScenarioConfig {
 
     /// Parses and validates a TOML scenario.
     pub fn from_toml_str(text: &str) -> Result<Self, ConfigError> {
-        let config: ScenarioConfig =
-            toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))?;
+        let config: ScenarioConfig = toml::from_str(text).map_err(|e| ConfigError::Parse(e.to_string()))?;
         config.validate()?;
         Ok(config)
     }
@@ -368,11 +367,7 @@ impl ScenarioConfig {
         positive("field.height", self.field.height)?;
         positive("episode.dt", self.episode.dt)?;
         if self.episode.max_steps == 0 {
-            return Err(ConfigError::invalid(
-                "episode.max_steps",
-                0,
-                "must be at least 1",
-            ));
+            return Err(ConfigError::invalid("episode.max_steps", 0, "must be at least 1"));
         }
         for (name, side) in [("pursuers", &self.pursuers), ("evaders", &self.evaders)] {
             validate_side(name, side, &self.field)?;
@@ -420,10 +415,7 @@ impl ScenarioConfig {
             return Err(ConfigError::invalid(
                 "reward.safe_distance",
                 r.safe_distance,
-                &format!(
-                    "must be at least reward.danger_distance = {}",
-                    r.danger_distance
-                ),
+                &format!("must be at least reward.danger_distance = {}", r.danger_distance),
             ));
         }
         Ok(())

@@ -53,13 +53,20 @@ fn lerp_unit(range: [f64; 2], u: f64) -> f64 {
 /// Requested accelerations are clipped to the limits, the new speed is clamped to the speed
 /// range, and the position moves with the new speed and heading.
 #[inline]
-pub fn step_eq2(
+pub fn step_eq2(state: &mut UavState, a_v: f64, a_alpha: f64, limits: &Limits, dt: f64) -> (f64, f64) {
+    step_eq2_with_direction(state, a_v, a_alpha, limits, dt).0
+}
+
+/// [`step_eq2`] that also returns (sin, cos) of the new heading, the direction of the
+/// velocity, so that callers need not evaluate them again.
+#[inline]
+pub fn step_eq2_with_direction(
     state: &mut UavState,
     a_v: f64,
     a_alpha: f64,
     limits: &Limits,
     dt: f64,
-) -> (f64, f64) {
+) -> ((f64, f64), (f64, f64)) {
     let a_v = a_v.clamp(limits.a_v[0], limits.a_v[1]);
     let a_alpha = a_alpha.clamp(limits.a_alpha[0], limits.a_alpha[1]);
     // eq. 2: v' = v + a_v dt, alpha' = alpha + a_alpha dt (then clamp v' to the side's range)
@@ -69,13 +76,24 @@ pub fn step_eq2(
     let (sin, cos) = state.heading.sin_cos();
     state.x += state.v * cos * dt;
     state.y += state.v * sin * dt;
-    (a_v, a_alpha)
+    ((a_v, a_alpha), (sin, cos))
 }
 
 /// Wraps an angle to (-pi, pi].
 #[inline]
 pub fn wrap_angle(angle: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
+    // Fast paths: headings are kept wrapped, so angles and their differences are almost
+    // always within one turn; the remainder (a slow fmod) is for anything else.
+    if angle > -PI && angle <= PI {
+        return angle;
+    }
+    if angle > PI && angle <= 3.0 * PI {
+        return angle - TAU;
+    }
+    if angle <= -PI && angle > -3.0 * PI {
+        return angle + TAU;
+    }
     let mut a = angle % TAU;
     if a <= -PI {
         a += TAU;
@@ -156,5 +174,17 @@ mod tests {
         assert!((wrap_angle(3.0 * PI) - PI).abs() < 1e-12);
         assert!((wrap_angle(-PI) - PI).abs() < 1e-12);
         assert!((wrap_angle(0.25 - 4.0 * PI) - 0.25).abs() < 1e-12);
+        assert!((wrap_angle(2.5 * PI) - 0.5 * PI).abs() < 1e-12);
+        assert!((wrap_angle(-2.5 * PI) + 0.5 * PI).abs() < 1e-12);
+        assert!((wrap_angle(3.0 * PI + 1e-9) - (-PI + 1e-9)).abs() < 1e-9);
+        assert_eq!(wrap_angle(PI), PI);
+        for k in -2000..2000 {
+            let a = k as f64 * 0.0123;
+            let w = wrap_angle(a);
+            assert!(w > -PI && w <= PI, "{a} -> {w}");
+            assert!(
+                ((a - w) / std::f64::consts::TAU - ((a - w) / std::f64::consts::TAU).round()).abs() < 1e-9
+            );
+        }
     }
 }

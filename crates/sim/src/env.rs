@@ -10,11 +10,11 @@
 
 use crate::allocation::{allocate, Allocation};
 use crate::config::{EvaderStrategy, ScenarioConfig, SideConfig, StrategyChoice};
-use crate::dynamics::{step_eq2, Limits, UavState};
+use crate::dynamics::{step_eq2_with_direction, wrap_angle, Limits, UavState};
 use crate::error::SimError;
 use crate::evader::{evader_accelerations, EvaderContext, EvaderPlan};
 use crate::observation::{
-    observation_dim, write_all_observations, ObservationInput, ObservationScale,
+    observation_dim, pursuer_distances2, write_all_observations, ObservationInput, ObservationScale,
 };
 use crate::reward::{alignment_term, danger_term, distance_term, RewardTerms};
 use rand::{Rng, SeedableRng};
@@ -88,7 +88,7 @@ pub struct StepInfo {
     pub captured: Vec<usize>,
     /// UAVs that left the field at this step.
     pub out_of_bounds: Vec<AgentId>,
-    /// Pursuer pairs closer than `reward.danger_distance` after the step.
+    /// Pursuer pairs that came within `reward.danger_distance` at this step.
     pub collisions: usize,
     /// The episode's state after the step.
     pub outcome: Outcome,
@@ -126,8 +126,14 @@ pub struct PursuitEnv {
     plans: Vec<EvaderPlan>,
     allocation: Allocation,
     team_formed: Vec<bool>,
+    /// Pursuer pairs (a < b, row-major upper triangle) within the danger distance.
+    close_pairs: Vec<bool>,
     // Per-step records, reused so that a step allocates nothing.
     applied: Vec<(f64, f64)>,
+    /// (sin, cos) of each pursuer's heading after the step: its velocity's direction.
+    pursuer_direction: Vec<(f64, f64)>,
+    /// Squared pursuer-pursuer distances of the current state, n x n.
+    pursuer_distance2: Vec<f64>,
     evader_requests: Vec<(f64, f64)>,
     distance_before: Vec<f64>,
     terms: Vec<RewardTerms>,
@@ -161,7 +167,10 @@ impl PursuitEnv {
             plans: Vec::with_capacity(m),
             allocation: Allocation::default(),
             team_formed: vec![false; m],
+            close_pairs: vec![false; n * n.saturating_sub(1) / 2],
             applied: vec![(0.0, 0.0); n + m],
+            pursuer_direction: vec![(0.0, 1.0); n],
+            pursuer_distance2: vec![0.0; n * n],
             evader_requests: vec![(0.0, 0.0); m],
             distance_before: vec![0.0; n],
             terms: vec![RewardTerms::default(); n],
@@ -176,9 +185,7 @@ impl PursuitEnv {
 
     /// Pursuer ids `p0..p{n-1}` (the learning agents).
     pub fn agents(&self) -> Vec<String> {
-        (0..self.n())
-            .map(|i| AgentId::Pursuer(i).to_string())
-            .collect()
+        (0..self.n()).map(|i| AgentId::Pursuer(i).to_string()).collect()
     }
 
     /// Number of pursuers n.
@@ -216,9 +223,7 @@ impl PursuitEnv {
         self.reset_state(seed);
         let mut flat = vec![0.0; self.n() * self.observation_dim()];
         self.write_observations(&mut flat);
-        flat.chunks(self.observation_dim())
-            .map(<[f32]>::to_vec)
-            .collect()
+        flat.chunks(self.observation_dim()).map(<[f32]>::to_vec).collect()
     }
 
     /// Starts episode `seed` and writes the observations into `obs` (n * obs_dim floats).
@@ -241,18 +246,16 @@ impl PursuitEnv {
         }
         self.evader_active.fill(true);
         self.team_formed.fill(false);
+        self.close_pairs.fill(false);
         self.plans.clear();
         for e in &self.evaders {
             let strategy = draw_strategy(&self.config, &mut self.rng);
-            self.plans.push(EvaderPlan {
-                strategy,
-                start: [e.x, e.y],
-                base_heading: e.heading,
-            });
+            self.plans.push(EvaderPlan::new(strategy, e));
         }
         let pursuers: Vec<_> = self.pursuers.iter().map(|p| ([p.x, p.y], p.v)).collect();
         let evaders: Vec<_> = self.evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
         self.allocation = allocate(self.config.allocation.rule, &pursuers, &evaders);
+        pursuer_distances2(&self.pursuers, &mut self.pursuer_distance2);
         self.applied.fill((0.0, 0.0));
         self.terms.fill(RewardTerms::default());
         self.captured_now.clear();
@@ -267,10 +270,7 @@ impl PursuitEnv {
         let mut obs = vec![0.0; self.n() * self.observation_dim()];
         let outcome = self.step_into(&flat, &mut obs, &mut rewards)?;
         Ok(Step {
-            observations: obs
-                .chunks(self.observation_dim())
-                .map(<[f32]>::to_vec)
-                .collect(),
+            observations: obs.chunks(self.observation_dim()).map(<[f32]>::to_vec).collect(),
             rewards,
             terminated: outcome.terminated(),
             truncated: outcome.truncated(),
@@ -357,28 +357,29 @@ impl PursuitEnv {
             self.distance_before[i] = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
         }
 
-        // eq. 2 for every active UAV; captured evaders stay frozen.
+        // eq. 2 for every active UAV; captured evaders stay frozen. Headings are kept wrapped
+        // to (-pi, pi] (eq. 2 itself does not wrap; the motion is the same).
         for i in 0..n {
-            let (a_v, a_alpha) = self
-                .pursuer_limits
-                .scale_normalised(actions[2 * i] as f64, actions[2 * i + 1] as f64);
-            self.applied[i] = step_eq2(
-                &mut self.pursuers[i],
-                a_v,
-                a_alpha,
-                &self.pursuer_limits,
-                dt,
-            );
+            let (u_v, u_alpha) = (actions[2 * i] as f64, actions[2 * i + 1] as f64);
+            let (a_v, a_alpha) = self.pursuer_limits.scale_normalised(u_v, u_alpha);
+            let p = &mut self.pursuers[i];
+            (self.applied[i], self.pursuer_direction[i]) =
+                step_eq2_with_direction(p, a_v, a_alpha, &self.pursuer_limits, dt);
+            p.heading = wrap_angle(p.heading);
         }
         for j in 0..m {
             self.applied[n + j] = if self.evader_active[j] {
                 let (a_v, a_alpha) = self.evader_requests[j];
-                step_eq2(&mut self.evaders[j], a_v, a_alpha, &self.evader_limits, dt)
+                let e = &mut self.evaders[j];
+                let (applied, _) = step_eq2_with_direction(e, a_v, a_alpha, &self.evader_limits, dt);
+                e.heading = wrap_angle(e.heading);
+                applied
             } else {
                 (0.0, 0.0)
             };
         }
         self.t += 1;
+        pursuer_distances2(&self.pursuers, &mut self.pursuer_distance2);
 
         // Captures, then exits of those still in the game.
         let capture2 = self.config.sensing.capture_radius.powi(2);
@@ -397,8 +398,7 @@ impl PursuitEnv {
             }
         }
         let (width, height) = (self.config.field.width, self.config.field.height);
-        let outside =
-            |s: &UavState| !(0.0..=width).contains(&s.x) || !(0.0..=height).contains(&s.y);
+        let outside = |s: &UavState| !(0.0..=width).contains(&s.x) || !(0.0..=height).contains(&s.y);
         self.out_now.clear();
         for i in 0..n {
             if outside(&self.pursuers[i]) {
@@ -406,8 +406,7 @@ impl PursuitEnv {
             }
         }
         for j in 0..m {
-            if self.evader_active[j] && !self.captured_now.contains(&j) && outside(&self.evaders[j])
-            {
+            if self.evader_active[j] && !self.captured_now.contains(&j) && outside(&self.evaders[j]) {
                 self.out_now.push(AgentId::Evader(j));
             }
         }
@@ -441,7 +440,7 @@ impl PursuitEnv {
                 let e = self.evaders[target];
                 let dis_next = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
                 terms.distance = distance_term(cfg, self.distance_before[i], dis_next);
-                terms.alignment = alignment_term(cfg, &p, &e);
+                terms.alignment = alignment_term(cfg, self.pursuer_direction[i], &p, &e);
                 if self.captured_now.contains(&target) && dis_next * dis_next <= capture2 {
                     terms.capture = cfg.capture_bonus;
                 }
@@ -452,14 +451,11 @@ impl PursuitEnv {
             if self.out_now.contains(&AgentId::Evader(target)) {
                 terms.boundary -= cfg.evader_exit_penalty;
             }
-            let nearest = (0..n)
+            let nearest2 = (0..n)
                 .filter(|&k| k != i)
-                .map(|k| {
-                    let q = &self.pursuers[k];
-                    ((q.x - p.x).powi(2) + (q.y - p.y).powi(2)).sqrt()
-                })
+                .map(|k| self.pursuer_distance2[i * n + k])
                 .fold(f64::INFINITY, f64::min);
-            terms.danger = danger_term(cfg, nearest);
+            terms.danger = danger_term(cfg, nearest2.sqrt());
             self.terms[i] = terms;
         }
 
@@ -488,14 +484,18 @@ impl PursuitEnv {
             }
         }
 
+        // A collision is a pair of pursuers coming within the danger distance.
         let danger2 = cfg.danger_distance.powi(2);
         self.collisions_now = 0;
+        let mut pair = 0;
         for a in 0..n {
             for b in a + 1..n {
-                let (p, q) = (&self.pursuers[a], &self.pursuers[b]);
-                if (p.x - q.x).powi(2) + (p.y - q.y).powi(2) <= danger2 {
+                let close = self.pursuer_distance2[a * n + b] <= danger2;
+                if close && !self.close_pairs[pair] {
                     self.collisions_now += 1;
                 }
+                self.close_pairs[pair] = close;
+                pair += 1;
             }
         }
     }
@@ -508,6 +508,7 @@ impl PursuitEnv {
             evader_active: &self.evader_active,
             target: &self.allocation.target,
             team: &self.allocation.team,
+            pursuer_distance2: &self.pursuer_distance2,
         };
         write_all_observations(&input, &self.scale, obs);
     }
@@ -582,35 +583,28 @@ impl PursuitEnv {
         &self.out_now
     }
 
-    /// Pursuer pairs within the danger distance after the last step.
+    /// Pursuer pairs that came within the danger distance in the last step.
     pub fn collisions_now(&self) -> usize {
         self.collisions_now
     }
 
     /// Places the UAVs by hand (tests and what-if studies); the allocation is recomputed.
-    pub fn set_states(
-        &mut self,
-        pursuers: &[UavState],
-        evaders: &[UavState],
-        strategies: &[EvaderStrategy],
-    ) {
+    pub fn set_states(&mut self, pursuers: &[UavState], evaders: &[UavState], strategies: &[EvaderStrategy]) {
         assert_eq!(pursuers.len(), self.n(), "one state per pursuer");
         assert_eq!(evaders.len(), self.m(), "one state per evader");
         assert_eq!(strategies.len(), self.m(), "one strategy per evader");
         self.pursuers.copy_from_slice(pursuers);
         self.evaders.copy_from_slice(evaders);
         for (plan, (e, &s)) in self.plans.iter_mut().zip(evaders.iter().zip(strategies)) {
-            *plan = EvaderPlan {
-                strategy: s,
-                start: [e.x, e.y],
-                base_heading: e.heading,
-            };
+            *plan = EvaderPlan::new(s, e);
         }
         let p: Vec<_> = pursuers.iter().map(|p| ([p.x, p.y], p.v)).collect();
         let e: Vec<_> = evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
         self.allocation = allocate(self.config.allocation.rule, &p, &e);
+        pursuer_distances2(&self.pursuers, &mut self.pursuer_distance2);
         self.evader_active.fill(true);
         self.team_formed.fill(false);
+        self.close_pairs.fill(false);
         self.t = 0;
         self.outcome = Outcome::Running;
     }
@@ -630,11 +624,7 @@ fn spawn(side: &SideConfig, width: f64, height: f64, rng: &mut ChaCha8Rng) -> Ua
         to_centre + rng.random_range(-spread..=spread)
     };
     let [lo, hi] = side.speed_range;
-    let v = if hi > lo {
-        rng.random_range(lo..=hi)
-    } else {
-        lo
-    };
+    let v = if hi > lo { rng.random_range(lo..=hi) } else { lo };
     UavState { x, y, v, heading }
 }
 

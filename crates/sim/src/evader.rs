@@ -19,6 +19,17 @@ pub struct EvaderPlan {
     pub base_heading: f64,
 }
 
+impl EvaderPlan {
+    /// The plan of an evader starting in `state` with `strategy`.
+    pub fn new(strategy: EvaderStrategy, state: &UavState) -> Self {
+        EvaderPlan {
+            strategy,
+            start: [state.x, state.y],
+            base_heading: state.heading,
+        }
+    }
+}
+
 /// Inputs an evader reacts to besides its own state.
 pub struct EvaderContext<'a> {
     /// All pursuers' states.
@@ -43,9 +54,7 @@ pub fn evader_accelerations<R: Rng>(
     match plan.strategy {
         EvaderStrategy::Straight => straight(ctx.limits, rng),
         EvaderStrategy::Curve => curve(plan, state, ctx),
-        EvaderStrategy::Intelligent => {
-            intelligent(state, ctx).unwrap_or_else(|| straight(ctx.limits, rng))
-        }
+        EvaderStrategy::Intelligent => intelligent(state, ctx).unwrap_or_else(|| straight(ctx.limits, rng)),
     }
 }
 
@@ -53,11 +62,7 @@ pub fn evader_accelerations<R: Rng>(
 /// corrects the printed [-pi/6, -pi/6]).
 fn straight<R: Rng>(limits: &Limits, rng: &mut R) -> (f64, f64) {
     let [lo, hi] = limits.a_v;
-    let a_v = if hi > lo {
-        rng.random_range(lo..=hi)
-    } else {
-        lo
-    };
+    let a_v = if hi > lo { rng.random_range(lo..=hi) } else { lo };
     (a_v, 0.0)
 }
 
@@ -151,8 +156,7 @@ mod tests {
         let path = fly(EvaderStrategy::Straight, &[], 200);
         assert!(path.iter().all(|s| s.heading == 0.3));
         assert!(path.iter().all(|s| (2.0..=5.0).contains(&s.v)));
-        let distinct: std::collections::BTreeSet<u64> =
-            path.iter().map(|s| s.v.to_bits()).collect();
+        let distinct: std::collections::BTreeSet<u64> = path.iter().map(|s| s.v.to_bits()).collect();
         assert!(
             distinct.len() > 50,
             "speed should vary, saw {} values",

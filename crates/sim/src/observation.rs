@@ -55,15 +55,27 @@ pub struct ObservationInput<'a> {
     pub target: &'a [usize],
     /// Each pursuer's team flag.
     pub team: &'a [bool],
+    /// Squared distances between pursuers, n x n row-major (see [`pursuer_distances2`]).
+    pub pursuer_distance2: &'a [f64],
+}
+
+/// Fills `out` (n x n) with the squared distances between all pursuers, computed once per
+/// step and shared by observations, the danger term and collision counting.
+pub fn pursuer_distances2(pursuers: &[UavState], out: &mut [f64]) {
+    let n = pursuers.len();
+    for a in 0..n {
+        out[a * n + a] = 0.0;
+        for b in a + 1..n {
+            let (p, q) = (&pursuers[a], &pursuers[b]);
+            let d2 = (p.x - q.x).powi(2) + (p.y - q.y).powi(2);
+            out[a * n + b] = d2;
+            out[b * n + a] = d2;
+        }
+    }
 }
 
 /// Writes pursuer `i`'s observation into `out` (length `observation_dim(m)`).
-pub fn write_observation(
-    input: &ObservationInput<'_>,
-    scale: &ObservationScale,
-    i: usize,
-    out: &mut [f32],
-) {
+pub fn write_observation(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize, out: &mut [f32]) {
     let me = &input.pursuers[i];
     let (inv_w, inv_h, inv_v) = (1.0 / scale.width, 1.0 / scale.height, 1.0 / scale.top_speed);
     out[0] = (me.x * inv_w) as f32;
@@ -75,11 +87,11 @@ pub fn write_observation(
     // The nearest NEIGHBOURS pursuers in range, kept sorted by an insertion into a tiny array.
     let range2 = scale.comm_range * scale.comm_range;
     let mut nearest: [(f64, usize); NEIGHBOURS] = [(f64::INFINITY, usize::MAX); NEIGHBOURS];
-    for (j, other) in input.pursuers.iter().enumerate() {
+    let n = input.pursuers.len();
+    for (j, &d2) in input.pursuer_distance2[i * n..(i + 1) * n].iter().enumerate() {
         if j == i {
             continue;
         }
-        let d2 = (other.x - me.x).powi(2) + (other.y - me.y).powi(2);
         if d2 > range2 || d2 >= nearest[NEIGHBOURS - 1].0 {
             continue;
         }
@@ -91,10 +103,7 @@ pub fn write_observation(
         nearest[k] = (d2, j);
     }
     let neighbours = &mut out[OWN_FEATURES..OWN_FEATURES + NEIGHBOURS * AGENT_FEATURES];
-    for (slot, &(_, j)) in neighbours
-        .chunks_exact_mut(AGENT_FEATURES)
-        .zip(nearest.iter())
-    {
+    for (slot, &(_, j)) in neighbours.chunks_exact_mut(AGENT_FEATURES).zip(nearest.iter()) {
         if j == usize::MAX {
             slot.fill(0.0);
             continue;
@@ -108,8 +117,7 @@ pub fn write_observation(
 
     let evader_block = &mut out[OWN_FEATURES + NEIGHBOURS * AGENT_FEATURES..];
     let own_target = input.target[i];
-    let order =
-        std::iter::once(own_target).chain((0..input.evaders.len()).filter(|&j| j != own_target));
+    let order = std::iter::once(own_target).chain((0..input.evaders.len()).filter(|&j| j != own_target));
     for (slot, j) in evader_block.chunks_exact_mut(AGENT_FEATURES).zip(order) {
         if !input.evader_active[j] {
             slot.fill(0.0);
@@ -124,17 +132,9 @@ pub fn write_observation(
 }
 
 /// Writes every pursuer's observation; the result is also the global state.
-pub fn write_all_observations(
-    input: &ObservationInput<'_>,
-    scale: &ObservationScale,
-    out: &mut [f32],
-) {
+pub fn write_all_observations(input: &ObservationInput<'_>, scale: &ObservationScale, out: &mut [f32]) {
     let dim = observation_dim(input.evaders.len());
-    for (i, chunk) in out
-        .chunks_exact_mut(dim)
-        .enumerate()
-        .take(input.pursuers.len())
-    {
+    for (i, chunk) in out.chunks_exact_mut(dim).enumerate().take(input.pursuers.len()) {
         write_observation(input, scale, i, chunk);
     }
 }
@@ -159,12 +159,15 @@ mod tests {
         let active = [true, true];
         let target = [1, 0, 0, 1];
         let team = [true, true, true, true];
+        let mut d2 = vec![0.0; 16];
+        pursuer_distances2(&pursuers, &mut d2);
         let input = ObservationInput {
             pursuers: &pursuers,
             evaders: &evaders,
             evader_active: &active,
             target: &target,
             team: &team,
+            pursuer_distance2: &d2,
         };
         let scale = ObservationScale {
             width: 500.0,
@@ -214,12 +217,15 @@ mod tests {
         let pursuers = [s(10.0, 10.0, 1.0, 0.0), s(400.0, 400.0, 1.0, 0.0)];
         let evaders = [s(20.0, 20.0, 3.0, 0.0), s(30.0, 30.0, 3.0, 0.0)];
         let active = [false, true];
+        let mut d2 = vec![0.0; 4];
+        pursuer_distances2(&pursuers, &mut d2);
         let input = ObservationInput {
             pursuers: &pursuers,
             evaders: &evaders,
             evader_active: &active,
             target: &[0, 1],
             team: &[false, false],
+            pursuer_distance2: &d2,
         };
         let scale = ObservationScale {
             width: 500.0,

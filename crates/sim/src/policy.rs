@@ -11,8 +11,9 @@ use rand::Rng;
 
 /// A pursuer policy that fills 2n normalised actions for one environment.
 pub trait Policy {
-    /// Writes (u_v, u_alpha) in [-1, 1] for every pursuer of `env` into `actions`.
-    fn act(&mut self, env: &PursuitEnv, actions: &mut [f32]);
+    /// Writes (u_v, u_alpha) in [-1, 1] for every pursuer into `actions`, from the
+    /// observations `obs` (n x obs_dim) or, for scripted baselines, the state of `env`.
+    fn act(&mut self, env: &PursuitEnv, obs: &[f32], actions: &mut [f32]);
 }
 
 /// Uniform random actions in [-1, 1].
@@ -28,7 +29,7 @@ impl<R: Rng> RandomPolicy<R> {
 }
 
 impl<R: Rng> Policy for RandomPolicy<R> {
-    fn act(&mut self, _env: &PursuitEnv, actions: &mut [f32]) {
+    fn act(&mut self, _env: &PursuitEnv, _obs: &[f32], actions: &mut [f32]) {
         for a in actions.iter_mut() {
             *a = self.rng.random_range(-1.0..=1.0);
         }
@@ -40,7 +41,7 @@ impl<R: Rng> Policy for RandomPolicy<R> {
 pub struct ScriptedInterceptor;
 
 impl Policy for ScriptedInterceptor {
-    fn act(&mut self, env: &PursuitEnv, actions: &mut [f32]) {
+    fn act(&mut self, env: &PursuitEnv, _obs: &[f32], actions: &mut [f32]) {
         let cfg = env.config();
         let dt = cfg.episode.dt;
         let (width, height) = (cfg.field.width, cfg.field.height);

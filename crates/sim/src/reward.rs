@@ -34,15 +34,20 @@ pub fn distance_term(cfg: &RewardConfig, dis: f64, dis_next: f64) -> f64 {
 }
 
 /// r_a (eq. 33): gamma_r cos(phi), phi the angle between the pursuer's velocity and the line
-/// from it to its evader. Zero when the two coincide in position.
-pub fn alignment_term(cfg: &RewardConfig, pursuer: &UavState, evader: &UavState) -> f64 {
+/// from it to its evader; `direction` is (sin, cos) of the pursuer's heading, the velocity's
+/// direction under eq. 2. Zero when the two coincide in position.
+pub fn alignment_term(
+    cfg: &RewardConfig,
+    direction: (f64, f64),
+    pursuer: &UavState,
+    evader: &UavState,
+) -> f64 {
     let (dx, dy) = (evader.x - pursuer.x, evader.y - pursuer.y);
     let d = (dx * dx + dy * dy).sqrt();
     if d == 0.0 {
         return 0.0;
     }
-    let (sin, cos) = pursuer.heading.sin_cos();
-    // The velocity's direction is the heading (speed > 0 or not, eq. 2 moves along it).
+    let (sin, cos) = direction;
     cfg.alignment_weight * (cos * dx + sin * dy) / d
 }
 
@@ -53,8 +58,7 @@ pub fn danger_term(cfg: &RewardConfig, nearest: f64) -> f64 {
     if nearest <= cfg.danger_distance {
         -cfg.danger_penalty
     } else if nearest < cfg.safe_distance {
-        -cfg.danger_penalty * (cfg.safe_distance - nearest)
-            / (cfg.safe_distance - cfg.danger_distance)
+        -cfg.danger_penalty * (cfg.safe_distance - nearest) / (cfg.safe_distance - cfg.danger_distance)
     } else {
         0.0
     }
@@ -86,26 +90,17 @@ mod tests {
             v: 1.0,
             heading: 0.0,
         };
-        let ahead = UavState {
-            x: 10.0,
-            y: 0.0,
-            ..p
-        };
-        let side = UavState {
-            x: 0.0,
-            y: 10.0,
-            ..p
-        };
+        let dir = p.heading.sin_cos();
+        let ahead = UavState { x: 10.0, y: 0.0, ..p };
+        let side = UavState { x: 0.0, y: 10.0, ..p };
         let diag = UavState {
             x: 10.0,
             y: 10.0,
             ..p
         };
-        assert!((alignment_term(&cfg, &p, &ahead) - 2.0).abs() < 1e-12);
-        assert!(alignment_term(&cfg, &p, &side).abs() < 1e-12);
-        assert!(
-            (alignment_term(&cfg, &p, &diag) - 2.0 * std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12
-        );
+        assert!((alignment_term(&cfg, dir, &p, &ahead) - 2.0).abs() < 1e-12);
+        assert!(alignment_term(&cfg, dir, &p, &side).abs() < 1e-12);
+        assert!((alignment_term(&cfg, dir, &p, &diag) - 2.0 * std::f64::consts::FRAC_1_SQRT_2).abs() < 1e-12);
     }
 
     #[test]

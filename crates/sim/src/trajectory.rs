@@ -170,12 +170,7 @@ impl<W: Write> TrajectoryWriter<W> {
                     .map(|&j| AgentId::Evader(j).to_string())
                     .collect(),
             ),
-            out_of_bounds: Some(
-                env.out_of_bounds_now()
-                    .iter()
-                    .map(AgentId::to_string)
-                    .collect(),
-            ),
+            out_of_bounds: Some(env.out_of_bounds_now().iter().map(AgentId::to_string).collect()),
         };
         self.line(&record)
     }

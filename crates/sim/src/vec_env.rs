@@ -39,7 +39,7 @@ pub struct VecEnv {
     pub outcomes: Vec<Outcome>,
     /// Evaders captured at the last step, B.
     pub captures: Vec<u32>,
-    /// Pursuer pairs within the danger distance after the last step, B.
+    /// Pursuer pairs that came within the danger distance at the last step, B.
     pub collisions: Vec<u32>,
 }
 
@@ -53,7 +53,7 @@ impl VecEnv {
         let slots = (0..batch)
             .map(|b| Slot {
                 env: prototype.clone(),
-                seeds: ChaCha8Rng::seed_from_u64(slot_seed(seed, b as u64)),
+                seeds: ChaCha8Rng::seed_from_u64(derive_seed(seed, b as u64)),
             })
             .collect();
         let mut v = VecEnv {
@@ -70,11 +70,7 @@ impl VecEnv {
             collisions: vec![0; batch],
         };
         let per_env = n * obs_dim;
-        for (slot, obs) in v
-            .slots
-            .iter_mut()
-            .zip(v.observations.chunks_exact_mut(per_env))
-        {
+        for (slot, obs) in v.slots.iter_mut().zip(v.observations.chunks_exact_mut(per_env)) {
             let episode_seed = slot.seeds.next_u64();
             slot.env.reset_into(episode_seed, obs);
         }
@@ -136,10 +132,7 @@ impl VecEnv {
             .for_each(
                 |(
                     (
-                        (
-                            ((((((slot, a), obs), final_obs), rewards), terminated), truncated),
-                            outcome,
-                        ),
+                        (((((((slot, a), obs), final_obs), rewards), terminated), truncated), outcome),
                         captures,
                     ),
                     collisions,
@@ -167,9 +160,10 @@ impl VecEnv {
     }
 }
 
-/// Decorrelates (seed, slot) pairs before they seed a slot's stream (splitmix64 finaliser).
-fn slot_seed(seed: u64, slot: u64) -> u64 {
-    let mut z = seed ^ slot.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+/// A seed for item `index` of a family seeded by `seed` (episode k of an evaluation, slot b
+/// of a batch): the splitmix64 finaliser decorrelates neighbouring pairs.
+pub fn derive_seed(seed: u64, index: u64) -> u64 {
+    let mut z = seed ^ index.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)

@@ -1,0 +1,82 @@
+//! `pursuit eval`: rates of a policy against one evader strategy (or the mix).
+
+use crate::{baseline::baseline_policy, output_file::AtomicFile, scenario_file};
+use anyhow::{Context, Result};
+use pursuit_sim::{
+    derive_seed, run_episode, trajectory::TrajectoryWriter, EvalStats, Policy, PursuitEnv, ScenarioConfig,
+    StrategyChoice,
+};
+use std::path::Path;
+
+/// Parses `--strategy`.
+pub fn parse_strategy(name: &str) -> Result<StrategyChoice> {
+    StrategyChoice::parse(name)
+        .with_context(|| format!("unknown strategy `{name}`: expected straight, curve, intelligent or mix"))
+}
+
+/// Evaluates `policy` on `scenario` with every evader flying `strategy`.
+pub fn evaluate(
+    mut scenario: ScenarioConfig,
+    policy: &mut dyn Policy,
+    strategy: StrategyChoice,
+    episodes: u64,
+    seed: u64,
+    trajectories: Option<&Path>,
+) -> Result<EvalStats> {
+    scenario.evader_strategy.kind = strategy;
+    scenario.validate()?;
+    let m = scenario.n_evaders();
+    let mut env = PursuitEnv::new(scenario);
+    let mut summaries = Vec::with_capacity(episodes as usize);
+    match trajectories {
+        Some(path) => {
+            let mut output = AtomicFile::create(path)?;
+            let mut writer = TrajectoryWriter::new(output.writer());
+            for k in 0..episodes {
+                summaries.push(run_episode(
+                    &mut env,
+                    policy,
+                    derive_seed(seed, k),
+                    k,
+                    Some(&mut writer),
+                )?);
+            }
+            writer.finish()?;
+            output.commit()?;
+        }
+        None => {
+            for k in 0..episodes {
+                summaries.push(run_episode::<std::io::Sink>(
+                    &mut env,
+                    policy,
+                    derive_seed(seed, k),
+                    k,
+                    None,
+                )?);
+            }
+        }
+    }
+    Ok(EvalStats::from_summaries(&summaries, m, strategy.name()))
+}
+
+/// The `eval --policy` path: a baseline on a config file.
+pub fn run_baseline(
+    config: &Path,
+    policy: &str,
+    strategy: &str,
+    episodes: u64,
+    seed: u64,
+    trajectories: Option<&Path>,
+) -> Result<EvalStats> {
+    let strategy = parse_strategy(strategy)?;
+    let file = scenario_file::load(config)?;
+    let mut policy = baseline_policy(policy, seed)?;
+    evaluate(
+        file.scenario,
+        policy.as_mut(),
+        strategy,
+        episodes,
+        seed,
+        trajectories,
+    )
+}

@@ -1,0 +1,111 @@
+//! Running whole episodes with a policy, optionally writing them as trajectories, and the
+//! evaluation statistics over many episodes (the rows of `pursuit eval`).
+
+use crate::env::{Outcome, PursuitEnv};
+use crate::policy::Policy;
+use crate::trajectory::TrajectoryWriter;
+use serde::Serialize;
+use std::io::{self, Write};
+
+/// What one episode came to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeSummary {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Steps taken.
+    pub steps: u32,
+    /// Evaders captured.
+    pub captures: usize,
+    /// Pursuer pairs that came within the danger distance.
+    pub collisions: usize,
+    /// Sum over pursuers and steps of r_i (the global return).
+    pub global_return: f64,
+}
+
+/// Plays episode `seed` to its end with `policy`; with a writer, records it as `episode`.
+pub fn run_episode<W: Write>(
+    env: &mut PursuitEnv,
+    policy: &mut dyn Policy,
+    seed: u64,
+    episode: u64,
+    mut writer: Option<&mut TrajectoryWriter<W>>,
+) -> io::Result<EpisodeSummary> {
+    let n = env.n();
+    let mut obs = vec![0.0f32; n * env.observation_dim()];
+    let mut rewards = vec![0.0f32; n];
+    let mut actions = vec![0.0f32; 2 * n];
+    env.reset_into(seed, &mut obs);
+    if let Some(w) = writer.as_deref_mut() {
+        w.header(env, episode)?;
+        w.initial_step(env)?;
+    }
+    let mut summary = EpisodeSummary {
+        outcome: Outcome::Running,
+        steps: 0,
+        captures: 0,
+        collisions: 0,
+        global_return: 0.0,
+    };
+    while !summary.outcome.is_done() {
+        policy.act(env, &obs, &mut actions);
+        summary.outcome = env
+            .step_into(&actions, &mut obs, &mut rewards)
+            .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e.to_string()))?;
+        summary.steps += 1;
+        summary.captures += env.captured_now().len();
+        summary.collisions += env.collisions_now();
+        summary.global_return += env.reward_terms().iter().map(|t| t.total()).sum::<f64>();
+        if let Some(w) = writer.as_deref_mut() {
+            w.step(env)?;
+        }
+    }
+    if let Some(w) = writer {
+        w.end(episode, summary.outcome, summary.steps)?;
+    }
+    Ok(summary)
+}
+
+/// Rates over a set of evaluation episodes (the `pursuit eval` line).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EvalStats {
+    /// Episodes played.
+    pub episodes: usize,
+    /// The evader strategy evaluated against.
+    pub strategy: String,
+    /// Fraction of evaders captured.
+    pub capture_rate: f64,
+    /// Fraction of episodes with every evader captured.
+    pub success_rate: f64,
+    /// Fraction of episodes ended by a UAV leaving the field.
+    pub failure_rate: f64,
+    /// Fraction of episodes truncated at the step limit.
+    pub truncated_rate: f64,
+    /// Mean steps of the successful episodes (null when none succeeded).
+    pub mean_steps_to_success: Option<f64>,
+    /// Mean pursuer collisions (pairs coming within the danger distance) per episode.
+    pub collisions_per_episode: f64,
+}
+
+impl EvalStats {
+    /// Statistics of `summaries`, each with `m` evaders, against `strategy`.
+    pub fn from_summaries(summaries: &[EpisodeSummary], m: usize, strategy: &str) -> Self {
+        let k = summaries.len().max(1) as f64;
+        let count = |o: Outcome| summaries.iter().filter(|s| s.outcome == o).count() as f64;
+        let successes: Vec<f64> = summaries
+            .iter()
+            .filter(|s| s.outcome == Outcome::Success)
+            .map(|s| s.steps as f64)
+            .collect();
+        EvalStats {
+            episodes: summaries.len(),
+            strategy: strategy.to_string(),
+            capture_rate: summaries.iter().map(|s| s.captures).sum::<usize>() as f64 / (k * m as f64),
+            success_rate: count(Outcome::Success) / k,
+            failure_rate: count(Outcome::Failure) / k,
+            truncated_rate: count(Outcome::Truncated) / k,
+            mean_steps_to_success: (!successes.is_empty())
+                .then(|| successes.iter().sum::<f64>() / successes.len() as f64),
+            collisions_per_episode: summaries.iter().map(|s| s.collisions).sum::<usize>() as f64 / k,
+        }
+    }
+}

@@ -1,0 +1,203 @@
+//! Same seed, same trajectory, bit for bit: single environments, the batched `VecEnv` under
+//! any thread count, auto-reset, and properties of spawning and motion over random inputs.
+
+use proptest::prelude::*;
+use pursuit_sim::policy::{Policy, RandomPolicy};
+use pursuit_sim::{derive_seed, EvaderStrategy, Outcome, PursuitEnv, ScenarioConfig, VecEnv};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// Every float of an episode's observations and rewards, as bits.
+fn episode_bits(cfg: &ScenarioConfig, seed: u64, policy_seed: u64) -> Vec<u32> {
+    let mut env = PursuitEnv::new(cfg.clone());
+    let mut policy = RandomPolicy::new(ChaCha8Rng::seed_from_u64(policy_seed));
+    let n = env.n();
+    let mut obs = vec![0.0; n * env.observation_dim()];
+    let mut rewards = vec![0.0; n];
+    let mut actions = vec![0.0; 2 * n];
+    env.reset_into(seed, &mut obs);
+    let mut bits: Vec<u32> = obs.iter().map(|x| x.to_bits()).collect();
+    loop {
+        policy.act(&env, &obs, &mut actions);
+        let outcome = env.step_into(&actions, &mut obs, &mut rewards).unwrap();
+        bits.extend(obs.iter().chain(&rewards).map(|x| x.to_bits()));
+        if outcome.is_done() {
+            return bits;
+        }
+    }
+}
+
+#[test]
+fn same_seed_same_episode_bit_for_bit() {
+    let cfg = ScenarioConfig::paper(4, 2);
+    for seed in [0, 1, 42] {
+        assert_eq!(episode_bits(&cfg, seed, 9), episode_bits(&cfg, seed, 9));
+    }
+    assert_ne!(episode_bits(&cfg, 1, 9), episode_bits(&cfg, 2, 9));
+}
+
+/// Steps a VecEnv with seeded random actions and collects every buffer it fills.
+fn vec_env_bits(cfg: &ScenarioConfig, batch: usize, steps: usize, threads: usize) -> Vec<u32> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut venv = VecEnv::new(cfg, batch, 11);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut actions = vec![0.0f32; batch * venv.n() * 2];
+        let mut bits: Vec<u32> = venv.observations.iter().map(|x| x.to_bits()).collect();
+        for _ in 0..steps {
+            for a in actions.iter_mut() {
+                *a = rand::Rng::random_range(&mut rng, -1.0..=1.0);
+            }
+            venv.step(&actions).unwrap();
+            bits.extend(venv.observations.iter().chain(&venv.rewards).map(|x| x.to_bits()));
+            bits.extend(venv.terminated.iter().chain(&venv.truncated).map(|&b| b as u32));
+        }
+        bits
+    })
+}
+
+#[test]
+fn vec_env_is_identical_with_one_or_two_threads() {
+    let cfg = ScenarioConfig::paper(4, 2);
+    assert_eq!(vec_env_bits(&cfg, 96, 150, 1), vec_env_bits(&cfg, 96, 150, 2));
+}
+
+#[test]
+fn vec_env_slots_match_single_environments_and_auto_reset() {
+    let mut cfg = ScenarioConfig::paper(2, 2);
+    cfg.episode.max_steps = 40;
+    let batch = 3;
+    let mut venv = VecEnv::new(&cfg, batch, 77);
+    let mut singles: Vec<PursuitEnv> = (0..batch).map(|_| PursuitEnv::new(cfg.clone())).collect();
+    // Slot b's episode seeds are the stream derived from (77, b); read its first seed off
+    // the environment it reset.
+    for (b, single) in singles.iter_mut().enumerate() {
+        single.reset(venv.env(b).seed());
+    }
+    let per_obs = venv.n() * venv.observation_dim();
+    let actions = vec![0.3f32; batch * 4];
+    let mut finished = 0;
+    for _ in 0..100 {
+        venv.step(&actions).unwrap();
+        for (b, single) in singles.iter_mut().enumerate() {
+            let step = single.step(&[[0.3, 0.3], [0.3, 0.3]]).unwrap();
+            let flat: Vec<f32> = step.observations.concat();
+            assert_eq!(&venv.rewards[b * 2..b * 2 + 2], &step.rewards[..]);
+            assert_eq!(venv.terminated[b], step.terminated);
+            assert_eq!(venv.truncated[b], step.truncated);
+            if step.info.outcome.is_done() {
+                finished += 1;
+                assert_eq!(
+                    &venv.final_observations[b * per_obs..(b + 1) * per_obs],
+                    &flat[..]
+                );
+                // The slot has already begun its next episode with a fresh seed.
+                let obs = single.reset(venv.env(b).seed());
+                assert_eq!(
+                    &venv.observations[b * per_obs..(b + 1) * per_obs],
+                    &obs.concat()[..]
+                );
+                assert_eq!(venv.env(b).t(), 0);
+            } else {
+                assert_eq!(&venv.observations[b * per_obs..(b + 1) * per_obs], &flat[..]);
+            }
+        }
+    }
+    assert!(
+        finished >= batch,
+        "every slot should finish at least one episode, {finished} did"
+    );
+    assert_ne!(derive_seed(77, 0), derive_seed(77, 1));
+}
+
+#[test]
+fn vec_env_refuses_a_nan_action_before_moving_anything() {
+    let cfg = ScenarioConfig::paper(2, 2);
+    let mut venv = VecEnv::new(&cfg, 4, 0);
+    let before = venv.observations.clone();
+    let mut actions = vec![0.0f32; 4 * 4];
+    actions[2 * 4 + 3] = f32::NAN;
+    let err = venv.step(&actions).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "action a_alpha of pursuer p1 in env 2 is NaN; actions must be finite"
+    );
+    assert_eq!(venv.observations, before);
+    assert!((0..4).all(|b| venv.env(b).t() == 0));
+}
+
+#[test]
+fn mix_draws_every_strategy_about_equally() {
+    let cfg = ScenarioConfig::paper(2, 2);
+    let mut env = PursuitEnv::new(cfg);
+    let mut counts = [0usize; 3];
+    for seed in 0..3000 {
+        env.reset(seed);
+        for s in env.evader_strategies() {
+            counts[EvaderStrategy::ALL.iter().position(|&x| x == s).unwrap()] += 1;
+        }
+    }
+    for c in counts {
+        assert!((1800..2200).contains(&c), "counts {counts:?} of 6000 draws");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn spawns_respect_margin_heading_spread_and_speed_ranges(seed in any::<u64>(), margin in 0.0f64..200.0, spread in 0.0f64..180.0) {
+        let mut cfg = ScenarioConfig::paper(4, 2);
+        cfg.evaders.spawn_margin = margin;
+        cfg.evaders.heading_spread_deg = spread;
+        cfg.validate().unwrap();
+        let mut env = PursuitEnv::new(cfg.clone());
+        env.reset(seed);
+        for e in env.evaders() {
+            prop_assert!(e.x >= margin && e.x <= 500.0 - margin && e.y >= margin && e.y <= 500.0 - margin);
+            let to_centre = (250.0 - e.y).atan2(250.0 - e.x);
+            let dev = pursuit_sim::dynamics::wrap_angle(e.heading - to_centre).abs();
+            prop_assert!(dev <= spread.to_radians() + 1e-9, "deviation {dev} > spread {spread} deg");
+            prop_assert!((2.0..=5.0).contains(&e.v));
+        }
+        for p in env.pursuers() {
+            prop_assert!((0.0..=500.0).contains(&p.x) && (0.0..=500.0).contains(&p.y));
+            prop_assert!((1.0..=2.5).contains(&p.v));
+        }
+    }
+
+    #[test]
+    fn any_actions_keep_speeds_in_range_and_captured_evaders_frozen(
+        seed in any::<u64>(),
+        actions in proptest::collection::vec(-3.0f32..3.0, 8 * 60),
+    ) {
+        let mut env = PursuitEnv::new(ScenarioConfig::paper(4, 2));
+        env.reset(seed);
+        let mut frozen: Vec<Option<pursuit_sim::UavState>> = vec![None; 2];
+        for chunk in actions.chunks(8) {
+            let a: Vec<[f32; 2]> = chunk.chunks(2).map(|c| [c[0], c[1]]).collect();
+            let step = env.step(&a).unwrap();
+            for p in env.pursuers() {
+                prop_assert!((1.0..=2.5).contains(&p.v));
+            }
+            for (j, e) in env.evaders().iter().enumerate() {
+                prop_assert!((2.0..=5.0).contains(&e.v));
+                if let Some(f) = frozen[j] {
+                    prop_assert_eq!(*e, f);
+                }
+                if !env.evader_active()[j] && frozen[j].is_none() {
+                    frozen[j] = Some(*e);
+                }
+            }
+            for (r, t) in step.rewards.iter().zip(&step.info.reward_terms) {
+                prop_assert!((*r as f64 - t.total()).abs() < 1e-4);
+            }
+            if step.info.outcome != Outcome::Running {
+                break;
+            }
+        }
+    }
+}
