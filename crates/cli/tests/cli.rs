@@ -1,0 +1,291 @@
+//! The `pursuit` binary end to end: trajectory format, determinism, evaluation lines,
+//! benchmark lines and clear refusals that leave earlier output untouched.
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn pursuit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pursuit"))
+        .args(args)
+        .current_dir(repo_root())
+        .output()
+        .expect("pursuit runs")
+}
+
+fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn ok(output: &Output) -> String {
+    assert!(
+        output.status.success(),
+        "pursuit failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    String::from_utf8(output.stdout.clone()).unwrap()
+}
+
+fn lines(path: &Path) -> Vec<Value> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("each line is JSON"))
+        .collect()
+}
+
+#[test]
+fn rollout_writes_the_trajectory_format() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t.jsonl");
+    let out_s = out.to_str().unwrap();
+    ok(&pursuit(&[
+        "rollout",
+        "--config",
+        "configs/paper-4v2-inward.toml",
+        "--policy",
+        "scripted",
+        "--seed",
+        "3",
+        "--episodes",
+        "4",
+        "--out",
+        out_s,
+    ]));
+    let records = lines(&out);
+    let mut episodes = 0;
+    let mut i = 0;
+    let mut saw_capture = false;
+    while i < records.len() {
+        let header = &records[i];
+        assert_eq!(header["kind"], "header");
+        assert_eq!(header["version"], 1);
+        assert_eq!(header["episode"], episodes);
+        assert_eq!(header["allocation_rule"], "rotation-invariant");
+        for key in [
+            "seed",
+            "dt",
+            "width",
+            "height",
+            "capture_radius",
+            "detection_radius",
+            "comm_range",
+            "max_steps",
+        ] {
+            assert!(header[key].is_number(), "header lacks {key}");
+        }
+        let pursuers = header["pursuers"].as_array().unwrap();
+        let evaders = header["evaders"].as_array().unwrap();
+        assert_eq!((pursuers.len(), evaders.len()), (4, 2));
+        assert_eq!(pursuers[0]["speed_range"], serde_json::json!([1.0, 2.5]));
+        assert!(pursuers
+            .iter()
+            .all(|p| p["target"].as_str().unwrap().starts_with('e') && p["team"].is_boolean()));
+        assert!(evaders
+            .iter()
+            .all(|e| ["straight", "curve", "intelligent"].contains(&e["strategy"].as_str().unwrap())));
+        let advantage = header["advantage"].as_array().unwrap();
+        assert_eq!(advantage.len(), 4);
+        assert!(advantage.iter().all(|row| row.as_array().unwrap().len() == 2));
+
+        let initial = &records[i + 1];
+        assert_eq!(
+            (initial["kind"].as_str(), initial["t"].as_u64()),
+            (Some("step"), Some(0))
+        );
+        assert!(initial["agents"][0].get("a_v").is_none() && initial.get("rewards").is_none());
+        let mut t = 0;
+        let mut k = i + 2;
+        while records[k]["kind"] == "step" {
+            t += 1;
+            let step = &records[k];
+            assert_eq!(step["t"], t);
+            let agents = step["agents"].as_array().unwrap();
+            let ids: Vec<&str> = agents.iter().map(|a| a["id"].as_str().unwrap()).collect();
+            assert_eq!(
+                ids,
+                ["p0", "p1", "p2", "p3", "e0", "e1"],
+                "every agent in every step"
+            );
+            for a in agents {
+                assert!(a["a_v"].as_f64().unwrap().abs() <= 1.0);
+                assert!(a["a_alpha"].as_f64().unwrap().abs() <= std::f64::consts::PI / 6.0 + 1e-12);
+            }
+            assert_eq!(step["rewards"].as_object().unwrap().len(), 4);
+            for captured in step["captured"].as_array().unwrap() {
+                saw_capture = true;
+                let a = agents.iter().find(|a| a["id"] == *captured).unwrap();
+                assert_eq!(a["active"], false);
+            }
+            assert!(step["out_of_bounds"].is_array());
+            k += 1;
+        }
+        let end = &records[k];
+        assert_eq!(end["kind"], "end");
+        assert_eq!(end["episode"], episodes);
+        assert_eq!(end["steps"], t);
+        assert!(["success", "failure", "truncated"].contains(&end["outcome"].as_str().unwrap()));
+        episodes += 1;
+        i = k + 1;
+    }
+    assert_eq!(episodes, 4);
+    assert!(
+        saw_capture,
+        "the scripted interceptor should capture something in 4 inward episodes"
+    );
+}
+
+#[test]
+fn rollout_is_reproducible_from_its_seed() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, seed: &str| {
+        let out = dir.path().join(name);
+        ok(&pursuit(&[
+            "rollout",
+            "--config",
+            "configs/paper-2v2.toml",
+            "--policy",
+            "random",
+            "--seed",
+            seed,
+            "--episodes",
+            "3",
+            "--out",
+            out.to_str().unwrap(),
+        ]));
+        std::fs::read(out).unwrap()
+    };
+    assert_eq!(run("a.jsonl", "5"), run("b.jsonl", "5"));
+    assert_ne!(run("a.jsonl", "5"), run("c.jsonl", "6"));
+}
+
+#[test]
+fn eval_prints_rates_and_scripted_beats_random() {
+    let eval = |policy: &str| -> Value {
+        let out = ok(&pursuit(&[
+            "eval",
+            "--config",
+            "configs/paper-4v2-inward.toml",
+            "--policy",
+            policy,
+            "--strategy",
+            "straight",
+            "--episodes",
+            "100",
+            "--seed",
+            "1",
+        ]));
+        serde_json::from_str(out.trim()).unwrap()
+    };
+    let (scripted, random) = (eval("scripted"), eval("random"));
+    for key in [
+        "episodes",
+        "strategy",
+        "capture_rate",
+        "success_rate",
+        "failure_rate",
+        "truncated_rate",
+        "mean_steps_to_success",
+        "collisions_per_episode",
+    ] {
+        assert!(scripted.get(key).is_some(), "eval line lacks {key}");
+    }
+    assert_eq!(scripted["episodes"], 100);
+    assert_eq!(scripted["strategy"], "straight");
+    let rate = |v: &Value, k: &str| v[k].as_f64().unwrap();
+    let total =
+        rate(&scripted, "success_rate") + rate(&scripted, "failure_rate") + rate(&scripted, "truncated_rate");
+    assert!((total - 1.0).abs() < 1e-9);
+    assert!(rate(&scripted, "success_rate") > 0.3, "scripted: {scripted}");
+    assert!(
+        rate(&scripted, "capture_rate") > rate(&random, "capture_rate") + 0.2,
+        "{scripted} vs {random}"
+    );
+}
+
+#[test]
+fn bench_env_prints_one_json_line() {
+    let out = ok(&pursuit(&[
+        "bench",
+        "env",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--envs",
+        "64",
+        "--steps",
+        "20",
+        "--threads",
+        "2",
+    ]));
+    let v: Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(
+        (v["envs"].as_u64(), v["steps"].as_u64(), v["threads"].as_u64()),
+        (Some(64), Some(20), Some(2))
+    );
+    let env_rate = v["env_steps_per_s"].as_f64().unwrap();
+    assert!(env_rate > 0.0);
+    assert!((v["agent_steps_per_s"].as_f64().unwrap() - 6.0 * env_rate).abs() < 1e-6 * env_rate);
+}
+
+#[test]
+fn bad_input_is_refused_by_name_and_earlier_output_survives() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("keep.jsonl");
+    std::fs::write(&out, "precious\n").unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[episode]\ndt = -1.0\n").unwrap();
+    let result = pursuit(&[
+        "rollout",
+        "--config",
+        bad.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!result.status.success());
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        stderr.contains("`episode.dt` = -1") && stderr.contains("bad.toml"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious\n");
+
+    std::fs::write(&bad, "[episode]\nstep_limit = 10\n").unwrap();
+    let result = pursuit(&["eval", "--config", bad.to_str().unwrap(), "--policy", "scripted"]);
+    assert!(String::from_utf8_lossy(&result.stderr).contains("step_limit"));
+
+    let result = pursuit(&[
+        "rollout",
+        "--config",
+        "configs/paper-2v2.toml",
+        "--policy",
+        "clever",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&result.stderr).contains("unknown policy `clever`"));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious\n");
+
+    let result = pursuit(&[
+        "eval",
+        "--config",
+        "configs/paper-2v2.toml",
+        "--policy",
+        "scripted",
+        "--strategy",
+        "zigzag",
+    ]);
+    assert!(String::from_utf8_lossy(&result.stderr).contains("unknown strategy `zigzag`"));
+    let result = pursuit(&[
+        "bench",
+        "env",
+        "--config",
+        "configs/paper-2v2.toml",
+        "--envs",
+        "0",
+    ]);
+    assert!(String::from_utf8_lossy(&result.stderr).contains("--envs must be at least 1, got 0"));
+    let no_partial = std::fs::read_dir(dir.path())
+        .unwrap()
+        .all(|e| !e.unwrap().file_name().to_string_lossy().ends_with(".partial"));
+    assert!(no_partial, "no partial files left behind");
+}
