@@ -1,0 +1,234 @@
+//! Training settings: the `[train]` section of a preset (Table 1 values where the paper gives
+//! them, documented defaults elsewhere, docs/training.md), validated with errors that name
+//! the key and the value.
+
+use crate::error::{LearnError, Result};
+use serde::{Deserialize, Serialize};
+
+/// Which learner to run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Algorithm {
+    /// MADDPG (eqs. 20-24).
+    #[serde(rename = "maddpg")]
+    Maddpg,
+    /// M3DDPG with MAAL (eqs. 25-28).
+    #[serde(rename = "m3ddpg")]
+    M3ddpg,
+}
+
+impl Algorithm {
+    /// Parses `maddpg` or `m3ddpg`.
+    pub fn parse(name: &str) -> Option<Self> {
+        match name {
+            "maddpg" => Some(Algorithm::Maddpg),
+            "m3ddpg" => Some(Algorithm::M3ddpg),
+            _ => None,
+        }
+    }
+
+    /// The name used on the command line and in run folders.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::Maddpg => "maddpg",
+            Algorithm::M3ddpg => "m3ddpg",
+        }
+    }
+}
+
+/// The `[train]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// Training rounds: episodes of environment interaction (Table 1: 3000).
+    pub episodes: u64,
+    /// Actor learning rate (Table 1: 0.005).
+    pub actor_lr: f64,
+    /// Critic learning rate (Table 1: 0.005).
+    pub critic_lr: f64,
+    /// Discount gamma (Table 1: 0.98).
+    pub gamma: f64,
+    /// Minibatch size (Table 1: 128).
+    pub batch_size: usize,
+    /// Hidden layer widths of actor and critic (paper: four layers, widths not given).
+    pub hidden: Vec<usize>,
+    /// Soft target update rate tau (eq. 24).
+    pub tau: f64,
+    /// Replay buffer capacity in transitions.
+    pub buffer_capacity: usize,
+    /// Environments stepped together while collecting.
+    pub envs: usize,
+    /// Env steps with uniformly random actions before the actors take over.
+    pub warmup_steps: u64,
+    /// Env steps (summed over the parallel envs) between update rounds.
+    pub update_every: u64,
+    /// Gradient steps (every agent's critic and actor) per update round.
+    pub gradient_steps: u64,
+    /// Exploration noise standard deviation at the start (normalised action units).
+    pub noise_std_start: f64,
+    /// Exploration noise standard deviation after the decay.
+    pub noise_std_end: f64,
+    /// Episodes over which the noise decays linearly from start to end.
+    pub noise_decay_episodes: u64,
+    /// Global gradient-norm clip per network (0 disables).
+    pub max_grad_norm: f64,
+    /// Weight of the actor's action penalty mean(mu^2) (keeps tanh out of saturation).
+    pub action_l2: f64,
+    /// MAAL step size alpha for other agents of the same side (M3DDPG only).
+    pub maal_alpha_teammate: f64,
+    /// MAAL step size alpha for agents of the other side (M3DDPG only).
+    pub maal_alpha_opponent: f64,
+    /// Write a checkpoint every this many episodes (0: only at the end).
+    pub checkpoint_every: u64,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            episodes: 3000,
+            actor_lr: 0.005,
+            critic_lr: 0.005,
+            gamma: 0.98,
+            batch_size: 128,
+            hidden: vec![64, 64],
+            tau: 0.01,
+            buffer_capacity: 100_000,
+            envs: 8,
+            warmup_steps: 2_000,
+            update_every: 16,
+            gradient_steps: 1,
+            noise_std_start: 0.4,
+            noise_std_end: 0.05,
+            noise_decay_episodes: 2000,
+            max_grad_norm: 0.5,
+            action_l2: 1e-3,
+            maal_alpha_teammate: 0.01,
+            maal_alpha_opponent: 0.1,
+            checkpoint_every: 500,
+        }
+    }
+}
+
+impl TrainConfig {
+    /// Parses a `[train]` table and validates it.
+    pub fn from_table(table: toml::Table) -> Result<Self> {
+        let cfg: TrainConfig = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| LearnError::Parse(format!("[train]: {e}")))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// The noise standard deviation after `episode` finished episodes.
+    pub fn noise_std(&self, episode: u64) -> f64 {
+        if self.noise_decay_episodes == 0 {
+            return self.noise_std_end;
+        }
+        let t = (episode as f64 / self.noise_decay_episodes as f64).min(1.0);
+        self.noise_std_start + t * (self.noise_std_end - self.noise_std_start)
+    }
+
+    /// Checks every value; the first problem is returned with its key and value.
+    pub fn validate(&self) -> Result<()> {
+        let positive_int = |key: &str, v: u64| {
+            if v == 0 {
+                Err(LearnError::config(key, v, "must be at least 1"))
+            } else {
+                Ok(())
+            }
+        };
+        positive_int("train.episodes", self.episodes)?;
+        positive_int("train.batch_size", self.batch_size as u64)?;
+        positive_int("train.buffer_capacity", self.buffer_capacity as u64)?;
+        positive_int("train.envs", self.envs as u64)?;
+        positive_int("train.update_every", self.update_every)?;
+        positive_int("train.gradient_steps", self.gradient_steps)?;
+        if self.hidden.is_empty() || self.hidden.contains(&0) {
+            return Err(LearnError::config(
+                "train.hidden",
+                format!("{:?}", self.hidden),
+                "needs at least one hidden layer, each of positive width",
+            ));
+        }
+        let in_range = |key: &str, v: f64, lo: f64, hi: f64, lo_open: bool| {
+            let ok = v.is_finite() && v <= hi && if lo_open { v > lo } else { v >= lo };
+            if ok {
+                Ok(())
+            } else {
+                let open = if lo_open { "(" } else { "[" };
+                Err(LearnError::config(
+                    key,
+                    v,
+                    &format!("must be a finite number in {open}{lo}, {hi}]"),
+                ))
+            }
+        };
+        in_range("train.actor_lr", self.actor_lr, 0.0, 1.0, true)?;
+        in_range("train.critic_lr", self.critic_lr, 0.0, 1.0, true)?;
+        in_range("train.gamma", self.gamma, 0.0, 1.0, false)?;
+        in_range("train.tau", self.tau, 0.0, 1.0, true)?;
+        in_range("train.noise_std_start", self.noise_std_start, 0.0, 10.0, false)?;
+        in_range("train.noise_std_end", self.noise_std_end, 0.0, 10.0, false)?;
+        in_range("train.max_grad_norm", self.max_grad_norm, 0.0, f64::MAX, false)?;
+        in_range("train.action_l2", self.action_l2, 0.0, f64::MAX, false)?;
+        in_range(
+            "train.maal_alpha_teammate",
+            self.maal_alpha_teammate,
+            0.0,
+            2.0,
+            false,
+        )?;
+        in_range(
+            "train.maal_alpha_opponent",
+            self.maal_alpha_opponent,
+            0.0,
+            2.0,
+            false,
+        )?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<TrainConfig> {
+        TrainConfig::from_table(text.parse().unwrap())
+    }
+
+    #[test]
+    fn defaults_are_table_1() {
+        let cfg = TrainConfig::default();
+        assert_eq!((cfg.episodes, cfg.batch_size), (3000, 128));
+        assert_eq!((cfg.actor_lr, cfg.critic_lr, cfg.gamma), (0.005, 0.005, 0.98));
+        assert_eq!(parse("").unwrap(), cfg);
+    }
+
+    #[test]
+    fn bad_values_and_keys_are_named() {
+        for (text, needle) in [
+            ("gamma = 1.5", "`train.gamma` = 1.5"),
+            ("batch_size = 0", "`train.batch_size` = 0"),
+            ("tau = nan", "`train.tau` = NaN"),
+            ("hidden = []", "`train.hidden` = []"),
+            ("learning_rate = 0.1", "learning_rate"),
+        ] {
+            let msg = parse(text).unwrap_err().to_string();
+            assert!(msg.contains(needle), "{text}: {msg}");
+        }
+    }
+
+    #[test]
+    fn noise_decays_linearly_then_holds() {
+        let cfg = TrainConfig {
+            noise_std_start: 0.4,
+            noise_std_end: 0.1,
+            noise_decay_episodes: 100,
+            ..TrainConfig::default()
+        };
+        assert!((cfg.noise_std(0) - 0.4).abs() < 1e-12);
+        assert!((cfg.noise_std(50) - 0.25).abs() < 1e-12);
+        assert!((cfg.noise_std(100) - 0.1).abs() < 1e-12);
+        assert!((cfg.noise_std(1000) - 0.1).abs() < 1e-12);
+    }
+}

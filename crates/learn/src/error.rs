@@ -1,0 +1,106 @@
+//! Typed errors of the learners: bad training settings, unreadable or mismatched
+//! checkpoints and logs, and failures of the tensor library or the simulator.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// Everything that can go wrong while training, evaluating or loading.
+#[derive(Debug)]
+pub enum LearnError {
+    /// A `[train]` or `[pso]` value outside what the learner accepts.
+    Config {
+        /// Dotted key, e.g. `train.batch_size`.
+        key: String,
+        /// The value as written.
+        value: String,
+        /// What it must satisfy.
+        reason: String,
+    },
+    /// The training sections did not parse or named an unknown key.
+    Parse(String),
+    /// A checkpoint that cannot be used.
+    Checkpoint {
+        /// The file or folder.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A file could not be read or written.
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+    /// The tensor library failed.
+    Tensor(candle_core::Error),
+    /// The simulator refused something.
+    Sim(pursuit_sim::SimError),
+    /// The scenario config is invalid.
+    Scenario(pursuit_sim::ConfigError),
+}
+
+impl LearnError {
+    pub(crate) fn config(key: &str, value: impl fmt::Display, reason: &str) -> Self {
+        LearnError::Config {
+            key: key.to_string(),
+            value: value.to_string(),
+            reason: reason.to_string(),
+        }
+    }
+
+    pub(crate) fn checkpoint(path: impl Into<PathBuf>, reason: impl Into<String>) -> Self {
+        LearnError::Checkpoint {
+            path: path.into(),
+            reason: reason.into(),
+        }
+    }
+
+    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        LearnError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}
+
+impl fmt::Display for LearnError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LearnError::Config { key, value, reason } => {
+                write!(f, "invalid training config: `{key}` = {value}: {reason}")
+            }
+            LearnError::Parse(msg) => write!(f, "invalid training config: {msg}"),
+            LearnError::Checkpoint { path, reason } => {
+                write!(f, "cannot use checkpoint {}: {reason}", path.display())
+            }
+            LearnError::Io { path, source } => write!(f, "{}: {source}", path.display()),
+            LearnError::Tensor(e) => write!(f, "tensor error: {e}"),
+            LearnError::Sim(e) => write!(f, "{e}"),
+            LearnError::Scenario(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for LearnError {}
+
+impl From<candle_core::Error> for LearnError {
+    fn from(e: candle_core::Error) -> Self {
+        LearnError::Tensor(e)
+    }
+}
+
+impl From<pursuit_sim::SimError> for LearnError {
+    fn from(e: pursuit_sim::SimError) -> Self {
+        LearnError::Sim(e)
+    }
+}
+
+impl From<pursuit_sim::ConfigError> for LearnError {
+    fn from(e: pursuit_sim::ConfigError) -> Self {
+        LearnError::Scenario(e)
+    }
+}
+
+/// The learners' result type.
+pub type Result<T> = std::result::Result<T, LearnError>;

@@ -1,0 +1,18 @@
+//! `pursuit-learn`: MADDPG and M3DDPG (SPEC 7) for the pursuers of `pursuit-sim`, on candle
+//! (CPU). Data flows config -> environment -> learner -> run folder: the trainer collects
+//! transitions from a `VecEnv` into a replay buffer, updates the learner, and writes logs and
+//! checkpoints; evaluation loads the actors back.
+
+#![deny(missing_docs)]
+
+pub mod adam;
+pub mod config;
+pub mod error;
+pub mod m3ddpg;
+pub mod maddpg;
+pub mod network;
+pub mod replay;
+
+pub use config::{Algorithm, TrainConfig};
+pub use error::{LearnError, Result};
+pub use m3ddpg::{M3ddpg, UpdateStats};

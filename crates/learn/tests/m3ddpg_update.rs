@@ -1,0 +1,226 @@
+//! The M3DDPG update against its definition: the MAAL step has norm alpha and lowers Q to
+//! first order, critic targets bootstrap through truncation but not termination, an update
+//! lowers the critic loss, and MADDPG is the alpha = 0 case.
+
+use candle_core::{Device, Tensor};
+use pursuit_learn::m3ddpg::{critic_target, maal_actions, maal_perturbation, ACTION_DIM};
+use pursuit_learn::network::{matrix, Mlp, OutputActivation};
+use pursuit_learn::replay::{ReplayBuffer, TransitionLayout};
+use pursuit_learn::{Algorithm, M3ddpg, TrainConfig};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const N: usize = 3;
+const OBS: usize = 4;
+
+fn critic(seed: u64) -> Mlp {
+    // Hidden layers only, no tiny output layer: the test critic must have real curvature
+    // and gradients of size 1.
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let net = Mlp::new(
+        &[N * OBS + N * ACTION_DIM, 32, 1],
+        OutputActivation::Linear,
+        &mut rng,
+        &Device::Cpu,
+    )
+    .unwrap();
+    let scaled: Vec<f32> = net.flatten().unwrap().iter().map(|w| w * 300.0).collect();
+    net.unflatten(&scaled).unwrap();
+    net
+}
+
+fn random_matrix(rng: &mut ChaCha8Rng, rows: usize, cols: usize) -> Tensor {
+    let data: Vec<f32> = (0..rows * cols).map(|_| rng.random_range(-1.0..1.0)).collect();
+    matrix(&data, rows, cols, &Device::Cpu).unwrap()
+}
+
+fn q(net: &Mlp, state: &Tensor, actions: &Tensor) -> Vec<f32> {
+    net.forward(&Tensor::cat(&[state, actions], 1).unwrap(), false)
+        .unwrap()
+        .flatten_all()
+        .unwrap()
+        .to_vec1()
+        .unwrap()
+}
+
+#[test]
+fn maal_step_has_norm_alpha_per_agent_and_skips_self() {
+    let g = [3.0, 4.0, 0.0, -2.0, 1e-20, 0.0];
+    let eps = maal_perturbation(&g, &[0.1, 0.5, 0.3]);
+    assert!((eps[0] + 0.06).abs() < 1e-7 && (eps[1] + 0.08).abs() < 1e-7);
+    assert!((eps[2]).abs() < 1e-7 && (eps[3] - 0.5).abs() < 1e-7);
+    assert_eq!(
+        &eps[4..],
+        &[0.0, 0.0],
+        "a vanishing gradient gives no step, not NaN"
+    );
+    let eps = maal_perturbation(&g, &[0.0, 0.5, 0.3]);
+    assert_eq!(
+        &eps[..2],
+        &[0.0, 0.0],
+        "alpha 0 (the agent itself) is not perturbed"
+    );
+}
+
+#[test]
+fn maal_actions_lower_q_to_first_order() {
+    let net = critic(1);
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let rows = 64;
+    let state = random_matrix(&mut rng, rows, N * OBS);
+    let actions = random_matrix(&mut rng, rows, N * ACTION_DIM);
+    let alpha = [0.0f32, 1e-3, 1e-3];
+    let perturbed = maal_actions(&net, &state, &actions, &alpha).unwrap();
+    let (a, p) = (
+        actions.to_vec2::<f32>().unwrap(),
+        perturbed.to_vec2::<f32>().unwrap(),
+    );
+    for r in 0..rows {
+        assert_eq!(&a[r][..2], &p[r][..2], "own block untouched");
+        for j in 1..N {
+            let d: f32 = (0..2)
+                .map(|k| (p[r][2 * j + k] - a[r][2 * j + k]).powi(2))
+                .sum::<f32>()
+                .sqrt();
+            assert!((d - 1e-3).abs() < 1e-5, "row {r} agent {j}: step norm {d}");
+        }
+    }
+    let (before, after) = (q(&net, &state, &actions), q(&net, &state, &perturbed));
+    let lowered = before.iter().zip(&after).filter(|(b, a)| a < b).count();
+    assert!(
+        lowered >= rows * 9 / 10,
+        "Q lowered in only {lowered} of {rows} rows"
+    );
+    // First order: each row's drop matches sum_j alpha |g_j| over the perturbed agents.
+    let var = candle_core::Var::from_tensor(&actions).unwrap();
+    let qs = net
+        .forward(&Tensor::cat(&[&state, var.as_tensor()], 1).unwrap(), false)
+        .unwrap();
+    let g = qs
+        .sum_all()
+        .unwrap()
+        .backward()
+        .unwrap()
+        .get(var.as_tensor())
+        .unwrap()
+        .to_vec2::<f32>()
+        .unwrap();
+    for r in 0..rows {
+        let predicted: f32 = (1..N)
+            .map(|j| 1e-3 * (g[r][2 * j].powi(2) + g[r][2 * j + 1].powi(2)).sqrt())
+            .sum();
+        let drop = before[r] - after[r];
+        assert!(
+            (drop - predicted).abs() <= 0.05 * predicted + 1e-6,
+            "row {r}: drop {drop}, first order {predicted}"
+        );
+    }
+}
+
+#[test]
+fn critic_target_bootstraps_through_truncation_not_termination() {
+    let net = critic(3);
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let next_state = random_matrix(&mut rng, 1, N * OBS);
+    let next_state = Tensor::cat(&[&next_state, &next_state], 0).unwrap();
+    let next_actions = random_matrix(&mut rng, 1, N * ACTION_DIM);
+    let next_actions = Tensor::cat(&[&next_actions, &next_actions], 0).unwrap();
+    let reward = matrix(&[1.5, 1.5], 2, 1, &Device::Cpu).unwrap();
+    // Row 0 terminated, row 1 truncated (not terminated).
+    let not_terminated = matrix(&[0.0, 1.0], 2, 1, &Device::Cpu).unwrap();
+    for alpha in [[0.0f32, 0.0, 0.0], [0.0, 0.01, 0.01]] {
+        let y = critic_target(
+            &net,
+            &next_state,
+            &next_actions,
+            &reward,
+            &not_terminated,
+            0.9,
+            &alpha,
+        )
+        .unwrap()
+        .flatten_all()
+        .unwrap()
+        .to_vec1::<f32>()
+        .unwrap();
+        assert_eq!(y[0], 1.5, "no bootstrap after termination");
+        let star = maal_actions(&net, &next_state, &next_actions, &alpha).unwrap();
+        let q_next = q(&net, &next_state, &star)[1];
+        assert!(
+            (y[1] - (1.5 + 0.9 * q_next)).abs() < 1e-5,
+            "bootstrap after truncation"
+        );
+        assert!(q_next.abs() > 1e-3, "the test needs a non-zero Q");
+    }
+}
+
+fn filled_buffer(rng: &mut ChaCha8Rng) -> ReplayBuffer {
+    let layout = TransitionLayout {
+        state: N * OBS,
+        action: N * ACTION_DIM,
+        agents: N,
+    };
+    let mut buffer = ReplayBuffer::new(layout, 512);
+    for _ in 0..512 {
+        let s: Vec<f32> = (0..N * OBS).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let a: Vec<f32> = (0..N * ACTION_DIM).map(|_| rng.random_range(-1.0..1.0)).collect();
+        // A reward the critic can learn: it depends on the state and each agent's action.
+        let r: Vec<f32> = (0..N).map(|i| s[i * OBS] - a[2 * i] * 0.5).collect();
+        let s2: Vec<f32> = (0..N * OBS).map(|_| rng.random_range(-1.0..1.0)).collect();
+        buffer.push(&s, &a, &r, &s2, rng.random_bool(0.1), false);
+    }
+    buffer
+}
+
+#[test]
+fn updates_lower_the_critic_loss_for_both_algorithms() {
+    for algorithm in [Algorithm::Maddpg, Algorithm::M3ddpg] {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let buffer = filled_buffer(&mut rng);
+        let cfg = TrainConfig {
+            actor_lr: 1e-3,
+            critic_lr: 1e-3,
+            batch_size: 64,
+            ..TrainConfig::default()
+        };
+        let mut learner = M3ddpg::new(algorithm, &[0; N], OBS, &cfg, &mut rng).unwrap();
+        let mut losses = Vec::new();
+        for _ in 0..300 {
+            let batch = buffer.sample(64, &mut rng);
+            losses.push(learner.update(&batch).unwrap().critic_loss);
+        }
+        let early: f64 = losses[..20].iter().sum::<f64>() / 20.0;
+        let late: f64 = losses[280..].iter().sum::<f64>() / 20.0;
+        assert!(late < 0.5 * early, "{algorithm:?}: critic loss {early} -> {late}");
+    }
+}
+
+#[test]
+fn maddpg_has_no_perturbation_and_m3ddpg_uses_side_specific_alphas() {
+    let cfg = TrainConfig {
+        maal_alpha_teammate: 0.02,
+        maal_alpha_opponent: 0.2,
+        ..TrainConfig::default()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let maddpg = M3ddpg::new(Algorithm::Maddpg, &[0, 0, 1], OBS, &cfg, &mut rng).unwrap();
+    assert!(maddpg.alpha().iter().flatten().all(|&a| a == 0.0));
+    let m3 = M3ddpg::new(Algorithm::M3ddpg, &[0, 0, 1], OBS, &cfg, &mut rng).unwrap();
+    assert_eq!(m3.alpha()[0], vec![0.0, 0.02, 0.2]);
+    assert_eq!(m3.alpha()[2], vec![0.2, 0.2, 0.0]);
+}
+
+#[test]
+fn same_seed_same_learner_after_updates() {
+    let run = || {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let buffer = filled_buffer(&mut rng);
+        let mut learner =
+            M3ddpg::new(Algorithm::M3ddpg, &[0; N], OBS, &TrainConfig::default(), &mut rng).unwrap();
+        for _ in 0..5 {
+            learner.update(&buffer.sample(32, &mut rng)).unwrap();
+        }
+        learner.agents()[1].actor.flatten().unwrap()
+    };
+    assert_eq!(run(), run());
+}
