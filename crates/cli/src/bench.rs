@@ -3,6 +3,7 @@
 
 use crate::scenario_file;
 use anyhow::{Context, Result};
+use pursuit_learn::Algorithm;
 use pursuit_sim::VecEnv;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -50,5 +51,35 @@ pub fn env(config: &Path, envs: usize, steps: u64, threads: usize) -> Result<Env
         threads,
         env_steps_per_s: env_steps,
         agent_steps_per_s: env_steps * agents as f64,
+    })
+}
+
+/// The `bench train` line.
+#[derive(Serialize)]
+pub struct TrainBench {
+    algo: &'static str,
+    agents: usize,
+    batch: usize,
+    threads: usize,
+    ms_per_update: f64,
+}
+
+/// Times `updates` full updates of `algo` at the preset's batch size on `threads` threads.
+pub fn train(config: &Path, algo: &str, updates: usize, threads: usize) -> Result<TrainBench> {
+    let file = scenario_file::load(config)?;
+    let algorithm = Algorithm::parse(algo)
+        .with_context(|| format!("unknown algorithm `{algo}`: expected maddpg or m3ddpg"))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("cannot start the thread pool")?;
+    let ms = pool
+        .install(|| pursuit_learn::bench::ms_per_update(&file.scenario, &file.train, algorithm, updates))?;
+    Ok(TrainBench {
+        algo: algorithm.name(),
+        agents: file.scenario.n_pursuers(),
+        batch: file.train.batch_size,
+        threads,
+        ms_per_update: ms,
     })
 }

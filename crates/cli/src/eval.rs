@@ -2,6 +2,7 @@
 
 use crate::{baseline::baseline_policy, output_file::AtomicFile, scenario_file};
 use anyhow::{Context, Result};
+use pursuit_learn::ActorPolicy;
 use pursuit_sim::{
     derive_seed, run_episode, trajectory::TrajectoryWriter, EvalStats, Policy, PursuitEnv, ScenarioConfig,
     StrategyChoice,
@@ -79,4 +80,49 @@ pub fn run_baseline(
         seed,
         trajectories,
     )
+}
+
+/// The `eval --run` path: the deterministic actors of a trained run, on the run's own
+/// scenario or on `config` (which must have the same numbers of pursuers and evaders).
+pub fn run_trained(
+    dir: &Path,
+    member: Option<&str>,
+    config: Option<&Path>,
+    strategy: &str,
+    episodes: u64,
+    seed: u64,
+    trajectories: Option<&Path>,
+) -> Result<EvalStats> {
+    let strategy = parse_strategy(strategy)?;
+    let prefix = match member {
+        None => "learner".to_string(),
+        Some("best") => "swarm.best".to_string(),
+        Some(other) => anyhow::bail!("unknown --member `{other}`: expected best"),
+    };
+    let (mut policy, run, meta) = ActorPolicy::from_run(dir, &prefix)
+        .with_context(|| format!("cannot load the run in {}", dir.display()))?;
+    if member.is_some() && !meta.algorithm.starts_with("pso") {
+        anyhow::bail!(
+            "--member needs a PSO-M3DDPG run; {} is a {} run",
+            dir.display(),
+            meta.algorithm
+        );
+    }
+    let scenario = match config {
+        Some(path) => {
+            let file = scenario_file::load(path)?;
+            let (n, m) = (file.scenario.n_pursuers(), file.scenario.n_evaders());
+            if n != run.scenario.n_pursuers() || m != run.scenario.n_evaders() {
+                anyhow::bail!(
+                    "{} has {n} pursuers and {m} evaders; the run was trained with {} and {}",
+                    path.display(),
+                    run.scenario.n_pursuers(),
+                    run.scenario.n_evaders()
+                );
+            }
+            file.scenario
+        }
+        None => run.scenario,
+    };
+    evaluate(scenario, &mut policy, strategy, episodes, seed, trajectories)
 }

@@ -1,4 +1,4 @@
-//! The `pursuit` command: rollouts, evaluation and benchmarks of the multi-UAV
+//! The `pursuit` command: rollouts, training, evaluation and benchmarks of the multi-UAV
 //! pursuit-evasion game (SPEC.md). Parsing lives here; validated settings live in the crates.
 
 mod baseline;
@@ -7,9 +7,10 @@ mod eval;
 mod output_file;
 mod rollout;
 mod scenario_file;
+mod train;
 
 use anyhow::{ensure, Result};
-use clap::{Parser, Subcommand};
+use clap::{ArgGroup, Parser, Subcommand};
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -43,14 +44,43 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Train pursuers (MADDPG or M3DDPG) into a run folder, or resume a stopped run.
+    #[command(group(ArgGroup::new("start").required(true).args(["config", "resume"])))]
+    Train {
+        /// Preset TOML file (scenario plus [train]).
+        #[arg(long, requires_all = ["algo", "out"], conflicts_with = "resume")]
+        config: Option<PathBuf>,
+        /// `maddpg` or `m3ddpg`.
+        #[arg(long)]
+        algo: Option<String>,
+        /// Run seed: networks, exploration and episodes all derive from it.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Total training episodes (default: the preset's train.episodes).
+        #[arg(long)]
+        episodes: Option<u64>,
+        /// Run folder to create.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Continue the run in this folder from its last checkpoint.
+        #[arg(long)]
+        resume: Option<PathBuf>,
+    },
     /// Evaluate a policy against one evader strategy and print one JSON line of rates.
+    #[command(group(ArgGroup::new("who").required(true).args(["policy", "run"])))]
     Eval {
-        /// Scenario TOML file.
+        /// Scenario TOML file (required with --policy; with --run it replaces the run's own).
         #[arg(long)]
-        config: PathBuf,
+        config: Option<PathBuf>,
         /// Baseline policy: `random` or `scripted`.
+        #[arg(long, requires = "config")]
+        policy: Option<String>,
+        /// A run folder: evaluate its trained actors (no exploration noise).
         #[arg(long)]
-        policy: String,
+        run: Option<PathBuf>,
+        /// With a PSO-M3DDPG run, `best` evaluates the swarm's best member instead of the learner.
+        #[arg(long, requires = "run")]
+        member: Option<String>,
         /// `straight`, `curve`, `intelligent` or `mix`.
         #[arg(long, default_value = "mix")]
         strategy: String,
@@ -88,9 +118,40 @@ enum BenchCommand {
         #[arg(long)]
         threads: Option<usize>,
     },
+    /// Milliseconds per full learner update (every agent's critic and actor) on a filled buffer.
+    Train {
+        /// Preset TOML file (its [train] gives the batch size and network widths).
+        #[arg(long)]
+        config: PathBuf,
+        /// `maddpg` or `m3ddpg`.
+        #[arg(long, default_value = "m3ddpg")]
+        algo: String,
+        /// Timed updates.
+        #[arg(long, default_value_t = 200)]
+        updates: usize,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}
+
+fn all_cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// candle's matrix products spread over rayon threads on their own, which is slower for the
+/// small matrices here; parallelism comes one level up (environments, agents, swarm
+/// members). candle reads RAYON_NUM_THREADS on every product, so the global pool is built
+/// first with all cores and the variable then pins candle to one thread.
+fn configure_threads() {
+    let _ = rayon::ThreadPoolBuilder::new()
+        .num_threads(all_cores())
+        .build_global();
+    std::env::set_var("RAYON_NUM_THREADS", "1");
 }
 
 fn main() -> Result<()> {
+    configure_threads();
     match Cli::parse().command {
         Command::Rollout {
             config,
@@ -99,23 +160,57 @@ fn main() -> Result<()> {
             episodes,
             out,
         } => rollout::run(&config, &policy, seed, episodes, &out),
+        Command::Train {
+            config,
+            algo,
+            seed,
+            episodes,
+            out,
+            resume,
+        } => {
+            let request = match (config, resume) {
+                (_, Some(dir)) => train::TrainRequest::Resume(dir),
+                (Some(config), None) => train::TrainRequest::Fresh {
+                    config,
+                    algo: algo.expect("clap requires --algo with --config"),
+                    seed,
+                    out: out.expect("clap requires --out with --config"),
+                },
+                (None, None) => unreachable!("clap requires --config or --resume"),
+            };
+            train::run(request, episodes)
+        }
         Command::Eval {
             config,
             policy,
+            run,
+            member,
             strategy,
             episodes,
             seed,
             trajectories,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
-            let stats = eval::run_baseline(
-                &config,
-                &policy,
-                &strategy,
-                episodes,
-                seed,
-                trajectories.as_deref(),
-            )?;
+            let stats = match (policy, run) {
+                (Some(policy), None) => eval::run_baseline(
+                    config.as_deref().expect("clap requires --config with --policy"),
+                    &policy,
+                    &strategy,
+                    episodes,
+                    seed,
+                    trajectories.as_deref(),
+                )?,
+                (None, Some(run)) => eval::run_trained(
+                    &run,
+                    member.as_deref(),
+                    config.as_deref(),
+                    &strategy,
+                    episodes,
+                    seed,
+                    trajectories.as_deref(),
+                )?,
+                _ => anyhow::bail!("give exactly one of --policy and --run"),
+            };
             println!("{}", serde_json::to_string(&stats)?);
             Ok(())
         }
@@ -134,6 +229,22 @@ fn main() -> Result<()> {
                 threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
             ensure!(threads >= 1, "--threads must be at least 1, got {threads}");
             let result = bench::env(&config, envs, steps, threads)?;
+            println!("{}", serde_json::to_string(&result)?);
+            Ok(())
+        }
+        Command::Bench {
+            what:
+                BenchCommand::Train {
+                    config,
+                    algo,
+                    updates,
+                    threads,
+                },
+        } => {
+            ensure!(updates >= 1, "--updates must be at least 1, got {updates}");
+            let threads = threads.unwrap_or_else(all_cores);
+            ensure!(threads >= 1, "--threads must be at least 1, got {threads}");
+            let result = bench::train(&config, &algo, updates, threads)?;
             println!("{}", serde_json::to_string(&result)?);
             Ok(())
         }

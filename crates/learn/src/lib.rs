@@ -6,13 +6,23 @@
 #![deny(missing_docs)]
 
 pub mod adam;
+pub mod bench;
+pub mod checkpoint;
 pub mod config;
 pub mod error;
+pub mod logging;
 pub mod m3ddpg;
 pub mod maddpg;
 pub mod network;
+pub mod policy;
+pub mod pso;
 pub mod replay;
+pub mod run_config;
+pub mod trainer;
 
 pub use config::{Algorithm, TrainConfig};
 pub use error::{LearnError, Result};
 pub use m3ddpg::{M3ddpg, UpdateStats};
+pub use policy::ActorPolicy;
+pub use run_config::RunConfig;
+pub use trainer::{TrainSummary, Trainer};

@@ -75,13 +75,16 @@ impl Mlp {
     pub fn forward(&self, x: &Tensor, track: bool) -> candle_core::Result<Tensor> {
         let mut h = x.clone();
         let last = self.layers.len() - 1;
+        // The bias enters as ones (rows x 1) times b: its gradient is then a matrix product
+        // instead of candle's much slower reduction over the batch of a broadcast add.
+        let ones = Tensor::ones((x.dims()[0], 1), x.dtype(), x.device())?;
         for (k, layer) in self.layers.iter().enumerate() {
             let (w, b) = if track {
                 (layer.weight.as_tensor().clone(), layer.bias.as_tensor().clone())
             } else {
                 (layer.weight.as_tensor().detach(), layer.bias.as_tensor().detach())
             };
-            h = h.matmul(&w)?.broadcast_add(&b)?;
+            h = (h.matmul(&w)? + ones.matmul(&b)?)?;
             if k < last {
                 h = h.relu()?;
             }

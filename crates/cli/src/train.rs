@@ -1,0 +1,129 @@
+//! `pursuit train`: train pursuers on a preset with a progress bar, stop with Ctrl-C (a
+//! checkpoint is written), continue with `--resume`.
+
+use crate::scenario_file;
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use pursuit_learn::logging::EpisodeRow;
+use pursuit_learn::{Algorithm, TrainSummary, Trainer};
+use serde::Serialize;
+use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Episodes averaged in the progress display.
+const RECENT: usize = 100;
+
+/// What `train` was asked to do.
+pub enum TrainRequest {
+    /// A new run.
+    Fresh {
+        /// Preset file.
+        config: PathBuf,
+        /// `maddpg`, `m3ddpg`.
+        algo: String,
+        /// Run seed.
+        seed: u64,
+        /// Run folder.
+        out: PathBuf,
+    },
+    /// Continue the run in this folder.
+    Resume(PathBuf),
+}
+
+/// The line printed at the end.
+#[derive(Serialize)]
+struct Finished<'a> {
+    run: &'a Path,
+    episodes: u64,
+    env_steps: u64,
+    wall_s: f64,
+    env_steps_per_s: f64,
+    interrupted: bool,
+}
+
+/// Runs the request until the target episode count (or Ctrl-C).
+pub fn run(request: TrainRequest, episodes: Option<u64>) -> Result<()> {
+    let (mut trainer, dir) = match request {
+        TrainRequest::Fresh {
+            config,
+            algo,
+            seed,
+            out,
+        } => {
+            let run = scenario_file::load(&config)?;
+            let algorithm = match Algorithm::parse(&algo) {
+                Some(a) => a,
+                None => bail!("unknown algorithm `{algo}`: expected maddpg or m3ddpg"),
+            };
+            (Trainer::new(run, algorithm, seed, &out)?, out)
+        }
+        TrainRequest::Resume(dir) => (
+            Trainer::resume(&dir).with_context(|| format!("cannot resume the run in {}", dir.display()))?,
+            dir,
+        ),
+    };
+    let target = episodes.unwrap_or(trainer.config().train.episodes);
+    if target == 0 {
+        bail!("--episodes must be at least 1, got 0");
+    }
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
+            .context("cannot install the Ctrl-C handler")?;
+    }
+    let bar = ProgressBar::new(target);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} episodes [{elapsed_precise}] {msg}")
+            .expect("valid progress template"),
+    );
+    bar.set_position(trainer.episodes_done());
+    let mut recent: VecDeque<(f64, u32, u64)> = VecDeque::with_capacity(RECENT);
+    let evaders = trainer.config().scenario.n_evaders() as f64;
+    let started = std::time::Instant::now();
+    let first_steps = std::cell::Cell::new(None::<u64>);
+    let summary: TrainSummary = trainer.run(target, &stop, &mut |row: &EpisodeRow| {
+        if recent.len() == RECENT {
+            recent.pop_front();
+        }
+        recent.push_back((row.mean_reward, row.captures, row.env_steps));
+        let k = recent.len() as f64;
+        let reward = recent.iter().map(|r| r.0).sum::<f64>() / k;
+        let capture = recent.iter().map(|r| r.1 as f64).sum::<f64>() / (k * evaders);
+        let steps0 = *first_steps.get().get_or_insert(row.env_steps);
+        let rate = (row.env_steps - steps0) as f64 / started.elapsed().as_secs_f64().max(1e-9);
+        first_steps.set(Some(steps0));
+        bar.set_position(row.episode + 1);
+        bar.set_message(format!(
+            "{rate:.0} env-steps/s | reward {reward:.1} | capture {:.0}% (last {})",
+            100.0 * capture,
+            recent.len()
+        ));
+    })?;
+    bar.finish_and_clear();
+    let finished = Finished {
+        run: &dir,
+        episodes: summary.episodes,
+        env_steps: summary.env_steps,
+        wall_s: summary.wall_s,
+        env_steps_per_s: summary.env_steps_per_s,
+        interrupted: summary.interrupted,
+    };
+    eprintln!(
+        "{} {} episodes, {} env steps in {:.1} s ({:.0} env-steps/s); run folder {}",
+        if summary.interrupted {
+            "stopped after"
+        } else {
+            "trained"
+        },
+        summary.episodes,
+        summary.env_steps,
+        summary.wall_s,
+        summary.env_steps_per_s,
+        dir.display()
+    );
+    println!("{}", serde_json::to_string(&finished)?);
+    Ok(())
+}

@@ -1,0 +1,88 @@
+//! Timing full learner updates on a filled buffer (`pursuit bench train`).
+
+use crate::config::{Algorithm, TrainConfig};
+use crate::error::Result;
+use crate::m3ddpg::{M3ddpg, ACTION_DIM};
+use crate::replay::{Batch, ReplayBuffer, TransitionLayout};
+use pursuit_sim::{ScenarioConfig, VecEnv};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::time::Instant;
+
+/// Fills `buffer` with `transitions` transitions of uniformly random pursuers.
+pub fn fill_with_random_play(
+    buffer: &mut ReplayBuffer,
+    scenario: &ScenarioConfig,
+    transitions: usize,
+    seed: u64,
+) -> Result<()> {
+    let envs = 64.min(transitions.max(1));
+    let mut vec_env = VecEnv::new(scenario, envs, seed);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let n = vec_env.n();
+    let per_obs = n * vec_env.observation_dim();
+    let mut actions = vec![0.0f32; envs * n * ACTION_DIM];
+    let mut state = vec![0.0f32; envs * per_obs];
+    let mut pushed = 0;
+    while pushed < transitions {
+        for a in actions.iter_mut() {
+            *a = rng.random_range(-1.0..=1.0);
+        }
+        state.copy_from_slice(&vec_env.observations);
+        vec_env.step(&actions)?;
+        for b in 0..envs {
+            if pushed == transitions {
+                break;
+            }
+            let done = vec_env.terminated[b] || vec_env.truncated[b];
+            let next = if done {
+                &vec_env.final_observations
+            } else {
+                &vec_env.observations
+            };
+            buffer.push(
+                &state[b * per_obs..(b + 1) * per_obs],
+                &actions[b * n * ACTION_DIM..(b + 1) * n * ACTION_DIM],
+                &vec_env.rewards[b * n..(b + 1) * n],
+                &next[b * per_obs..(b + 1) * per_obs],
+                vec_env.terminated[b],
+                vec_env.truncated[b],
+            );
+            pushed += 1;
+        }
+    }
+    Ok(())
+}
+
+/// Milliseconds per full update (every agent's critic and actor) at the preset's batch
+/// size, over `updates` updates after a few untimed ones; runs on rayon's current pool.
+pub fn ms_per_update(
+    scenario: &ScenarioConfig,
+    train: &TrainConfig,
+    algorithm: Algorithm,
+    updates: usize,
+) -> Result<f64> {
+    let n = scenario.n_pursuers();
+    let obs_dim = pursuit_sim::observation::observation_dim(scenario.n_evaders());
+    let layout = TransitionLayout {
+        state: n * obs_dim,
+        action: n * ACTION_DIM,
+        agents: n,
+    };
+    let fill = train.buffer_capacity.min(20_000).max(train.batch_size);
+    let mut buffer = ReplayBuffer::new(layout, fill);
+    fill_with_random_play(&mut buffer, scenario, fill, 0)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut learner = M3ddpg::new(algorithm, &vec![0; n], obs_dim, train, &mut rng)?;
+    let mut batch = Batch::default();
+    for _ in 0..5 {
+        buffer.sample_into(train.batch_size, &mut rng, &mut batch);
+        learner.update(&batch)?;
+    }
+    let start = Instant::now();
+    for _ in 0..updates {
+        buffer.sample_into(train.batch_size, &mut rng, &mut batch);
+        learner.update(&batch)?;
+    }
+    Ok(start.elapsed().as_secs_f64() * 1e3 / updates.max(1) as f64)
+}

@@ -1,0 +1,301 @@
+//! Checkpoints: every network and optimiser state in `networks.safetensors` plus
+//! `meta.json` (format version, algorithm, progress, config, random state), written into
+//! `checkpoint.partial/` and swapped in by renames, so that a kill at any moment leaves the
+//! last good checkpoint readable (`checkpoint/`, or `checkpoint.old/` mid-swap).
+
+use crate::adam::Adam;
+use crate::config::Algorithm;
+use crate::error::{LearnError, Result};
+use crate::m3ddpg::M3ddpg;
+use crate::network::Mlp;
+use candle_core::{Device, Tensor};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// The checkpoint format's version.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// A ChaCha8 generator's position, enough to continue its stream exactly.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RngState {
+    /// The 32-byte seed, hex.
+    pub seed: String,
+    /// The stream number.
+    pub stream: u64,
+    /// The word position, decimal (a u128).
+    pub word_pos: String,
+}
+
+impl RngState {
+    /// The state of `rng`.
+    pub fn of(rng: &ChaCha8Rng) -> Self {
+        RngState {
+            seed: rng.get_seed().iter().map(|b| format!("{b:02x}")).collect(),
+            stream: rng.get_stream(),
+            word_pos: rng.get_word_pos().to_string(),
+        }
+    }
+
+    /// A generator at this state.
+    pub fn restore(&self) -> Option<ChaCha8Rng> {
+        use rand::SeedableRng;
+        if self.seed.len() != 64 {
+            return None;
+        }
+        let mut seed = [0u8; 32];
+        for (k, byte) in seed.iter_mut().enumerate() {
+            *byte = u8::from_str_radix(&self.seed[2 * k..2 * k + 2], 16).ok()?;
+        }
+        let mut rng = ChaCha8Rng::from_seed(seed);
+        rng.set_stream(self.stream);
+        rng.set_word_pos(self.word_pos.parse().ok()?);
+        Some(rng)
+    }
+}
+
+/// `meta.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CheckpointMeta {
+    /// [`FORMAT_VERSION`] of the writer.
+    pub format_version: u32,
+    /// The algorithm, as named on the command line (`maddpg`, `m3ddpg`, `pso-m3ddpg`).
+    pub algorithm: String,
+    /// Episodes finished.
+    pub episode: u64,
+    /// Env steps collected.
+    pub env_steps: u64,
+    /// Wall seconds spent so far.
+    pub wall_s: f64,
+    /// The run's seed.
+    pub seed: u64,
+    /// The resolved config file (scenario and training sections), TOML.
+    pub config: String,
+    /// Agents.
+    pub agents: usize,
+    /// Actor layer widths.
+    pub actor_widths: Vec<usize>,
+    /// Critic layer widths.
+    pub critic_widths: Vec<usize>,
+    /// Adam step counts: per agent (actor, critic).
+    pub adam_steps: Vec<(u64, u64)>,
+    /// Random state of the trainer.
+    pub rng: RngState,
+    /// Anything the algorithm keeps besides the learner (the PSO swarm's scalars).
+    #[serde(default)]
+    pub extra: serde_json::Value,
+}
+
+/// Tensors of a checkpoint by name.
+pub type TensorMap = HashMap<String, Tensor>;
+
+/// Adds a network's parameters under `prefix.`.
+pub fn put_network(map: &mut TensorMap, prefix: &str, net: &Mlp) -> Result<()> {
+    for (name, var) in net.var_names().into_iter().zip(net.vars()) {
+        map.insert(format!("{prefix}.{name}"), var.as_tensor().copy()?);
+    }
+    Ok(())
+}
+
+/// Loads a network's parameters from `prefix.`, checking every shape.
+pub fn take_network(map: &TensorMap, prefix: &str, net: &Mlp, path: &Path) -> Result<()> {
+    for (name, var) in net.var_names().into_iter().zip(net.vars()) {
+        let key = format!("{prefix}.{name}");
+        let t = map
+            .get(&key)
+            .ok_or_else(|| LearnError::checkpoint(path, format!("tensor `{key}` is missing")))?;
+        if t.dims() != var.dims() {
+            return Err(LearnError::checkpoint(
+                path,
+                format!(
+                    "tensor `{key}` has shape {:?}, the config needs {:?}",
+                    t.dims(),
+                    var.dims()
+                ),
+            ));
+        }
+        var.set(t)?;
+    }
+    Ok(())
+}
+
+fn put_adam(map: &mut TensorMap, prefix: &str, adam: &Adam) -> Result<()> {
+    for (k, (m, v)) in adam.m.iter().zip(&adam.v).enumerate() {
+        map.insert(
+            format!("{prefix}.m{k}"),
+            Tensor::from_slice(m, m.len(), &Device::Cpu)?,
+        );
+        map.insert(
+            format!("{prefix}.v{k}"),
+            Tensor::from_slice(v, v.len(), &Device::Cpu)?,
+        );
+    }
+    Ok(())
+}
+
+fn take_adam(map: &TensorMap, prefix: &str, adam: &mut Adam, steps: u64, path: &Path) -> Result<()> {
+    for k in 0..adam.m.len() {
+        for (which, store) in [("m", &mut adam.m[k]), ("v", &mut adam.v[k])] {
+            let key = format!("{prefix}.{which}{k}");
+            let t = map
+                .get(&key)
+                .ok_or_else(|| LearnError::checkpoint(path, format!("tensor `{key}` is missing")))?;
+            let values = t.flatten_all()?.to_vec1::<f32>()?;
+            if values.len() != store.len() {
+                return Err(LearnError::checkpoint(
+                    path,
+                    format!(
+                        "tensor `{key}` has {} values, expected {}",
+                        values.len(),
+                        store.len()
+                    ),
+                ));
+            }
+            *store = values;
+        }
+    }
+    adam.t = steps;
+    Ok(())
+}
+
+/// Adds every network and optimiser of `learner` under `learner.agent{i}.*`.
+pub fn put_learner(map: &mut TensorMap, learner: &M3ddpg) -> Result<Vec<(u64, u64)>> {
+    let mut steps = Vec::new();
+    for (i, a) in learner.agents().iter().enumerate() {
+        let p = format!("learner.agent{i}");
+        put_network(map, &format!("{p}.actor"), &a.actor)?;
+        put_network(map, &format!("{p}.critic"), &a.critic)?;
+        put_network(map, &format!("{p}.target_actor"), &a.target_actor)?;
+        put_network(map, &format!("{p}.target_critic"), &a.target_critic)?;
+        put_adam(map, &format!("{p}.actor_opt"), &a.actor_opt)?;
+        put_adam(map, &format!("{p}.critic_opt"), &a.critic_opt)?;
+        steps.push((a.actor_opt.t, a.critic_opt.t));
+    }
+    Ok(steps)
+}
+
+/// Restores `learner` (built from the same config) from a checkpoint's tensors.
+pub fn take_learner(map: &TensorMap, meta: &CheckpointMeta, learner: &mut M3ddpg, path: &Path) -> Result<()> {
+    if meta.agents != learner.n() || meta.adam_steps.len() != learner.n() {
+        return Err(LearnError::checkpoint(
+            path,
+            format!("it holds {} agents, the config has {}", meta.agents, learner.n()),
+        ));
+    }
+    for (i, a) in learner.agents_mut().iter_mut().enumerate() {
+        let p = format!("learner.agent{i}");
+        take_network(map, &format!("{p}.actor"), &a.actor, path)?;
+        take_network(map, &format!("{p}.critic"), &a.critic, path)?;
+        take_network(map, &format!("{p}.target_actor"), &a.target_actor, path)?;
+        take_network(map, &format!("{p}.target_critic"), &a.target_critic, path)?;
+        let (actor_steps, critic_steps) = meta.adam_steps[i];
+        take_adam(
+            map,
+            &format!("{p}.actor_opt"),
+            &mut a.actor_opt,
+            actor_steps,
+            path,
+        )?;
+        take_adam(
+            map,
+            &format!("{p}.critic_opt"),
+            &mut a.critic_opt,
+            critic_steps,
+            path,
+        )?;
+    }
+    Ok(())
+}
+
+/// The learner's actors only, as the evaluation needs them.
+pub fn take_actors(map: &TensorMap, prefix: &str, actors: &[Mlp], path: &Path) -> Result<()> {
+    for (i, actor) in actors.iter().enumerate() {
+        take_network(map, &format!("{prefix}.agent{i}.actor"), actor, path)?;
+    }
+    Ok(())
+}
+
+fn dir_of(run: &Path, suffix: &str) -> PathBuf {
+    run.join(format!("checkpoint{suffix}"))
+}
+
+/// Writes `tensors` and `meta` as the run's checkpoint, replacing the previous one only
+/// once the new one is complete.
+pub fn save(run: &Path, tensors: &TensorMap, meta: &CheckpointMeta) -> Result<()> {
+    let (current, partial, old) = (dir_of(run, ""), dir_of(run, ".partial"), dir_of(run, ".old"));
+    if partial.exists() {
+        std::fs::remove_dir_all(&partial).map_err(|e| LearnError::io(&partial, e))?;
+    }
+    std::fs::create_dir_all(&partial).map_err(|e| LearnError::io(&partial, e))?;
+    let networks = partial.join("networks.safetensors");
+    candle_core::safetensors::save(tensors, &networks)?;
+    let meta_path = partial.join("meta.json");
+    let text = serde_json::to_string_pretty(meta).expect("meta serialises");
+    std::fs::write(&meta_path, text).map_err(|e| LearnError::io(&meta_path, e))?;
+    for f in [&networks, &meta_path] {
+        std::fs::File::open(f)
+            .and_then(|h| h.sync_all())
+            .map_err(|e| LearnError::io(f, e))?;
+    }
+    if old.exists() {
+        std::fs::remove_dir_all(&old).map_err(|e| LearnError::io(&old, e))?;
+    }
+    if current.exists() {
+        std::fs::rename(&current, &old).map_err(|e| LearnError::io(&current, e))?;
+    }
+    std::fs::rename(&partial, &current).map_err(|e| LearnError::io(&partial, e))?;
+    if old.exists() {
+        std::fs::remove_dir_all(&old).map_err(|e| LearnError::io(&old, e))?;
+    }
+    Ok(())
+}
+
+/// Reads the run's last good checkpoint; a missing, truncated or unreadable one is an error
+/// naming the file.
+pub fn load(run: &Path) -> Result<(TensorMap, CheckpointMeta, PathBuf)> {
+    let dir = [dir_of(run, ""), dir_of(run, ".old")]
+        .into_iter()
+        .find(|d| d.join("meta.json").exists() && d.join("networks.safetensors").exists())
+        .ok_or_else(|| {
+            LearnError::checkpoint(
+                run,
+                "no checkpoint/ folder with meta.json and networks.safetensors",
+            )
+        })?;
+    let meta_path = dir.join("meta.json");
+    let text = std::fs::read_to_string(&meta_path).map_err(|e| LearnError::io(&meta_path, e))?;
+    let meta: CheckpointMeta = serde_json::from_str(&text)
+        .map_err(|e| LearnError::checkpoint(&meta_path, format!("unreadable metadata: {e}")))?;
+    if meta.format_version != FORMAT_VERSION {
+        return Err(LearnError::checkpoint(
+            &meta_path,
+            format!(
+                "format version {} is not the supported {FORMAT_VERSION}",
+                meta.format_version
+            ),
+        ));
+    }
+    let networks = dir.join("networks.safetensors");
+    let tensors = candle_core::safetensors::load(&networks, &Device::Cpu).map_err(|e| {
+        LearnError::checkpoint(&networks, format!("truncated or corrupt safetensors file: {e}"))
+    })?;
+    Ok((tensors, meta, dir))
+}
+
+/// Checks that a checkpoint was written by `algorithm`.
+pub fn expect_algorithm(meta: &CheckpointMeta, algorithm: &str, path: &Path) -> Result<()> {
+    if meta.algorithm == algorithm {
+        Ok(())
+    } else {
+        Err(LearnError::checkpoint(
+            path,
+            format!("it was written by {}, not {algorithm}", meta.algorithm),
+        ))
+    }
+}
+
+/// The algorithm recorded in a checkpoint, when it is one of the two learners.
+pub fn learner_algorithm(meta: &CheckpointMeta) -> Option<Algorithm> {
+    Algorithm::parse(&meta.algorithm)
+}

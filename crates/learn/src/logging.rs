@@ -1,0 +1,129 @@
+//! Per-episode training logs: `episodes.jsonl` and `episodes.csv`, one row per episode, each
+//! row flushed as it is written so that a killed run keeps everything up to its last episode.
+
+use crate::error::{LearnError, Result};
+use serde::{Deserialize, Serialize};
+use std::fs::File;
+use std::io::{BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+
+/// One episode of training.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeRow {
+    /// Episode index, from 0.
+    pub episode: u64,
+    /// Env steps collected so far (all environments, this episode included).
+    pub env_steps: u64,
+    /// Mean over pursuers of their individual episode return (Fig. 16).
+    pub mean_reward: f64,
+    /// Sum over pursuers of their episode returns, the global reward (Fig. 16).
+    pub global_reward: f64,
+    /// Evaders captured in the episode.
+    pub captures: u32,
+    /// `success`, `failure` or `truncated`.
+    pub outcome: String,
+    /// Mean over all weights and biases of pursuer 0's actor (Fig. 15).
+    pub weight_mean: f64,
+    /// Variance over all weights and biases of pursuer 0's actor (Fig. 15).
+    pub weight_var: f64,
+    /// Mean critic loss of the updates since the previous row (null before the first update).
+    pub critic_loss: Option<f64>,
+    /// Mean actor loss of the updates since the previous row.
+    pub actor_loss: Option<f64>,
+    /// Seconds since the run started (accumulated over resumes).
+    pub wall_s: f64,
+    /// Which policy flew the episode: `learner` or, in PSO runs, `member-K`.
+    pub source: String,
+}
+
+const CSV_HEADER: &str =
+    "episode,env_steps,mean_reward,global_reward,captures,outcome,weight_mean,weight_var,critic_loss,actor_loss,wall_s,source";
+
+impl EpisodeRow {
+    fn csv_line(&self) -> String {
+        let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
+        format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            self.episode,
+            self.env_steps,
+            self.mean_reward,
+            self.global_reward,
+            self.captures,
+            self.outcome,
+            self.weight_mean,
+            self.weight_var,
+            opt(self.critic_loss),
+            opt(self.actor_loss),
+            self.wall_s,
+            self.source
+        )
+    }
+}
+
+/// Appends rows to both log files of a run folder.
+pub struct EpisodeLog {
+    jsonl: File,
+    csv: File,
+    jsonl_path: PathBuf,
+}
+
+impl EpisodeLog {
+    /// Starts fresh logs in `dir`.
+    pub fn create(dir: &Path) -> Result<Self> {
+        let jsonl_path = dir.join("episodes.jsonl");
+        let csv_path = dir.join("episodes.csv");
+        let jsonl = File::create(&jsonl_path).map_err(|e| LearnError::io(&jsonl_path, e))?;
+        let mut csv = File::create(&csv_path).map_err(|e| LearnError::io(&csv_path, e))?;
+        writeln!(csv, "{CSV_HEADER}").map_err(|e| LearnError::io(&csv_path, e))?;
+        Ok(EpisodeLog {
+            jsonl,
+            csv,
+            jsonl_path,
+        })
+    }
+
+    /// Reopens the logs of `dir` for a resumed run, keeping only the rows of the first
+    /// `episodes` episodes (later ones are flown again after the checkpoint).
+    pub fn resume(dir: &Path, episodes: u64) -> Result<Self> {
+        let kept: Vec<EpisodeRow> = read_rows(&dir.join("episodes.jsonl"))?
+            .into_iter()
+            .filter(|r| r.episode < episodes)
+            .collect();
+        let mut log = EpisodeLog::create(dir)?;
+        for row in &kept {
+            log.append(row)?;
+        }
+        Ok(log)
+    }
+
+    /// Writes one row to both files and flushes them.
+    pub fn append(&mut self, row: &EpisodeRow) -> Result<()> {
+        let line = serde_json::to_string(row).expect("rows serialise");
+        writeln!(self.jsonl, "{line}").map_err(|e| LearnError::io(&self.jsonl_path, e))?;
+        writeln!(self.csv, "{}", row.csv_line()).map_err(|e| LearnError::io(&self.jsonl_path, e))?;
+        self.jsonl
+            .flush()
+            .map_err(|e| LearnError::io(&self.jsonl_path, e))?;
+        self.csv.flush().map_err(|e| LearnError::io(&self.jsonl_path, e))
+    }
+}
+
+/// Reads `episodes.jsonl`; a malformed line is an error naming the file and line.
+pub fn read_rows(path: &Path) -> Result<Vec<EpisodeRow>> {
+    let file = File::open(path).map_err(|e| LearnError::io(path, e))?;
+    let mut rows = Vec::new();
+    for (k, line) in BufReader::new(file).lines().enumerate() {
+        let line = line.map_err(|e| LearnError::io(path, e))?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let row = serde_json::from_str(&line).map_err(|e| {
+            LearnError::io(
+                path,
+                std::io::Error::new(std::io::ErrorKind::InvalidData, format!("line {}: {e}", k + 1)),
+            )
+        })?;
+        rows.push(row);
+    }
+    Ok(rows)
+}

@@ -1,0 +1,75 @@
+//! A whole preset file: the battlefield sections (for `pursuit-sim`) and the training
+//! sections (`[train]`, `[pso]`), parsed and validated together and written back resolved.
+
+use crate::config::TrainConfig;
+use crate::error::{LearnError, Result};
+use crate::pso::PsoConfig;
+use pursuit_sim::ScenarioConfig;
+
+/// A preset: scenario, training and swarm settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunConfig {
+    /// The battlefield.
+    pub scenario: ScenarioConfig,
+    /// `[train]` (defaults when absent).
+    pub train: TrainConfig,
+    /// `[pso]` (defaults when absent).
+    pub pso: PsoConfig,
+}
+
+impl RunConfig {
+    /// Parses and validates preset text; errors name the key and the value.
+    pub fn from_toml_str(text: &str) -> Result<Self> {
+        let mut table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| LearnError::Parse(e.to_string()))?;
+        let take = |table: &mut toml::Table, name: &str| -> Result<toml::Table> {
+            match table.remove(name) {
+                None => Ok(toml::Table::new()),
+                Some(toml::Value::Table(t)) => Ok(t),
+                Some(other) => Err(LearnError::config(name, other, "must be a table ([section])")),
+            }
+        };
+        let train = TrainConfig::from_table(take(&mut table, "train")?)?;
+        let pso = PsoConfig::from_table(take(&mut table, "pso")?)?;
+        let scenario = ScenarioConfig::from_toml_table(table)?;
+        Ok(RunConfig { scenario, train, pso })
+    }
+
+    /// The resolved preset as TOML (every value spelled out; parses back to `self`).
+    pub fn to_toml_string(&self) -> String {
+        let mut table = toml::Table::try_from(&self.scenario).expect("scenario serialises");
+        table.insert(
+            "train".into(),
+            toml::Value::try_from(&self.train).expect("train serialises"),
+        );
+        table.insert(
+            "pso".into(),
+            toml::Value::try_from(&self.pso).expect("pso serialises"),
+        );
+        toml::to_string(&table).expect("config serialises")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trips_and_defaults_missing_sections() {
+        let cfg = RunConfig::from_toml_str("[pursuers]\ncount = 3\n").unwrap();
+        assert_eq!(cfg.train, TrainConfig::default());
+        assert_eq!(cfg.scenario.n_pursuers(), 3);
+        assert_eq!(RunConfig::from_toml_str(&cfg.to_toml_string()).unwrap(), cfg);
+    }
+
+    #[test]
+    fn errors_name_the_section_key() {
+        let msg = RunConfig::from_toml_str("[train]\nepisodes = 0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("`train.episodes` = 0"), "{msg}");
+        let msg = RunConfig::from_toml_str("train = 3\n").unwrap_err().to_string();
+        assert!(msg.contains("`train` = 3"), "{msg}");
+    }
+}
