@@ -94,7 +94,7 @@ impl Default for TrainConfig {
             buffer_capacity: 100_000,
             envs: 8,
             warmup_steps: 2_000,
-            update_every: 16,
+            update_every: 4,
             gradient_steps: 1,
             noise_std_start: 0.4,
             noise_std_end: 0.05,

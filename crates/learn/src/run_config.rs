@@ -64,6 +64,16 @@ mod tests {
     }
 
     #[test]
+    fn presets_carry_the_default_training_sections() {
+        for name in ["paper-2v2", "paper-4v2", "paper-2v2-inward", "paper-4v2-inward"] {
+            let path = format!("{}/../../configs/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+            let cfg = RunConfig::from_toml_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+            assert_eq!(cfg.train, TrainConfig::default(), "{name}");
+            assert_eq!(cfg.pso, PsoConfig::default(), "{name}");
+        }
+    }
+
+    #[test]
     fn errors_name_the_section_key() {
         let msg = RunConfig::from_toml_str("[train]\nepisodes = 0\n")
             .unwrap_err()

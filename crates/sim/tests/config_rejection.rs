@@ -3,9 +3,16 @@
 
 use pursuit_sim::{ConfigError, ScenarioConfig};
 
+/// A preset's scenario sections (its `[train]` and `[pso]` belong to the learners).
 fn preset(name: &str) -> String {
-    std::fs::read_to_string(format!("{}/../../configs/{name}", env!("CARGO_MANIFEST_DIR")))
+    let path = format!("{}/../../configs/{name}", env!("CARGO_MANIFEST_DIR"));
+    let mut table: toml::Table = std::fs::read_to_string(path)
         .expect("preset exists")
+        .parse()
+        .unwrap();
+    table.remove("train");
+    table.remove("pso");
+    toml::to_string(&table).unwrap()
 }
 
 fn rejected(text: &str) -> String {

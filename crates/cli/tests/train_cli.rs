@@ -1,0 +1,174 @@
+//! `pursuit train`, `eval --run` and `bench train` end to end on a tiny budget.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn pursuit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pursuit"))
+        .args(args)
+        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
+        .output()
+        .expect("pursuit runs")
+}
+
+fn ok(output: &Output) -> Value {
+    assert!(
+        output.status.success(),
+        "pursuit failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let stdout = String::from_utf8(output.stdout.clone()).unwrap();
+    serde_json::from_str(stdout.trim().lines().last().unwrap()).unwrap()
+}
+
+const SMOKE: &str = "crates/learn/tests/data/smoke-1v1.toml";
+
+#[test]
+fn train_writes_a_run_folder_that_eval_and_resume_use() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let run_s = run.to_str().unwrap();
+    let done = ok(&pursuit(&[
+        "train",
+        "--config",
+        SMOKE,
+        "--algo",
+        "maddpg",
+        "--seed",
+        "2",
+        "--episodes",
+        "30",
+        "--out",
+        run_s,
+    ]));
+    assert_eq!(done["episodes"], 30);
+    assert!(done["env_steps_per_s"].as_f64().unwrap() > 0.0 && done["wall_s"].as_f64().unwrap() > 0.0);
+    for file in [
+        "config.toml",
+        "episodes.jsonl",
+        "episodes.csv",
+        "checkpoint/meta.json",
+        "checkpoint/networks.safetensors",
+    ] {
+        assert!(run.join(file).exists(), "{file} missing");
+    }
+    let rows = std::fs::read_to_string(run.join("episodes.jsonl")).unwrap();
+    assert_eq!(rows.lines().count(), 30);
+    let first: Value = serde_json::from_str(rows.lines().next().unwrap()).unwrap();
+    for key in [
+        "episode",
+        "env_steps",
+        "mean_reward",
+        "global_reward",
+        "captures",
+        "outcome",
+        "weight_mean",
+        "weight_var",
+        "critic_loss",
+        "actor_loss",
+        "wall_s",
+    ] {
+        assert!(first.get(key).is_some(), "row lacks {key}");
+    }
+
+    let eval = ok(&pursuit(&[
+        "eval",
+        "--run",
+        run_s,
+        "--episodes",
+        "10",
+        "--strategy",
+        "straight",
+    ]));
+    assert_eq!(
+        (eval["episodes"].as_u64(), eval["strategy"].as_str()),
+        (Some(10), Some("straight"))
+    );
+
+    let resumed = ok(&pursuit(&["train", "--resume", run_s, "--episodes", "40"]));
+    assert_eq!(resumed["episodes"], 40);
+    assert_eq!(
+        std::fs::read_to_string(run.join("episodes.jsonl"))
+            .unwrap()
+            .lines()
+            .count(),
+        40
+    );
+
+    // Evaluating on a scenario of another shape is refused by name.
+    let bad = pursuit(&[
+        "eval",
+        "--run",
+        run_s,
+        "--config",
+        "configs/paper-4v2.toml",
+        "--episodes",
+        "2",
+    ]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr)
+        .contains("has 4 pursuers and 2 evaders; the run was trained with 1 and 1"));
+}
+
+#[test]
+fn train_refuses_bad_requests_clearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x");
+    let r = pursuit(&[
+        "train",
+        "--config",
+        SMOKE,
+        "--algo",
+        "dqn",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&r.stderr).contains("unknown algorithm `dqn`"));
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[train]\ngamma = 2.0\n").unwrap();
+    let r = pursuit(&[
+        "train",
+        "--config",
+        bad.to_str().unwrap(),
+        "--algo",
+        "m3ddpg",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        stderr.contains("`train.gamma` = 2") && stderr.contains("bad.toml"),
+        "{stderr}"
+    );
+    let r = pursuit(&["train", "--resume", dir.path().to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&r.stderr).contains("no checkpoint"));
+    let r = pursuit(&["eval", "--run", dir.path().to_str().unwrap()]);
+    assert!(String::from_utf8_lossy(&r.stderr).contains("no checkpoint"));
+}
+
+#[test]
+fn bench_train_prints_one_json_line() {
+    let v = ok(&pursuit(&[
+        "bench",
+        "train",
+        "--config",
+        SMOKE,
+        "--algo",
+        "m3ddpg",
+        "--updates",
+        "3",
+        "--threads",
+        "1",
+    ]));
+    assert_eq!(
+        (
+            v["algo"].as_str(),
+            v["agents"].as_u64(),
+            v["batch"].as_u64(),
+            v["threads"].as_u64()
+        ),
+        (Some("m3ddpg"), Some(1), Some(128), Some(1))
+    );
+    assert!(v["ms_per_update"].as_f64().unwrap() > 0.0);
+}

@@ -1,0 +1,159 @@
+//! Training end to end on tiny budgets: M3DDPG learns an easy chase, checkpoints round-trip
+//! to identical actions, runs resume, and bad checkpoints are refused with a clear message.
+
+use pursuit_learn::checkpoint;
+use pursuit_learn::{ActorPolicy, Algorithm, RunConfig, Trainer};
+use pursuit_sim::{derive_seed, run_episode, EvalStats, Policy, PursuitEnv, RandomPolicy, StrategyChoice};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+fn smoke_config() -> RunConfig {
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/smoke-1v1.toml")).unwrap();
+    RunConfig::from_toml_str(&text).unwrap()
+}
+
+fn evaluate(run: &RunConfig, policy: &mut dyn Policy, episodes: u64) -> EvalStats {
+    let mut scenario = run.scenario.clone();
+    scenario.evader_strategy.kind = StrategyChoice::Straight;
+    let mut env = PursuitEnv::new(scenario);
+    let summaries: Vec<_> = (0..episodes)
+        .map(|k| run_episode::<std::io::Sink>(&mut env, policy, derive_seed(99, k), k, None).unwrap())
+        .collect();
+    EvalStats::from_summaries(&summaries, 1, "straight")
+}
+
+fn train(run: RunConfig, algorithm: Algorithm, dir: &Path, episodes: u64) -> Trainer {
+    let mut trainer = Trainer::new(run, algorithm, 3, dir).unwrap();
+    trainer
+        .run(episodes, &AtomicBool::new(false), &mut |_| {})
+        .unwrap();
+    trainer
+}
+
+#[test]
+fn m3ddpg_learns_an_easy_chase() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = smoke_config();
+    train(run.clone(), Algorithm::M3ddpg, dir.path(), run.train.episodes);
+    let (mut learned, _, meta) = ActorPolicy::from_run(dir.path(), "learner").unwrap();
+    assert_eq!(meta.episode, 300);
+    let trained = evaluate(&run, &mut learned, 100);
+    let random = evaluate(&run, &mut RandomPolicy::new(ChaCha8Rng::seed_from_u64(0)), 100);
+    assert!(
+        random.capture_rate < 0.35,
+        "the task should not be easy by chance: {random:?}"
+    );
+    assert!(
+        trained.capture_rate >= 0.6,
+        "M3DDPG after 300 episodes: {trained:?}"
+    );
+}
+
+#[test]
+fn checkpoint_round_trip_gives_identical_actions() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut run = smoke_config();
+    run.train.warmup_steps = 100;
+    let trainer = train(run.clone(), Algorithm::M3ddpg, dir.path(), 20);
+    let (mut loaded, loaded_run, _) = ActorPolicy::from_run(dir.path(), "learner").unwrap();
+    assert_eq!(loaded_run, run);
+    let mut env = PursuitEnv::new(run.scenario.clone());
+    for seed in 0..20 {
+        let obs = env.reset(seed).concat();
+        let mut expected = vec![0.0; 2];
+        trainer.learner().act(&obs, 1, &mut expected).unwrap();
+        let mut got = vec![0.0; 2];
+        loaded.act(&env, &obs, &mut got);
+        assert_eq!(expected, got);
+    }
+}
+
+#[test]
+fn resume_continues_the_logs_and_the_episode_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut run = smoke_config();
+    run.train.warmup_steps = 100;
+    run.train.checkpoint_every = 10;
+    train(run, Algorithm::Maddpg, dir.path(), 25);
+    let (_, meta, _) = checkpoint::load(dir.path()).unwrap();
+    assert_eq!((meta.episode, meta.algorithm.as_str()), (25, "maddpg"));
+    let mut resumed = Trainer::resume(dir.path()).unwrap();
+    assert_eq!(resumed.episodes_done(), 25);
+    let summary = resumed.run(40, &AtomicBool::new(false), &mut |_| {}).unwrap();
+    assert_eq!(summary.episodes, 40);
+    let rows = pursuit_learn::logging::read_rows(&dir.path().join("episodes.jsonl")).unwrap();
+    let episodes: Vec<u64> = rows.iter().map(|r| r.episode).collect();
+    assert_eq!(episodes, (0..40).collect::<Vec<_>>());
+    assert!(rows.windows(2).all(|w| w[1].env_steps >= w[0].env_steps));
+    let csv = std::fs::read_to_string(dir.path().join("episodes.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 41);
+    assert!(csv.starts_with("episode,env_steps,mean_reward,global_reward,captures,outcome,weight_mean,weight_var,critic_loss,actor_loss,wall_s"));
+    // A fresh run into an existing run folder is refused.
+    let err = Trainer::new(smoke_config(), Algorithm::Maddpg, 0, dir.path())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("already holds a run"), "{err}");
+}
+
+#[test]
+fn stop_flag_ends_the_run_with_a_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut trainer = Trainer::new(smoke_config(), Algorithm::M3ddpg, 1, dir.path()).unwrap();
+    let summary = trainer.run(1000, &AtomicBool::new(true), &mut |_| {}).unwrap();
+    assert!(summary.interrupted);
+    let (_, meta, _) = checkpoint::load(dir.path()).unwrap();
+    assert_eq!(meta.episode, 0);
+}
+
+#[test]
+fn mismatched_truncated_or_half_swapped_checkpoints() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut run = smoke_config();
+    run.train.warmup_steps = 50;
+    train(run, Algorithm::M3ddpg, dir.path(), 5);
+    let ckpt = dir.path().join("checkpoint");
+
+    // A kill between the two renames of a save leaves only checkpoint.old: still readable.
+    std::fs::rename(&ckpt, dir.path().join("checkpoint.old")).unwrap();
+    std::fs::create_dir(dir.path().join("checkpoint.partial")).unwrap();
+    assert!(ActorPolicy::from_run(dir.path(), "learner").is_ok());
+    std::fs::rename(dir.path().join("checkpoint.old"), &ckpt).unwrap();
+
+    // Config that asks for other network widths.
+    let meta_path = ckpt.join("meta.json");
+    let original = std::fs::read_to_string(&meta_path).unwrap();
+    let widened = original.replace("hidden = [32, 32]", "hidden = [48, 32]");
+    assert_ne!(widened, original);
+    std::fs::write(&meta_path, &widened).unwrap();
+    let err = Trainer::resume(dir.path()).err().unwrap().to_string();
+    assert!(
+        err.contains("has shape") && err.contains("learner.agent0.actor.l0.weight"),
+        "{err}"
+    );
+    std::fs::write(&meta_path, &original).unwrap();
+
+    // A truncated tensor file.
+    let networks = ckpt.join("networks.safetensors");
+    let bytes = std::fs::read(&networks).unwrap();
+    std::fs::write(&networks, &bytes[..bytes.len() / 2]).unwrap();
+    let err = ActorPolicy::from_run(dir.path(), "learner")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("truncated or corrupt") && err.contains("networks.safetensors"),
+        "{err}"
+    );
+
+    // No checkpoint at all.
+    let empty = tempfile::tempdir().unwrap();
+    let err = ActorPolicy::from_run(empty.path(), "learner")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("no checkpoint"), "{err}");
+}
