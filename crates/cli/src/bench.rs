@@ -68,7 +68,7 @@ pub struct TrainBench {
 pub fn train(config: &Path, algo: &str, updates: usize, threads: usize) -> Result<TrainBench> {
     let file = scenario_file::load(config)?;
     let algorithm = Algorithm::parse(algo)
-        .with_context(|| format!("unknown algorithm `{algo}`: expected maddpg or m3ddpg"))?;
+        .with_context(|| format!("unknown algorithm `{algo}`: expected maddpg, m3ddpg or pso-m3ddpg"))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

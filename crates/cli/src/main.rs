@@ -44,13 +44,13 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Train pursuers (MADDPG or M3DDPG) into a run folder, or resume a stopped run.
+    /// Train pursuers (MADDPG, M3DDPG or PSO-M3DDPG) into a run folder, or resume a stopped run.
     #[command(group(ArgGroup::new("start").required(true).args(["config", "resume"])))]
     Train {
         /// Preset TOML file (scenario plus [train]).
         #[arg(long, requires_all = ["algo", "out"], conflicts_with = "resume")]
         config: Option<PathBuf>,
-        /// `maddpg` or `m3ddpg`.
+        /// `maddpg`, `m3ddpg` or `pso-m3ddpg`.
         #[arg(long)]
         algo: Option<String>,
         /// Run seed: networks, exploration and episodes all derive from it.
@@ -123,7 +123,7 @@ enum BenchCommand {
         /// Preset TOML file (its [train] gives the batch size and network widths).
         #[arg(long)]
         config: PathBuf,
-        /// `maddpg` or `m3ddpg`.
+        /// `maddpg`, `m3ddpg` or `pso-m3ddpg` (whose learner update is M3DDPG's).
         #[arg(long, default_value = "m3ddpg")]
         algo: String,
         /// Timed updates.

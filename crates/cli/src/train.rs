@@ -55,7 +55,7 @@ pub fn run(request: TrainRequest, episodes: Option<u64>) -> Result<()> {
             let run = scenario_file::load(&config)?;
             let algorithm = match Algorithm::parse(&algo) {
                 Some(a) => a,
-                None => bail!("unknown algorithm `{algo}`: expected maddpg or m3ddpg"),
+                None => bail!("unknown algorithm `{algo}`: expected maddpg, m3ddpg or pso-m3ddpg"),
             };
             (Trainer::new(run, algorithm, seed, &out)?, out)
         }

@@ -14,6 +14,9 @@ pub enum Algorithm {
     /// M3DDPG with MAAL (eqs. 25-28).
     #[serde(rename = "m3ddpg")]
     M3ddpg,
+    /// PSO-M3DDPG: a particle swarm of policies feeding an M3DDPG learner (SPEC 7).
+    #[serde(rename = "pso-m3ddpg")]
+    PsoM3ddpg,
 }
 
 impl Algorithm {
@@ -22,6 +25,7 @@ impl Algorithm {
         match name {
             "maddpg" => Some(Algorithm::Maddpg),
             "m3ddpg" => Some(Algorithm::M3ddpg),
+            "pso-m3ddpg" => Some(Algorithm::PsoM3ddpg),
             _ => None,
         }
     }
@@ -31,6 +35,7 @@ impl Algorithm {
         match self {
             Algorithm::Maddpg => "maddpg",
             Algorithm::M3ddpg => "m3ddpg",
+            Algorithm::PsoM3ddpg => "pso-m3ddpg",
         }
     }
 }

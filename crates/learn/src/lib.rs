@@ -16,6 +16,7 @@ pub mod maddpg;
 pub mod network;
 pub mod policy;
 pub mod pso;
+pub mod pso_m3ddpg;
 pub mod replay;
 pub mod run_config;
 pub mod trainer;

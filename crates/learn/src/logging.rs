@@ -127,3 +127,77 @@ pub fn read_rows(path: &Path) -> Result<Vec<EpisodeRow>> {
     }
     Ok(rows)
 }
+
+/// One generation of a PSO-M3DDPG run (`generations.jsonl`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GenerationRow {
+    /// Generation index, from 0.
+    pub generation: u64,
+    /// Training episodes (rounds) finished after this generation.
+    pub episodes: u64,
+    /// Env steps collected so far.
+    pub env_steps: u64,
+    /// Best fitness (global return) of this generation's members.
+    pub fitness_best: f64,
+    /// Mean fitness of this generation's members.
+    pub fitness_mean: f64,
+    /// Worst fitness of this generation's members.
+    pub fitness_worst: f64,
+    /// Global return of the learner's actors on one evaluation episode (not a training round).
+    pub learner_return: f64,
+    /// The member that flew the swarm's best episode so far.
+    pub global_best_member: usize,
+    /// The swarm's best fitness so far.
+    pub global_best_fitness: Option<f64>,
+    /// Mean PSO velocity norm over the members after the step.
+    pub velocity_norm: f64,
+    /// The elites of this generation, best first.
+    pub elites: Vec<usize>,
+    /// The member replaced by the learner's actors.
+    pub replaced_member: usize,
+}
+
+/// Appends rows to `generations.jsonl`.
+pub struct GenerationLog {
+    file: File,
+    path: PathBuf,
+}
+
+impl GenerationLog {
+    /// Starts a fresh `generations.jsonl` in `dir`.
+    pub fn create(dir: &Path) -> Result<Self> {
+        let path = dir.join("generations.jsonl");
+        let file = File::create(&path).map_err(|e| LearnError::io(&path, e))?;
+        Ok(GenerationLog { file, path })
+    }
+
+    /// Reopens it for a resumed run, keeping the first `generations` rows.
+    pub fn resume(dir: &Path, generations: u64) -> Result<Self> {
+        let path = dir.join("generations.jsonl");
+        let text = std::fs::read_to_string(&path).map_err(|e| LearnError::io(&path, e))?;
+        let mut kept = Vec::new();
+        for (k, line) in text.lines().filter(|l| !l.trim().is_empty()).enumerate() {
+            let row: GenerationRow = serde_json::from_str(line).map_err(|e| {
+                LearnError::io(
+                    &path,
+                    std::io::Error::new(std::io::ErrorKind::InvalidData, format!("line {}: {e}", k + 1)),
+                )
+            })?;
+            if row.generation < generations {
+                kept.push(row);
+            }
+        }
+        let mut log = GenerationLog::create(dir)?;
+        for row in &kept {
+            log.append(row)?;
+        }
+        Ok(log)
+    }
+
+    /// Writes one row and flushes.
+    pub fn append(&mut self, row: &GenerationRow) -> Result<()> {
+        let line = serde_json::to_string(row).expect("rows serialise");
+        writeln!(self.file, "{line}").map_err(|e| LearnError::io(&self.path, e))?;
+        self.file.flush().map_err(|e| LearnError::io(&self.path, e))
+    }
+}

@@ -105,14 +105,19 @@ impl M3ddpg {
                 critic,
             });
         }
+        // MADDPG is the alpha = 0 case; PSO-M3DDPG's learner is M3DDPG.
+        let maal = algorithm != Algorithm::Maddpg;
         let alpha = (0..n)
             .map(|i| {
                 (0..n)
-                    .map(|j| match algorithm {
-                        Algorithm::Maddpg => 0.0,
-                        Algorithm::M3ddpg if i == j => 0.0,
-                        Algorithm::M3ddpg if sides[i] == sides[j] => cfg.maal_alpha_teammate as f32,
-                        Algorithm::M3ddpg => cfg.maal_alpha_opponent as f32,
+                    .map(|j| {
+                        if !maal || i == j {
+                            0.0
+                        } else if sides[i] == sides[j] {
+                            cfg.maal_alpha_teammate as f32
+                        } else {
+                            cfg.maal_alpha_opponent as f32
+                        }
                     })
                     .collect()
             })

@@ -1,19 +1,23 @@
-//! The training loop of MADDPG and M3DDPG over a `VecEnv` (SPEC 7): warm-up with random
-//! actions, Gaussian exploration noise with a linear decay, an update round every k env
-//! steps, per-episode logs and checkpoints in the run folder, stop and resume.
+//! The training loop of all three algorithms (SPEC 7). MADDPG and M3DDPG collect from a
+//! `VecEnv` with Gaussian exploration noise (linear decay) after a warm-up of random steps;
+//! PSO-M3DDPG collects from its swarm, one episode per member per generation
+//! (`pso_m3ddpg.rs`). Either way every episode is a training round, transitions go into the
+//! replay buffer, the learner takes an update round every `update_every` env steps, and the
+//! run folder gets per-episode logs and checkpoints.
 //!
 //! Run folder: `config.toml` (the resolved preset), `episodes.jsonl`, `episodes.csv`,
-//! `checkpoint/` (see `checkpoint.rs`).
+//! `generations.jsonl` (PSO-M3DDPG), `checkpoint/` (see `checkpoint.rs`).
 
 use crate::checkpoint::{self, CheckpointMeta, RngState, TensorMap};
 use crate::config::Algorithm;
 use crate::error::{LearnError, Result};
-use crate::logging::{EpisodeLog, EpisodeRow};
+use crate::logging::{EpisodeLog, EpisodeRow, GenerationLog, GenerationRow};
 use crate::m3ddpg::{M3ddpg, ACTION_DIM};
+use crate::pso_m3ddpg::{self as pso, Swarm};
 use crate::replay::{Batch, ReplayBuffer, TransitionLayout};
 use crate::run_config::RunConfig;
 use pursuit_sim::{derive_seed, VecEnv};
-use rand::{Rng, SeedableRng};
+use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -41,6 +45,14 @@ pub fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
+/// The swarm of a PSO-M3DDPG run and its bookkeeping.
+struct SwarmRun {
+    swarm: Swarm,
+    actor_widths: Vec<usize>,
+    generation: u64,
+    log: GenerationLog,
+}
+
 /// A learner being trained in a run folder.
 pub struct Trainer {
     run: RunConfig,
@@ -48,10 +60,12 @@ pub struct Trainer {
     seed: u64,
     dir: PathBuf,
     learner: M3ddpg,
+    swarm: Option<SwarmRun>,
     buffer: ReplayBuffer,
     vec_env: VecEnv,
     rng: ChaCha8Rng,
     episodes_done: u64,
+    checkpointed_at: u64,
     env_steps: u64,
     wall_before: f64,
     log: EpisodeLog,
@@ -77,25 +91,44 @@ impl Trainer {
         let config_path = dir.join("config.toml");
         std::fs::write(&config_path, run.to_toml_string()).map_err(|e| LearnError::io(&config_path, e))?;
         let log = EpisodeLog::create(dir)?;
-        // Seeding: one stream for the networks, one for noise and sampling, and the VecEnv's
-        // episode seeds, all derived from the run's seed.
+        // Seeding: one stream for the networks (learner, then swarm), one for noise, PSO
+        // draws, sampling and member episode seeds, and the VecEnv's episode seeds, all
+        // derived from the run's seed.
         let mut init_rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 0));
         let rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 1));
         let learner = build_learner(&run, algorithm, &mut init_rng)?;
+        let swarm = match algorithm {
+            Algorithm::PsoM3ddpg => {
+                let widths = learner.agents()[0].actor.widths();
+                Some(SwarmRun {
+                    swarm: Swarm::new(run.pso.population, &widths, learner.n(), &mut init_rng)?,
+                    actor_widths: widths,
+                    generation: 0,
+                    log: GenerationLog::create(dir)?,
+                })
+            }
+            _ => None,
+        };
         Ok(Self::assemble(
-            run, algorithm, seed, dir, learner, rng, 0, 0, 0.0, log,
+            run,
+            algorithm,
+            seed,
+            dir,
+            learner,
+            swarm,
+            rng,
+            (0, 0, 0.0),
+            log,
         ))
     }
 
-    /// Continues the run in `dir` from its last checkpoint. The replay buffer starts empty
-    /// and the interrupted episodes are flown anew from fresh seeds.
+    /// Continues the run in `dir` from its last checkpoint: networks, optimisers, random
+    /// state and (PSO-M3DDPG) the whole swarm. The replay buffer starts empty and the
+    /// episodes after the checkpoint are flown anew.
     pub fn resume(dir: &Path) -> Result<Self> {
         let (tensors, meta, path) = checkpoint::load(dir)?;
-        let algorithm = checkpoint::learner_algorithm(&meta).ok_or_else(|| {
-            LearnError::checkpoint(
-                &path,
-                format!("algorithm `{}` is not maddpg or m3ddpg", meta.algorithm),
-            )
+        let algorithm = Algorithm::parse(&meta.algorithm).ok_or_else(|| {
+            LearnError::checkpoint(&path, format!("unknown algorithm `{}`", meta.algorithm))
         })?;
         let run = RunConfig::from_toml_str(&meta.config)?;
         let mut init_rng = ChaCha8Rng::seed_from_u64(0);
@@ -106,16 +139,29 @@ impl Trainer {
             .restore()
             .ok_or_else(|| LearnError::checkpoint(&path, "unreadable random state"))?;
         let log = EpisodeLog::resume(dir, meta.episode)?;
+        let swarm = match algorithm {
+            Algorithm::PsoM3ddpg => {
+                let widths = learner.agents()[0].actor.widths();
+                let swarm = checkpoint::take_swarm(&tensors, &meta, &path)?;
+                let generation = meta.extra["generation"].as_u64().unwrap_or(0);
+                Some(SwarmRun {
+                    swarm,
+                    actor_widths: widths,
+                    generation,
+                    log: GenerationLog::resume(dir, generation)?,
+                })
+            }
+            _ => None,
+        };
         Ok(Self::assemble(
             run,
             algorithm,
             meta.seed,
             dir,
             learner,
+            swarm,
             rng,
-            meta.episode,
-            meta.env_steps,
-            meta.wall_s,
+            (meta.episode, meta.env_steps, meta.wall_s),
             log,
         ))
     }
@@ -127,10 +173,9 @@ impl Trainer {
         seed: u64,
         dir: &Path,
         learner: M3ddpg,
+        swarm: Option<SwarmRun>,
         rng: ChaCha8Rng,
-        episodes_done: u64,
-        env_steps: u64,
-        wall_before: f64,
+        (episodes_done, env_steps, wall_before): (u64, u64, f64),
         log: EpisodeLog,
     ) -> Self {
         let n = run.scenario.n_pursuers();
@@ -157,8 +202,10 @@ impl Trainer {
             seed,
             dir: dir.to_path_buf(),
             learner,
+            swarm,
             rng,
             episodes_done,
+            checkpointed_at: episodes_done,
             env_steps,
             wall_before,
             log,
@@ -168,6 +215,11 @@ impl Trainer {
     /// The learner.
     pub fn learner(&self) -> &M3ddpg {
         &self.learner
+    }
+
+    /// The swarm of a PSO-M3DDPG run.
+    pub fn swarm(&self) -> Option<&Swarm> {
+        self.swarm.as_ref().map(|s| &s.swarm)
     }
 
     /// The resolved config.
@@ -190,72 +242,11 @@ impl Trainer {
     ) -> Result<TrainSummary> {
         let start = Instant::now();
         let steps_before = self.env_steps;
-        let train = self.run.train.clone();
-        let n = self.learner.n();
-        let per_obs = n * self.learner.obs_dim();
-        let envs = self.vec_env.batch();
         while self.episodes_done < target && !stop.load(Ordering::Relaxed) {
-            if self.env_steps < train.warmup_steps {
-                for a in self.actions.iter_mut() {
-                    *a = self.rng.random_range(-1.0..=1.0);
-                }
+            if self.swarm.is_some() {
+                self.generation(target, start, on_episode)?;
             } else {
-                self.learner
-                    .act(&self.vec_env.observations, envs, &mut self.actions)?;
-                let std = train.noise_std(self.episodes_done);
-                for a in self.actions.iter_mut() {
-                    *a = (*a as f64 + std * standard_normal(&mut self.rng)).clamp(-1.0, 1.0) as f32;
-                }
-            }
-            self.state.copy_from_slice(&self.vec_env.observations);
-            self.vec_env.step(&self.actions)?;
-            self.env_steps += envs as u64;
-            for b in 0..envs {
-                let terminated = self.vec_env.terminated[b];
-                let truncated = self.vec_env.truncated[b];
-                let next = if terminated || truncated {
-                    &self.vec_env.final_observations
-                } else {
-                    &self.vec_env.observations
-                };
-                self.buffer.push(
-                    &self.state[b * per_obs..(b + 1) * per_obs],
-                    &self.actions[b * n * ACTION_DIM..(b + 1) * n * ACTION_DIM],
-                    &self.vec_env.rewards[b * n..(b + 1) * n],
-                    &next[b * per_obs..(b + 1) * per_obs],
-                    terminated,
-                    truncated,
-                );
-                for i in 0..n {
-                    self.returns[b * n + i] += self.vec_env.rewards[b * n + i] as f64;
-                }
-                self.episode_captures[b] += self.vec_env.captures[b];
-                if (terminated || truncated) && self.episodes_done < target {
-                    let row = self.finish_episode(b, start)?;
-                    on_episode(&row);
-                    if train.checkpoint_every > 0
-                        && self.episodes_done % train.checkpoint_every == 0
-                        && self.episodes_done < target
-                    {
-                        self.save_checkpoint(start)?;
-                    }
-                } else if terminated || truncated {
-                    self.reset_episode_stats(b);
-                }
-            }
-            if self.env_steps >= train.warmup_steps && self.buffer.len() >= train.batch_size {
-                self.update_credit += envs as u64;
-                while self.update_credit >= train.update_every {
-                    self.update_credit -= train.update_every;
-                    for _ in 0..train.gradient_steps {
-                        self.buffer
-                            .sample_into(train.batch_size, &mut self.rng, &mut self.batch);
-                        let stats = self.learner.update(&self.batch)?;
-                        self.loss_sum.0 += stats.critic_loss;
-                        self.loss_sum.1 += stats.actor_loss;
-                        self.loss_sum.2 += 1;
-                    }
-                }
+                self.vector_step(target, start, on_episode)?;
             }
         }
         self.save_checkpoint(start)?;
@@ -269,15 +260,188 @@ impl Trainer {
         })
     }
 
-    fn reset_episode_stats(&mut self, b: usize) {
+    /// MADDPG / M3DDPG: one step of every environment with noisy actor actions.
+    fn vector_step(
+        &mut self,
+        target: u64,
+        start: Instant,
+        on_episode: &mut dyn FnMut(&EpisodeRow),
+    ) -> Result<()> {
+        let train = &self.run.train;
         let n = self.learner.n();
-        self.returns[b * n..(b + 1) * n].fill(0.0);
-        self.episode_captures[b] = 0;
+        let per_obs = n * self.learner.obs_dim();
+        let envs = self.vec_env.batch();
+        if self.env_steps < train.warmup_steps {
+            for a in self.actions.iter_mut() {
+                *a = self.rng.random_range(-1.0..=1.0);
+            }
+        } else {
+            self.learner
+                .act(&self.vec_env.observations, envs, &mut self.actions)?;
+            let std = train.noise_std(self.episodes_done);
+            for a in self.actions.iter_mut() {
+                *a = (*a as f64 + std * standard_normal(&mut self.rng)).clamp(-1.0, 1.0) as f32;
+            }
+        }
+        self.state.copy_from_slice(&self.vec_env.observations);
+        self.vec_env.step(&self.actions)?;
+        self.env_steps += envs as u64;
+        for b in 0..envs {
+            let terminated = self.vec_env.terminated[b];
+            let truncated = self.vec_env.truncated[b];
+            let next = if terminated || truncated {
+                &self.vec_env.final_observations
+            } else {
+                &self.vec_env.observations
+            };
+            self.buffer.push(
+                &self.state[b * per_obs..(b + 1) * per_obs],
+                &self.actions[b * n * ACTION_DIM..(b + 1) * n * ACTION_DIM],
+                &self.vec_env.rewards[b * n..(b + 1) * n],
+                &next[b * per_obs..(b + 1) * per_obs],
+                terminated,
+                truncated,
+            );
+            for i in 0..n {
+                self.returns[b * n + i] += self.vec_env.rewards[b * n + i] as f64;
+            }
+            self.episode_captures[b] += self.vec_env.captures[b];
+            if !(terminated || truncated) {
+                continue;
+            }
+            if self.episodes_done < target {
+                let returns = self.returns[b * n..(b + 1) * n].to_vec();
+                let outcome = self.vec_env.outcomes[b].name();
+                let row = self.log_episode(&returns, self.episode_captures[b], outcome, "learner", start)?;
+                on_episode(&row);
+                self.checkpoint_if_due(target, start)?;
+            }
+            self.returns[b * n..(b + 1) * n].fill(0.0);
+            self.episode_captures[b] = 0;
+        }
+        self.train_for(envs as u64)
     }
 
-    fn finish_episode(&mut self, b: usize, start: Instant) -> Result<EpisodeRow> {
+    /// PSO-M3DDPG: one generation of the swarm (see `pso_m3ddpg.rs`).
+    fn generation(
+        &mut self,
+        target: u64,
+        start: Instant,
+        on_episode: &mut dyn FnMut(&EpisodeRow),
+    ) -> Result<()> {
+        let s = self.swarm.as_mut().expect("generation needs a swarm");
+        let k = s.swarm.members.len();
+        let flying = k.min((target - self.episodes_done) as usize);
+        let seeds: Vec<u64> = (0..k).map(|_| self.rng.next_u64()).collect();
+        let learner_seed = self.rng.next_u64();
         let n = self.learner.n();
-        let returns = &self.returns[b * n..(b + 1) * n];
+        // Step 2: every member flies an episode, in parallel; only a final partial
+        // generation flies fewer.
+        let mut flown_swarm = s.swarm.clone();
+        flown_swarm.members.truncate(flying);
+        let flown = pso::fly_members(
+            &self.run.scenario,
+            &flown_swarm,
+            &s.actor_widths,
+            n,
+            &seeds[..flying],
+        )?;
+        let mut fitness = Vec::with_capacity(flying);
+        let mut steps = 0u64;
+        for (m, episode) in flown.iter().enumerate() {
+            let per_obs = self.learner.n() * self.learner.obs_dim();
+            for t in 0..episode.steps {
+                let last = t + 1 == episode.steps;
+                self.buffer.push(
+                    &episode.states[t * per_obs..(t + 1) * per_obs],
+                    &episode.actions[t * n * ACTION_DIM..(t + 1) * n * ACTION_DIM],
+                    &episode.rewards[t * n..(t + 1) * n],
+                    &episode.next_states[t * per_obs..(t + 1) * per_obs],
+                    last && episode.terminated,
+                    last && !episode.terminated,
+                );
+            }
+            self.env_steps += episode.steps as u64;
+            steps += episode.steps as u64;
+            fitness.push(episode.returns.iter().sum::<f64>());
+            let row = self.log_episode(
+                &episode.returns,
+                episode.captures,
+                episode.outcome,
+                &format!("member-{m}"),
+                start,
+            )?;
+            on_episode(&row);
+        }
+        let s = self.swarm.as_mut().expect("swarm present");
+        let mut all_fitness: Vec<f64> = s.swarm.members.iter().map(|m| m.fitness).collect();
+        all_fitness[..flying].copy_from_slice(&fitness);
+        s.swarm.record_fitness(&all_fitness);
+        if flying < k {
+            // The run ends inside this generation: no PSO step for members that did not fly.
+            return self.train_for(steps);
+        }
+        // Steps 3-4: elites kept, the others move.
+        let (elites, velocity_norm) = s.swarm.advance(&self.run.pso, &mut self.rng);
+        // Step 5: the learner trains in proportion to the env steps collected.
+        self.train_for(steps)?;
+        // Step 6: the learner's actors replace the worst non-elite member.
+        let theta = pso::learner_theta(&self.learner)?;
+        let s = self.swarm.as_mut().expect("swarm present");
+        let replaced = s.swarm.copy_in(theta, &elites);
+        // The learner's own return, on an episode that neither trains nor counts as a round.
+        let actors: Vec<_> = self.learner.agents().iter().map(|a| a.actor.clone()).collect();
+        let learner_episode = pso::fly_episode(&self.run.scenario, &actors, learner_seed)?;
+        let finite = |v: f64| v.is_finite().then_some(v);
+        let row = GenerationRow {
+            generation: s.generation,
+            episodes: self.episodes_done,
+            env_steps: self.env_steps,
+            fitness_best: fitness.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+            fitness_mean: fitness.iter().sum::<f64>() / fitness.len() as f64,
+            fitness_worst: fitness.iter().cloned().fold(f64::INFINITY, f64::min),
+            learner_return: learner_episode.returns.iter().sum(),
+            global_best_member: s.swarm.best_member,
+            global_best_fitness: finite(s.swarm.best_fitness),
+            velocity_norm,
+            elites,
+            replaced_member: replaced,
+        };
+        s.log.append(&row)?;
+        s.generation += 1;
+        self.checkpoint_if_due(target, start)
+    }
+
+    /// Adds `steps` env steps of update credit and takes the update rounds it buys.
+    fn train_for(&mut self, steps: u64) -> Result<()> {
+        let train = &self.run.train;
+        if self.env_steps < train.warmup_steps || self.buffer.len() < train.batch_size {
+            return Ok(());
+        }
+        self.update_credit += steps;
+        while self.update_credit >= train.update_every {
+            self.update_credit -= train.update_every;
+            for _ in 0..train.gradient_steps {
+                self.buffer
+                    .sample_into(train.batch_size, &mut self.rng, &mut self.batch);
+                let stats = self.learner.update(&self.batch)?;
+                self.loss_sum.0 += stats.critic_loss;
+                self.loss_sum.1 += stats.actor_loss;
+                self.loss_sum.2 += 1;
+            }
+        }
+        Ok(())
+    }
+
+    fn log_episode(
+        &mut self,
+        returns: &[f64],
+        captures: u32,
+        outcome: &str,
+        source: &str,
+        start: Instant,
+    ) -> Result<EpisodeRow> {
+        let n = returns.len();
         let global: f64 = returns.iter().sum();
         let (weight_mean, weight_var) = self.learner.agents()[0].actor.weight_stats()?;
         let (c, a, k) = self.loss_sum;
@@ -286,25 +450,48 @@ impl Trainer {
             env_steps: self.env_steps,
             mean_reward: global / n as f64,
             global_reward: global,
-            captures: self.episode_captures[b],
-            outcome: self.vec_env.outcomes[b].name().to_string(),
+            captures,
+            outcome: outcome.to_string(),
             weight_mean,
             weight_var,
             critic_loss: (k > 0).then(|| c / k as f64),
             actor_loss: (k > 0).then(|| a / k as f64),
             wall_s: self.wall_before + start.elapsed().as_secs_f64(),
-            source: "learner".to_string(),
+            source: source.to_string(),
         };
         self.loss_sum = (0.0, 0.0, 0);
         self.log.append(&row)?;
         self.episodes_done += 1;
-        self.reset_episode_stats(b);
         Ok(row)
     }
 
-    fn save_checkpoint(&self, start: Instant) -> Result<()> {
+    /// Saves when the episode count has crossed a multiple of `checkpoint_every` since the
+    /// last save (a PSO generation can cross one in the middle).
+    fn checkpoint_if_due(&mut self, target: u64, start: Instant) -> Result<()> {
+        let every = self.run.train.checkpoint_every;
+        if every > 0
+            && self.episodes_done < target
+            && self.episodes_done / every > self.checkpointed_at / every
+        {
+            self.save_checkpoint(start)?;
+        }
+        Ok(())
+    }
+
+    fn save_checkpoint(&mut self, start: Instant) -> Result<()> {
+        self.checkpointed_at = self.episodes_done;
         let mut tensors = TensorMap::new();
         let adam_steps = checkpoint::put_learner(&mut tensors, &self.learner)?;
+        let extra = match &self.swarm {
+            Some(s) => checkpoint::put_swarm(
+                &mut tensors,
+                &s.swarm,
+                &s.actor_widths,
+                self.learner.n(),
+                s.generation,
+            )?,
+            None => serde_json::Value::Null,
+        };
         let agent = &self.learner.agents()[0];
         let meta = CheckpointMeta {
             format_version: checkpoint::FORMAT_VERSION,
@@ -319,7 +506,7 @@ impl Trainer {
             critic_widths: agent.critic.widths(),
             adam_steps,
             rng: RngState::of(&self.rng),
-            extra: serde_json::Value::Null,
+            extra,
         };
         checkpoint::save(&self.dir, &tensors, &meta)
     }
