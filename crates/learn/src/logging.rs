@@ -110,6 +110,12 @@ impl EpisodeLog {
 
 /// Reads `episodes.jsonl`; a malformed line is an error naming the file and line.
 pub fn read_rows(path: &Path) -> Result<Vec<EpisodeRow>> {
+    read_jsonl(path)
+}
+
+/// Reads a JSON Lines file of `T`, skipping blank lines; a malformed line is an error naming
+/// the file and the line number.
+pub fn read_jsonl<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
     let file = File::open(path).map_err(|e| LearnError::io(path, e))?;
     let mut rows = Vec::new();
     for (k, line) in BufReader::new(file).lines().enumerate() {
@@ -173,20 +179,10 @@ impl GenerationLog {
 
     /// Reopens it for a resumed run, keeping the first `generations` rows.
     pub fn resume(dir: &Path, generations: u64) -> Result<Self> {
-        let path = dir.join("generations.jsonl");
-        let text = std::fs::read_to_string(&path).map_err(|e| LearnError::io(&path, e))?;
-        let mut kept = Vec::new();
-        for (k, line) in text.lines().filter(|l| !l.trim().is_empty()).enumerate() {
-            let row: GenerationRow = serde_json::from_str(line).map_err(|e| {
-                LearnError::io(
-                    &path,
-                    std::io::Error::new(std::io::ErrorKind::InvalidData, format!("line {}: {e}", k + 1)),
-                )
-            })?;
-            if row.generation < generations {
-                kept.push(row);
-            }
-        }
+        let kept: Vec<GenerationRow> = read_jsonl::<GenerationRow>(&dir.join("generations.jsonl"))?
+            .into_iter()
+            .filter(|r| r.generation < generations)
+            .collect();
         let mut log = GenerationLog::create(dir)?;
         for row in &kept {
             log.append(row)?;
