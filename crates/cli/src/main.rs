@@ -4,6 +4,7 @@
 mod baseline;
 mod bench;
 mod eval;
+mod figures;
 mod output_file;
 mod rollout;
 mod scenario_file;
@@ -94,6 +95,27 @@ enum Command {
         #[arg(long)]
         trajectories: Option<PathBuf>,
     },
+    /// Training curves (Figs. 15-16, capture rate) of one or more run folders, PNG and SVG.
+    Plot {
+        /// A run folder; repeat for several seeds or algorithms.
+        #[arg(long, required = true)]
+        run: Vec<PathBuf>,
+        /// Folder for the figures.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Trajectory pictures (Figs. 17-22) of a rollout or eval trajectory file, PNG and SVG.
+    Render {
+        /// A JSON Lines trajectory file (`rollout --out`, `eval --trajectories`).
+        #[arg(long)]
+        trajectories: PathBuf,
+        /// Only this episode (default: every episode in the file).
+        #[arg(long)]
+        episode: Option<u64>,
+        /// Folder for the pictures.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -180,6 +202,12 @@ fn main() -> Result<()> {
             };
             train::run(request, episodes)
         }
+        Command::Plot { run, out } => figures::plot(&run, &out),
+        Command::Render {
+            trajectories,
+            episode,
+            out,
+        } => figures::render(&trajectories, episode, &out),
         Command::Eval {
             config,
             policy,

@@ -1,0 +1,228 @@
+//! Training-curve figures: for every metric (rewards as in Fig. 16, actor weight mean and
+//! variance as in Fig. 15, capture rate) and both x axes (rounds, env steps), one PNG and one
+//! SVG. Runs of one algorithm are drawn as their mean with a min-max band (several seeds) or
+//! as the smoothed curve over its raw values drawn faintly (one seed); algorithms share the
+//! axes with a legend.
+
+use crate::error::{draw, Result};
+use crate::font::{ensure_registered, FAMILY};
+use crate::series::{combine, run_points, Axis, Metric, RunLog};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Episodes in the moving average of the smoothed curves.
+pub const SMOOTHING_WINDOW: usize = 50;
+/// Grid points of combined (multi-seed) curves.
+const GRID_POINTS: usize = 300;
+/// Figure size in pixels.
+pub const SIZE: (u32, u32) = (900, 540);
+
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+];
+
+/// One drawn curve: a label and its points (x, y, band low, band high).
+struct Curve {
+    label: String,
+    line: Vec<(f64, f64)>,
+    band: Option<Vec<(f64, f64, f64)>>,
+    raw: Vec<(f64, f64)>,
+}
+
+/// Draws every metric against both axes for `runs` into `out`; returns the files written.
+pub fn plot_runs(runs: &[RunLog], out: &Path) -> Result<Vec<PathBuf>> {
+    ensure_registered();
+    std::fs::create_dir_all(out).map_err(|e| draw(out, e))?;
+    let mut by_algorithm: BTreeMap<&str, Vec<&RunLog>> = BTreeMap::new();
+    for run in runs {
+        by_algorithm.entry(run.algorithm.as_str()).or_default().push(run);
+    }
+    let presets: Vec<&str> = {
+        let mut p: Vec<&str> = runs.iter().map(|r| r.preset.as_str()).collect();
+        p.sort();
+        p.dedup();
+        p
+    };
+    let mut seeds: Vec<String> = runs
+        .iter()
+        .filter_map(|r| r.seed.map(|s| s.to_string()))
+        .collect();
+    seeds.sort();
+    seeds.dedup();
+    let mut written = Vec::new();
+    for metric in Metric::ALL {
+        for axis in [Axis::Rounds, Axis::EnvSteps] {
+            let curves: Vec<Curve> = by_algorithm
+                .iter()
+                .map(|(algorithm, group)| {
+                    let per_run: Vec<_> = group
+                        .iter()
+                        .map(|r| run_points(r, metric, axis, SMOOTHING_WINDOW))
+                        .collect();
+                    if per_run.len() == 1 {
+                        Curve {
+                            label: algorithm.to_string(),
+                            line: per_run[0].iter().map(|p| (p.0, p.2)).collect(),
+                            band: None,
+                            raw: if metric.smoothed() {
+                                per_run[0].iter().map(|p| (p.0, p.1)).collect()
+                            } else {
+                                Vec::new()
+                            },
+                        }
+                    } else {
+                        let combined = combine(&per_run, GRID_POINTS);
+                        Curve {
+                            label: format!("{algorithm} (mean of {} runs, band min-max)", per_run.len()),
+                            line: combined.iter().map(|p| (p.0, p.1)).collect(),
+                            band: Some(combined.iter().map(|p| (p.0, p.2, p.3)).collect()),
+                            raw: Vec::new(),
+                        }
+                    }
+                })
+                .collect();
+            let title = format!(
+                "{} - {} vs {} (seeds {})",
+                presets.join(", "),
+                metric.label(),
+                axis.slug().replace('_', " "),
+                if seeds.is_empty() {
+                    "-".to_string()
+                } else {
+                    seeds.join(", ")
+                }
+            );
+            let stem = format!("{}_vs_{}", metric.slug(), axis.slug());
+            let png = out.join(format!("{stem}.png"));
+            let svg = out.join(format!("{stem}.svg"));
+            draw_curves(
+                BitMapBackend::new(&png, SIZE).into_drawing_area(),
+                &curves,
+                &title,
+                metric,
+                axis,
+            )
+            .map_err(|e| draw(&png, e))?;
+            draw_curves(
+                SVGBackend::new(&svg, SIZE).into_drawing_area(),
+                &curves,
+                &title,
+                metric,
+                axis,
+            )
+            .map_err(|e| draw(&svg, e))?;
+            written.push(png);
+            written.push(svg);
+        }
+    }
+    Ok(written)
+}
+
+/// The value range of the curves, padded by 5 %.
+fn extent(curves: &[Curve]) -> ((f64, f64), (f64, f64)) {
+    let mut xs = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut ys = (f64::INFINITY, f64::NEG_INFINITY);
+    for c in curves {
+        let band = c.band.iter().flatten().flat_map(|p| [(p.0, p.1), (p.0, p.2)]);
+        for (x, y) in c.line.iter().chain(&c.raw).copied().chain(band) {
+            xs = (xs.0.min(x), xs.1.max(x));
+            ys = (ys.0.min(y), ys.1.max(y));
+        }
+    }
+    if !xs.0.is_finite() {
+        return ((0.0, 1.0), (0.0, 1.0));
+    }
+    let pad = |(lo, hi): (f64, f64)| {
+        let d = if hi > lo {
+            (hi - lo) * 0.05
+        } else {
+            lo.abs().max(1.0) * 0.05
+        };
+        (lo - d, hi + d)
+    };
+    (if xs.1 > xs.0 { xs } else { pad(xs) }, pad(ys))
+}
+
+fn draw_curves<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    curves: &[Curve],
+    title: &str,
+    metric: Metric,
+    axis: Axis,
+) -> std::result::Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| e.to_string();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let ((x0, x1), (y0, y1)) = extent(curves);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FAMILY, 18))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(75)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc(axis.label())
+        .y_desc(metric.label())
+        .label_style((FAMILY, 13))
+        .axis_desc_style((FAMILY, 14))
+        .draw()
+        .map_err(|e| err(&e))?;
+    for (k, curve) in curves.iter().enumerate() {
+        let color = PALETTE[k % PALETTE.len()];
+        if !curve.raw.is_empty() {
+            chart
+                .draw_series(LineSeries::new(curve.raw.iter().copied(), color.mix(0.18)))
+                .map_err(|e| err(&e))?;
+        }
+        if let Some(band) = &curve.band {
+            let mut outline: Vec<(f64, f64)> = band.iter().map(|p| (p.0, p.2)).collect();
+            outline.extend(band.iter().rev().map(|p| (p.0, p.1)));
+            chart
+                .draw_series(std::iter::once(Polygon::new(outline, color.mix(0.2))))
+                .map_err(|e| err(&e))?;
+        }
+        chart
+            .draw_series(LineSeries::new(curve.line.iter().copied(), color.stroke_width(2)))
+            .map_err(|e| err(&e))?
+            .label(curve.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FAMILY, 13))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn extents_cover_every_point_with_a_five_percent_margin() {
+        let curve = Curve {
+            label: "a".into(),
+            line: vec![(0.0, 10.0), (100.0, 30.0)],
+            band: Some(vec![(0.0, 5.0, 12.0), (100.0, 25.0, 50.0)]),
+            raw: vec![(50.0, -10.0)],
+        };
+        let ((x0, x1), (y0, y1)) = extent(&[curve]);
+        assert_eq!((x0, x1), (0.0, 100.0));
+        assert!(
+            (y0 - (-10.0 - 3.0)).abs() < 1e-9 && (y1 - (50.0 + 3.0)).abs() < 1e-9,
+            "{y0} {y1}"
+        );
+    }
+}

@@ -1,0 +1,262 @@
+//! Trajectory pictures as in Figs. 17-22, from the rollout JSON Lines format: the field, every
+//! UAV's path (pursuers in blues, evaders in reds), start markers, capture points,
+//! out-of-bounds exits, and which pursuer hunts which evader. PNG and SVG.
+
+use crate::error::{draw, input, Result};
+use crate::font::{ensure_registered, FAMILY};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+/// One episode read back from a trajectory file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeTrace {
+    /// Episode index.
+    pub episode: u64,
+    /// Field width and height.
+    pub field: (f64, f64),
+    /// Capture radius.
+    pub capture_radius: f64,
+    /// Pursuer ids and their evaders' ids.
+    pub targets: Vec<(String, String)>,
+    /// Evader ids and strategies.
+    pub strategies: Vec<(String, String)>,
+    /// Per agent (pursuers then evaders, header order): id and its positions, one per step
+    /// record (t = 0, 1, ...).
+    pub paths: Vec<(String, Vec<(f64, f64)>)>,
+    /// (evader id, where it was caught).
+    pub captures: Vec<(String, (f64, f64))>,
+    /// (agent id, where it left the field).
+    pub exits: Vec<(String, (f64, f64))>,
+    /// `success`, `failure` or `truncated`.
+    pub outcome: String,
+}
+
+fn field<'a>(v: &'a Value, key: &str, path: &Path, line: usize) -> Result<&'a Value> {
+    v.get(key)
+        .ok_or_else(|| input(path, format!("line {line}: missing `{key}`")))
+}
+
+fn number(v: &Value, key: &str, path: &Path, line: usize) -> Result<f64> {
+    field(v, key, path, line)?
+        .as_f64()
+        .ok_or_else(|| input(path, format!("line {line}: `{key}` is not a number")))
+}
+
+/// Reads every episode of a trajectory file; a malformed or truncated line is an error
+/// naming the file and the line.
+pub fn read_trajectories(path: &Path) -> Result<Vec<EpisodeTrace>> {
+    let text = std::fs::read_to_string(path).map_err(|e| input(path, e))?;
+    let mut episodes = Vec::new();
+    let mut current: Option<EpisodeTrace> = None;
+    for (k, raw) in text.lines().enumerate() {
+        let line = k + 1;
+        if raw.trim().is_empty() {
+            continue;
+        }
+        let v: Value = serde_json::from_str(raw).map_err(|e| input(path, format!("line {line}: {e}")))?;
+        match v["kind"].as_str() {
+            Some("header") => {
+                let pursuers = field(&v, "pursuers", path, line)?
+                    .as_array()
+                    .cloned()
+                    .unwrap_or_default();
+                let evaders = field(&v, "evaders", path, line)?
+                    .as_array()
+                    .cloned()
+                    .unwrap_or_default();
+                let id = |a: &Value| a["id"].as_str().unwrap_or("?").to_string();
+                let mut paths: Vec<(String, Vec<(f64, f64)>)> =
+                    pursuers.iter().map(|p| (id(p), Vec::new())).collect();
+                paths.extend(evaders.iter().map(|e| (id(e), Vec::new())));
+                current = Some(EpisodeTrace {
+                    episode: field(&v, "episode", path, line)?.as_u64().unwrap_or(0),
+                    field: (
+                        number(&v, "width", path, line)?,
+                        number(&v, "height", path, line)?,
+                    ),
+                    capture_radius: number(&v, "capture_radius", path, line)?,
+                    targets: pursuers
+                        .iter()
+                        .map(|p| (id(p), p["target"].as_str().unwrap_or("?").to_string()))
+                        .collect(),
+                    strategies: evaders
+                        .iter()
+                        .map(|e| (id(e), e["strategy"].as_str().unwrap_or("?").to_string()))
+                        .collect(),
+                    paths,
+                    captures: Vec::new(),
+                    exits: Vec::new(),
+                    outcome: "unfinished".to_string(),
+                });
+            }
+            Some("step") => {
+                let ep = current
+                    .as_mut()
+                    .ok_or_else(|| input(path, format!("line {line}: step before any header")))?;
+                let agents = field(&v, "agents", path, line)?
+                    .as_array()
+                    .cloned()
+                    .unwrap_or_default();
+                let mut at = std::collections::HashMap::new();
+                for a in &agents {
+                    let id = a["id"].as_str().unwrap_or("?").to_string();
+                    let xy = (number(a, "x", path, line)?, number(a, "y", path, line)?);
+                    at.insert(id, xy);
+                }
+                for (id, points) in ep.paths.iter_mut() {
+                    let xy = at
+                        .get(id)
+                        .ok_or_else(|| input(path, format!("line {line}: agent {id} missing")))?;
+                    points.push(*xy);
+                }
+                for (list, key) in [(&mut ep.captures, "captured"), (&mut ep.exits, "out_of_bounds")] {
+                    for id in v[key].as_array().into_iter().flatten().filter_map(Value::as_str) {
+                        if let Some(xy) = at.get(id) {
+                            list.push((id.to_string(), *xy));
+                        }
+                    }
+                }
+            }
+            Some("end") => {
+                let mut ep = current
+                    .take()
+                    .ok_or_else(|| input(path, format!("line {line}: end before any header")))?;
+                ep.outcome = v["outcome"].as_str().unwrap_or("?").to_string();
+                episodes.push(ep);
+            }
+            other => return Err(input(path, format!("line {line}: unknown record kind {other:?}"))),
+        }
+    }
+    if let Some(ep) = current {
+        // A file cut short still shows what it has.
+        episodes.push(ep);
+    }
+    Ok(episodes)
+}
+
+const PURSUER_COLORS: [RGBColor; 4] = [
+    RGBColor(31, 119, 180),
+    RGBColor(23, 190, 207),
+    RGBColor(65, 68, 181),
+    RGBColor(100, 160, 230),
+];
+const EVADER_COLORS: [RGBColor; 4] = [
+    RGBColor(214, 39, 40),
+    RGBColor(255, 127, 14),
+    RGBColor(188, 40, 120),
+    RGBColor(230, 110, 90),
+];
+
+fn color_of(id: &str, index: usize) -> RGBColor {
+    if id.starts_with('p') {
+        PURSUER_COLORS[index % PURSUER_COLORS.len()]
+    } else {
+        EVADER_COLORS[index % EVADER_COLORS.len()]
+    }
+}
+
+/// Draws `episode` into `out/episode-E.png` and `.svg`; returns both paths.
+pub fn render_episode(episode: &EpisodeTrace, out: &Path) -> Result<Vec<PathBuf>> {
+    ensure_registered();
+    std::fs::create_dir_all(out).map_err(|e| draw(out, e))?;
+    let stem = format!("episode-{}", episode.episode);
+    let png = out.join(format!("{stem}.png"));
+    let svg = out.join(format!("{stem}.svg"));
+    draw_episode(BitMapBackend::new(&png, (720, 760)).into_drawing_area(), episode)
+        .map_err(|e| draw(&png, e))?;
+    draw_episode(SVGBackend::new(&svg, (720, 760)).into_drawing_area(), episode)
+        .map_err(|e| draw(&svg, e))?;
+    Ok(vec![png, svg])
+}
+
+fn draw_episode<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    ep: &EpisodeTrace,
+) -> std::result::Result<(), String> {
+    let err = |e: &dyn std::fmt::Display| e.to_string();
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let (w, h) = ep.field;
+    let hunts: Vec<String> = ep.targets.iter().map(|(p, e)| format!("{p}->{e}")).collect();
+    let title = format!("episode {} ({}): {}", ep.episode, ep.outcome, hunts.join(", "));
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FAMILY, 16))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .build_cartesian_2d(-0.05 * w..1.05 * w, -0.05 * h..1.05 * h)
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .label_style((FAMILY, 12))
+        .axis_desc_style((FAMILY, 13))
+        .draw()
+        .map_err(|e| err(&e))?;
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(0.0, 0.0), (w, h)],
+            BLACK.stroke_width(2),
+        )))
+        .map_err(|e| err(&e))?;
+    let (mut p_index, mut e_index) = (0, 0);
+    for (id, points) in &ep.paths {
+        let index = if id.starts_with('p') {
+            p_index += 1;
+            p_index - 1
+        } else {
+            e_index += 1;
+            e_index - 1
+        };
+        let color = color_of(id, index);
+        let label = match ep.targets.iter().find(|(p, _)| p == id) {
+            Some((_, target)) => format!("{id} (hunts {target})"),
+            None => {
+                let strategy = ep
+                    .strategies
+                    .iter()
+                    .find(|(e, _)| e == id)
+                    .map_or("?", |(_, s)| s.as_str());
+                format!("{id} ({strategy})")
+            }
+        };
+        chart
+            .draw_series(LineSeries::new(points.iter().copied(), color.stroke_width(2)))
+            .map_err(|e| err(&e))?
+            .label(label)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        if let Some(&start) = points.first() {
+            chart
+                .draw_series(std::iter::once(Circle::new(start, 5, color.filled())))
+                .map_err(|e| err(&e))?;
+        }
+    }
+    for (_, at) in &ep.captures {
+        chart
+            .draw_series(std::iter::once(Cross::new(*at, 8, BLACK.stroke_width(3))))
+            .map_err(|e| err(&e))?;
+        chart
+            .draw_series(std::iter::once(Circle::new(*at, 14, BLACK.stroke_width(1))))
+            .map_err(|e| err(&e))?;
+    }
+    for (_, at) in &ep.exits {
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new(
+                *at,
+                9,
+                RGBColor(120, 120, 120).filled(),
+            )))
+            .map_err(|e| err(&e))?;
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FAMILY, 12))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| err(&e))?;
+    root.present().map_err(|e| err(&e))
+}

@@ -1,0 +1,139 @@
+//! Figure content, not only files: a path per agent with one point per step record, the
+//! axis labels and titles, and clear errors for truncated inputs.
+
+use pursuit_viz::render::{read_trajectories, render_episode};
+use pursuit_viz::series::RunLog;
+use std::path::Path;
+
+/// A hand-written 1-vs-1 episode: 4 steps, the evader caught at the last.
+fn write_trajectory(path: &Path, truncate: bool) {
+    let mut lines = vec![
+        r#"{"kind":"header","version":1,"episode":0,"seed":5,"dt":1.0,"width":100.0,"height":80.0,"capture_radius":5.0,"detection_radius":10.0,"comm_range":50.0,"max_steps":10,"allocation_rule":"paper-eq4","pursuers":[{"id":"p0","speed_range":[1,2],"a_v_range":[-1,1],"a_alpha_range":[-0.5,0.5],"target":"e0","team":false}],"evaders":[{"id":"e0","speed_range":[1,2],"a_v_range":[-1,1],"a_alpha_range":[-0.5,0.5],"strategy":"straight"}],"advantage":[[1.0]]}"#.to_string(),
+    ];
+    for t in 0..=4 {
+        let captured = if t == 4 {
+            r#","captured":["e0"],"out_of_bounds":[]"#
+        } else if t > 0 {
+            r#","captured":[],"out_of_bounds":[]"#
+        } else {
+            ""
+        };
+        lines.push(format!(
+            r#"{{"kind":"step","t":{t},"agents":[{{"id":"p0","x":{},"y":10.0,"v":2.0,"heading":0.0,"active":true}},{{"id":"e0","x":{},"y":12.0,"v":1.0,"heading":0.0,"active":{}}}]{captured}}}"#,
+            10 + 10 * t,
+            60 + t,
+            t < 4
+        ));
+    }
+    lines.push(r#"{"kind":"end","episode":0,"outcome":"success","steps":4}"#.to_string());
+    let mut text = lines.join("\n");
+    if truncate {
+        text.truncate(text.len() - 30);
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+fn polyline_point_counts(svg: &str, stroke: &str) -> Vec<usize> {
+    svg.split("<polyline")
+        .skip(1)
+        .filter(|p| p.contains(&format!("stroke=\"{stroke}\"")) && p.contains("stroke-width=\"2\""))
+        .map(|p| {
+            let points = p.split("points=\"").nth(1).unwrap().split('"').next().unwrap();
+            points.split_whitespace().count()
+        })
+        .collect()
+}
+
+#[test]
+fn trajectory_picture_has_a_path_per_agent_with_every_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("t.jsonl");
+    write_trajectory(&file, false);
+    let episodes = read_trajectories(&file).unwrap();
+    assert_eq!(episodes.len(), 1);
+    assert_eq!(episodes[0].captures, vec![("e0".to_string(), (64.0, 12.0))]);
+    let written = render_episode(&episodes[0], dir.path()).unwrap();
+    assert!(written.iter().all(|p| p.exists()));
+    let svg = std::fs::read_to_string(dir.path().join("episode-0.svg")).unwrap();
+    // p0 in the first pursuer blue, e0 in the first evader red: 5 step records each (a
+    // legend sample has 2 points).
+    let p0 = polyline_point_counts(&svg, "#1F77B4");
+    let e0 = polyline_point_counts(&svg, "#D62728");
+    assert!(p0.contains(&5), "pursuer path points {p0:?}");
+    assert!(e0.contains(&5), "evader path points {e0:?}");
+    for text in [
+        "x (m)",
+        "y (m)",
+        "p0 (hunts e0)",
+        "e0 (straight)",
+        "episode 0 (success)",
+    ] {
+        assert!(svg.contains(text), "SVG lacks {text:?}");
+    }
+}
+
+#[test]
+fn truncated_trajectory_line_is_an_error_naming_the_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("t.jsonl");
+    write_trajectory(&file, true);
+    let err = read_trajectories(&file).unwrap_err().to_string();
+    assert!(err.contains("t.jsonl") && err.contains("line 7"), "{err}");
+}
+
+fn write_run(dir: &Path, rows: usize, broken_last: bool) {
+    std::fs::write(
+        dir.join("config.toml"),
+        "[pursuers]\ncount = 3\n[evaders]\ncount = 2\n",
+    )
+    .unwrap();
+    let mut text = String::new();
+    for k in 0..rows {
+        text.push_str(&format!(
+            "{{\"episode\":{k},\"env_steps\":{},\"mean_reward\":{k}.0,\"global_reward\":{},\"captures\":{},\"outcome\":\"failure\",\"weight_mean\":0.01,\"weight_var\":0.2,\"critic_loss\":null,\"actor_loss\":null,\"wall_s\":0.1,\"source\":\"learner\"}}\n",
+            50 * (k + 1),
+            3 * k,
+            k % 3
+        ));
+    }
+    if broken_last {
+        text.push_str("{\"episode\":99,\"env_st");
+    }
+    std::fs::write(dir.join("episodes.jsonl"), text).unwrap();
+}
+
+#[test]
+fn curves_of_a_hand_written_log_have_labels_and_every_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    write_run(dir.path(), 120, false);
+    let run = RunLog::read(dir.path()).unwrap();
+    assert_eq!(
+        (run.preset.as_str(), run.evaders, run.rows.len()),
+        ("3v2", 2, 120)
+    );
+    let out = dir.path().join("figs");
+    let written = pursuit_viz::curves::plot_runs(&[run.clone(), run], &out).unwrap();
+    assert_eq!(written.len(), 5 * 2 * 2, "5 metrics x 2 axes x (PNG, SVG)");
+    let svg = std::fs::read_to_string(out.join("mean_reward_vs_rounds.svg")).unwrap();
+    for text in [
+        "training round (episode)",
+        "mean individual reward per episode",
+        "3v2",
+        "mean of 2 runs",
+    ] {
+        assert!(svg.contains(text), "SVG lacks {text:?}");
+    }
+    let svg = std::fs::read_to_string(out.join("capture_rate_vs_env_steps.svg")).unwrap();
+    assert!(svg.contains("environment steps") && svg.contains("capture rate"));
+}
+
+#[test]
+fn truncated_log_line_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    write_run(dir.path(), 10, true);
+    let err = RunLog::read(dir.path()).unwrap_err().to_string();
+    assert!(err.contains("episodes.jsonl") && err.contains("line 11"), "{err}");
+    std::fs::remove_file(dir.path().join("config.toml")).unwrap();
+    let err = RunLog::read(dir.path()).unwrap_err().to_string();
+    assert!(err.contains("config.toml"), "{err}");
+}
