@@ -6,6 +6,7 @@ mod bench;
 mod eval;
 mod figures;
 mod output_file;
+mod report;
 mod rollout;
 mod scenario_file;
 mod train;
@@ -116,6 +117,24 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// One self-contained HTML report: figures, evaluation table, configs, animated replays.
+    Report {
+        /// A run folder; repeat for several seeds or algorithms.
+        #[arg(long, required = true)]
+        run: Vec<PathBuf>,
+        /// The HTML file to write (figures also go to FILE.figures/).
+        #[arg(long)]
+        out: PathBuf,
+        /// Evaluation episodes per run and strategy.
+        #[arg(long, default_value_t = 100)]
+        episodes: u64,
+        /// Evaluation seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// A line under the title (e.g. the budget and the command that made the runs).
+        #[arg(long, default_value = "")]
+        note: String,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -203,6 +222,16 @@ fn main() -> Result<()> {
             train::run(request, episodes)
         }
         Command::Plot { run, out } => figures::plot(&run, &out),
+        Command::Report {
+            run,
+            out,
+            episodes,
+            seed,
+            note,
+        } => {
+            ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
+            report::run(&run, &out, episodes, seed, &note)
+        }
         Command::Render {
             trajectories,
             episode,

@@ -8,6 +8,7 @@ pub mod curves;
 pub mod error;
 pub mod font;
 pub mod render;
+pub mod report;
 
 pub mod series;
 

@@ -1,0 +1,157 @@
+//! `pursuit report` end to end, the replay driven in a real headless Chromium: after a
+//! scripted advance (the page's `#step=N`), an agent's marker has moved and the step counter
+//! changed. A run folder with a truncated log line still gives a report that says so.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn pursuit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pursuit"))
+        .args(args)
+        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
+        .output()
+        .expect("pursuit runs")
+}
+
+fn ok(output: Output) -> String {
+    assert!(
+        output.status.success(),
+        "pursuit failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    String::from_utf8(output.stdout).unwrap()
+}
+
+/// Debian's Chromium, installed on first use when absent (the project installs what it needs).
+fn chromium() -> PathBuf {
+    let found = |p: &str| Path::new(p).exists().then(|| PathBuf::from(p));
+    if let Some(p) = found("/usr/bin/chromium") {
+        return p;
+    }
+    let _ = Command::new("apt-get").args(["update", "-qq"]).status();
+    let _ = Command::new("apt-get")
+        .args(["install", "-y", "-qq", "chromium"])
+        .env("DEBIAN_FRONTEND", "noninteractive")
+        .status();
+    found("/usr/bin/chromium")
+        .expect("Chromium is needed for the replay test and could not be installed with apt-get")
+}
+
+fn dump_dom(browser: &Path, url: &str, profile: &Path) -> String {
+    let out = Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(["--dump-dom", url])
+        .output()
+        .expect("chromium runs");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn attr<'a>(dom: &'a str, element_id: &str, name: &str) -> &'a str {
+    let at = dom
+        .find(&format!("id=\"{element_id}\""))
+        .unwrap_or_else(|| panic!("no element {element_id}"));
+    let tag_start = dom[..at].rfind('<').unwrap();
+    let tag = &dom[tag_start..tag_start + dom[tag_start..].find('>').unwrap()];
+    let key = format!("{name}=\"");
+    let v = tag
+        .find(&key)
+        .unwrap_or_else(|| panic!("{element_id} has no {name}: {tag}"))
+        + key.len();
+    &tag[v..v + tag[v..].find('"').unwrap()]
+}
+
+fn counter(dom: &str) -> &str {
+    let k = dom.find("class=\"step-counter\">").expect("a step counter") + "class=\"step-counter\">".len();
+    &dom[k..k + dom[k..].find('<').unwrap()]
+}
+
+const SMOKE: &str = "crates/learn/tests/data/smoke-1v1.toml";
+
+#[test]
+fn report_replay_advances_in_a_real_browser() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    ok(pursuit(&[
+        "train",
+        "--config",
+        SMOKE,
+        "--algo",
+        "m3ddpg",
+        "--episodes",
+        "12",
+        "--out",
+        run.to_str().unwrap(),
+    ]));
+    let html = dir.path().join("report.html");
+    ok(pursuit(&[
+        "report",
+        "--run",
+        run.to_str().unwrap(),
+        "--out",
+        html.to_str().unwrap(),
+        "--episodes",
+        "5",
+    ]));
+    let text = std::fs::read_to_string(&html).unwrap();
+    assert!(text.contains("<h2>Evaluation</h2>") && text.contains("scripted") && text.contains("random"));
+    assert!(text.contains("<svg") && !text.contains("src=\"http"));
+
+    let browser = chromium();
+    let url = |step: u32| format!("file://{}#step={step}", html.display());
+    let at0 = dump_dom(&browser, &url(0), &dir.path().join("profile0"));
+    let at3 = dump_dom(&browser, &url(3), &dir.path().join("profile3"));
+    assert!(counter(&at0).starts_with("step 0 /"), "{}", counter(&at0));
+    assert!(counter(&at3).starts_with("step 3 /"), "{}", counter(&at3));
+    let moved = (attr(&at0, "marker-0-p0", "cx"), attr(&at0, "marker-0-p0", "cy"))
+        != (attr(&at3, "marker-0-p0", "cx"), attr(&at3, "marker-0-p0", "cy"));
+    assert!(moved, "pursuer marker did not move between step 0 and step 3");
+}
+
+#[test]
+fn report_on_a_damaged_run_says_what_is_missing() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    ok(pursuit(&[
+        "train",
+        "--config",
+        SMOKE,
+        "--algo",
+        "maddpg",
+        "--episodes",
+        "5",
+        "--out",
+        run.to_str().unwrap(),
+    ]));
+    let log = run.join("episodes.jsonl");
+    let text = std::fs::read_to_string(&log).unwrap();
+    std::fs::write(&log, &text[..text.len() - 20]).unwrap();
+    let html = dir.path().join("report.html");
+    ok(pursuit(&[
+        "report",
+        "--run",
+        run.to_str().unwrap(),
+        "--run",
+        "/no/such/run",
+        "--out",
+        html.to_str().unwrap(),
+        "--episodes",
+        "2",
+    ]));
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(page.contains("<h2>Missing</h2>"));
+    assert!(
+        page.contains("episodes.jsonl") && page.contains("line 5"),
+        "the truncated line is named"
+    );
+    assert!(page.contains("/no/such/run"), "the missing run is named");
+}

@@ -1,0 +1,154 @@
+//! The self-contained HTML report: figures inlined as SVG, the evaluation table, the
+//! configs, and animated replays (inline SVG and script, `assets/replay.js`), with no
+//! network, external script or font. What could not be read is listed, not hidden.
+
+/// One row of the evaluation table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EvalRow {
+    /// Run or baseline, e.g. `m3ddpg (seed 1)` or `scripted`.
+    pub policy: String,
+    /// `straight`, `curve`, `intelligent` or `mix`.
+    pub strategy: String,
+    /// Fraction of episodes with every evader caught.
+    pub success_rate: f64,
+    /// Fraction of evaders caught.
+    pub capture_rate: f64,
+    /// Fraction of episodes ended by an exit.
+    pub failure_rate: f64,
+    /// Mean steps of successful episodes.
+    pub mean_steps_to_success: Option<f64>,
+}
+
+/// Everything a report shows.
+#[derive(Debug, Clone, Default)]
+pub struct Report {
+    /// Page title.
+    pub title: String,
+    /// A line under the title (budget, command).
+    pub subtitle: String,
+    /// (caption, SVG text) of each figure.
+    pub figures: Vec<(String, String)>,
+    /// The evaluation table.
+    pub eval: Vec<EvalRow>,
+    /// (name, TOML text) of each run's config.
+    pub configs: Vec<(String, String)>,
+    /// (caption, trajectory JSON Lines of one episode) of each replay.
+    pub replays: Vec<(String, String)>,
+    /// What could not be read, each a sentence naming the file.
+    pub missing: Vec<String>,
+}
+
+const REPLAY_SCRIPT: &str = include_str!("../assets/replay.js");
+
+const STYLE: &str = "body{font-family:sans-serif;margin:24px;max-width:1100px}\
+table{border-collapse:collapse}td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}\
+th{background:#eee}td:first-child,td:nth-child(2){text-align:left}\
+figure{margin:12px 0}figure svg{max-width:100%;height:auto}\
+.replay{display:inline-block;margin:10px;vertical-align:top;border:1px solid #ccc;padding:8px}\
+.marker.captured{fill:none;stroke:#000;stroke-width:3;r:9}.missing{color:#a00}pre{background:#f6f6f6;padding:8px;overflow:auto;max-height:300px}";
+
+/// Escapes text for HTML.
+pub fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// The report as one HTML document.
+pub fn render_html(report: &Report) -> String {
+    let mut h = String::new();
+    h.push_str("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">");
+    h.push_str(&format!(
+        "<title>{}</title><style>{STYLE}</style></head><body>\n",
+        escape(&report.title)
+    ));
+    h.push_str(&format!(
+        "<h1>{}</h1>\n<p>{}</p>\n",
+        escape(&report.title),
+        escape(&report.subtitle)
+    ));
+    if !report.missing.is_empty() {
+        h.push_str("<h2>Missing</h2><ul class=\"missing\">");
+        for m in &report.missing {
+            h.push_str(&format!("<li>{}</li>", escape(m)));
+        }
+        h.push_str("</ul>\n");
+    }
+    h.push_str("<h2>Evaluation</h2>\n<table><tr><th>policy</th><th>strategy</th><th>success</th><th>capture</th><th>failure</th><th>mean steps to success</th></tr>\n");
+    for r in &report.eval {
+        let steps = r
+            .mean_steps_to_success
+            .map_or("-".to_string(), |s| format!("{s:.1}"));
+        h.push_str(&format!(
+            "<tr><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{steps}</td></tr>\n",
+            escape(&r.policy),
+            escape(&r.strategy),
+            r.success_rate,
+            r.capture_rate,
+            r.failure_rate
+        ));
+    }
+    h.push_str("</table>\n");
+    if !report.replays.is_empty() {
+        h.push_str("<h2>Replays</h2>\n");
+        for (caption, jsonl) in &report.replays {
+            h.push_str(&format!(
+                "<div class=\"replay\"><div>{}</div><div class=\"replay-canvas\"></div>\
+<button class=\"play\">play</button> speed <select class=\"speed\"><option value=\"0.5\">0.5x</option><option value=\"1\" selected>1x</option><option value=\"4\">4x</option></select> \
+<input class=\"scrub\" type=\"range\" min=\"0\" value=\"0\"> <span class=\"step-counter\">step 0</span> <span class=\"events\"></span>\
+<script type=\"application/jsonl\">{}</script></div>\n",
+                escape(caption),
+                jsonl.replace("</", "<\\/")
+            ));
+        }
+    }
+    h.push_str("<h2>Figures</h2>\n");
+    for (caption, svg) in &report.figures {
+        let body = svg.find("<svg").map_or(svg.as_str(), |k| &svg[k..]);
+        h.push_str(&format!(
+            "<figure>{body}<figcaption>{}</figcaption></figure>\n",
+            escape(caption)
+        ));
+    }
+    h.push_str("<h2>Configs</h2>\n");
+    for (name, text) in &report.configs {
+        h.push_str(&format!("<h3>{}</h3><pre>{}</pre>\n", escape(name), escape(text)));
+    }
+    h.push_str(&format!("<script>{REPLAY_SCRIPT}</script>\n</body></html>\n"));
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn report_is_self_contained_and_lists_what_is_missing() {
+        let report = Report {
+            title: "t <1>".into(),
+            eval: vec![EvalRow {
+                policy: "scripted".into(),
+                strategy: "mix".into(),
+                success_rate: 0.25,
+                capture_rate: 0.5,
+                failure_rate: 0.75,
+                mean_steps_to_success: None,
+            }],
+            missing: vec!["runs/x/episodes.jsonl: line 3 is truncated".into()],
+            replays: vec![("ep".into(), "{\"kind\":\"end\",\"note\":\"</script>\"}".into())],
+            ..Report::default()
+        };
+        let html = render_html(&report);
+        assert!(html.contains("t &lt;1&gt;") && html.contains("<td>0.250</td>"));
+        assert!(html.contains("line 3 is truncated"));
+        assert!(
+            !html.contains("src=\"http") && !html.contains("<link"),
+            "no external resources"
+        );
+        assert!(
+            html.contains("<\\/script>"),
+            "embedded data cannot close its script tag"
+        );
+    }
+}
