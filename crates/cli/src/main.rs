@@ -7,6 +7,7 @@ mod eval;
 mod figures;
 mod output_file;
 mod report;
+mod reproduce;
 mod rollout;
 mod scenario_file;
 mod train;
@@ -135,6 +136,25 @@ enum Command {
         #[arg(long, default_value = "")]
         note: String,
     },
+    /// The paper's experiment: MADDPG, M3DDPG and PSO-M3DDPG for K seeds, evaluation,
+    /// trajectory pictures and the report, from one command.
+    Reproduce {
+        /// `paper-2v2`, `paper-4v2` (or their `-inward` variants).
+        #[arg(long)]
+        preset: String,
+        /// Seeds per algorithm (1..=K).
+        #[arg(long, default_value_t = 3)]
+        seeds: u64,
+        /// Training rounds per run (default: the preset's 3000).
+        #[arg(long)]
+        rounds: Option<u64>,
+        /// Evaluation episodes per run and strategy.
+        #[arg(long, default_value_t = 200)]
+        episodes: u64,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -222,6 +242,16 @@ fn main() -> Result<()> {
             train::run(request, episodes)
         }
         Command::Plot { run, out } => figures::plot(&run, &out),
+        Command::Reproduce {
+            preset,
+            seeds,
+            rounds,
+            episodes,
+            out,
+        } => {
+            ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
+            reproduce::run(&preset, seeds, rounds, episodes, &out)
+        }
         Command::Report {
             run,
             out,

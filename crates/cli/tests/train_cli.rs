@@ -172,3 +172,55 @@ fn bench_train_prints_one_json_line() {
     );
     assert!(v["ms_per_update"].as_f64().unwrap() > 0.0);
 }
+
+#[test]
+fn reproduce_trains_every_algorithm_renders_and_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("repro");
+    let r = pursuit(&[
+        "reproduce",
+        "--preset",
+        "paper-2v2",
+        "--seeds",
+        "1",
+        "--rounds",
+        "10",
+        "--episodes",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for algo in ["maddpg", "m3ddpg", "pso-m3ddpg"] {
+        assert!(
+            out.join(format!("runs/{algo}-s1/checkpoint/meta.json")).exists(),
+            "{algo} run missing"
+        );
+    }
+    for strategy in ["straight", "curve", "intelligent", "mix"] {
+        assert!(
+            out.join(format!("trajectories/{strategy}/episode-0.png"))
+                .exists(),
+            "{strategy} picture missing"
+        );
+    }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    for needle in [
+        "maddpg (seed 1",
+        "m3ddpg (seed 1",
+        "pso-m3ddpg (seed 1",
+        "scripted",
+        "random",
+        "pursuit reproduce --preset paper-2v2",
+    ] {
+        assert!(html.contains(needle), "report lacks {needle:?}");
+    }
+    let bad = pursuit(&[
+        "reproduce",
+        "--preset",
+        "paper-9v9",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown preset `paper-9v9`"));
+}

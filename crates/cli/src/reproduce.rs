@@ -1,0 +1,117 @@
+//! `pursuit reproduce`: the paper's experiment from one command. Trains MADDPG, M3DDPG and
+//! PSO-M3DDPG for K seeds on a shipped preset (runs in parallel over the cores), renders a
+//! trajectory of the first PSO-M3DDPG run against each evader strategy, and writes the
+//! report (which evaluates every run and the scripted and random baselines).
+
+use crate::{eval::evaluate, report};
+use anyhow::{bail, Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use pursuit_learn::{ActorPolicy, Algorithm, RunConfig, Trainer};
+use pursuit_sim::StrategyChoice;
+use pursuit_viz::render::{read_trajectories, render_episode};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// The presets `reproduce` knows, embedded so that it runs from any folder.
+fn preset_text(name: &str) -> Result<&'static str> {
+    Ok(match name {
+        "paper-2v2" => include_str!("../../../configs/paper-2v2.toml"),
+        "paper-4v2" => include_str!("../../../configs/paper-4v2.toml"),
+        "paper-2v2-inward" => include_str!("../../../configs/paper-2v2-inward.toml"),
+        "paper-4v2-inward" => include_str!("../../../configs/paper-4v2-inward.toml"),
+        other => bail!(
+            "unknown preset `{other}`: expected paper-2v2, paper-4v2, paper-2v2-inward or paper-4v2-inward"
+        ),
+    })
+}
+
+const ALGORITHMS: [Algorithm; 3] = [Algorithm::Maddpg, Algorithm::M3ddpg, Algorithm::PsoM3ddpg];
+const STRATEGIES: [StrategyChoice; 4] = [
+    StrategyChoice::Straight,
+    StrategyChoice::Curve,
+    StrategyChoice::Intelligent,
+    StrategyChoice::Mix,
+];
+
+/// Runs the whole experiment into `out`: `runs/ALGO-sSEED/`, `trajectories/`, `report.html`.
+pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &Path) -> Result<()> {
+    if seeds == 0 {
+        bail!("--seeds must be at least 1, got 0");
+    }
+    let config = RunConfig::from_toml_str(preset_text(preset)?).context("in the embedded preset")?;
+    let rounds = rounds.unwrap_or(config.train.episodes);
+    if rounds == 0 {
+        bail!("--rounds must be at least 1, got 0");
+    }
+    let jobs: Vec<(Algorithm, u64, PathBuf)> = ALGORITHMS
+        .iter()
+        .flat_map(|&a| (1..=seeds).map(move |s| (a, s)))
+        .map(|(a, s)| (a, s, out.join("runs").join(format!("{}-s{s}", a.name()))))
+        .collect();
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
+            .context("cannot install the Ctrl-C handler")?;
+    }
+    let bar = ProgressBar::new(rounds * jobs.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} episodes over {msg} [{elapsed_precise}, eta {eta}]",
+        )
+        .expect("valid progress template"),
+    );
+    bar.set_message(format!("{} runs", jobs.len()));
+    jobs.par_iter()
+        .map(|(algorithm, seed, dir)| -> Result<()> {
+            let mut trainer = if dir.join("checkpoint").exists() {
+                Trainer::resume(dir)?
+            } else {
+                Trainer::new(config.clone(), *algorithm, *seed, dir)?
+            };
+            bar.inc(trainer.episodes_done().min(rounds));
+            trainer.run(rounds, &stop, &mut |_| bar.inc(1))?;
+            Ok(())
+        })
+        .collect::<Result<Vec<()>>>()?;
+    bar.finish_and_clear();
+    if stop.load(Ordering::Relaxed) {
+        bail!(
+            "stopped; run the same command again to continue from the checkpoints in {}",
+            out.display()
+        );
+    }
+
+    let pso_run = &jobs
+        .iter()
+        .find(|j| j.0 == Algorithm::PsoM3ddpg)
+        .expect("a PSO-M3DDPG run")
+        .2;
+    let (mut policy, run_config, _) = ActorPolicy::from_run(pso_run, "learner")?;
+    let traj_dir = out.join("trajectories");
+    std::fs::create_dir_all(&traj_dir)?;
+    for strategy in STRATEGIES {
+        let file = traj_dir.join(format!("pso-m3ddpg-{}.jsonl", strategy.name()));
+        evaluate(
+            run_config.scenario.clone(),
+            &mut policy,
+            strategy,
+            1,
+            0,
+            Some(&file),
+        )?;
+        let episodes = read_trajectories(&file)?;
+        let picture_dir = traj_dir.join(strategy.name());
+        for ep in &episodes {
+            render_episode(ep, &picture_dir)?;
+        }
+    }
+    let note = format!(
+        "preset {preset}, {rounds} training rounds per run, seeds 1-{seeds}, {episodes} evaluation episodes per row; \
+         made by `pursuit reproduce --preset {preset} --seeds {seeds} --rounds {rounds} --episodes {episodes}`"
+    );
+    let dirs: Vec<PathBuf> = jobs.into_iter().map(|j| j.2).collect();
+    report::run(&dirs, &out.join("report.html"), episodes, 0, &note)
+}
