@@ -53,7 +53,10 @@ pub fn run(runs: &[PathBuf], out: &Path, episodes: u64, seed: u64, subtitle: &st
         }
         match ActorPolicy::from_run(dir, "learner") {
             Ok((policy, config, meta)) => {
-                let name = format!("{} (seed {}, {})", meta.algorithm, meta.seed, dir.display());
+                let folder = dir
+                    .file_name()
+                    .map_or_else(|| dir.display().to_string(), |f| f.to_string_lossy().into_owned());
+                let name = format!("{} (seed {}, run {folder})", meta.algorithm, meta.seed);
                 trained.push((name, policy, config.scenario));
             }
             Err(e) => report
