@@ -63,10 +63,11 @@ pub fn render_html(report: &Report) -> String {
         "<title>{}</title><style>{STYLE}</style></head><body>\n",
         escape(&report.title)
     ));
+    // The note (budget, command) is the page's first line.
     h.push_str(&format!(
-        "<h1>{}</h1>\n<p>{}</p>\n",
-        escape(&report.title),
-        escape(&report.subtitle)
+        "<p><b>{}</b></p>\n<h1>{}</h1>\n",
+        escape(&report.subtitle),
+        escape(&report.title)
     ));
     if !report.missing.is_empty() {
         h.push_str("<h2>Missing</h2><ul class=\"missing\">");
