@@ -29,33 +29,22 @@ pub fn evaluate(
     let m = scenario.n_evaders();
     let mut env = PursuitEnv::new(scenario);
     let mut summaries = Vec::with_capacity(episodes as usize);
-    match trajectories {
-        Some(path) => {
-            let mut output = AtomicFile::create(path)?;
-            let mut writer = TrajectoryWriter::new(output.writer());
-            for k in 0..episodes {
-                summaries.push(run_episode(
-                    &mut env,
-                    policy,
-                    derive_seed(seed, k),
-                    k,
-                    Some(&mut writer),
-                )?);
-            }
-            writer.finish()?;
-            output.commit()?;
-        }
-        None => {
-            for k in 0..episodes {
-                summaries.push(run_episode::<std::io::Sink>(
-                    &mut env,
-                    policy,
-                    derive_seed(seed, k),
-                    k,
-                    None,
-                )?);
-            }
-        }
+    let mut output = trajectories.map(AtomicFile::create).transpose()?;
+    let mut writer = output.as_mut().map(|o| TrajectoryWriter::new(o.writer()));
+    for k in 0..episodes {
+        summaries.push(run_episode(
+            &mut env,
+            policy,
+            derive_seed(seed, k),
+            k,
+            writer.as_mut(),
+        )?);
+    }
+    if let Some(w) = writer {
+        w.finish()?;
+    }
+    if let Some(o) = output {
+        o.commit()?;
     }
     Ok(EvalStats::from_summaries(&summaries, m, strategy.name()))
 }
