@@ -1,6 +1,6 @@
 //! Training settings: the `[train]` section of a preset (Table 1 values where the paper gives
-//! them, documented defaults elsewhere, docs/training.md), validated with errors that name
-//! the key and the value.
+//! them, documented defaults elsewhere, docs/training.md) and the `[pso]` section of
+//! PSO-M3DDPG's swarm (docs/pso.md), validated with errors that name the key and the value.
 
 use crate::error::{LearnError, Result};
 use serde::{Deserialize, Serialize};
@@ -189,6 +189,80 @@ impl TrainConfig {
             2.0,
             false,
         )?;
+        Ok(())
+    }
+}
+
+/// The `[pso]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PsoConfig {
+    /// Population size K (SPEC 7: about 10).
+    pub population: usize,
+    /// Fraction of elites phi kept unchanged each generation (SPEC 7: about 20 %).
+    pub elite_fraction: f64,
+    /// Inertia weight w (Clerc and Kennedy, 2002: 0.729).
+    pub inertia: f64,
+    /// Cognitive coefficient c1 (Clerc and Kennedy: 1.49445).
+    pub cognitive: f64,
+    /// Social coefficient c2 (Clerc and Kennedy: 1.49445).
+    pub social: f64,
+    /// Velocity clamp per parameter, as a multiple of the parameters' standard deviation.
+    pub velocity_clamp: f64,
+    /// Gaussian mutation standard deviation, as a fraction of the parameters' standard deviation.
+    pub mutation_std: f64,
+}
+
+impl Default for PsoConfig {
+    fn default() -> Self {
+        PsoConfig {
+            population: 10,
+            elite_fraction: 0.2,
+            inertia: 0.729,
+            cognitive: 1.49445,
+            social: 1.49445,
+            velocity_clamp: 0.5,
+            mutation_std: 0.02,
+        }
+    }
+}
+
+impl PsoConfig {
+    /// Parses a `[pso]` table and validates it.
+    pub fn from_table(table: toml::Table) -> Result<Self> {
+        let cfg: PsoConfig = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| LearnError::Parse(format!("[pso]: {e}")))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Checks every value.
+    pub fn validate(&self) -> Result<()> {
+        if self.population < 2 {
+            return Err(LearnError::config(
+                "pso.population",
+                self.population,
+                "must be at least 2",
+            ));
+        }
+        let check = |key: &str, v: f64, lo: f64, hi: f64| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(LearnError::config(
+                    key,
+                    v,
+                    &format!("must be a finite number in [{lo}, {hi}]"),
+                ))
+            }
+        };
+        check("pso.elite_fraction", self.elite_fraction, 0.0, 1.0)?;
+        check("pso.inertia", self.inertia, 0.0, 2.0)?;
+        check("pso.cognitive", self.cognitive, 0.0, 10.0)?;
+        check("pso.social", self.social, 0.0, 10.0)?;
+        check("pso.velocity_clamp", self.velocity_clamp, 0.0, 100.0)?;
+        check("pso.mutation_std", self.mutation_std, 0.0, 10.0)?;
         Ok(())
     }
 }

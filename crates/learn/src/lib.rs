@@ -15,13 +15,12 @@ pub mod m3ddpg;
 pub mod maddpg;
 pub mod network;
 pub mod policy;
-pub mod pso;
 pub mod pso_m3ddpg;
 pub mod replay;
 pub mod run_config;
 pub mod trainer;
 
-pub use config::{Algorithm, TrainConfig};
+pub use config::{Algorithm, PsoConfig, TrainConfig};
 pub use error::{LearnError, Result};
 pub use m3ddpg::{M3ddpg, UpdateStats};
 pub use policy::ActorPolicy;

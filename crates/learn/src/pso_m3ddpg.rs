@@ -16,10 +16,10 @@
 //! 5. the learner's actors replace the worst non-elite member (Step 6).
 
 use crate::config::Algorithm;
+use crate::config::PsoConfig;
 use crate::error::Result;
 use crate::m3ddpg::{act_with, M3ddpg, ACTION_DIM};
 use crate::network::{Mlp, OutputActivation};
-use crate::pso::PsoConfig;
 use crate::trainer::standard_normal;
 use candle_core::Device;
 use pursuit_sim::{PursuitEnv, ScenarioConfig};

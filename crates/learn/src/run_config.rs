@@ -1,9 +1,9 @@
 //! A whole preset file: the battlefield sections (for `pursuit-sim`) and the training
 //! sections (`[train]`, `[pso]`), parsed and validated together and written back resolved.
 
+use crate::config::PsoConfig;
 use crate::config::TrainConfig;
 use crate::error::{LearnError, Result};
-use crate::pso::PsoConfig;
 use pursuit_sim::ScenarioConfig;
 
 /// A preset: scenario, training and swarm settings.

@@ -2,7 +2,7 @@
 //! learner's copy-in, exact flatten round trips, and the same swarm for the same seed with
 //! one or two threads and across a resume.
 
-use pursuit_learn::pso::PsoConfig;
+use pursuit_learn::config::PsoConfig;
 use pursuit_learn::pso_m3ddpg::{actors_from, learner_theta, pso_step, Member, PsoDraws, Swarm};
 use pursuit_learn::{Algorithm, RunConfig, Trainer};
 use rand::SeedableRng;
