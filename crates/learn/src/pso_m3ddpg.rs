@@ -292,16 +292,15 @@ pub fn fly_episode(scenario: &ScenarioConfig, actors: &[Mlp], seed: u64) -> Resu
     }
 }
 
-/// Flies one episode per member in parallel; member k of generation g uses `seeds[k]`.
+/// Flies one episode per member in parallel; member k uses `seeds[k]`.
 pub fn fly_members(
     scenario: &ScenarioConfig,
-    swarm: &Swarm,
+    members: &[Member],
     widths: &[usize],
     agents: usize,
     seeds: &[u64],
 ) -> Result<Vec<FlownEpisode>> {
-    swarm
-        .members
+    members
         .par_iter()
         .zip(seeds.par_iter())
         .map(|(m, &seed)| fly_episode(scenario, &actors_from(&m.position, widths, agents)?, seed))

@@ -337,11 +337,9 @@ impl Trainer {
         let n = self.learner.n();
         // Step 2: every member flies an episode, in parallel; only a final partial
         // generation flies fewer.
-        let mut flown_swarm = s.swarm.clone();
-        flown_swarm.members.truncate(flying);
         let flown = pso::fly_members(
             &self.run.scenario,
-            &flown_swarm,
+            &s.swarm.members[..flying],
             &s.actor_widths,
             n,
             &seeds[..flying],
