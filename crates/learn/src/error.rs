@@ -38,6 +38,8 @@ pub enum LearnError {
     Sim(pursuit_sim::SimError),
     /// The scenario config is invalid.
     Scenario(pursuit_sim::ConfigError),
+    /// An episode could not be played to its end (a refused action, for example NaN).
+    Episode(String),
 }
 
 impl LearnError {
@@ -78,6 +80,7 @@ impl fmt::Display for LearnError {
             LearnError::Tensor(e) => write!(f, "tensor error: {e}"),
             LearnError::Sim(e) => write!(f, "{e}"),
             LearnError::Scenario(e) => write!(f, "{e}"),
+            LearnError::Episode(e) => write!(f, "episode stopped: {e}"),
         }
     }
 }

@@ -17,12 +17,13 @@
 
 use crate::config::Algorithm;
 use crate::config::PsoConfig;
-use crate::error::Result;
-use crate::m3ddpg::{act_with, M3ddpg, ACTION_DIM};
+use crate::error::{LearnError, Result};
+use crate::m3ddpg::M3ddpg;
 use crate::network::{Mlp, OutputActivation};
+use crate::policy::ActorPolicy;
 use crate::trainer::standard_normal;
 use candle_core::Device;
-use pursuit_sim::{PursuitEnv, ScenarioConfig};
+use pursuit_sim::{play_episode, EpisodeObserver, PursuitEnv, ScenarioConfig};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -249,47 +250,49 @@ pub struct FlownEpisode {
     pub outcome: &'static str,
 }
 
+/// Keeps every transition of an episode and the per-pursuer returns.
+impl EpisodeObserver for FlownEpisode {
+    fn step(
+        &mut self,
+        _env: &PursuitEnv,
+        obs: &[f32],
+        actions: &[f32],
+        rewards: &[f32],
+        next: &[f32],
+    ) -> std::io::Result<()> {
+        self.states.extend_from_slice(obs);
+        self.actions.extend_from_slice(actions);
+        self.rewards.extend_from_slice(rewards);
+        self.next_states.extend_from_slice(next);
+        for (r, &x) in self.returns.iter_mut().zip(rewards) {
+            *r += x as f64;
+        }
+        Ok(())
+    }
+}
+
 /// Flies episode `seed` with deterministic `actors` (no noise) and keeps every transition.
-pub fn fly_episode(scenario: &ScenarioConfig, actors: &[Mlp], seed: u64) -> Result<FlownEpisode> {
+pub fn fly_episode(scenario: &ScenarioConfig, actors: Vec<Mlp>, seed: u64) -> Result<FlownEpisode> {
     let mut env = PursuitEnv::new(scenario.clone());
-    let n = env.n();
-    let obs_dim = env.observation_dim();
-    let mut obs = vec![0.0f32; n * obs_dim];
-    let mut next = vec![0.0f32; n * obs_dim];
-    let mut reward = vec![0.0f32; n];
-    let mut action = vec![0.0f32; n * ACTION_DIM];
-    let refs: Vec<&Mlp> = actors.iter().collect();
-    env.reset_into(seed, &mut obs);
-    let mut out = FlownEpisode {
+    let mut policy = ActorPolicy::new(actors, env.observation_dim());
+    let mut flown = FlownEpisode {
         states: Vec::new(),
         actions: Vec::new(),
         rewards: Vec::new(),
         next_states: Vec::new(),
         steps: 0,
         terminated: false,
-        returns: vec![0.0; n],
+        returns: vec![0.0; env.n()],
         captures: 0,
         outcome: "running",
     };
-    loop {
-        act_with(&refs, obs_dim, &obs, 1, &mut action, &Device::Cpu)?;
-        let outcome = env.step_into(&action, &mut next, &mut reward)?;
-        out.states.extend_from_slice(&obs);
-        out.actions.extend_from_slice(&action);
-        out.rewards.extend_from_slice(&reward);
-        out.next_states.extend_from_slice(&next);
-        for (r, &x) in out.returns.iter_mut().zip(&reward) {
-            *r += x as f64;
-        }
-        out.captures += env.captured_now().len() as u32;
-        out.steps += 1;
-        if outcome.is_done() {
-            out.terminated = outcome.terminated();
-            out.outcome = outcome.name();
-            return Ok(out);
-        }
-        std::mem::swap(&mut obs, &mut next);
-    }
+    let summary = play_episode(&mut env, &mut policy, seed, 0, &mut flown)
+        .map_err(|e| LearnError::Episode(e.to_string()))?;
+    flown.steps = summary.steps as usize;
+    flown.terminated = summary.outcome.terminated();
+    flown.captures = summary.captures as u32;
+    flown.outcome = summary.outcome.name();
+    Ok(flown)
 }
 
 /// Flies one episode per member in parallel; member k uses `seeds[k]`.
@@ -303,7 +306,7 @@ pub fn fly_members(
     members
         .par_iter()
         .zip(seeds.par_iter())
-        .map(|(m, &seed)| fly_episode(scenario, &actors_from(&m.position, widths, agents)?, seed))
+        .map(|(m, &seed)| fly_episode(scenario, actors_from(&m.position, widths, agents)?, seed))
         .collect()
 }
 

@@ -389,7 +389,7 @@ impl Trainer {
         let replaced = s.swarm.copy_in(theta, &elites);
         // The learner's own return, on an episode that neither trains nor counts as a round.
         let actors: Vec<_> = self.learner.agents().iter().map(|a| a.actor.clone()).collect();
-        let learner_episode = pso::fly_episode(&self.run.scenario, &actors, learner_seed)?;
+        let learner_episode = pso::fly_episode(&self.run.scenario, actors, learner_seed)?;
         let finite = |v: f64| v.is_finite().then_some(v);
         let row = GenerationRow {
             generation: s.generation,

@@ -22,23 +22,66 @@ pub struct EpisodeSummary {
     pub global_return: f64,
 }
 
-/// Plays episode `seed` to its end with `policy`; with a writer, records it as `episode`.
-pub fn run_episode<W: Write>(
+/// Watches an episode as it is played (trajectory files, replay-buffer transitions).
+pub trait EpisodeObserver {
+    /// Right after the reset of episode `episode`.
+    fn reset(&mut self, _env: &PursuitEnv, _episode: u64) -> io::Result<()> {
+        Ok(())
+    }
+
+    /// After every step: the observations it started from, the actions, the rewards and
+    /// the observations after it (for the last step, the episode's final ones); `env` is the
+    /// state after the step.
+    fn step(
+        &mut self,
+        _env: &PursuitEnv,
+        _obs: &[f32],
+        _actions: &[f32],
+        _rewards: &[f32],
+        _next_obs: &[f32],
+    ) -> io::Result<()> {
+        Ok(())
+    }
+
+    /// After the last step.
+    fn end(&mut self, _episode: u64, _summary: &EpisodeSummary) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// Watches nothing.
+impl EpisodeObserver for () {}
+
+impl<W: Write> EpisodeObserver for TrajectoryWriter<W> {
+    fn reset(&mut self, env: &PursuitEnv, episode: u64) -> io::Result<()> {
+        self.header(env, episode)?;
+        self.initial_step(env)
+    }
+
+    fn step(&mut self, env: &PursuitEnv, _: &[f32], _: &[f32], _: &[f32], _: &[f32]) -> io::Result<()> {
+        TrajectoryWriter::step(self, env)
+    }
+
+    fn end(&mut self, episode: u64, summary: &EpisodeSummary) -> io::Result<()> {
+        TrajectoryWriter::end(self, episode, summary.outcome, summary.steps)
+    }
+}
+
+/// Plays episode `seed` to its end with `policy`, showing every step to `observer`.
+pub fn play_episode(
     env: &mut PursuitEnv,
     policy: &mut dyn Policy,
     seed: u64,
     episode: u64,
-    mut writer: Option<&mut TrajectoryWriter<W>>,
+    observer: &mut dyn EpisodeObserver,
 ) -> io::Result<EpisodeSummary> {
     let n = env.n();
     let mut obs = vec![0.0f32; n * env.observation_dim()];
+    let mut next = vec![0.0f32; n * env.observation_dim()];
     let mut rewards = vec![0.0f32; n];
     let mut actions = vec![0.0f32; 2 * n];
     env.reset_into(seed, &mut obs);
-    if let Some(w) = writer.as_deref_mut() {
-        w.header(env, episode)?;
-        w.initial_step(env)?;
-    }
+    observer.reset(env, episode)?;
     let mut summary = EpisodeSummary {
         outcome: Outcome::Running,
         steps: 0,
@@ -49,20 +92,31 @@ pub fn run_episode<W: Write>(
     while !summary.outcome.is_done() {
         policy.act(env, &obs, &mut actions);
         summary.outcome = env
-            .step_into(&actions, &mut obs, &mut rewards)
+            .step_into(&actions, &mut next, &mut rewards)
             .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e.to_string()))?;
         summary.steps += 1;
         summary.captures += env.captured_now().len();
         summary.collisions += env.collisions_now();
         summary.global_return += env.reward_terms().iter().map(|t| t.total()).sum::<f64>();
-        if let Some(w) = writer.as_deref_mut() {
-            w.step(env)?;
-        }
+        observer.step(env, &obs, &actions, &rewards, &next)?;
+        std::mem::swap(&mut obs, &mut next);
     }
-    if let Some(w) = writer {
-        w.end(episode, summary.outcome, summary.steps)?;
-    }
+    observer.end(episode, &summary)?;
     Ok(summary)
+}
+
+/// Plays episode `seed` to its end with `policy`; with a writer, records it as `episode`.
+pub fn run_episode<W: Write>(
+    env: &mut PursuitEnv,
+    policy: &mut dyn Policy,
+    seed: u64,
+    episode: u64,
+    writer: Option<&mut TrajectoryWriter<W>>,
+) -> io::Result<EpisodeSummary> {
+    match writer {
+        Some(w) => play_episode(env, policy, seed, episode, w),
+        None => play_episode(env, policy, seed, episode, &mut ()),
+    }
 }
 
 /// Rates over a set of evaluation episodes (the `pursuit eval` line).

@@ -24,7 +24,7 @@ pub mod vec_env;
 pub use config::{AllocationRule, EvaderStrategy, ScenarioConfig, StrategyChoice};
 pub use dynamics::{Limits, UavState};
 pub use env::{AgentId, Outcome, PursuitEnv, Step, StepInfo};
-pub use episode::{run_episode, EpisodeSummary, EvalStats};
+pub use episode::{play_episode, run_episode, EpisodeObserver, EpisodeSummary, EvalStats};
 pub use error::{ConfigError, SimError};
 pub use policy::{Policy, RandomPolicy, ScriptedInterceptor};
 pub use reward::RewardTerms;
