@@ -34,20 +34,7 @@ pub fn fill_with_random_play(
             if pushed == transitions {
                 break;
             }
-            let done = vec_env.terminated[b] || vec_env.truncated[b];
-            let next = if done {
-                &vec_env.final_observations
-            } else {
-                &vec_env.observations
-            };
-            buffer.push(
-                &state[b * per_obs..(b + 1) * per_obs],
-                &actions[b * n * ACTION_DIM..(b + 1) * n * ACTION_DIM],
-                &vec_env.rewards[b * n..(b + 1) * n],
-                &next[b * per_obs..(b + 1) * per_obs],
-                vec_env.terminated[b],
-                vec_env.truncated[b],
-            );
+            buffer.push_vec_env_slot(&vec_env, &state, &actions, b);
             pushed += 1;
         }
     }

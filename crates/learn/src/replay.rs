@@ -4,6 +4,7 @@
 //! pursuer's action, every pursuer's reward, the next global state, and the `terminated` and
 //! `truncated` flags kept apart (SPEC 1: bootstrap through truncation, not termination).
 
+use pursuit_sim::VecEnv;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -116,6 +117,29 @@ impl ReplayBuffer {
         flags[1] = truncated as u8 as f32;
         self.next = (self.next + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
+    }
+
+    /// Stores slot `b`'s transition of the `VecEnv` step just taken: `state` and `actions`
+    /// are the whole batch's observations before the step and its actions; the next state is
+    /// the slot's final observations when its episode ended (the `VecEnv` has already reset it).
+    pub fn push_vec_env_slot(&mut self, vec_env: &VecEnv, state: &[f32], actions: &[f32], b: usize) {
+        let n = vec_env.n();
+        let per_obs = n * vec_env.observation_dim();
+        let per_action = self.layout.action;
+        let (terminated, truncated) = (vec_env.terminated[b], vec_env.truncated[b]);
+        let next = if terminated || truncated {
+            &vec_env.final_observations
+        } else {
+            &vec_env.observations
+        };
+        self.push(
+            &state[b * per_obs..(b + 1) * per_obs],
+            &actions[b * per_action..(b + 1) * per_action],
+            &vec_env.rewards[b * n..(b + 1) * n],
+            &next[b * per_obs..(b + 1) * per_obs],
+            terminated,
+            truncated,
+        );
     }
 
     /// Fills `batch` with `size` transitions drawn uniformly with replacement.

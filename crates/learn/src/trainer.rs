@@ -269,7 +269,6 @@ impl Trainer {
     ) -> Result<()> {
         let train = &self.run.train;
         let n = self.learner.n();
-        let per_obs = n * self.learner.obs_dim();
         let envs = self.vec_env.batch();
         if self.env_steps < train.warmup_steps {
             for a in self.actions.iter_mut() {
@@ -289,19 +288,8 @@ impl Trainer {
         for b in 0..envs {
             let terminated = self.vec_env.terminated[b];
             let truncated = self.vec_env.truncated[b];
-            let next = if terminated || truncated {
-                &self.vec_env.final_observations
-            } else {
-                &self.vec_env.observations
-            };
-            self.buffer.push(
-                &self.state[b * per_obs..(b + 1) * per_obs],
-                &self.actions[b * n * ACTION_DIM..(b + 1) * n * ACTION_DIM],
-                &self.vec_env.rewards[b * n..(b + 1) * n],
-                &next[b * per_obs..(b + 1) * per_obs],
-                terminated,
-                truncated,
-            );
+            self.buffer
+                .push_vec_env_slot(&self.vec_env, &self.state, &self.actions, b);
             for i in 0..n {
                 self.returns[b * n + i] += self.vec_env.rewards[b * n + i] as f64;
             }
@@ -346,8 +334,8 @@ impl Trainer {
         )?;
         let mut fitness = Vec::with_capacity(flying);
         let mut steps = 0u64;
+        let per_obs = n * self.learner.obs_dim();
         for (m, episode) in flown.iter().enumerate() {
-            let per_obs = self.learner.n() * self.learner.obs_dim();
             for t in 0..episode.steps {
                 let last = t + 1 == episode.steps;
                 self.buffer.push(
