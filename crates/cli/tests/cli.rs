@@ -2,29 +2,10 @@
 //! benchmark lines and clear refusals that leave earlier output untouched.
 
 use serde_json::Value;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn pursuit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pursuit"))
-        .args(args)
-        .current_dir(repo_root())
-        .output()
-        .expect("pursuit runs")
-}
-
-fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn ok(output: &Output) -> String {
-    assert!(
-        output.status.success(),
-        "pursuit failed: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    String::from_utf8(output.stdout.clone()).unwrap()
-}
+use common::{ok, pursuit};
+use std::path::Path;
 
 fn lines(path: &Path) -> Vec<Value> {
     std::fs::read_to_string(path)

@@ -2,25 +2,11 @@
 //! scripted advance (the page's `#step=N`), an agent's marker has moved and the step counter
 //! changed. A run folder with a truncated log line still gives a report that says so.
 
+mod common;
+
+use common::{pursuit, SMOKE};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn pursuit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pursuit"))
-        .args(args)
-        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
-        .output()
-        .expect("pursuit runs")
-}
-
-fn ok(output: Output) -> String {
-    assert!(
-        output.status.success(),
-        "pursuit failed: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    String::from_utf8(output.stdout).unwrap()
-}
+use std::process::Command;
 
 /// Debian's Chromium, installed on first use when absent (the project installs what it needs).
 fn chromium() -> PathBuf {
@@ -75,13 +61,11 @@ fn counter(dom: &str) -> &str {
     &dom[k..k + dom[k..].find('<').unwrap()]
 }
 
-const SMOKE: &str = "crates/learn/tests/data/smoke-1v1.toml";
-
 #[test]
 fn report_replay_advances_in_a_real_browser() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
-    ok(pursuit(&[
+    common::ok(&pursuit(&[
         "train",
         "--config",
         SMOKE,
@@ -93,7 +77,7 @@ fn report_replay_advances_in_a_real_browser() {
         run.to_str().unwrap(),
     ]));
     let html = dir.path().join("report.html");
-    ok(pursuit(&[
+    common::ok(&pursuit(&[
         "report",
         "--run",
         run.to_str().unwrap(),
@@ -121,7 +105,7 @@ fn report_replay_advances_in_a_real_browser() {
 fn report_on_a_damaged_run_says_what_is_missing() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
-    ok(pursuit(&[
+    common::ok(&pursuit(&[
         "train",
         "--config",
         SMOKE,
@@ -136,7 +120,7 @@ fn report_on_a_damaged_run_says_what_is_missing() {
     let text = std::fs::read_to_string(&log).unwrap();
     std::fs::write(&log, &text[..text.len() - 20]).unwrap();
     let html = dir.path().join("report.html");
-    ok(pursuit(&[
+    common::ok(&pursuit(&[
         "report",
         "--run",
         run.to_str().unwrap(),

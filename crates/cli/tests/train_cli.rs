@@ -1,28 +1,16 @@
 //! `pursuit train`, `eval --run` and `bench train` end to end on a tiny budget.
 
+mod common;
+
+use common::{pursuit, SMOKE};
 use serde_json::Value;
-use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn pursuit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pursuit"))
-        .args(args)
-        .current_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("../.."))
-        .output()
-        .expect("pursuit runs")
-}
-
+/// The last line of a successful run's output, as JSON.
 fn ok(output: &Output) -> Value {
-    assert!(
-        output.status.success(),
-        "pursuit failed: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let stdout = String::from_utf8(output.stdout.clone()).unwrap();
+    let stdout = common::ok(output);
     serde_json::from_str(stdout.trim().lines().last().unwrap()).unwrap()
 }
-
-const SMOKE: &str = "crates/learn/tests/data/smoke-1v1.toml";
 
 #[test]
 fn train_writes_a_run_folder_that_eval_and_resume_use() {

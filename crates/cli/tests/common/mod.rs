@@ -1,0 +1,32 @@
+//! Helpers shared by the `pursuit` binary's integration tests.
+#![allow(dead_code)] // each test binary uses its own subset
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The tiny preset of the learning smoke test.
+pub const SMOKE: &str = "crates/learn/tests/data/smoke-1v1.toml";
+
+/// The repository root, where preset paths are relative to.
+pub fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Runs `pursuit ARGS` from the repository root.
+pub fn pursuit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pursuit"))
+        .args(args)
+        .current_dir(repo_root())
+        .output()
+        .expect("pursuit runs")
+}
+
+/// The standard output of a run that must have succeeded (its stderr in the failure message).
+pub fn ok(output: &Output) -> String {
+    assert!(
+        output.status.success(),
+        "pursuit failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    String::from_utf8(output.stdout.clone()).unwrap()
+}
