@@ -50,7 +50,8 @@ pub fn ms_per_update(
     updates: usize,
 ) -> Result<f64> {
     let n = scenario.n_pursuers();
-    let obs_dim = pursuit_sim::observation::observation_dim(scenario.n_evaders());
+    let obs_dim =
+        pursuit_sim::observation::observation_dim(scenario.observation.encoding, scenario.n_evaders());
     let layout = TransitionLayout {
         state: n * obs_dim,
         action: n * ACTION_DIM,

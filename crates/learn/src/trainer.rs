@@ -501,6 +501,9 @@ impl Trainer {
 /// A learner for the run's pursuers (all on one side) with the run's network sizes.
 pub fn build_learner(run: &RunConfig, algorithm: Algorithm, rng: &mut ChaCha8Rng) -> Result<M3ddpg> {
     let n = run.scenario.n_pursuers();
-    let obs_dim = pursuit_sim::observation::observation_dim(run.scenario.n_evaders());
+    let obs_dim = pursuit_sim::observation::observation_dim(
+        run.scenario.observation.encoding,
+        run.scenario.n_evaders(),
+    );
     M3ddpg::new(algorithm, &vec![0; n], obs_dim, &run.train, rng)
 }

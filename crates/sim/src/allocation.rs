@@ -1,5 +1,6 @@
-//! Task allocation at reset (SPEC 3, eqs. 4-8): Apollonius circles, the advantage matrix and
-//! the exact optimal assignment under "each pursuer one evader, each evader at least one".
+//! Task allocation (SPEC 3, eqs. 4-8): Apollonius circles, the advantage matrix and the exact
+//! optimal assignment under "each pursuer one evader, each evader at least one", at reset
+//! over every evader and, after a capture, over the evaders still in the game.
 
 use crate::config::AllocationRule;
 
@@ -100,6 +101,42 @@ pub fn allocate(
         }
     }
     let target = optimal_assignment(&advantage, n, m);
+    let team = team_flags(&target, m);
+    Allocation {
+        n,
+        m,
+        advantage,
+        target,
+        team,
+    }
+}
+
+/// The allocation among the evaders with `active[j]` set only (SPEC 3: re-run after a
+/// capture). The advantage matrix still covers every evader, so indices keep their meaning;
+/// captured evaders get no pursuer. Needs at least one active evader and n >= active count.
+pub fn allocate_among_active(
+    rule: AllocationRule,
+    pursuers: &[([f64; 2], f64)],
+    evaders: &[([f64; 2], f64)],
+    active: &[bool],
+) -> Allocation {
+    let (n, m) = (pursuers.len(), evaders.len());
+    let columns: Vec<usize> = (0..m).filter(|&j| active[j]).collect();
+    let mut advantage = Vec::with_capacity(n * m);
+    for &(p, v_p) in pursuers {
+        for &(e, v_e) in evaders {
+            advantage.push(self::advantage(rule, p, &apollonius_circle(p, v_p, e, v_e)));
+        }
+    }
+    let k = columns.len();
+    let sub: Vec<f64> = (0..n)
+        .flat_map(|i| columns.iter().map(move |&j| (i, j)))
+        .map(|(i, j)| advantage[i * m + j])
+        .collect();
+    let target: Vec<usize> = optimal_assignment(&sub, n, k)
+        .into_iter()
+        .map(|c| columns[c])
+        .collect();
     let team = team_flags(&target, m);
     Allocation {
         n,

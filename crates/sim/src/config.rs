@@ -24,10 +24,72 @@ pub struct ScenarioConfig {
     pub sensing: SensingConfig,
     /// Which manoeuvre the evaders fly (SPEC 4).
     pub evader_strategy: EvaderStrategyConfig,
-    /// Task allocation at reset (SPEC 3).
+    /// Task allocation at reset and after captures (SPEC 3).
     pub allocation: AllocationConfig,
     /// Reward weights and distances (SPEC 6, eqs. 31-39).
     pub reward: RewardConfig,
+    /// How observations are encoded (SPEC 5).
+    pub observation: ObservationConfig,
+}
+
+/// Observation encoding (SPEC 5); both carry the same information (observation.rs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ObservationEncoding {
+    /// Fig. 10's world-frame layout: positions, speeds, angles / pi.
+    #[serde(rename = "paper")]
+    Paper,
+    /// The pursuer's own frame: ranges, cos/sin of bearings, velocities in own frame, wall
+    /// distances, presence flags.
+    #[serde(rename = "egocentric")]
+    Egocentric,
+}
+
+impl ObservationEncoding {
+    /// The name used in configs.
+    pub fn name(self) -> &'static str {
+        match self {
+            ObservationEncoding::Paper => "paper",
+            ObservationEncoding::Egocentric => "egocentric",
+        }
+    }
+}
+
+/// The `[observation]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ObservationConfig {
+    /// `egocentric` (default, measured in docs/training.md) or `paper`.
+    pub encoding: ObservationEncoding,
+}
+
+impl Default for ObservationConfig {
+    fn default() -> Self {
+        ObservationConfig {
+            encoding: ObservationEncoding::Egocentric,
+        }
+    }
+}
+
+/// Who earns r_final when an evader is captured.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CaptureCredit {
+    /// Only the pursuer that captured its own evader (the paper's r_final).
+    #[serde(rename = "captor")]
+    Captor,
+    /// Every pursuer assigned to the captured evader: the sub-team shares the capture.
+    #[serde(rename = "sub-team")]
+    SubTeam,
+}
+
+/// Who pays r_bound when a UAV leaves the field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ExitPenaltyScope {
+    /// The paper's reading: a pursuer pays for its own exit and for its own evader's.
+    #[serde(rename = "own")]
+    Own,
+    /// Every pursuer pays for every exit (the mission fails for the whole team).
+    #[serde(rename = "team")]
+    Team,
 }
 
 /// The battlefield rectangle.
@@ -191,6 +253,9 @@ impl AllocationRule {
 pub struct AllocationConfig {
     /// `paper-eq4` or `rotation-invariant`.
     pub rule: AllocationRule,
+    /// Run the allocation again among the active evaders after every capture (SPEC 3); false
+    /// keeps the reset allocation for the whole episode (the earlier rule, for comparison).
+    pub reallocate_after_capture: bool,
 }
 
 /// Reward weights and distances of eqs. 31-39.
@@ -215,6 +280,10 @@ pub struct RewardConfig {
     pub danger_distance: f64,
     /// d_safe (m): beyond it no danger penalty; linear in between.
     pub safe_distance: f64,
+    /// `sub-team` (every pursuer on the captured evader earns r_final) or `captor`.
+    pub capture_credit: CaptureCredit,
+    /// `team` (every pursuer pays for every exit) or `own` (own exit and own evader's exit).
+    pub exit_penalty_scope: ExitPenaltyScope,
 }
 
 impl Default for FieldConfig {
@@ -289,6 +358,7 @@ impl Default for AllocationConfig {
     fn default() -> Self {
         AllocationConfig {
             rule: AllocationRule::RotationInvariant,
+            reallocate_after_capture: true,
         }
     }
 }
@@ -305,6 +375,8 @@ impl Default for RewardConfig {
             danger_penalty: 20.0,
             danger_distance: 5.0,
             safe_distance: 15.0,
+            capture_credit: CaptureCredit::SubTeam,
+            exit_penalty_scope: ExitPenaltyScope::Team,
         }
     }
 }
@@ -327,6 +399,7 @@ impl ScenarioConfig {
             evader_strategy: EvaderStrategyConfig::default(),
             allocation: AllocationConfig::default(),
             reward: RewardConfig::default(),
+            observation: ObservationConfig::default(),
         }
     }
 

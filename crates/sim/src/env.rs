@@ -5,11 +5,14 @@
 //! UAV moves by eq. 2; evaders within the capture radius of any pursuer are captured (they
 //! leave the game and freeze); then any still-active UAV outside the closed rectangle
 //! [0, W] x [0, H] fails the mission. Failure outranks success in the same step. Rewards
-//! follow eqs. 31-39 with every term recorded. The game is a team game: termination and
+//! follow eqs. 31-39 with every term recorded. After a capture the allocation is run again
+//! among the evaders still in the game (SPEC 3), unless the config keeps the reset one. The game is a team game: termination and
 //! truncation are shared by all pursuers.
 
-use crate::allocation::{allocate, Allocation};
-use crate::config::{EvaderStrategy, ScenarioConfig, SideConfig, StrategyChoice};
+use crate::allocation::{allocate, allocate_among_active, Allocation};
+use crate::config::{
+    CaptureCredit, EvaderStrategy, ExitPenaltyScope, ScenarioConfig, SideConfig, StrategyChoice,
+};
 use crate::dynamics::{step_eq2_with_direction, wrap_angle, Limits, UavState};
 use crate::error::SimError;
 use crate::evader::{evader_accelerations, EvaderContext, EvaderPlan};
@@ -140,6 +143,8 @@ pub struct PursuitEnv {
     captured_now: Vec<usize>,
     out_now: Vec<AgentId>,
     collisions_now: usize,
+    /// The allocation was run again at the last step (after a capture).
+    reallocated_now: bool,
 }
 
 impl PursuitEnv {
@@ -152,6 +157,7 @@ impl PursuitEnv {
             height: config.field.height,
             top_speed: config.pursuers.speed_range[1].max(config.evaders.speed_range[1]),
             comm_range: config.sensing.comm_range,
+            encoding: config.observation.encoding,
         };
         let mut env = PursuitEnv {
             pursuer_limits: Limits::of_side(&config.pursuers),
@@ -177,6 +183,7 @@ impl PursuitEnv {
             captured_now: Vec::with_capacity(m),
             out_now: Vec::with_capacity(n + m),
             collisions_now: 0,
+            reallocated_now: false,
             config,
         };
         env.reset_state(0);
@@ -200,7 +207,7 @@ impl PursuitEnv {
 
     /// Length of each pursuer's observation.
     pub fn observation_dim(&self) -> usize {
-        observation_dim(self.m())
+        observation_dim(self.config.observation.encoding, self.m())
     }
 
     /// Length of each pursuer's action: (a_v, a_alpha), normalised.
@@ -261,6 +268,7 @@ impl PursuitEnv {
         self.captured_now.clear();
         self.out_now.clear();
         self.collisions_now = 0;
+        self.reallocated_now = false;
     }
 
     /// Steps with one normalised (a_v, a_alpha) pair per pursuer.
@@ -416,6 +424,23 @@ impl PursuitEnv {
         for &j in &self.captured_now {
             self.evader_active[j] = false;
         }
+        self.reallocated_now = false;
+        if self.config.allocation.reallocate_after_capture
+            && !self.captured_now.is_empty()
+            && self.out_now.is_empty()
+            && self.evader_active.iter().any(|&a| a)
+        {
+            // SPEC 3: the sub-team whose evader is gone joins the hunt for another.
+            let pursuers: Vec<_> = self.pursuers.iter().map(|p| ([p.x, p.y], p.v)).collect();
+            let evaders: Vec<_> = self.evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
+            self.allocation = allocate_among_active(
+                self.config.allocation.rule,
+                &pursuers,
+                &evaders,
+                &self.evader_active,
+            );
+            self.reallocated_now = true;
+        }
         self.outcome = if !self.out_now.is_empty() {
             Outcome::Failure
         } else if self.evader_active.iter().all(|&a| !a) {
@@ -441,15 +466,31 @@ impl PursuitEnv {
                 let dis_next = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
                 terms.distance = distance_term(cfg, self.distance_before[i], dis_next);
                 terms.alignment = alignment_term(cfg, self.pursuer_direction[i], &p, &e);
-                if self.captured_now.contains(&target) && dis_next * dis_next <= capture2 {
+                let credited = match cfg.capture_credit {
+                    CaptureCredit::Captor => dis_next * dis_next <= capture2,
+                    CaptureCredit::SubTeam => true,
+                };
+                if self.captured_now.contains(&target) && credited {
                     terms.capture = cfg.capture_bonus;
                 }
             }
-            if self.out_now.contains(&AgentId::Pursuer(i)) {
-                terms.boundary -= cfg.exit_penalty;
-            }
-            if self.out_now.contains(&AgentId::Evader(target)) {
-                terms.boundary -= cfg.evader_exit_penalty;
+            match cfg.exit_penalty_scope {
+                ExitPenaltyScope::Own => {
+                    if self.out_now.contains(&AgentId::Pursuer(i)) {
+                        terms.boundary -= cfg.exit_penalty;
+                    }
+                    if self.out_now.contains(&AgentId::Evader(target)) {
+                        terms.boundary -= cfg.evader_exit_penalty;
+                    }
+                }
+                ExitPenaltyScope::Team => {
+                    for who in &self.out_now {
+                        terms.boundary -= match who {
+                            AgentId::Pursuer(_) => cfg.exit_penalty,
+                            AgentId::Evader(_) => cfg.evader_exit_penalty,
+                        };
+                    }
+                }
             }
             let nearest2 = (0..n)
                 .filter(|&k| k != i)
@@ -548,9 +589,15 @@ impl PursuitEnv {
         self.plans.iter().map(|p| p.strategy)
     }
 
-    /// The allocation made at reset.
+    /// The current allocation: made at reset, and made again after each capture when
+    /// `allocation.reallocate_after_capture` is set.
     pub fn allocation(&self) -> &Allocation {
         &self.allocation
+    }
+
+    /// Whether the last step ran the allocation again (after a capture).
+    pub fn reallocated_now(&self) -> bool {
+        self.reallocated_now
     }
 
     /// Pursuer limits.

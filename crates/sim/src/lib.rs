@@ -21,7 +21,10 @@ pub mod reward;
 pub mod trajectory;
 pub mod vec_env;
 
-pub use config::{AllocationRule, EvaderStrategy, ScenarioConfig, StrategyChoice};
+pub use config::{
+    AllocationRule, CaptureCredit, EvaderStrategy, ExitPenaltyScope, ObservationEncoding, ScenarioConfig,
+    StrategyChoice,
+};
 pub use dynamics::{Limits, UavState};
 pub use env::{AgentId, Outcome, PursuitEnv, Step, StepInfo};
 pub use episode::{play_episode, run_episode, EpisodeObserver, EpisodeSummary, EvalStats};

@@ -1,6 +1,7 @@
-//! Pursuer observations (SPEC 5, Fig. 10) and the centralised critic's global state.
+//! Pursuer observations (SPEC 5, Fig. 10) and the centralised critic's global state, in two
+//! selectable encodings of the same information (`[observation] encoding`).
 //!
-//! Layout of pursuer i's observation, all scaled to about [-1, 1]:
+//! `paper` (the layout of Fig. 10, world frame), all scaled to about [-1, 1]:
 //!
 //! | slot | numbers | content |
 //! |---|---|---|
@@ -8,26 +9,49 @@
 //! | neighbours | 3 x 4 | the three nearest other pursuers within `comm_range`, nearest first: (dx / W, dy / H, dv / v_top, wrap(dheading) / pi) relative to pursuer i; zero when fewer are in range |
 //! | evaders | m x 4 | its own evader first, then the others in index order: (dx / W, dy / H, v / v_top, wrap(heading) / pi), dx, dy relative to pursuer i; zero for a captured evader |
 //!
-//! v_top is the larger of the two sides' top speeds. For 4-vs-2 this is 5 + 12 + 8 = 25.
+//! `egocentric` (the default, SPEC 5; in pursuer i's own frame, x ahead, y to its left),
+//! L = max(W, H):
+//!
+//! | slot | numbers | content |
+//! |---|---|---|
+//! | own | 8 | cos(heading), sin(heading), v / v_top, team, x / L, (W - x) / L, y / L, (H - y) / L (the four wall distances) |
+//! | neighbours | 3 x 6 | present (1 or 0), range / L, cos and sin of the bearing relative to the heading, the neighbour's velocity in own frame / v_top (forward, left); all 0 when absent |
+//! | evaders | m x 6 | the same six for every evader, own evader first; all 0 for a captured one |
+//!
+//! v_top is the larger of the two sides' top speeds. For 4-vs-2: 5 + 12 + 8 = 25 (paper) and
+//! 8 + 18 + 12 = 38 (egocentric).
 
+use crate::config::ObservationEncoding;
 use crate::dynamics::{wrap_angle, UavState};
 use std::f64::consts::PI;
 
 /// Other pursuers seen by each pursuer (SPEC 5).
 pub const NEIGHBOURS: usize = 3;
-/// Numbers per own-state block.
+/// Numbers per own-state block of the paper layout.
 pub const OWN_FEATURES: usize = 5;
-/// Numbers per neighbour or evader block.
+/// Numbers per neighbour or evader block of the paper layout.
 pub const AGENT_FEATURES: usize = 4;
+/// Numbers per own-state block of the egocentric encoding.
+pub const EGO_OWN_FEATURES: usize = 8;
+/// Numbers per neighbour or evader block of the egocentric encoding.
+pub const EGO_AGENT_FEATURES: usize = 6;
 
 /// Length of one pursuer's observation with m evaders.
-pub fn observation_dim(m: usize) -> usize {
-    OWN_FEATURES + NEIGHBOURS * AGENT_FEATURES + m * AGENT_FEATURES
+pub fn observation_dim(encoding: ObservationEncoding, m: usize) -> usize {
+    let (own, agent) = block_sizes(encoding);
+    own + NEIGHBOURS * agent + m * agent
 }
 
 /// Length of the global state: all n pursuers' observations, concatenated in pursuer order.
-pub fn global_state_dim(n: usize, m: usize) -> usize {
-    n * observation_dim(m)
+pub fn global_state_dim(encoding: ObservationEncoding, n: usize, m: usize) -> usize {
+    n * observation_dim(encoding, m)
+}
+
+fn block_sizes(encoding: ObservationEncoding) -> (usize, usize) {
+    match encoding {
+        ObservationEncoding::Paper => (OWN_FEATURES, AGENT_FEATURES),
+        ObservationEncoding::Egocentric => (EGO_OWN_FEATURES, EGO_AGENT_FEATURES),
+    }
 }
 
 /// Scales that map world units to observation units.
@@ -41,6 +65,8 @@ pub struct ObservationScale {
     pub top_speed: f64,
     /// Communication range between pursuers.
     pub comm_range: f64,
+    /// Which encoding to write.
+    pub encoding: ObservationEncoding,
 }
 
 /// What an observation is built from.
@@ -74,25 +100,26 @@ pub fn pursuer_distances2(pursuers: &[UavState], out: &mut [f64]) {
     }
 }
 
-/// Writes pursuer `i`'s observation into `out` (length `observation_dim(m)`).
+/// Writes pursuer `i`'s observation into `out` (length `observation_dim(encoding, m)`).
 pub fn write_observation(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize, out: &mut [f32]) {
-    let me = &input.pursuers[i];
-    let (inv_w, inv_h, inv_v) = (1.0 / scale.width, 1.0 / scale.height, 1.0 / scale.top_speed);
-    out[0] = (me.x * inv_w) as f32;
-    out[1] = (me.y * inv_h) as f32;
-    out[2] = (me.v * inv_v) as f32;
-    out[3] = (wrap_angle(me.heading) / PI) as f32;
-    out[4] = if input.team[i] { 1.0 } else { 0.0 };
+    match scale.encoding {
+        ObservationEncoding::Paper => write_paper(input, scale, i, out),
+        ObservationEncoding::Egocentric => write_egocentric(input, scale, i, out),
+    }
+}
 
-    // The nearest NEIGHBOURS pursuers in range, kept sorted by an insertion into a tiny array.
+/// The nearest `NEIGHBOURS` other pursuers within the communication range, nearest first;
+/// `usize::MAX` marks an empty slot. Kept sorted by insertion into a tiny array.
+fn nearest_neighbours(
+    input: &ObservationInput<'_>,
+    scale: &ObservationScale,
+    i: usize,
+) -> [usize; NEIGHBOURS] {
     let range2 = scale.comm_range * scale.comm_range;
     let mut nearest: [(f64, usize); NEIGHBOURS] = [(f64::INFINITY, usize::MAX); NEIGHBOURS];
     let n = input.pursuers.len();
     for (j, &d2) in input.pursuer_distance2[i * n..(i + 1) * n].iter().enumerate() {
-        if j == i {
-            continue;
-        }
-        if d2 > range2 || d2 >= nearest[NEIGHBOURS - 1].0 {
+        if j == i || d2 > range2 || d2 >= nearest[NEIGHBOURS - 1].0 {
             continue;
         }
         let mut k = NEIGHBOURS - 1;
@@ -102,8 +129,27 @@ pub fn write_observation(input: &ObservationInput<'_>, scale: &ObservationScale,
         }
         nearest[k] = (d2, j);
     }
+    nearest.map(|(_, j)| j)
+}
+
+/// Evader indices in observation order: pursuer i's own evader first, then the others.
+fn evader_order<'a>(input: &'a ObservationInput<'_>, i: usize) -> impl Iterator<Item = usize> + 'a {
+    let own_target = input.target[i];
+    std::iter::once(own_target).chain((0..input.evaders.len()).filter(move |&j| j != own_target))
+}
+
+fn write_paper(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize, out: &mut [f32]) {
+    let me = &input.pursuers[i];
+    let (inv_w, inv_h, inv_v) = (1.0 / scale.width, 1.0 / scale.height, 1.0 / scale.top_speed);
+    out[0] = (me.x * inv_w) as f32;
+    out[1] = (me.y * inv_h) as f32;
+    out[2] = (me.v * inv_v) as f32;
+    out[3] = (wrap_angle(me.heading) / PI) as f32;
+    out[4] = if input.team[i] { 1.0 } else { 0.0 };
+
+    let nearest = nearest_neighbours(input, scale, i);
     let neighbours = &mut out[OWN_FEATURES..OWN_FEATURES + NEIGHBOURS * AGENT_FEATURES];
-    for (slot, &(_, j)) in neighbours.chunks_exact_mut(AGENT_FEATURES).zip(nearest.iter()) {
+    for (slot, &j) in neighbours.chunks_exact_mut(AGENT_FEATURES).zip(nearest.iter()) {
         if j == usize::MAX {
             slot.fill(0.0);
             continue;
@@ -116,9 +162,10 @@ pub fn write_observation(input: &ObservationInput<'_>, scale: &ObservationScale,
     }
 
     let evader_block = &mut out[OWN_FEATURES + NEIGHBOURS * AGENT_FEATURES..];
-    let own_target = input.target[i];
-    let order = std::iter::once(own_target).chain((0..input.evaders.len()).filter(|&j| j != own_target));
-    for (slot, j) in evader_block.chunks_exact_mut(AGENT_FEATURES).zip(order) {
+    for (slot, j) in evader_block
+        .chunks_exact_mut(AGENT_FEATURES)
+        .zip(evader_order(input, i))
+    {
         if !input.evader_active[j] {
             slot.fill(0.0);
             continue;
@@ -131,9 +178,69 @@ pub fn write_observation(input: &ObservationInput<'_>, scale: &ObservationScale,
     }
 }
 
+fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize, out: &mut [f32]) {
+    let me = &input.pursuers[i];
+    let inv_l = 1.0 / scale.width.max(scale.height);
+    let inv_v = 1.0 / scale.top_speed;
+    let (sin_h, cos_h) = me.heading.sin_cos();
+    out[0] = cos_h as f32;
+    out[1] = sin_h as f32;
+    out[2] = (me.v * inv_v) as f32;
+    out[3] = if input.team[i] { 1.0 } else { 0.0 };
+    out[4] = (me.x * inv_l) as f32;
+    out[5] = ((scale.width - me.x) * inv_l) as f32;
+    out[6] = (me.y * inv_l) as f32;
+    out[7] = ((scale.height - me.y) * inv_l) as f32;
+
+    // Another UAV in pursuer i's frame: rotate world vectors by -heading.
+    let relative = |other: &UavState, slot: &mut [f32]| {
+        let (dx, dy) = (other.x - me.x, other.y - me.y);
+        let range = (dx * dx + dy * dy).sqrt();
+        let (fwd, left) = (cos_h * dx + sin_h * dy, -sin_h * dx + cos_h * dy);
+        let (cos_b, sin_b) = if range > 0.0 {
+            (fwd / range, left / range)
+        } else {
+            (1.0, 0.0)
+        };
+        let (so, co) = other.heading.sin_cos();
+        let (vx, vy) = (other.v * co, other.v * so);
+        slot[0] = 1.0;
+        slot[1] = (range * inv_l) as f32;
+        slot[2] = cos_b as f32;
+        slot[3] = sin_b as f32;
+        slot[4] = ((cos_h * vx + sin_h * vy) * inv_v) as f32;
+        slot[5] = ((-sin_h * vx + cos_h * vy) * inv_v) as f32;
+    };
+
+    let nearest = nearest_neighbours(input, scale, i);
+    let start = EGO_OWN_FEATURES;
+    let neighbours = &mut out[start..start + NEIGHBOURS * EGO_AGENT_FEATURES];
+    for (slot, &j) in neighbours
+        .chunks_exact_mut(EGO_AGENT_FEATURES)
+        .zip(nearest.iter())
+    {
+        if j == usize::MAX {
+            slot.fill(0.0);
+        } else {
+            relative(&input.pursuers[j], slot);
+        }
+    }
+    let evader_block = &mut out[start + NEIGHBOURS * EGO_AGENT_FEATURES..];
+    for (slot, j) in evader_block
+        .chunks_exact_mut(EGO_AGENT_FEATURES)
+        .zip(evader_order(input, i))
+    {
+        if input.evader_active[j] {
+            relative(&input.evaders[j], slot);
+        } else {
+            slot.fill(0.0);
+        }
+    }
+}
+
 /// Writes every pursuer's observation; the result is also the global state.
 pub fn write_all_observations(input: &ObservationInput<'_>, scale: &ObservationScale, out: &mut [f32]) {
-    let dim = observation_dim(input.evaders.len());
+    let dim = observation_dim(scale.encoding, input.evaders.len());
     for (i, chunk) in out.chunks_exact_mut(dim).enumerate().take(input.pursuers.len()) {
         write_observation(input, scale, i, chunk);
     }
@@ -174,8 +281,9 @@ mod tests {
             height: 500.0,
             top_speed: 5.0,
             comm_range: 200.0,
+            encoding: ObservationEncoding::Paper,
         };
-        assert_eq!(observation_dim(2), 25);
+        assert_eq!(observation_dim(ObservationEncoding::Paper, 2), 25);
         let mut out = [9.0f32; 25];
         write_observation(&input, &scale, 0, &mut out);
         let expect: [f32; 25] = [
@@ -232,12 +340,94 @@ mod tests {
             height: 500.0,
             top_speed: 5.0,
             comm_range: 100.0,
+            encoding: ObservationEncoding::Paper,
         };
-        let mut out = vec![7.0f32; observation_dim(2)];
+        let mut out = vec![7.0f32; observation_dim(ObservationEncoding::Paper, 2)];
         write_observation(&input, &scale, 0, &mut out);
         assert!(out[5..17].iter().all(|&x| x == 0.0));
         assert!(out[17..21].iter().all(|&x| x == 0.0));
         assert!(out[21..25].iter().any(|&x| x != 0.0));
         assert_eq!(out[4], 0.0);
+    }
+
+    #[test]
+    fn egocentric_features_by_hand() {
+        // p0 at (100, 100) facing +y at 2 m/s; field 500 x 400, so L = 500.
+        let pursuers = [s(100.0, 100.0, 2.0, PI / 2.0), s(130.0, 100.0, 1.0, PI)];
+        // e0 is captured; e1 100 m straight ahead, flying +x (to p0's right).
+        let evaders = [s(300.0, 300.0, 3.0, 0.0), s(100.0, 200.0, 4.0, 0.0)];
+        let mut d2 = vec![0.0; 4];
+        pursuer_distances2(&pursuers, &mut d2);
+        let input = ObservationInput {
+            pursuers: &pursuers,
+            evaders: &evaders,
+            evader_active: &[false, true],
+            target: &[1, 1],
+            team: &[true, true],
+            pursuer_distance2: &d2,
+        };
+        let scale = ObservationScale {
+            width: 500.0,
+            height: 400.0,
+            top_speed: 5.0,
+            comm_range: 100.0,
+            encoding: ObservationEncoding::Egocentric,
+        };
+        assert_eq!(observation_dim(ObservationEncoding::Egocentric, 2), 38);
+        let mut out = vec![9.0f32; 38];
+        write_observation(&input, &scale, 0, &mut out);
+        #[rustfmt::skip]
+        let expect: [f32; 38] = [
+            // own: cos, sin heading, v / v_top, team, walls x / L, (W - x) / L, y / L, (H - y) / L
+            0.0, 1.0, 0.4, 1.0, 0.2, 0.8, 0.2, 0.6,
+            // p1, 30 m to the right, flying -x (toward p0's left), 1 m/s
+            1.0, 0.06, 0.0, -1.0, 0.0, 0.2,
+            // two empty neighbour slots
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            // own evader e1 first: ahead, 100 m, moving to the right at 4 m/s
+            1.0, 0.2, 1.0, 0.0, 0.0, -0.8,
+            // e0 captured: absent
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ];
+        for (k, (a, b)) in out.iter().zip(expect.iter()).enumerate() {
+            assert!((a - b).abs() < 1e-6, "slot {k}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn egocentric_encoding_does_not_depend_on_the_world_rotation() {
+        // Rotating the whole scene by 90 degrees about the centre of a square field leaves
+        // every relative feature unchanged (the wall distances permute, which is tested above).
+        let rotate = |u: UavState| s(500.0 - u.y, u.x, u.v, u.heading + PI / 2.0);
+        let p = [s(120.0, 80.0, 2.0, 0.3), s(200.0, 150.0, 1.5, -2.0)];
+        let e = [s(320.0, 260.0, 4.0, 2.9), s(60.0, 400.0, 2.5, -0.7)];
+        let scale = ObservationScale {
+            width: 500.0,
+            height: 500.0,
+            top_speed: 5.0,
+            comm_range: 250.0,
+            encoding: ObservationEncoding::Egocentric,
+        };
+        let obs_of = |p: &[UavState], e: &[UavState]| {
+            let mut d2 = vec![0.0; 4];
+            pursuer_distances2(p, &mut d2);
+            let input = ObservationInput {
+                pursuers: p,
+                evaders: e,
+                evader_active: &[true, true],
+                target: &[0, 1],
+                team: &[false, false],
+                pursuer_distance2: &d2,
+            };
+            let mut out = vec![0.0f32; 38];
+            write_observation(&input, &scale, 0, &mut out);
+            out
+        };
+        let a = obs_of(&p, &e);
+        let b = obs_of(&p.map(rotate), &e.map(rotate));
+        for k in 8..38 {
+            assert!((a[k] - b[k]).abs() < 1e-5, "feature {k}: {} vs {}", a[k], b[k]);
+        }
     }
 }

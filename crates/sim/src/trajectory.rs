@@ -73,6 +73,16 @@ struct StepRecord {
     captured: Option<Vec<String>>,
     #[serde(skip_serializing_if = "Option::is_none")]
     out_of_bounds: Option<Vec<String>>,
+    /// Present on a step after which the allocation was run again (SPEC 3).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    allocation: Option<Vec<AllocationEntry>>,
+}
+
+#[derive(Serialize)]
+struct AllocationEntry {
+    id: String,
+    target: String,
+    team: bool,
 }
 
 #[derive(Serialize)]
@@ -147,6 +157,7 @@ impl<W: Write> TrajectoryWriter<W> {
             rewards: None,
             captured: None,
             out_of_bounds: None,
+            allocation: None,
         };
         self.line(&record)
     }
@@ -171,6 +182,16 @@ impl<W: Write> TrajectoryWriter<W> {
                     .collect(),
             ),
             out_of_bounds: Some(env.out_of_bounds_now().iter().map(AgentId::to_string).collect()),
+            allocation: env.reallocated_now().then(|| {
+                let alloc = env.allocation();
+                (0..env.n())
+                    .map(|i| AllocationEntry {
+                        id: AgentId::Pursuer(i).to_string(),
+                        target: AgentId::Evader(alloc.target[i]).to_string(),
+                        team: alloc.team[i],
+                    })
+                    .collect()
+            }),
         };
         self.line(&record)
     }

@@ -1,14 +1,33 @@
 //! The rules of the game on hand-placed states: captures exactly at the radius, exits exactly
 //! at the boundary, success, failure, truncation, frozen captured evaders, every reward term,
-//! and refused actions.
+//! and refused actions; the paper's rules and the project's (sub-team capture credit, team
+//! exit penalty, re-allocation after a capture) side by side.
 
 use pursuit_sim::config::StrategyChoice;
-use pursuit_sim::{AgentId, EvaderStrategy, Outcome, PursuitEnv, ScenarioConfig, SimError, UavState};
+use pursuit_sim::trajectory::TrajectoryWriter;
+use pursuit_sim::{
+    AgentId, CaptureCredit, EvaderStrategy, ExitPenaltyScope, ObservationEncoding, Outcome, PursuitEnv,
+    ScenarioConfig, SimError, UavState,
+};
 use std::f64::consts::PI;
 
 /// n pursuers vs m straight evaders whose speed never changes (a_v range [0, 0]), so every
-/// step is predictable by hand.
+/// step is predictable by hand; the paper's own rules: r_final to the captor, r_bound for
+/// one's own exit and one's own evader's, the reset allocation kept, Fig. 10's layout.
 fn scenario(n: usize, m: usize) -> ScenarioConfig {
+    let mut cfg = ScenarioConfig::paper(n, m);
+    cfg.evaders.a_v_range = [0.0, 0.0];
+    cfg.evader_strategy.kind = StrategyChoice::Straight;
+    cfg.reward.capture_credit = CaptureCredit::Captor;
+    cfg.reward.exit_penalty_scope = ExitPenaltyScope::Own;
+    cfg.allocation.reallocate_after_capture = false;
+    cfg.observation.encoding = ObservationEncoding::Paper;
+    cfg.validate().unwrap();
+    cfg
+}
+
+/// The same with the project's defaults for the rules the paper leaves open.
+fn project_scenario(n: usize, m: usize) -> ScenarioConfig {
     let mut cfg = ScenarioConfig::paper(n, m);
     cfg.evaders.a_v_range = [0.0, 0.0];
     cfg.evader_strategy.kind = StrategyChoice::Straight;
@@ -273,8 +292,155 @@ fn non_finite_and_misshapen_actions_are_refused_by_name() {
 fn api_dimensions_and_ids() {
     let env = PursuitEnv::new(ScenarioConfig::paper(4, 2));
     assert_eq!(env.agents(), vec!["p0", "p1", "p2", "p3"]);
-    assert_eq!(env.observation_dim(), 25);
+    assert_eq!(
+        env.observation_dim(),
+        38,
+        "egocentric by default: 8 + 3 x 6 + 2 x 6"
+    );
     assert_eq!(env.action_dim(), 2);
     assert_eq!(env.action_bounds(), (-1.0, 1.0));
-    assert_eq!(pursuit_sim::observation::global_state_dim(4, 2), 100);
+    assert_eq!(PursuitEnv::new(scenario(4, 2)).observation_dim(), 25);
+    use pursuit_sim::observation::global_state_dim;
+    assert_eq!(global_state_dim(ObservationEncoding::Paper, 4, 2), 100);
+    assert_eq!(global_state_dim(ObservationEncoding::Egocentric, 4, 2), 152);
+}
+
+#[test]
+fn sub_team_credit_pays_every_pursuer_on_the_captured_evader() {
+    // As above, but with the project's rule: both members of e0's sub-team earn r_final.
+    let mut env = placed(
+        project_scenario(2, 1),
+        &[uav(100.0, 100.0, 1.0, 0.0), uav(200.0, 100.0, 1.0, PI / 2.0)],
+        &[uav(110.0, 100.0, 2.0, PI / 2.0)],
+    );
+    let step = env.step(&[COAST, COAST]).unwrap();
+    assert_eq!(step.info.captured, vec![0]);
+    assert_eq!(step.info.reward_terms[0].capture, 20.0);
+    assert_eq!(step.info.reward_terms[1].capture, 20.0);
+}
+
+#[test]
+fn team_exit_scope_charges_every_pursuer_for_every_exit() {
+    // Same placement as the evader-exit test: e1 leaves; now all three pursuers pay.
+    let mut env = placed(
+        project_scenario(3, 2),
+        &[
+            uav(100.0, 100.0, 1.0, 0.0),
+            uav(400.0, 250.0, 1.0, PI / 2.0),
+            uav(100.0, 400.0, 1.0, 0.0),
+        ],
+        &[uav(100.0, 250.0, 2.0, PI / 2.0), uav(499.0, 250.0, 2.0, 0.0)],
+    );
+    let step = env.step(&[COAST; 3]).unwrap();
+    assert_eq!(step.info.out_of_bounds, vec![AgentId::Evader(1)]);
+    for i in 0..3 {
+        assert_eq!(step.info.reward_terms[i].boundary, -20.0, "pursuer {i}");
+    }
+    // A pursuer and an evader leaving together cost everyone both penalties.
+    let mut env = placed(
+        project_scenario(2, 1),
+        &[uav(1.0, 250.0, 2.0, PI), uav(300.0, 300.0, 1.0, PI / 2.0)],
+        &[uav(499.0, 100.0, 2.0, 0.0)],
+    );
+    let step = env.step(&[COAST, COAST]).unwrap();
+    assert_eq!(step.info.out_of_bounds.len(), 2);
+    assert_eq!(step.info.reward_terms[0].boundary, -40.0);
+    assert_eq!(step.info.reward_terms[1].boundary, -40.0);
+}
+
+/// Best assignment value among `active` evaders by enumeration (each pursuer one active
+/// evader, each active evader at least one pursuer).
+fn brute_force_value(adv: &[f64], n: usize, m: usize, active: &[bool]) -> f64 {
+    let cols: Vec<usize> = (0..m).filter(|&j| active[j]).collect();
+    let k = cols.len();
+    let mut best = f64::NEG_INFINITY;
+    for code in 0..k.pow(n as u32) {
+        let choice: Vec<usize> = (0..n).map(|i| cols[(code / k.pow(i as u32)) % k]).collect();
+        if cols.iter().all(|j| choice.contains(j)) {
+            best = best.max((0..n).map(|i| adv[i * m + choice[i]]).sum());
+        }
+    }
+    best
+}
+
+#[test]
+fn after_a_capture_the_allocation_is_rerun_among_active_evaders() {
+    // 4 pursuers, 3 evaders; p0 catches e0 at once. Afterwards every pursuer hunts e1 or e2,
+    // the assignment is optimal by brute force, and the trajectory line says so.
+    let mut env = placed(
+        project_scenario(4, 3),
+        &[
+            uav(100.0, 100.0, 2.0, 0.0),
+            uav(300.0, 400.0, 1.0, 0.0),
+            uav(420.0, 300.0, 1.5, PI),
+            uav(250.0, 250.0, 2.5, 1.0),
+        ],
+        &[
+            uav(110.0, 100.0, 2.0, PI / 2.0),
+            uav(400.0, 100.0, 2.0, PI / 2.0),
+            uav(200.0, 420.0, 3.0, -PI / 2.0),
+        ],
+    );
+    let mut writer = TrajectoryWriter::new(Vec::new());
+    let step = env.step(&[COAST; 4]).unwrap();
+    assert_eq!(step.info.captured, vec![0]);
+    assert!(env.reallocated_now());
+    writer.step(&env).unwrap();
+    let alloc = env.allocation().clone();
+    assert!(alloc.target.iter().all(|&j| j != 0), "{:?}", alloc.target);
+    assert!(alloc.target.contains(&1) && alloc.target.contains(&2));
+    let chosen: f64 = (0..4).map(|i| alloc.advantage_of(i, alloc.target[i])).sum();
+    let best = brute_force_value(&alloc.advantage, 4, 3, &[false, true, true]);
+    assert!(
+        (chosen - best).abs() < 1e-9,
+        "chosen {chosen}, brute force {best}"
+    );
+    // The advantage matrix is recomputed from the post-step positions.
+    let p = env.pursuers()[1];
+    let e = env.evaders()[2];
+    let circle = pursuit_sim::allocation::apollonius_circle([p.x, p.y], p.v, [e.x, e.y], e.v);
+    let x = pursuit_sim::allocation::advantage(env.config().allocation.rule, [p.x, p.y], &circle);
+    assert!((alloc.advantage_of(1, 2) - x).abs() < 1e-9);
+    // p0's first evader slot is its new evader, present.
+    assert_eq!(step.observations[0][8], 1.0);
+    let line = String::from_utf8(writer.finish().unwrap()).unwrap();
+    let value: serde_json::Value = serde_json::from_str(line.trim()).unwrap();
+    let entries = value["allocation"].as_array().expect("an allocation array");
+    assert_eq!(entries.len(), 4);
+    for (i, entry) in entries.iter().enumerate() {
+        assert_eq!(entry["id"], format!("p{i}"));
+        assert_eq!(entry["target"], format!("e{}", alloc.target[i]));
+        assert_eq!(entry["team"], alloc.team[i]);
+    }
+    // The next step re-runs nothing and its line carries no allocation.
+    let mut writer = TrajectoryWriter::new(Vec::new());
+    env.step(&[COAST; 4]).unwrap();
+    assert!(!env.reallocated_now());
+    writer.step(&env).unwrap();
+    let line = String::from_utf8(writer.finish().unwrap()).unwrap();
+    assert!(!line.contains("allocation"));
+}
+
+#[test]
+fn the_reset_rule_keeps_the_allocation_after_a_capture() {
+    let mut cfg = project_scenario(4, 3);
+    cfg.allocation.reallocate_after_capture = false;
+    let mut env = placed(
+        cfg,
+        &[
+            uav(100.0, 100.0, 2.0, 0.0),
+            uav(300.0, 400.0, 1.0, 0.0),
+            uav(420.0, 300.0, 1.5, PI),
+            uav(250.0, 250.0, 2.5, 1.0),
+        ],
+        &[
+            uav(110.0, 100.0, 2.0, PI / 2.0),
+            uav(400.0, 100.0, 2.0, PI / 2.0),
+            uav(200.0, 420.0, 3.0, -PI / 2.0),
+        ],
+    );
+    let before = env.allocation().target.clone();
+    env.step(&[COAST; 4]).unwrap();
+    assert!(!env.reallocated_now());
+    assert_eq!(env.allocation().target, before);
 }
