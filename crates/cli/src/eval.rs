@@ -2,6 +2,7 @@
 
 use crate::{baseline::baseline_policy, output_file::AtomicFile, scenario_file};
 use anyhow::{Context, Result};
+use pursuit_learn::checkpoint::Which;
 use pursuit_learn::ActorPolicy;
 use pursuit_sim::{
     derive_seed, run_episode, trajectory::TrajectoryWriter, EvalStats, Policy, PursuitEnv, ScenarioConfig,
@@ -71,11 +72,24 @@ pub fn run_baseline(
     )
 }
 
-/// The `eval --run` path: the deterministic actors of a trained run, on the run's own
-/// scenario or on `config` (which must have the same numbers of pursuers and evaders).
+/// Parses `--checkpoint`: `best`, `last`, or (absent) the best when the run has one.
+pub fn parse_checkpoint(name: Option<&str>, dir: &Path) -> Result<Which> {
+    match name {
+        None if pursuit_learn::checkpoint::has_best(dir) => Ok(Which::Best),
+        None | Some("last") => Ok(Which::Last),
+        Some("best") => Ok(Which::Best),
+        Some(other) => anyhow::bail!("unknown --checkpoint `{other}`: expected best or last"),
+    }
+}
+
+/// The `eval --run` path: the deterministic actors of a trained run (its best or last
+/// checkpoint), on the run's own scenario or on `config` (which must have the same numbers of
+/// pursuers and evaders).
+#[allow(clippy::too_many_arguments)]
 pub fn run_trained(
     dir: &Path,
     member: Option<&str>,
+    checkpoint: Option<&str>,
     config: Option<&Path>,
     strategy: &str,
     episodes: u64,
@@ -88,7 +102,13 @@ pub fn run_trained(
         Some("best") => "swarm.best".to_string(),
         Some(other) => anyhow::bail!("unknown --member `{other}`: expected best"),
     };
-    let (mut policy, run, meta) = ActorPolicy::from_run(dir, &prefix)
+    // The swarm lives in the last checkpoint only.
+    let which = if member.is_some() {
+        Which::Last
+    } else {
+        parse_checkpoint(checkpoint, dir)?
+    };
+    let (mut policy, run, meta) = ActorPolicy::from_run(dir, &prefix, which)
         .with_context(|| format!("cannot load the run in {}", dir.display()))?;
     if member.is_some() && !meta.algorithm.starts_with("pso") {
         anyhow::bail!(

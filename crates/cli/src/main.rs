@@ -84,6 +84,10 @@ enum Command {
         /// With a PSO-M3DDPG run, `best` evaluates the swarm's best member instead of the learner.
         #[arg(long, requires = "run")]
         member: Option<String>,
+        /// With --run: `best` (the best periodic evaluation, `checkpoint/best`) or `last`;
+        /// default: best when the run has one, else last.
+        #[arg(long, requires = "run")]
+        checkpoint: Option<String>,
         /// `straight`, `curve`, `intelligent` or `mix`.
         #[arg(long, default_value = "mix")]
         strategy: String,
@@ -272,6 +276,7 @@ fn main() -> Result<()> {
             policy,
             run,
             member,
+            checkpoint,
             strategy,
             episodes,
             seed,
@@ -290,6 +295,7 @@ fn main() -> Result<()> {
                 (None, Some(run)) => eval::run_trained(
                     &run,
                     member.as_deref(),
+                    checkpoint.as_deref(),
                     config.as_deref(),
                     &strategy,
                     episodes,

@@ -51,8 +51,8 @@ pub fn run(runs: &[PathBuf], out: &Path, episodes: u64, seed: u64, subtitle: &st
                 .missing
                 .push(format!("training curves of {}: {e}", dir.display())),
         }
-        match ActorPolicy::from_run(dir, "learner") {
-            Ok((policy, config, meta)) => {
+        match ActorPolicy::from_run_best_or_last(dir) {
+            Ok((policy, config, meta, _)) => {
                 let folder = dir
                     .file_name()
                     .map_or_else(|| dir.display().to_string(), |f| f.to_string_lossy().into_owned());

@@ -89,7 +89,7 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
         .find(|j| j.0 == Algorithm::PsoM3ddpg)
         .expect("a PSO-M3DDPG run")
         .2;
-    let (mut policy, run_config, _) = ActorPolicy::from_run(pso_run, "learner")?;
+    let (mut policy, run_config, _, _) = ActorPolicy::from_run_best_or_last(pso_run)?;
     let traj_dir = out.join("trajectories");
     std::fs::create_dir_all(&traj_dir)?;
     for strategy in STRATEGIES {

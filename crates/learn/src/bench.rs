@@ -3,16 +3,19 @@
 use crate::config::{Algorithm, TrainConfig};
 use crate::error::Result;
 use crate::m3ddpg::{M3ddpg, ACTION_DIM};
+use crate::nstep::NStepAccumulator;
 use crate::replay::{Batch, ReplayBuffer, TransitionLayout};
 use pursuit_sim::{ScenarioConfig, VecEnv};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
-/// Fills `buffer` with `transitions` transitions of uniformly random pursuers.
+/// Fills `buffer` with at least `transitions` transitions of uniformly random pursuers
+/// (as the trainer stores them: `train`'s n-step returns and reward scale).
 pub fn fill_with_random_play(
     buffer: &mut ReplayBuffer,
     scenario: &ScenarioConfig,
+    train: &TrainConfig,
     transitions: usize,
     seed: u64,
 ) -> Result<()> {
@@ -23,20 +26,16 @@ pub fn fill_with_random_play(
     let per_obs = n * vec_env.observation_dim();
     let mut actions = vec![0.0f32; envs * n * ACTION_DIM];
     let mut state = vec![0.0f32; envs * per_obs];
-    let mut pushed = 0;
-    while pushed < transitions {
+    let mut nstep = NStepAccumulator::new(envs, train.n_step, train.gamma, train.reward_scale);
+    let mut steps = 0;
+    while steps < transitions {
         for a in actions.iter_mut() {
             *a = rng.random_range(-1.0..=1.0);
         }
         state.copy_from_slice(&vec_env.observations);
         vec_env.step(&actions)?;
-        for b in 0..envs {
-            if pushed == transitions {
-                break;
-            }
-            buffer.push_vec_env_slot(&vec_env, &state, &actions, b);
-            pushed += 1;
-        }
+        nstep.push_vec_env(buffer, &vec_env, &state, &actions);
+        steps += envs;
     }
     Ok(())
 }
@@ -59,18 +58,18 @@ pub fn ms_per_update(
     };
     let fill = train.buffer_capacity.min(20_000).max(train.batch_size);
     let mut buffer = ReplayBuffer::new(layout, fill);
-    fill_with_random_play(&mut buffer, scenario, fill, 0)?;
+    fill_with_random_play(&mut buffer, scenario, train, fill, 0)?;
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut learner = M3ddpg::new(algorithm, &vec![0; n], obs_dim, train, &mut rng)?;
     let mut batch = Batch::default();
     for _ in 0..5 {
         buffer.sample_into(train.batch_size, &mut rng, &mut batch);
-        learner.update(&batch)?;
+        learner.update(&batch, &mut rng)?;
     }
     let start = Instant::now();
     for _ in 0..updates {
         buffer.sample_into(train.batch_size, &mut rng, &mut batch);
-        learner.update(&batch)?;
+        learner.update(&batch, &mut rng)?;
     }
     Ok(start.elapsed().as_secs_f64() * 1e3 / updates.max(1) as f64)
 }

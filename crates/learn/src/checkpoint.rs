@@ -15,7 +15,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// The checkpoint format's version.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 /// A ChaCha8 generator's position, enough to continue its stream exactly.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -74,14 +74,21 @@ pub struct CheckpointMeta {
     pub config: String,
     /// Agents.
     pub agents: usize,
+    /// Network sets: 1 when the agents share networks, else one per agent.
+    pub nets: usize,
+    /// Learner updates taken (they decide which update moves the actors).
+    pub updates: u64,
     /// Actor layer widths.
     pub actor_widths: Vec<usize>,
     /// Critic layer widths.
     pub critic_widths: Vec<usize>,
-    /// Adam step counts: per agent (actor, critic).
+    /// Adam step counts: per network set (actor, critic; a twin critic has the critic's).
     pub adam_steps: Vec<(u64, u64)>,
     /// Random state of the trainer.
     pub rng: RngState,
+    /// Score of the best periodic evaluation so far (capture rate + 0.001 success rate).
+    #[serde(default)]
+    pub best_eval: Option<f64>,
     /// Anything the algorithm keeps besides the learner (the PSO swarm's scalars).
     #[serde(default)]
     pub extra: serde_json::Value,
@@ -159,59 +166,77 @@ fn take_adam(map: &TensorMap, prefix: &str, adam: &mut Adam, steps: u64, path: &
     Ok(())
 }
 
-/// Adds every network and optimiser of `learner` under `learner.agent{i}.*`.
+/// Adds every network and optimiser of `learner` under `learner.net{s}.*`.
 pub fn put_learner(map: &mut TensorMap, learner: &M3ddpg) -> Result<Vec<(u64, u64)>> {
     let mut steps = Vec::new();
-    for (i, a) in learner.agents().iter().enumerate() {
-        let p = format!("learner.agent{i}");
-        put_network(map, &format!("{p}.actor"), &a.actor)?;
-        put_network(map, &format!("{p}.critic"), &a.critic)?;
-        put_network(map, &format!("{p}.target_actor"), &a.target_actor)?;
-        put_network(map, &format!("{p}.target_critic"), &a.target_critic)?;
-        put_adam(map, &format!("{p}.actor_opt"), &a.actor_opt)?;
-        put_adam(map, &format!("{p}.critic_opt"), &a.critic_opt)?;
-        steps.push((a.actor_opt.t, a.critic_opt.t));
+    for (s, set) in learner.nets().iter().enumerate() {
+        let p = format!("learner.net{s}");
+        put_network(map, &format!("{p}.actor"), &set.actor)?;
+        put_network(map, &format!("{p}.critic"), &set.critic)?;
+        put_network(map, &format!("{p}.target_actor"), &set.target_actor)?;
+        put_network(map, &format!("{p}.target_critic"), &set.target_critic)?;
+        put_adam(map, &format!("{p}.actor_opt"), &set.actor_opt)?;
+        put_adam(map, &format!("{p}.critic_opt"), &set.critic_opt)?;
+        if let (Some(c2), Some(t2), Some(o2)) = (&set.critic2, &set.target_critic2, &set.critic2_opt) {
+            put_network(map, &format!("{p}.critic2"), c2)?;
+            put_network(map, &format!("{p}.target_critic2"), t2)?;
+            put_adam(map, &format!("{p}.critic2_opt"), o2)?;
+        }
+        steps.push((set.actor_opt.t, set.critic_opt.t));
     }
     Ok(steps)
 }
 
 /// Restores `learner` (built from the same config) from a checkpoint's tensors.
 pub fn take_learner(map: &TensorMap, meta: &CheckpointMeta, learner: &mut M3ddpg, path: &Path) -> Result<()> {
-    if meta.agents != learner.n() || meta.adam_steps.len() != learner.n() {
+    if meta.agents != learner.n() || meta.nets != learner.nets().len() || meta.adam_steps.len() != meta.nets {
         return Err(LearnError::checkpoint(
             path,
-            format!("it holds {} agents, the config has {}", meta.agents, learner.n()),
+            format!(
+                "it holds {} agents in {} network sets, the config has {} in {}",
+                meta.agents,
+                meta.nets,
+                learner.n(),
+                learner.nets().len()
+            ),
         ));
     }
-    for (i, a) in learner.agents_mut().iter_mut().enumerate() {
-        let p = format!("learner.agent{i}");
-        take_network(map, &format!("{p}.actor"), &a.actor, path)?;
-        take_network(map, &format!("{p}.critic"), &a.critic, path)?;
-        take_network(map, &format!("{p}.target_actor"), &a.target_actor, path)?;
-        take_network(map, &format!("{p}.target_critic"), &a.target_critic, path)?;
-        let (actor_steps, critic_steps) = meta.adam_steps[i];
+    learner.set_updates(meta.updates);
+    for (s, set) in learner.nets_mut().iter_mut().enumerate() {
+        let p = format!("learner.net{s}");
+        take_network(map, &format!("{p}.actor"), &set.actor, path)?;
+        take_network(map, &format!("{p}.critic"), &set.critic, path)?;
+        take_network(map, &format!("{p}.target_actor"), &set.target_actor, path)?;
+        take_network(map, &format!("{p}.target_critic"), &set.target_critic, path)?;
+        let (actor_steps, critic_steps) = meta.adam_steps[s];
         take_adam(
             map,
             &format!("{p}.actor_opt"),
-            &mut a.actor_opt,
+            &mut set.actor_opt,
             actor_steps,
             path,
         )?;
         take_adam(
             map,
             &format!("{p}.critic_opt"),
-            &mut a.critic_opt,
+            &mut set.critic_opt,
             critic_steps,
             path,
         )?;
+        if let (Some(c2), Some(t2), Some(o2)) = (&set.critic2, &set.target_critic2, &mut set.critic2_opt) {
+            take_network(map, &format!("{p}.critic2"), c2, path)?;
+            take_network(map, &format!("{p}.target_critic2"), t2, path)?;
+            take_adam(map, &format!("{p}.critic2_opt"), o2, critic_steps, path)?;
+        }
     }
     Ok(())
 }
 
-/// The learner's actors only, as the evaluation needs them.
+/// The distinct actors only (one per network set), as the evaluation needs them; `prefix`
+/// is `learner` or `swarm.best`.
 pub fn take_actors(map: &TensorMap, prefix: &str, actors: &[Mlp], path: &Path) -> Result<()> {
-    for (i, actor) in actors.iter().enumerate() {
-        take_network(map, &format!("{prefix}.agent{i}.actor"), actor, path)?;
+    for (s, actor) in actors.iter().enumerate() {
+        take_network(map, &format!("{prefix}.net{s}.actor"), actor, path)?;
     }
     Ok(())
 }
@@ -221,16 +246,59 @@ fn dir_of(run: &Path, suffix: &str) -> PathBuf {
 }
 
 /// Writes `tensors` and `meta` as the run's checkpoint, replacing the previous one only
-/// once the new one is complete.
+/// once the new one is complete. The best checkpoint (`checkpoint/best/`) moves into the new
+/// folder before the swap.
 pub fn save(run: &Path, tensors: &TensorMap, meta: &CheckpointMeta) -> Result<()> {
     let (current, partial, old) = (dir_of(run, ""), dir_of(run, ".partial"), dir_of(run, ".old"));
-    if partial.exists() {
-        std::fs::remove_dir_all(&partial).map_err(|e| LearnError::io(&partial, e))?;
+    // A kill between the two renames below can leave the best inside the partial folder.
+    if partial.join(BEST).exists() && current.exists() && !current.join(BEST).exists() {
+        rename(&partial.join(BEST), &current.join(BEST))?;
     }
-    std::fs::create_dir_all(&partial).map_err(|e| LearnError::io(&partial, e))?;
-    let networks = partial.join("networks.safetensors");
+    write_folder(&partial, tensors, meta)?;
+    if current.join(BEST).exists() {
+        rename(&current.join(BEST), &partial.join(BEST))?;
+    }
+    if old.exists() {
+        std::fs::remove_dir_all(&old).map_err(|e| LearnError::io(&old, e))?;
+    }
+    if current.exists() {
+        rename(&current, &old)?;
+    }
+    rename(&partial, &current)?;
+    if old.exists() {
+        std::fs::remove_dir_all(&old).map_err(|e| LearnError::io(&old, e))?;
+    }
+    Ok(())
+}
+
+/// The best checkpoint's folder name inside `checkpoint/`.
+pub const BEST: &str = "best";
+
+/// Writes `tensors` and `meta` as `checkpoint/best/` (the best periodic evaluation so far),
+/// through `checkpoint/best.partial/`; needs the run's checkpoint folder to exist.
+pub fn save_best(run: &Path, tensors: &TensorMap, meta: &CheckpointMeta) -> Result<()> {
+    let current = dir_of(run, "");
+    std::fs::create_dir_all(&current).map_err(|e| LearnError::io(&current, e))?;
+    let (best, partial) = (current.join(BEST), current.join("best.partial"));
+    write_folder(&partial, tensors, meta)?;
+    if best.exists() {
+        std::fs::remove_dir_all(&best).map_err(|e| LearnError::io(&best, e))?;
+    }
+    rename(&partial, &best)
+}
+
+fn rename(from: &Path, to: &Path) -> Result<()> {
+    std::fs::rename(from, to).map_err(|e| LearnError::io(from, e))
+}
+
+fn write_folder(dir: &Path, tensors: &TensorMap, meta: &CheckpointMeta) -> Result<()> {
+    if dir.exists() {
+        std::fs::remove_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
+    }
+    std::fs::create_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
+    let networks = dir.join("networks.safetensors");
     candle_core::safetensors::save(tensors, &networks)?;
-    let meta_path = partial.join("meta.json");
+    let meta_path = dir.join("meta.json");
     let text = serde_json::to_string_pretty(meta).expect("meta serialises");
     std::fs::write(&meta_path, text).map_err(|e| LearnError::io(&meta_path, e))?;
     for f in [&networks, &meta_path] {
@@ -238,31 +306,49 @@ pub fn save(run: &Path, tensors: &TensorMap, meta: &CheckpointMeta) -> Result<()
             .and_then(|h| h.sync_all())
             .map_err(|e| LearnError::io(f, e))?;
     }
-    if old.exists() {
-        std::fs::remove_dir_all(&old).map_err(|e| LearnError::io(&old, e))?;
-    }
-    if current.exists() {
-        std::fs::rename(&current, &old).map_err(|e| LearnError::io(&current, e))?;
-    }
-    std::fs::rename(&partial, &current).map_err(|e| LearnError::io(&partial, e))?;
-    if old.exists() {
-        std::fs::remove_dir_all(&old).map_err(|e| LearnError::io(&old, e))?;
-    }
     Ok(())
+}
+
+/// Which checkpoint of a run to read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Which {
+    /// The last one written (`checkpoint/`).
+    Last,
+    /// The best periodic evaluation (`checkpoint/best/`).
+    Best,
+}
+
+/// Whether the run in `run` has a best checkpoint.
+pub fn has_best(run: &Path) -> bool {
+    let best = dir_of(run, "").join(BEST);
+    best.join("meta.json").exists() && best.join("networks.safetensors").exists()
 }
 
 /// Reads the run's last good checkpoint; a missing, truncated or unreadable one is an error
 /// naming the file.
 pub fn load(run: &Path) -> Result<(TensorMap, CheckpointMeta, PathBuf)> {
-    let dir = [dir_of(run, ""), dir_of(run, ".old")]
+    load_which(run, Which::Last)
+}
+
+/// Reads the run's last or best checkpoint (`checkpoint.old/` stands in for `checkpoint/`
+/// when a kill hit between the renames of a save).
+pub fn load_which(run: &Path, which: Which) -> Result<(TensorMap, CheckpointMeta, PathBuf)> {
+    let candidates = match which {
+        Which::Last => vec![dir_of(run, ""), dir_of(run, ".old")],
+        Which::Best => vec![
+            dir_of(run, "").join(BEST),
+            dir_of(run, ".old").join(BEST),
+            dir_of(run, ".partial").join(BEST),
+        ],
+    };
+    let what = match which {
+        Which::Last => "no checkpoint/ folder with meta.json and networks.safetensors",
+        Which::Best => "no checkpoint/best/ folder (the run made no periodic evaluation; train.eval_every = 0 or too few episodes)",
+    };
+    let dir = candidates
         .into_iter()
         .find(|d| d.join("meta.json").exists() && d.join("networks.safetensors").exists())
-        .ok_or_else(|| {
-            LearnError::checkpoint(
-                run,
-                "no checkpoint/ folder with meta.json and networks.safetensors",
-            )
-        })?;
+        .ok_or_else(|| LearnError::checkpoint(run, what))?;
     let meta_path = dir.join("meta.json");
     let text = std::fs::read_to_string(&meta_path).map_err(|e| LearnError::io(&meta_path, e))?;
     let meta: CheckpointMeta = serde_json::from_str(&text)
@@ -296,13 +382,13 @@ pub fn expect_algorithm(meta: &CheckpointMeta, algorithm: &str, path: &Path) -> 
 }
 
 /// Adds the swarm (every member's position, velocity and personal best, the global best, and
-/// the global best as actors under `swarm.best.agent{i}.actor` for `eval --member best`);
-/// returns the scalars for `meta.extra`.
+/// the global best as actors under `swarm.best.net{s}.actor` for `eval --member best`);
+/// returns the scalars for `meta.extra`. `nets` is the number of actors in a theta.
 pub fn put_swarm(
     map: &mut TensorMap,
     swarm: &Swarm,
     widths: &[usize],
-    agents: usize,
+    nets: usize,
     generation: u64,
 ) -> Result<serde_json::Value> {
     let vector = |v: &[f32]| Tensor::from_slice(v, v.len(), &Device::Cpu);
@@ -315,11 +401,11 @@ pub fn put_swarm(
         );
     }
     map.insert("swarm.best_position".into(), vector(&swarm.best_position)?);
-    for (i, actor) in actors_from(&swarm.best_position, widths, agents)?
+    for (s, actor) in actors_from(&swarm.best_position, widths, nets)?
         .iter()
         .enumerate()
     {
-        put_network(map, &format!("swarm.best.agent{i}.actor"), actor)?;
+        put_network(map, &format!("swarm.best.net{s}.actor"), actor)?;
     }
     let finite = |v: f64| {
         if v.is_finite() {
@@ -333,6 +419,7 @@ pub fn put_swarm(
         "members": swarm.members.len(),
         "fitness": swarm.members.iter().map(|m| finite(m.fitness)).collect::<Vec<_>>(),
         "best_fitness": swarm.members.iter().map(|m| finite(m.best_fitness)).collect::<Vec<_>>(),
+        "best_generation": swarm.members.iter().map(|m| m.best_generation).collect::<Vec<_>>(),
         "global_best_fitness": finite(swarm.best_fitness),
         "global_best_member": swarm.best_member,
     }))
@@ -358,6 +445,7 @@ pub fn take_swarm(map: &TensorMap, meta: &CheckpointMeta, path: &Path) -> Result
             best_position: vector(format!("swarm.member{k}.best_position"))?,
             fitness: number(&extra["fitness"][k]),
             best_fitness: number(&extra["best_fitness"][k]),
+            best_generation: extra["best_generation"][k].as_u64().unwrap_or(0),
         });
     }
     Ok(Swarm {

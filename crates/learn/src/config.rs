@@ -40,6 +40,17 @@ impl Algorithm {
     }
 }
 
+/// What a critic sees of the state besides the joint action.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum CriticInput {
+    /// Every pursuer's observation, the critic's own agent first (MADDPG's centralised critic).
+    #[serde(rename = "global")]
+    Global,
+    /// Only its own agent's observation (plus every action).
+    #[serde(rename = "own")]
+    Own,
+}
+
 /// The `[train]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -84,6 +95,28 @@ pub struct TrainConfig {
     pub maal_alpha_opponent: f64,
     /// Write a checkpoint every this many episodes (0: only at the end).
     pub checkpoint_every: u64,
+    /// One actor and one critic shared by all pursuers (they are identical), else one each.
+    pub share_networks: bool,
+    /// The critic's state input: `global` (all observations) or `own`.
+    pub critic_input: CriticInput,
+    /// A second critic; the critic target takes the smaller of the two (TD3).
+    pub twin_critic: bool,
+    /// Actors (and their targets) move every this many critic updates.
+    pub policy_delay: u64,
+    /// Standard deviation of the noise on target actions (0: none).
+    pub target_noise_std: f64,
+    /// Clip of that noise.
+    pub target_noise_clip: f64,
+    /// Steps in each stored return (1: the one-step target of eq. 22).
+    pub n_step: usize,
+    /// Rewards are multiplied by this before they enter the replay buffer (logs keep them raw).
+    pub reward_scale: f64,
+    /// Evaluate the deterministic actors every this many episodes and keep the best as
+    /// `checkpoint/best` (0: never).
+    pub eval_every: u64,
+    /// Episodes per periodic evaluation (their seeds are the same every time, and apart from
+    /// training and final-evaluation seeds).
+    pub eval_episodes: u64,
 }
 
 impl Default for TrainConfig {
@@ -109,6 +142,16 @@ impl Default for TrainConfig {
             maal_alpha_teammate: 0.01,
             maal_alpha_opponent: 0.1,
             checkpoint_every: 500,
+            share_networks: true,
+            critic_input: CriticInput::Global,
+            twin_critic: true,
+            policy_delay: 2,
+            target_noise_std: 0.2,
+            target_noise_clip: 0.5,
+            n_step: 3,
+            reward_scale: 0.1,
+            eval_every: 250,
+            eval_episodes: 50,
         }
     }
 }
@@ -147,6 +190,18 @@ impl TrainConfig {
         positive_int("train.envs", self.envs as u64)?;
         positive_int("train.update_every", self.update_every)?;
         positive_int("train.gradient_steps", self.gradient_steps)?;
+        positive_int("train.policy_delay", self.policy_delay)?;
+        positive_int("train.n_step", self.n_step as u64)?;
+        if self.n_step > 100 {
+            return Err(LearnError::config(
+                "train.n_step",
+                self.n_step,
+                "must be at most 100",
+            ));
+        }
+        if self.eval_every > 0 {
+            positive_int("train.eval_episodes", self.eval_episodes)?;
+        }
         if self.hidden.is_empty() || self.hidden.contains(&0) {
             return Err(LearnError::config(
                 "train.hidden",
@@ -175,6 +230,15 @@ impl TrainConfig {
         in_range("train.noise_std_end", self.noise_std_end, 0.0, 10.0, false)?;
         in_range("train.max_grad_norm", self.max_grad_norm, 0.0, f64::MAX, false)?;
         in_range("train.action_l2", self.action_l2, 0.0, f64::MAX, false)?;
+        in_range("train.target_noise_std", self.target_noise_std, 0.0, 10.0, false)?;
+        in_range(
+            "train.target_noise_clip",
+            self.target_noise_clip,
+            0.0,
+            10.0,
+            false,
+        )?;
+        in_range("train.reward_scale", self.reward_scale, 0.0, 1e6, true)?;
         in_range(
             "train.maal_alpha_teammate",
             self.maal_alpha_teammate,
@@ -211,6 +275,15 @@ pub struct PsoConfig {
     pub velocity_clamp: f64,
     /// Gaussian mutation standard deviation, as a fraction of the parameters' standard deviation.
     pub mutation_std: f64,
+    /// Episodes each member flies per generation for its fitness (all members fly the same
+    /// seeds; fitness is the mean global return).
+    pub fitness_episodes: usize,
+    /// Episodes the learner flies per generation with its actors plus exploration noise
+    /// (SPEC 7, step 5); they enter the buffer and count as training rounds.
+    pub learner_episodes: usize,
+    /// A personal best older than this many generations is forgotten (replaced by the
+    /// member's current position and fitness), and with it any global best it held.
+    pub best_max_age: u64,
 }
 
 impl Default for PsoConfig {
@@ -223,6 +296,9 @@ impl Default for PsoConfig {
             social: 1.49445,
             velocity_clamp: 0.5,
             mutation_std: 0.02,
+            fitness_episodes: 1,
+            learner_episodes: 5,
+            best_max_age: 10,
         }
     }
 }
@@ -263,6 +339,16 @@ impl PsoConfig {
         check("pso.social", self.social, 0.0, 10.0)?;
         check("pso.velocity_clamp", self.velocity_clamp, 0.0, 100.0)?;
         check("pso.mutation_std", self.mutation_std, 0.0, 10.0)?;
+        if self.fitness_episodes == 0 {
+            return Err(LearnError::config(
+                "pso.fitness_episodes",
+                0,
+                "must be at least 1",
+            ));
+        }
+        if self.best_max_age == 0 {
+            return Err(LearnError::config("pso.best_max_age", 0, "must be at least 1"));
+        }
         Ok(())
     }
 }

@@ -14,6 +14,7 @@ pub mod logging;
 pub mod m3ddpg;
 pub mod maddpg;
 pub mod network;
+pub mod nstep;
 pub mod policy;
 pub mod pso_m3ddpg;
 pub mod replay;

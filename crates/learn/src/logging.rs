@@ -30,6 +30,10 @@ pub struct EpisodeRow {
     pub critic_loss: Option<f64>,
     /// Mean actor loss of the updates since the previous row.
     pub actor_loss: Option<f64>,
+    /// Mean critic estimate Q(x, a) over the minibatches since the previous row (in scaled
+    /// reward units), to hold against measured returns.
+    #[serde(default)]
+    pub q_mean: Option<f64>,
     /// Seconds since the run started (accumulated over resumes).
     pub wall_s: f64,
     /// Which policy flew the episode: `learner` or, in PSO runs, `member-K`.
@@ -37,13 +41,13 @@ pub struct EpisodeRow {
 }
 
 const CSV_HEADER: &str =
-    "episode,env_steps,mean_reward,global_reward,captures,outcome,weight_mean,weight_var,critic_loss,actor_loss,wall_s,source";
+    "episode,env_steps,mean_reward,global_reward,captures,outcome,weight_mean,weight_var,critic_loss,actor_loss,q_mean,wall_s,source";
 
 impl EpisodeRow {
     fn csv_line(&self) -> String {
         let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
             self.episode,
             self.env_steps,
             self.mean_reward,
@@ -54,6 +58,7 @@ impl EpisodeRow {
             self.weight_var,
             opt(self.critic_loss),
             opt(self.actor_loss),
+            opt(self.q_mean),
             self.wall_s,
             self.source
         )
@@ -149,11 +154,21 @@ pub struct GenerationRow {
     pub fitness_mean: f64,
     /// Worst fitness of this generation's members.
     pub fitness_worst: f64,
-    /// Global return of the learner's actors on one evaluation episode (not a training round).
-    pub learner_return: f64,
-    /// The member that flew the swarm's best episode so far.
+    /// Mean global return of the learner's own noisy episodes in this generation (SPEC 7,
+    /// step 5); null when it flew none.
+    pub learner_return: Option<f64>,
+    /// The member that held the learner's copy during this generation (null in the first).
+    #[serde(default)]
+    pub learner_member: Option<usize>,
+    /// Whether that member ended the generation among the elites.
+    #[serde(default)]
+    pub learner_elite: Option<bool>,
+    /// Fraction of generations so far in which the copied-in learner ended among the elites.
+    #[serde(default)]
+    pub learner_elite_rate: Option<f64>,
+    /// The member whose (unexpired) personal best is the swarm's best.
     pub global_best_member: usize,
-    /// The swarm's best fitness so far.
+    /// The swarm's best fitness among unexpired personal bests.
     pub global_best_fitness: Option<f64>,
     /// Mean PSO velocity norm over the members after the step.
     pub velocity_norm: f64,
@@ -192,6 +207,65 @@ impl GenerationLog {
 
     /// Writes one row and flushes.
     pub fn append(&mut self, row: &GenerationRow) -> Result<()> {
+        let line = serde_json::to_string(row).expect("rows serialise");
+        writeln!(self.file, "{line}").map_err(|e| LearnError::io(&self.path, e))?;
+        self.file.flush().map_err(|e| LearnError::io(&self.path, e))
+    }
+}
+
+/// One periodic evaluation of the learner's deterministic actors (`evals.jsonl`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvalRow {
+    /// Training episodes finished when it ran.
+    pub episode: u64,
+    /// Env steps collected by then.
+    pub env_steps: u64,
+    /// Evaluation episodes flown.
+    pub episodes: u64,
+    /// Mean fraction of evaders captured.
+    pub capture_rate: f64,
+    /// Fraction of episodes with every evader captured.
+    pub success_rate: f64,
+    /// Mean global return.
+    pub mean_return: f64,
+    /// Whether this evaluation became `checkpoint/best`.
+    pub best: bool,
+}
+
+/// Appends rows to `evals.jsonl`.
+pub struct EvalLog {
+    file: File,
+    path: PathBuf,
+}
+
+impl EvalLog {
+    /// Starts a fresh `evals.jsonl` in `dir`.
+    pub fn create(dir: &Path) -> Result<Self> {
+        let path = dir.join("evals.jsonl");
+        let file = File::create(&path).map_err(|e| LearnError::io(&path, e))?;
+        Ok(EvalLog { file, path })
+    }
+
+    /// Reopens it for a resumed run, keeping the rows made up to `episodes` episodes.
+    pub fn resume(dir: &Path, episodes: u64) -> Result<Self> {
+        let path = dir.join("evals.jsonl");
+        let kept: Vec<EvalRow> = if path.exists() {
+            read_jsonl::<EvalRow>(&path)?
+                .into_iter()
+                .filter(|r| r.episode <= episodes)
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let mut log = EvalLog::create(dir)?;
+        for row in &kept {
+            log.append(row)?;
+        }
+        Ok(log)
+    }
+
+    /// Writes one row and flushes.
+    pub fn append(&mut self, row: &EvalRow) -> Result<()> {
         let line = serde_json::to_string(row).expect("rows serialise");
         writeln!(self.file, "{line}").map_err(|e| LearnError::io(&self.path, e))?;
         self.file.flush().map_err(|e| LearnError::io(&self.path, e))

@@ -1,27 +1,38 @@
 //! M3DDPG (Li et al., AAAI 2019) with the MAAL approximation, SPEC 7, eqs. 20-28. MADDPG is
 //! the same learner with every MAAL step size set to 0 (see `maddpg.rs`).
 //!
-//! Per agent i and minibatch (x, a, r, x', done):
+//! Per agent i and minibatch (x, a, R, x', d), with R the (n-step) return and
+//! d = gamma^k (1 - terminated) its bootstrap factor (`replay.rs`, `nstep.rs`):
 //!
 //! ```text
-//! a'_j  = mu'_j(o'_j)                                    target actions            (eq. 23)
+//! a'_j  = mu'_j(o'_j) (+ clipped noise, optional)          target actions          (eq. 23)
 //! a'*   = a' + eps',  eps'_j = -alpha_ij g_j / |g_j|,  g = dQ'_i/da'(x', a')   MAAL (eq. 27)
-//! y     = r_i + gamma (1 - terminated) Q'_i(x', a'*)     critic target        (eqs. 22, 28)
-//! L_Q   = mean (Q_i(x, a) - y)^2                         critic loss               (eq. 22)
+//! y     = R_i + d Q'_i(x', a'*)                             critic target      (eqs. 22, 28)
+//! L_Q   = mean (Q_i(x, a) - y)^2                            critic loss             (eq. 22)
 //! a^i   = a with a_i <- mu_i(o_i)
 //! a^i*  = a^i + eps,  eps_j = -alpha_ij g_j / |g_j|,  g = dQ_i/da(x, a^i), eps_i = 0 (eq. 26)
-//! L_mu  = -mean Q_i(x, a^i*) + l2 mean mu_i(o_i)^2       actor loss, through a_i only
-//! theta' <- tau theta + (1 - tau) theta'                 soft target update        (eq. 24)
+//! L_mu  = -mean Q_i(x, a^i*) + l2 mean mu_i(o_i)^2          actor loss, through a_i only
+//! theta' <- tau theta + (1 - tau) theta'                    soft target update      (eq. 24)
 //! ```
 //!
 //! eps is a constant: no gradient flows through it. The perturbed actor loss is the one
 //! that is optimised (the public M3DDPG code computes it and then uses the unperturbed one).
+//!
+//! Every critic sees its agent's view of the joint state and action *rotated* so that the
+//! agent itself comes first: Q_i(o_i, o_{i+1}, .., o_{i-1}, a_i, a_{i+1}, .., a_{i-1}). With
+//! `share_networks` (the default; the pursuers are identical) one actor and one critic serve
+//! every pursuer, and the n agents' rows of a minibatch go through them as one matrix; with
+//! separate networks each agent has its own, exactly MADDPG's layout. Options beyond the
+//! paper, each a `[train]` key: a twin critic whose minimum forms the target (Fujimoto et
+//! al., 2018), target-action smoothing, delayed actor updates, and the critic's state input
+//! (all observations or the agent's own).
 
 use crate::adam::Adam;
-use crate::config::{Algorithm, TrainConfig};
+use crate::config::{Algorithm, CriticInput, TrainConfig};
 use crate::error::Result;
 use crate::network::{matrix, Mlp, OutputActivation};
 use crate::replay::Batch;
+use crate::trainer::standard_normal;
 use candle_core::{Device, Tensor, Var};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -29,53 +40,70 @@ use rayon::prelude::*;
 /// Norms below this count as a zero gradient: the MAAL step is then 0, not NaN.
 const MIN_GRADIENT_NORM: f32 = 1e-12;
 
-/// One agent's four networks and two optimisers.
+/// Action numbers per agent.
+pub const ACTION_DIM: usize = 2;
+
+/// The networks and optimisers shared by a set of agents (all pursuers, or one).
 #[derive(Debug, Clone)]
-pub struct AgentNets {
-    /// mu_i.
+pub struct NetSet {
+    /// The agents these networks serve, in increasing order.
+    pub agents: Vec<usize>,
+    /// mu.
     pub actor: Mlp,
-    /// Q_i.
+    /// Q (the first critic).
     pub critic: Mlp,
-    /// mu'_i.
+    /// The twin critic, when `twin_critic` is set.
+    pub critic2: Option<Mlp>,
+    /// mu'.
     pub target_actor: Mlp,
-    /// Q'_i.
+    /// Q'.
     pub target_critic: Mlp,
+    /// The twin's target.
+    pub target_critic2: Option<Mlp>,
     /// The actor's Adam.
     pub actor_opt: Adam,
     /// The critic's Adam.
     pub critic_opt: Adam,
+    /// The twin critic's Adam.
+    pub critic2_opt: Option<Adam>,
 }
 
-/// Mean losses of one update over the agents.
+/// Mean losses of one update over the network sets.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct UpdateStats {
-    /// Mean over agents of L_Q.
+    /// Mean of L_Q (the first critic's).
     pub critic_loss: f64,
-    /// Mean over agents of L_mu.
-    pub actor_loss: f64,
+    /// Mean of L_mu; `None` on an update that delayed the actor.
+    pub actor_loss: Option<f64>,
+    /// Mean of Q(x, a) over the minibatch (to compare with measured returns).
+    pub q_mean: f64,
 }
 
 /// The learner: n agents with centralised critics.
 #[derive(Debug, Clone)]
 pub struct M3ddpg {
     algorithm: Algorithm,
-    agents: Vec<AgentNets>,
+    nets: Vec<NetSet>,
+    /// net_of[i]: the set that serves agent i.
+    net_of: Vec<usize>,
     obs_dim: usize,
     /// alpha[i][j]: MAAL step of agent j's action in agent i's objective (0 on the diagonal).
     alpha: Vec<Vec<f32>>,
-    gamma: f64,
+    critic_input: CriticInput,
     tau: f64,
     max_grad_norm: Option<f64>,
     action_l2: f64,
+    policy_delay: u64,
+    target_noise_std: f64,
+    target_noise_clip: f64,
+    updates: u64,
     device: Device,
 }
 
-/// Action numbers per agent.
-pub const ACTION_DIM: usize = 2;
-
 impl M3ddpg {
     /// A learner for `sides.len()` agents (agents with equal side numbers are team-mates),
-    /// each observing `obs_dim` numbers; networks drawn from `rng`.
+    /// each observing `obs_dim` numbers; networks drawn from `rng`. Shared networks need
+    /// every agent on one side.
     pub fn new(
         algorithm: Algorithm,
         sides: &[usize],
@@ -85,24 +113,46 @@ impl M3ddpg {
     ) -> Result<Self> {
         let n = sides.len();
         let device = Device::Cpu;
-        let state_dim = n * obs_dim;
+        let state_in = match cfg.critic_input {
+            CriticInput::Global => n * obs_dim,
+            CriticInput::Own => obs_dim,
+        };
         let mut actor_widths = vec![obs_dim];
         actor_widths.extend(&cfg.hidden);
         actor_widths.push(ACTION_DIM);
-        let mut critic_widths = vec![state_dim + n * ACTION_DIM];
+        let mut critic_widths = vec![state_in + n * ACTION_DIM];
         critic_widths.extend(&cfg.hidden);
         critic_widths.push(1);
-        let mut agents = Vec::with_capacity(n);
-        for _ in 0..n {
+        let one_side = sides.iter().all(|&s| s == sides[0]);
+        let groups: Vec<Vec<usize>> = if cfg.share_networks && one_side {
+            vec![(0..n).collect()]
+        } else {
+            (0..n).map(|i| vec![i]).collect()
+        };
+        let mut net_of = vec![0; n];
+        let mut nets = Vec::with_capacity(groups.len());
+        for (g, agents) in groups.into_iter().enumerate() {
+            for &i in &agents {
+                net_of[i] = g;
+            }
             let actor = Mlp::new(&actor_widths, OutputActivation::Tanh, rng, &device)?;
             let critic = Mlp::new(&critic_widths, OutputActivation::Linear, rng, &device)?;
-            agents.push(AgentNets {
+            let critic2 = if cfg.twin_critic {
+                Some(Mlp::new(&critic_widths, OutputActivation::Linear, rng, &device)?)
+            } else {
+                None
+            };
+            nets.push(NetSet {
+                agents,
                 target_actor: actor.deep_clone()?,
                 target_critic: critic.deep_clone()?,
+                target_critic2: critic2.as_ref().map(Mlp::deep_clone).transpose()?,
                 actor_opt: Adam::new(&actor, cfg.actor_lr),
                 critic_opt: Adam::new(&critic, cfg.critic_lr),
+                critic2_opt: critic2.as_ref().map(|c| Adam::new(c, cfg.critic_lr)),
                 actor,
                 critic,
+                critic2,
             });
         }
         // MADDPG is the alpha = 0 case; PSO-M3DDPG's learner is M3DDPG.
@@ -124,13 +174,18 @@ impl M3ddpg {
             .collect();
         Ok(M3ddpg {
             algorithm,
-            agents,
+            nets,
+            net_of,
             obs_dim,
             alpha,
-            gamma: cfg.gamma,
+            critic_input: cfg.critic_input,
             tau: cfg.tau,
             max_grad_norm: (cfg.max_grad_norm > 0.0).then_some(cfg.max_grad_norm),
             action_l2: cfg.action_l2,
+            policy_delay: cfg.policy_delay.max(1),
+            target_noise_std: cfg.target_noise_std,
+            target_noise_clip: cfg.target_noise_clip,
+            updates: 0,
             device,
         })
     }
@@ -142,7 +197,7 @@ impl M3ddpg {
 
     /// Number of agents n.
     pub fn n(&self) -> usize {
-        self.agents.len()
+        self.net_of.len()
     }
 
     /// Observation length per agent.
@@ -150,14 +205,39 @@ impl M3ddpg {
         self.obs_dim
     }
 
-    /// The agents' networks.
-    pub fn agents(&self) -> &[AgentNets] {
-        &self.agents
+    /// The network sets (one when shared, n otherwise).
+    pub fn nets(&self) -> &[NetSet] {
+        &self.nets
     }
 
-    /// Mutable access to the agents' networks (checkpoint loading).
-    pub fn agents_mut(&mut self) -> &mut [AgentNets] {
-        &mut self.agents
+    /// Mutable access to the network sets (checkpoint loading).
+    pub fn nets_mut(&mut self) -> &mut [NetSet] {
+        &mut self.nets
+    }
+
+    /// The set serving each agent.
+    pub fn net_of(&self) -> &[usize] {
+        &self.net_of
+    }
+
+    /// Agent i's actor.
+    pub fn actor_of(&self, i: usize) -> &Mlp {
+        &self.nets[self.net_of[i]].actor
+    }
+
+    /// The distinct actors, one per network set (what a PSO member's theta holds).
+    pub fn actors(&self) -> Vec<Mlp> {
+        self.nets.iter().map(|s| s.actor.clone()).collect()
+    }
+
+    /// Updates taken so far (checkpointed: it decides which updates move the actor).
+    pub fn updates(&self) -> u64 {
+        self.updates
+    }
+
+    /// Sets the update counter (checkpoint loading).
+    pub fn set_updates(&mut self, updates: u64) {
+        self.updates = updates;
     }
 
     /// The MAAL step sizes, alpha[i][j].
@@ -168,208 +248,305 @@ impl M3ddpg {
     /// Deterministic actions mu_i(o_i) for `rows` joint observations (rows x n x obs_dim),
     /// written as rows x n x 2.
     pub fn act(&self, obs: &[f32], rows: usize, actions: &mut [f32]) -> Result<()> {
-        let actors: Vec<&Mlp> = self.agents.iter().map(|a| &a.actor).collect();
-        act_with(&actors, self.obs_dim, obs, rows, actions, &self.device)
+        act_with(
+            &self.actors(),
+            &self.net_of,
+            self.obs_dim,
+            obs,
+            rows,
+            actions,
+            &self.device,
+        )
     }
 
-    /// One gradient step of every agent's critic and actor on `batch`, then the soft target
-    /// updates. Agents are updated in parallel on rayon's current pool.
-    pub fn update(&mut self, batch: &Batch) -> Result<UpdateStats> {
+    /// One gradient step of every critic (and, every `policy_delay` updates, every actor) on
+    /// `batch`, then the soft target updates. Separate network sets are updated in parallel
+    /// on rayon's current pool; `rng` draws the target-smoothing noise.
+    pub fn update(&mut self, batch: &Batch, rng: &mut ChaCha8Rng) -> Result<UpdateStats> {
         let n = self.n();
         let b = batch.size;
-        let state_dim = n * self.obs_dim;
-        let dev = &self.device;
-        let state = matrix(&batch.state, b, state_dim, dev)?;
-        let next_state = matrix(&batch.next_state, b, state_dim, dev)?;
-        let action = matrix(&batch.action, b, n * ACTION_DIM, dev)?;
-        let not_terminated: Vec<f32> = batch.terminated.iter().map(|t| 1.0 - t).collect();
-        let not_terminated = matrix(&not_terminated, b, 1, dev)?;
+        let od = self.obs_dim;
 
-        // a'_j = mu'_j(o'_j), shared by every agent's critic target (eq. 23).
-        let mut next_actions = Vec::with_capacity(n);
-        for (j, agent) in self.agents.iter().enumerate() {
-            let next_obs = next_state
-                .narrow(1, j * self.obs_dim, self.obs_dim)?
-                .contiguous()?;
-            next_actions.push(agent.target_actor.forward(&next_obs, false)?);
+        // a'_j = mu'_j(o'_j) for every agent, shared by every critic target (eq. 23).
+        let mut next_actions = vec![0.0f32; b * n * ACTION_DIM];
+        let target_actors: Vec<Mlp> = self.nets.iter().map(|s| s.target_actor.clone()).collect();
+        act_with(
+            &target_actors,
+            &self.net_of,
+            od,
+            &batch.next_state,
+            b,
+            &mut next_actions,
+            &self.device,
+        )?;
+        if self.target_noise_std > 0.0 {
+            let (std, clip) = (self.target_noise_std, self.target_noise_clip);
+            for a in next_actions.iter_mut() {
+                let noise = (std * standard_normal(rng)).clamp(-clip, clip);
+                *a = (*a as f64 + noise).clamp(-1.0, 1.0) as f32;
+            }
         }
-        let next_actions = Tensor::cat(&next_actions, 1)?;
 
-        let shared = SharedBatch {
-            state: &state,
-            next_state: &next_state,
-            action: &action,
+        let update_actor = (self.updates + 1) % self.policy_delay == 0;
+        let shared = Shared {
+            batch,
             next_actions: &next_actions,
-            not_terminated: &not_terminated,
-            reward: &batch.reward,
-            size: b,
-        };
-        let hyper = Hyper {
-            obs_dim: self.obs_dim,
-            gamma: self.gamma,
+            n,
+            obs_dim: od,
+            critic_input: self.critic_input,
+            alpha: &self.alpha,
             max_grad_norm: self.max_grad_norm,
             action_l2: self.action_l2,
             tau: self.tau,
-            n,
+            update_actor,
+            device: &self.device,
         };
-        let alpha = &self.alpha;
-        let losses: Vec<(f64, f64)> = self
-            .agents
+        let results: Vec<SetLosses> = self
+            .nets
             .par_iter_mut()
-            .enumerate()
-            .map(|(i, agent)| update_agent(i, agent, &alpha[i], &shared, &hyper))
+            .map(|set| update_set(set, &shared))
             .collect::<Result<_>>()?;
+        self.updates += 1;
+        let sets = results.len() as f64;
         Ok(UpdateStats {
-            critic_loss: losses.iter().map(|l| l.0).sum::<f64>() / n as f64,
-            actor_loss: losses.iter().map(|l| l.1).sum::<f64>() / n as f64,
+            critic_loss: results.iter().map(|r| r.critic).sum::<f64>() / sets,
+            actor_loss: update_actor.then(|| results.iter().map(|r| r.actor).sum::<f64>() / sets),
+            q_mean: results.iter().map(|r| r.q_mean).sum::<f64>() / sets,
         })
     }
 }
 
-/// Deterministic joint actions from a set of actors (one per agent).
+/// Deterministic joint actions: agent i acts with `actors[net_of[i]]`. Each actor runs once
+/// over all rows of all its agents.
 pub fn act_with(
-    actors: &[&Mlp],
+    actors: &[Mlp],
+    net_of: &[usize],
     obs_dim: usize,
     obs: &[f32],
     rows: usize,
     actions: &mut [f32],
     device: &Device,
 ) -> Result<()> {
-    let n = actors.len();
-    let joint = matrix(obs, rows, n * obs_dim, device)?;
-    for (i, actor) in actors.iter().enumerate() {
-        let o = joint.narrow(1, i * obs_dim, obs_dim)?.contiguous()?;
-        let a = actor.forward(&o, false)?.to_vec2::<f32>()?;
-        for (r, row) in a.iter().enumerate() {
-            actions[(r * n + i) * ACTION_DIM..(r * n + i + 1) * ACTION_DIM].copy_from_slice(row);
+    let n = net_of.len();
+    for (s, actor) in actors.iter().enumerate() {
+        let agents: Vec<usize> = (0..n).filter(|&i| net_of[i] == s).collect();
+        let input = gather_own_rows(obs, rows, n, obs_dim, &agents);
+        let out = actor
+            .forward(&matrix(&input, rows * agents.len(), obs_dim, device)?, false)?
+            .flatten_all()?
+            .to_vec1::<f32>()?;
+        for r in 0..rows {
+            for (k, &i) in agents.iter().enumerate() {
+                let src = (r * agents.len() + k) * ACTION_DIM;
+                let dst = (r * n + i) * ACTION_DIM;
+                actions[dst..dst + ACTION_DIM].copy_from_slice(&out[src..src + ACTION_DIM]);
+            }
         }
     }
     Ok(())
 }
 
-struct SharedBatch<'a> {
-    state: &'a Tensor,
-    next_state: &'a Tensor,
-    action: &'a Tensor,
-    next_actions: &'a Tensor,
-    not_terminated: &'a Tensor,
-    reward: &'a [f32],
-    size: usize,
+/// Agent-rows of a joint block (rows x n x width), row r's agents in `agents` order.
+fn gather_own_rows(joint: &[f32], rows: usize, n: usize, width: usize, agents: &[usize]) -> Vec<f32> {
+    if agents.len() == n {
+        return joint[..rows * n * width].to_vec();
+    }
+    let mut out = Vec::with_capacity(rows * agents.len() * width);
+    for r in 0..rows {
+        for &i in agents {
+            let start = (r * n + i) * width;
+            out.extend_from_slice(&joint[start..start + width]);
+        }
+    }
+    out
 }
 
-struct Hyper {
+/// The joint block (rows x n x width) rotated for each agent in `agents`: for row r and agent
+/// i, the n blocks in the order i, i+1, .., i-1. One output row per (r, agent).
+fn gather_rotated(joint: &[f32], rows: usize, n: usize, width: usize, agents: &[usize]) -> Vec<f32> {
+    let mut out = Vec::with_capacity(rows * agents.len() * n * width);
+    for r in 0..rows {
+        let row = &joint[r * n * width..(r + 1) * n * width];
+        for &i in agents {
+            out.extend_from_slice(&row[i * width..]);
+            out.extend_from_slice(&row[..i * width]);
+        }
+    }
+    out
+}
+
+struct Shared<'a> {
+    batch: &'a Batch,
+    next_actions: &'a [f32],
+    n: usize,
     obs_dim: usize,
-    gamma: f64,
+    critic_input: CriticInput,
+    alpha: &'a [Vec<f32>],
     max_grad_norm: Option<f64>,
     action_l2: f64,
     tau: f64,
-    n: usize,
+    update_actor: bool,
+    device: &'a Device,
 }
 
-/// Critic and actor step of agent i; returns (critic loss, actor loss).
-fn update_agent(
-    i: usize,
-    agent: &mut AgentNets,
-    alpha: &[f32],
-    d: &SharedBatch<'_>,
-    h: &Hyper,
-) -> Result<(f64, f64)> {
-    let dev = d.state.device();
-    let reward: Vec<f32> = (0..d.size).map(|r| d.reward[r * h.n + i]).collect();
-    let reward = matrix(&reward, d.size, 1, dev)?;
-    let y = critic_target(
-        &agent.target_critic,
-        d.next_state,
-        d.next_actions,
-        &reward,
-        d.not_terminated,
-        h.gamma,
-        alpha,
-    )?;
-    let q = agent
-        .critic
-        .forward(&Tensor::cat(&[d.state, d.action], 1)?, true)?;
-    let critic_loss = (q - y)?.sqr()?.mean_all()?;
-    let grads = critic_loss.backward()?;
-    agent.critic_opt.step(&agent.critic, &grads, h.max_grad_norm)?;
+struct SetLosses {
+    critic: f64,
+    actor: f64,
+    q_mean: f64,
+}
 
-    // Actor: ascend Q_i through a_i, the others' actions perturbed by MAAL (eq. 26).
-    let obs = d.state.narrow(1, i * h.obs_dim, h.obs_dim)?.contiguous()?;
-    let mu = agent.actor.forward(&obs, true)?;
-    let with_mu = replace_block(d.action, &mu.detach(), i)?;
-    let perturbed = maal_actions(&agent.critic, d.state, &with_mu, alpha)?;
-    let joint = replace_block(&perturbed, &mu, i)?;
-    let q_pi = agent
-        .critic
-        .forward(&Tensor::cat(&[d.state, &joint], 1)?, false)?;
-    let actor_loss = (q_pi.mean_all()?.neg()? + mu.sqr()?.mean_all()?.affine(h.action_l2, 0.0)?)?;
-    let grads = actor_loss.backward()?;
-    agent.actor_opt.step(&agent.actor, &grads, h.max_grad_norm)?;
+/// Critic and (maybe) actor step of one network set over the rows of all its agents.
+fn update_set(set: &mut NetSet, d: &Shared<'_>) -> Result<SetLosses> {
+    let (n, od, b) = (d.n, d.obs_dim, d.batch.size);
+    let agents = set.agents.clone();
+    let rows = b * agents.len();
+    let dev = d.device;
+    let state_rows = |joint: &[f32]| match d.critic_input {
+        CriticInput::Global => (gather_rotated(joint, b, n, od, &agents), n * od),
+        CriticInput::Own => (gather_own_rows(joint, b, n, od, &agents), od),
+    };
+    let (x, sd) = state_rows(&d.batch.state);
+    let (x_next, _) = state_rows(&d.batch.next_state);
+    let x = matrix(&x, rows, sd, dev)?;
+    let x_next = matrix(&x_next, rows, sd, dev)?;
+    let actions = gather_rotated(&d.batch.action, b, n, ACTION_DIM, &agents);
+    let next_actions = matrix(
+        &gather_rotated(d.next_actions, b, n, ACTION_DIM, &agents),
+        rows,
+        n * ACTION_DIM,
+        dev,
+    )?;
+    let reward: Vec<f32> = (0..b)
+        .flat_map(|r| agents.iter().map(move |&i| d.batch.reward[r * n + i]))
+        .collect();
+    let discount: Vec<f32> = (0..b)
+        .flat_map(|r| std::iter::repeat_n(d.batch.discount[r], agents.len()))
+        .collect();
+    // alpha in rotated order: block k of agent i's row is agent (i + k) mod n.
+    let alpha_rows: Vec<f32> = (0..b)
+        .flat_map(|_| {
+            agents
+                .iter()
+                .flat_map(|&i| (0..n).map(move |k| d.alpha[i][(i + k) % n]))
+        })
+        .collect();
+
+    let targets: Vec<&Mlp> = std::iter::once(&set.target_critic)
+        .chain(set.target_critic2.as_ref())
+        .collect();
+    let y = critic_target(
+        &targets,
+        &x_next,
+        &next_actions,
+        &matrix(&reward, rows, 1, dev)?,
+        &matrix(&discount, rows, 1, dev)?,
+        &alpha_rows,
+    )?;
+    let input = Tensor::cat(&[&x, &matrix(&actions, rows, n * ACTION_DIM, dev)?], 1)?;
+    let q = set.critic.forward(&input, true)?;
+    let q_mean = q.mean_all()?.to_scalar::<f32>()? as f64;
+    let critic_loss = (q - &y)?.sqr()?.mean_all()?;
+    let grads = critic_loss.backward()?;
+    set.critic_opt.step(&set.critic, &grads, d.max_grad_norm)?;
+    if let (Some(c2), Some(opt)) = (&set.critic2, &mut set.critic2_opt) {
+        let loss2 = (c2.forward(&input, true)? - &y)?.sqr()?.mean_all()?;
+        let grads = loss2.backward()?;
+        opt.step(c2, &grads, d.max_grad_norm)?;
+    }
+
+    let mut actor_loss_value = 0.0;
+    if d.update_actor {
+        // Actor: ascend Q_i through a_i, the others' actions perturbed by MAAL (eq. 26).
+        let own_obs = gather_own_rows(&d.batch.state, b, n, od, &agents);
+        let mu = set.actor.forward(&matrix(&own_obs, rows, od, dev)?, true)?;
+        let mu_values = mu.flatten_all()?.to_vec1::<f32>()?;
+        let mut with_mu = actions.clone();
+        for r in 0..rows {
+            let at = r * n * ACTION_DIM;
+            with_mu[at..at + ACTION_DIM].copy_from_slice(&mu_values[r * ACTION_DIM..(r + 1) * ACTION_DIM]);
+        }
+        let with_mu = matrix(&with_mu, rows, n * ACTION_DIM, dev)?;
+        let joint = if n > 1 {
+            let perturbed = maal_actions(&set.critic, &x, &with_mu, &alpha_rows)?;
+            let others = perturbed.narrow(1, ACTION_DIM, (n - 1) * ACTION_DIM)?;
+            Tensor::cat(&[&mu, &others], 1)?
+        } else {
+            mu.clone()
+        };
+        let q_pi = set.critic.forward(&Tensor::cat(&[&x, &joint], 1)?, false)?;
+        let actor_loss = (q_pi.mean_all()?.neg()? + mu.sqr()?.mean_all()?.affine(d.action_l2, 0.0)?)?;
+        let grads = actor_loss.backward()?;
+        set.actor_opt.step(&set.actor, &grads, d.max_grad_norm)?;
+        set.target_actor.soft_update_from(&set.actor, d.tau)?;
+        actor_loss_value = actor_loss.to_scalar::<f32>()? as f64;
+    }
 
     // eq. 24.
-    agent.target_actor.soft_update_from(&agent.actor, h.tau)?;
-    agent.target_critic.soft_update_from(&agent.critic, h.tau)?;
-    Ok((
-        critic_loss.to_scalar::<f32>()? as f64,
-        actor_loss.to_scalar::<f32>()? as f64,
-    ))
+    set.target_critic.soft_update_from(&set.critic, d.tau)?;
+    if let (Some(t2), Some(c2)) = (&set.target_critic2, &set.critic2) {
+        t2.soft_update_from(c2, d.tau)?;
+    }
+    Ok(SetLosses {
+        critic: critic_loss.to_scalar::<f32>()? as f64,
+        actor: actor_loss_value,
+        q_mean,
+    })
 }
 
-/// y = r_i + gamma (1 - terminated) Q'_i(x', a'*) with a'* the MAAL-perturbed target
-/// actions (eqs. 22, 27-28): no bootstrap after a termination, bootstrap after a truncation.
+/// y = R + d min_k Q'_k(x', a'*) with a'* the MAAL-perturbed target actions, perturbed
+/// along the first target critic's gradient (eqs. 22, 27-28). `discount` is gamma^steps where
+/// the episode went on and 0 after a termination, so truncations bootstrap and terminations
+/// do not. `alpha_rows` holds each row's n step sizes in the critic's (rotated) agent order.
 pub fn critic_target(
-    target_critic: &Mlp,
+    target_critics: &[&Mlp],
     next_state: &Tensor,
     next_actions: &Tensor,
     reward: &Tensor,
-    not_terminated: &Tensor,
-    gamma: f64,
-    alpha: &[f32],
+    discount: &Tensor,
+    alpha_rows: &[f32],
 ) -> Result<Tensor> {
-    let next_star = maal_actions(target_critic, next_state, next_actions, alpha)?;
-    let q_next = target_critic.forward(&Tensor::cat(&[next_state, &next_star], 1)?, false)?;
-    Ok((reward + (q_next * not_terminated)?.affine(gamma, 0.0)?)?.detach())
-}
-
-/// The joint action with agent i's block (columns 2i, 2i+1) replaced by `block`.
-fn replace_block(joint: &Tensor, block: &Tensor, i: usize) -> Result<Tensor> {
-    let width = joint.dims()[1];
-    let mut parts = Vec::with_capacity(3);
-    if i > 0 {
-        parts.push(joint.narrow(1, 0, i * ACTION_DIM)?);
+    let next_star = maal_actions(target_critics[0], next_state, next_actions, alpha_rows)?;
+    let input = Tensor::cat(&[next_state, &next_star], 1)?;
+    let mut q_next = target_critics[0].forward(&input, false)?;
+    for critic in &target_critics[1..] {
+        q_next = q_next.minimum(&critic.forward(&input, false)?)?;
     }
-    parts.push(block.clone());
-    let after = width - (i + 1) * ACTION_DIM;
-    if after > 0 {
-        parts.push(joint.narrow(1, (i + 1) * ACTION_DIM, after)?);
-    }
-    Ok(Tensor::cat(&parts, 1)?)
+    Ok((reward + (q_next * discount)?)?.detach())
 }
 
 /// MAAL (eqs. 25-27): every agent j's action moves one normalised gradient step down
 /// `critic`, a*_j = a_j - alpha_j g_j / |g_j| with g = dQ/da at (state, joint); returned as
-/// a constant tensor. With every alpha zero (MADDPG) the actions are returned unchanged.
-pub fn maal_actions(critic: &Mlp, state: &Tensor, joint: &Tensor, alpha: &[f32]) -> Result<Tensor> {
-    if alpha.iter().all(|&a| a == 0.0) {
+/// a constant tensor. `alpha_rows` holds n step sizes per row (one row's alphas may be given
+/// for all rows by passing exactly n numbers). With every alpha zero (MADDPG) the actions are
+/// returned unchanged.
+pub fn maal_actions(critic: &Mlp, state: &Tensor, joint: &Tensor, alpha_rows: &[f32]) -> Result<Tensor> {
+    if alpha_rows.iter().all(|&a| a == 0.0) {
         return Ok(joint.detach());
     }
+    let (rows, width) = joint.dims2()?;
+    let n = width / ACTION_DIM;
     let actions = Var::from_tensor(&joint.detach())?;
     let q = critic.forward(&Tensor::cat(&[state, actions.as_tensor()], 1)?, false)?;
     let grads = q.sum_all()?.backward()?;
     let gradient = grads
         .get(actions.as_tensor())
         .expect("Q depends on the actions")
-        .to_vec2::<f32>()?;
-    let mut perturbed = joint.detach().to_vec2::<f32>()?;
-    for (row, g) in perturbed.iter_mut().zip(&gradient) {
+        .flatten_all()?
+        .to_vec1::<f32>()?;
+    let mut perturbed = joint.detach().flatten_all()?.to_vec1::<f32>()?;
+    for r in 0..rows {
+        let alpha = if alpha_rows.len() == n {
+            alpha_rows
+        } else {
+            &alpha_rows[r * n..(r + 1) * n]
+        };
+        let g = &gradient[r * width..(r + 1) * width];
         let eps = maal_perturbation(g, alpha);
-        for (a, e) in row.iter_mut().zip(eps) {
+        for (a, e) in perturbed[r * width..(r + 1) * width].iter_mut().zip(eps) {
             *a += e;
         }
     }
-    let rows = perturbed.len();
-    let flat: Vec<f32> = perturbed.into_iter().flatten().collect();
-    Ok(matrix(&flat, rows, alpha.len() * ACTION_DIM, joint.device())?)
+    Ok(matrix(&perturbed, rows, width, joint.device())?)
 }
 
 /// eps_j = -alpha_j g_j / |g_j| per agent block of one sample's gradient `g` (2 numbers per
@@ -387,4 +564,29 @@ pub fn maal_perturbation(g: &[f32], alpha: &[f32]) -> Vec<f32> {
         }
     }
     eps
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_puts_each_agent_first() {
+        // 1 row, 3 agents, width 2: blocks A B C.
+        let joint = [1.0, 1.5, 2.0, 2.5, 3.0, 3.5];
+        let out = gather_rotated(&joint, 1, 3, 2, &[0, 1, 2]);
+        assert_eq!(
+            out,
+            vec![
+                1.0, 1.5, 2.0, 2.5, 3.0, 3.5, // agent 0: A B C
+                2.0, 2.5, 3.0, 3.5, 1.0, 1.5, // agent 1: B C A
+                3.0, 3.5, 1.0, 1.5, 2.0, 2.5, // agent 2: C A B
+            ]
+        );
+        assert_eq!(gather_own_rows(&joint, 1, 3, 2, &[2]), vec![3.0, 3.5]);
+        assert_eq!(
+            gather_rotated(&joint, 1, 3, 2, &[1]),
+            vec![2.0, 2.5, 3.0, 3.5, 1.0, 1.5]
+        );
+    }
 }

@@ -1,7 +1,7 @@
 //! Trained actors as a `pursuit-sim` policy: deterministic mu_i(o_i), no noise, loaded from
 //! a run folder's checkpoint for evaluation.
 
-use crate::checkpoint::{self, CheckpointMeta};
+use crate::checkpoint::{self, CheckpointMeta, Which};
 use crate::error::{LearnError, Result};
 use crate::m3ddpg::act_with;
 use crate::network::{Mlp, OutputActivation};
@@ -12,38 +12,77 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 
-/// One actor per pursuer.
+/// The distinct actors of a policy and which pursuer uses which.
 pub struct ActorPolicy {
     actors: Vec<Mlp>,
+    net_of: Vec<usize>,
     obs_dim: usize,
 }
 
+/// Which actor serves each of `agents` pursuers when a policy has `nets` actors: one shared
+/// by all, or one each.
+pub fn net_assignment(agents: usize, nets: usize) -> Vec<usize> {
+    if nets == 1 {
+        vec![0; agents]
+    } else {
+        (0..agents).collect()
+    }
+}
+
 impl ActorPolicy {
-    /// Wraps actors (one per pursuer, each taking `obs_dim` numbers).
-    pub fn new(actors: Vec<Mlp>, obs_dim: usize) -> Self {
-        ActorPolicy { actors, obs_dim }
+    /// Wraps actors for `agents` pursuers: one actor shared by all, or one per pursuer.
+    pub fn new(actors: Vec<Mlp>, agents: usize, obs_dim: usize) -> Self {
+        assert!(
+            actors.len() == 1 || actors.len() == agents,
+            "one shared actor or one per pursuer"
+        );
+        let net_of = net_assignment(agents, actors.len());
+        ActorPolicy {
+            actors,
+            net_of,
+            obs_dim,
+        }
     }
 
-    /// The learner's actors of the run in `dir`, with the run's resolved config and the
-    /// checkpoint's metadata. `prefix` selects whose actors (`learner` or a swarm member).
-    pub fn from_run(dir: &Path, prefix: &str) -> Result<(Self, RunConfig, CheckpointMeta)> {
-        let (tensors, meta, path) = checkpoint::load(dir)?;
+    /// The actors of the run in `dir` (its last or best checkpoint), with the run's resolved
+    /// config and the checkpoint's metadata. `prefix` selects whose actors (`learner` or
+    /// `swarm.best`).
+    pub fn from_run(dir: &Path, prefix: &str, which: Which) -> Result<(Self, RunConfig, CheckpointMeta)> {
+        let (tensors, meta, path) = checkpoint::load_which(dir, which)?;
         let run = RunConfig::from_toml_str(&meta.config)?;
         let widths = &meta.actor_widths;
         if widths.is_empty() {
             return Err(LearnError::checkpoint(&path, "no actor widths in meta.json"));
         }
+        if meta.nets != 1 && meta.nets != meta.agents {
+            return Err(LearnError::checkpoint(
+                &path,
+                format!("{} network sets for {} agents", meta.nets, meta.agents),
+            ));
+        }
         let mut rng = ChaCha8Rng::seed_from_u64(0);
-        let actors = (0..meta.agents)
+        let actors = (0..meta.nets)
             .map(|_| Mlp::new(widths, OutputActivation::Tanh, &mut rng, &Device::Cpu))
             .collect::<candle_core::Result<Vec<_>>>()?;
         checkpoint::take_actors(&tensors, prefix, &actors, &path)?;
-        Ok((ActorPolicy::new(actors, widths[0]), run, meta))
+        Ok((ActorPolicy::new(actors, meta.agents, widths[0]), run, meta))
+    }
+
+    /// The run's best checkpoint when it has one, else its last: what `pursuit eval` and the
+    /// report evaluate by default. Returns which one was read.
+    pub fn from_run_best_or_last(dir: &Path) -> Result<(Self, RunConfig, CheckpointMeta, Which)> {
+        let which = if checkpoint::has_best(dir) {
+            Which::Best
+        } else {
+            Which::Last
+        };
+        let (policy, run, meta) = ActorPolicy::from_run(dir, "learner", which)?;
+        Ok((policy, run, meta, which))
     }
 
     /// Number of pursuers the policy drives.
     pub fn agents(&self) -> usize {
-        self.actors.len()
+        self.net_of.len()
     }
 
     /// Observation length per pursuer.
@@ -54,8 +93,15 @@ impl ActorPolicy {
 
 impl Policy for ActorPolicy {
     fn act(&mut self, _env: &PursuitEnv, obs: &[f32], actions: &mut [f32]) {
-        let actors: Vec<&Mlp> = self.actors.iter().collect();
-        act_with(&actors, self.obs_dim, obs, 1, actions, &Device::Cpu)
-            .expect("actor shapes were checked against the checkpoint");
+        act_with(
+            &self.actors,
+            &self.net_of,
+            self.obs_dim,
+            obs,
+            1,
+            actions,
+            &Device::Cpu,
+        )
+        .expect("actor shapes were checked against the checkpoint");
     }
 }

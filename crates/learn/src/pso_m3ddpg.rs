@@ -1,32 +1,39 @@
 //! PSO-M3DDPG, the paper's contribution (SPEC 7, Steps 1-9): a particle swarm over a
-//! population of K policies (one actor per pursuer each) that flies episodes for the replay
-//! buffer of an M3DDPG learner, whose actors in turn join the swarm.
+//! population of K policies that flies episodes for the replay buffer of an M3DDPG learner,
+//! whose actors in turn join the swarm. A policy is the learner's set of distinct actors
+//! (one shared by all pursuers by default), flattened into one vector theta.
 //!
-//! One generation:
-//! 1. every member flies one episode with its deterministic actors (members in parallel,
-//!    each from its own seed, so the result does not depend on the thread count); its
-//!    fitness is the episode's global return; every transition enters the learner's buffer
-//!    in member order (Step 2);
-//! 2. personal and global bests are updated; members are ranked by fitness and the top
-//!    `elite_fraction` are elites, kept unchanged (Step 3);
-//! 3. every other member moves by PSO over its flat parameter vector theta (Step 4):
+//! One generation ([`run_generation`]):
+//! 1. every member flies the same `fitness_episodes` episode seeds with its deterministic
+//!    actors (members in parallel; the result does not depend on the thread count); its
+//!    fitness is the mean global return; every transition enters the learner's buffer and
+//!    every episode is a training round (Step 2);
+//! 2. personal bests are updated, and one older than `best_max_age` generations is replaced
+//!    by the member's current position, so a single lucky episode cannot stay the swarm's
+//!    best; the global best is the best unexpired personal best; members are ranked and the
+//!    top `elite_fraction` are elites, kept unchanged (Step 3);
+//! 3. every other member moves by PSO over theta (Step 4):
 //!    v <- w v + c1 r1 (pbest - theta) + c2 r2 (gbest - theta), r1, r2 uniform per
 //!    parameter, v clamped per parameter, theta <- theta + v, plus Gaussian mutation;
-//! 4. the learner takes gradient steps in proportion to the env steps collected (Step 5);
-//! 5. the learner's actors replace the worst non-elite member (Step 6).
+//! 4. the learner flies `learner_episodes` episodes with a = mu(o) + N_t (Step 5), training
+//!    as M3DDPG does, in proportion to all env steps of the generation (Step 6);
+//! 5. the learner's actors replace the worst non-elite member (Step 7); the next generation's
+//!    ranking tells whether that copy ended among the elites (logged).
 
 use crate::config::Algorithm;
 use crate::config::PsoConfig;
 use crate::error::{LearnError, Result};
+use crate::logging::{EpisodeRow, GenerationLog, GenerationRow};
 use crate::m3ddpg::M3ddpg;
 use crate::network::{Mlp, OutputActivation};
 use crate::policy::ActorPolicy;
-use crate::trainer::standard_normal;
+use crate::trainer::{standard_normal, Trainer};
 use candle_core::Device;
 use pursuit_sim::{play_episode, EpisodeObserver, PursuitEnv, ScenarioConfig};
-use rand::{Rng, SeedableRng};
+use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use std::time::Instant;
 
 /// One particle: a policy's flat parameters (all n actors, concatenated in agent order).
 #[derive(Debug, Clone, PartialEq)]
@@ -39,6 +46,8 @@ pub struct Member {
     pub best_position: Vec<f32>,
     /// Its fitness (negative infinity before the first episode).
     pub best_fitness: f64,
+    /// The generation in which it was set (it expires `best_max_age` generations later).
+    pub best_generation: u64,
     /// Fitness of the last episode flown.
     pub fitness: f64,
 }
@@ -106,6 +115,7 @@ impl Swarm {
                 velocity: vec![0.0; position.len()],
                 best_position: position.clone(),
                 best_fitness: f64::NEG_INFINITY,
+                best_generation: 0,
                 fitness: f64::NEG_INFINITY,
                 position,
             });
@@ -119,20 +129,33 @@ impl Swarm {
         })
     }
 
-    /// Records each member's fitness, updating the personal and global bests (Step 2-3).
-    pub fn record_fitness(&mut self, fitness: &[f64]) {
-        for (k, (member, &f)) in self.members.iter_mut().zip(fitness).enumerate() {
+    /// Records each member's fitness in `generation`, updating the personal bests (a better
+    /// fitness, or an expired best, replaces it) and the global best, the best unexpired
+    /// personal best (Steps 2-3).
+    pub fn record_fitness(&mut self, fitness: &[f64], generation: u64, max_age: u64) {
+        for (member, &f) in self.members.iter_mut().zip(fitness) {
             member.fitness = f;
-            if f > member.best_fitness {
+            let expired = generation.saturating_sub(member.best_generation) >= max_age;
+            if f > member.best_fitness || expired {
                 member.best_fitness = f;
                 member.best_position.clone_from(&member.position);
-            }
-            if f > self.best_fitness {
-                self.best_fitness = f;
-                self.best_position.clone_from(&member.position);
-                self.best_member = k;
+                member.best_generation = generation;
             }
         }
+        let (k, best) = self
+            .members
+            .iter()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |(bk, bf), (k, m)| {
+                if m.best_fitness > bf {
+                    (k, m.best_fitness)
+                } else {
+                    (bk, bf)
+                }
+            });
+        self.best_fitness = best;
+        self.best_member = k;
+        self.best_position.clone_from(&self.members[k].best_position);
     }
 
     /// Member indices by fitness, best first (ties by index, so the order is deterministic).
@@ -198,18 +221,19 @@ impl Swarm {
         member.velocity.fill(0.0);
         member.best_position.clone_from(&theta);
         member.best_fitness = f64::NEG_INFINITY;
+        member.best_generation = 0;
         member.fitness = f64::NEG_INFINITY;
         member.position = theta;
         worst
     }
 }
 
-/// The actors of a flat policy vector (n actors of `widths`).
-pub fn actors_from(theta: &[f32], widths: &[usize], agents: usize) -> Result<Vec<Mlp>> {
+/// The actors of a flat policy vector (`nets` actors of `widths`).
+pub fn actors_from(theta: &[f32], widths: &[usize], nets: usize) -> Result<Vec<Mlp>> {
     let mut rng = ChaCha8Rng::seed_from_u64(0);
-    let mut actors = Vec::with_capacity(agents);
+    let mut actors = Vec::with_capacity(nets);
     let mut offset = 0;
-    for _ in 0..agents {
+    for _ in 0..nets {
         let actor = Mlp::new(widths, OutputActivation::Tanh, &mut rng, &Device::Cpu)?;
         let count = actor.parameter_count();
         actor.unflatten(&theta[offset..offset + count])?;
@@ -219,11 +243,11 @@ pub fn actors_from(theta: &[f32], widths: &[usize], agents: usize) -> Result<Vec
     Ok(actors)
 }
 
-/// The learner's actors as one flat policy vector.
+/// The learner's distinct actors as one flat policy vector.
 pub fn learner_theta(learner: &M3ddpg) -> Result<Vec<f32>> {
     let mut theta = Vec::new();
-    for agent in learner.agents() {
-        theta.extend(agent.actor.flatten()?);
+    for actor in learner.actors() {
+        theta.extend(actor.flatten()?);
     }
     Ok(theta)
 }
@@ -274,7 +298,7 @@ impl EpisodeObserver for FlownEpisode {
 /// Flies episode `seed` with deterministic `actors` (no noise) and keeps every transition.
 pub fn fly_episode(scenario: &ScenarioConfig, actors: Vec<Mlp>, seed: u64) -> Result<FlownEpisode> {
     let mut env = PursuitEnv::new(scenario.clone());
-    let mut policy = ActorPolicy::new(actors, env.observation_dim());
+    let mut policy = ActorPolicy::new(actors, env.n(), env.observation_dim());
     let mut flown = FlownEpisode {
         states: Vec::new(),
         actions: Vec::new(),
@@ -295,19 +319,140 @@ pub fn fly_episode(scenario: &ScenarioConfig, actors: Vec<Mlp>, seed: u64) -> Re
     Ok(flown)
 }
 
-/// Flies one episode per member in parallel; member k uses `seeds[k]`.
+/// Flies every member on every one of `seeds`, in parallel; result `[member][seed]`.
 pub fn fly_members(
     scenario: &ScenarioConfig,
     members: &[Member],
     widths: &[usize],
-    agents: usize,
+    nets: usize,
     seeds: &[u64],
-) -> Result<Vec<FlownEpisode>> {
-    members
+) -> Result<Vec<Vec<FlownEpisode>>> {
+    let jobs: Vec<(usize, u64)> = (0..members.len())
+        .flat_map(|m| seeds.iter().map(move |&s| (m, s)))
+        .collect();
+    let mut flown: Vec<FlownEpisode> = jobs
         .par_iter()
-        .zip(seeds.par_iter())
-        .map(|(m, &seed)| fly_episode(scenario, actors_from(&m.position, widths, agents)?, seed))
-        .collect()
+        .map(|&(m, seed)| fly_episode(scenario, actors_from(&members[m].position, widths, nets)?, seed))
+        .collect::<Result<_>>()?;
+    let mut out = Vec::with_capacity(members.len());
+    for _ in 0..members.len() {
+        let rest = flown.split_off(seeds.len());
+        out.push(std::mem::replace(&mut flown, rest));
+    }
+    Ok(out)
+}
+
+/// A PSO-M3DDPG run's swarm and its bookkeeping, checkpointed with the learner.
+pub struct SwarmRun {
+    /// The swarm.
+    pub swarm: Swarm,
+    /// Widths of one actor.
+    pub actor_widths: Vec<usize>,
+    /// Distinct actors per policy (1 with shared networks).
+    pub nets: usize,
+    /// Generations finished.
+    pub generation: u64,
+    /// `generations.jsonl`.
+    pub log: GenerationLog,
+    /// The member holding the learner's latest copy.
+    pub learner_member: Option<usize>,
+    /// Generations in which that copy ended among the elites.
+    pub learner_elite_hits: u64,
+    /// Generations in which there was a copy to rank.
+    pub learner_elite_checks: u64,
+}
+
+/// One generation of PSO-M3DDPG (SPEC 7, Steps 2-7) on `t`'s learner, buffer and logs.
+pub fn run_generation(
+    t: &mut Trainer,
+    target: u64,
+    start: Instant,
+    on_episode: &mut dyn FnMut(&EpisodeRow),
+) -> Result<()> {
+    let pso = t.run.pso.clone();
+    let s = t.swarm.as_mut().expect("a PSO-M3DDPG run has a swarm");
+    let k = s.swarm.members.len();
+    // Step 2: common seeds, so that members are ranked on the same episodes.
+    let seeds: Vec<u64> = (0..pso.fitness_episodes).map(|_| t.rng.next_u64()).collect();
+    let left = (target - t.episodes_done) as usize;
+    let flying = k.min(left.div_ceil(pso.fitness_episodes));
+    let flown = fly_members(
+        &t.run.scenario,
+        &s.swarm.members[..flying],
+        &s.actor_widths,
+        s.nets,
+        &seeds,
+    )?;
+    let mut fitness = Vec::with_capacity(flying);
+    let mut steps = 0u64;
+    for (m, episodes) in flown.iter().enumerate() {
+        let mut total = 0.0;
+        for episode in episodes {
+            t.store_flown(episode);
+            steps += episode.steps as u64;
+            total += episode.returns.iter().sum::<f64>();
+            if t.episodes_done < target {
+                let row = t.log_episode(
+                    &episode.returns,
+                    episode.captures,
+                    episode.outcome,
+                    &format!("member-{m}"),
+                    start,
+                )?;
+                on_episode(&row);
+            }
+        }
+        fitness.push(total / episodes.len() as f64);
+    }
+    if flying < k {
+        // The run ends inside this generation: no PSO step for members that did not fly.
+        t.train_for(steps)?;
+        return t.after_episodes(target, start);
+    }
+    let s = t.swarm.as_mut().expect("swarm present");
+    s.swarm.record_fitness(&fitness, s.generation, pso.best_max_age);
+    // Steps 3-4: elites kept, the others move.
+    let (elites, velocity_norm) = s.swarm.advance(&pso, &mut t.rng);
+    let learner_member = s.learner_member;
+    let learner_elite = learner_member.map(|m| elites.contains(&m));
+    if let Some(hit) = learner_elite {
+        s.learner_elite_checks += 1;
+        s.learner_elite_hits += hit as u64;
+    }
+    let elite_rate =
+        (s.learner_elite_checks > 0).then(|| s.learner_elite_hits as f64 / s.learner_elite_checks as f64);
+    // Steps 5-6: the learner's own noisy episodes, training as it goes, plus the update
+    // credit of the members' env steps.
+    t.train_for(steps)?;
+    let wanted = pso.learner_episodes.min((target - t.episodes_done) as usize);
+    let learner_returns = t.collect_learner_episodes(wanted as u64, target, start, on_episode)?;
+    // Step 7: the learner's actors replace the worst non-elite member.
+    let theta = learner_theta(&t.learner)?;
+    let s = t.swarm.as_mut().expect("swarm present");
+    let replaced = s.swarm.copy_in(theta, &elites);
+    s.learner_member = Some(replaced);
+    let finite = |v: f64| v.is_finite().then_some(v);
+    let row = GenerationRow {
+        generation: s.generation,
+        episodes: t.episodes_done,
+        env_steps: t.env_steps,
+        fitness_best: fitness.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
+        fitness_mean: fitness.iter().sum::<f64>() / fitness.len() as f64,
+        fitness_worst: fitness.iter().cloned().fold(f64::INFINITY, f64::min),
+        learner_return: (!learner_returns.is_empty())
+            .then(|| learner_returns.iter().sum::<f64>() / learner_returns.len() as f64),
+        learner_member,
+        learner_elite,
+        learner_elite_rate: elite_rate,
+        global_best_member: s.swarm.best_member,
+        global_best_fitness: finite(s.swarm.best_fitness),
+        velocity_norm,
+        elites,
+        replaced_member: replaced,
+    };
+    s.log.append(&row)?;
+    s.generation += 1;
+    t.after_episodes(target, start)
 }
 
 /// The algorithm name of PSO-M3DDPG runs.

@@ -1,10 +1,11 @@
 //! The replay buffer: a preallocated ring of flat f32 rows with seeded uniform sampling.
 //!
 //! A row holds one joint transition: the global state (all pursuers' observations), every
-//! pursuer's action, every pursuer's reward, the next global state, and the `terminated` and
-//! `truncated` flags kept apart (SPEC 1: bootstrap through truncation, not termination).
+//! pursuer's action, every pursuer's (possibly n-step, `nstep.rs`) return, the next global
+//! state, the `terminated` and `truncated` flags kept apart (SPEC 1: bootstrap through
+//! truncation, not termination) and the bootstrap factor d = gamma^k (0 after a termination)
+//! that the critic target multiplies Q' by.
 
-use pursuit_sim::VecEnv;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -20,9 +21,9 @@ pub struct TransitionLayout {
 }
 
 impl TransitionLayout {
-    /// Floats per row: state, action, rewards, next state, terminated, truncated.
+    /// Floats per row: state, action, rewards, next state, terminated, truncated, discount.
     pub fn row_len(&self) -> usize {
-        2 * self.state + self.action + self.agents + 2
+        2 * self.state + self.action + self.agents + 3
     }
 }
 
@@ -43,6 +44,8 @@ pub struct Batch {
     pub terminated: Vec<f32>,
     /// size: 1.0 where the episode was truncated at this transition.
     pub truncated: Vec<f32>,
+    /// size: the bootstrap factor gamma^k (0 after a termination).
+    pub discount: Vec<f32>,
 }
 
 /// A fixed-capacity ring of transitions.
@@ -88,7 +91,9 @@ impl ReplayBuffer {
         self.layout
     }
 
-    /// Stores one transition, overwriting the oldest once full.
+    /// Stores one transition, overwriting the oldest once full; `discount` is the factor of
+    /// Q' in its critic target (gamma^k for a k-step return, 0 after a termination).
+    #[allow(clippy::too_many_arguments)]
     pub fn push(
         &mut self,
         state: &[f32],
@@ -97,6 +102,7 @@ impl ReplayBuffer {
         next_state: &[f32],
         terminated: bool,
         truncated: bool,
+        discount: f32,
     ) {
         let l = self.layout;
         assert_eq!(state.len(), l.state, "state length");
@@ -115,31 +121,9 @@ impl ReplayBuffer {
         s2.copy_from_slice(next_state);
         flags[0] = terminated as u8 as f32;
         flags[1] = truncated as u8 as f32;
+        flags[2] = discount;
         self.next = (self.next + 1) % self.capacity;
         self.len = (self.len + 1).min(self.capacity);
-    }
-
-    /// Stores slot `b`'s transition of the `VecEnv` step just taken: `state` and `actions`
-    /// are the whole batch's observations before the step and its actions; the next state is
-    /// the slot's final observations when its episode ended (the `VecEnv` has already reset it).
-    pub fn push_vec_env_slot(&mut self, vec_env: &VecEnv, state: &[f32], actions: &[f32], b: usize) {
-        let n = vec_env.n();
-        let per_obs = n * vec_env.observation_dim();
-        let per_action = self.layout.action;
-        let (terminated, truncated) = (vec_env.terminated[b], vec_env.truncated[b]);
-        let next = if terminated || truncated {
-            &vec_env.final_observations
-        } else {
-            &vec_env.observations
-        };
-        self.push(
-            &state[b * per_obs..(b + 1) * per_obs],
-            &actions[b * per_action..(b + 1) * per_action],
-            &vec_env.rewards[b * n..(b + 1) * n],
-            &next[b * per_obs..(b + 1) * per_obs],
-            terminated,
-            truncated,
-        );
     }
 
     /// Fills `batch` with `size` transitions drawn uniformly with replacement.
@@ -154,6 +138,7 @@ impl ReplayBuffer {
             (&mut batch.next_state, l.state),
             (&mut batch.terminated, 1),
             (&mut batch.truncated, 1),
+            (&mut batch.discount, 1),
         ] {
             v.clear();
             v.reserve(size * width);
@@ -172,6 +157,7 @@ impl ReplayBuffer {
             batch.next_state.extend_from_slice(s2);
             batch.terminated.push(flags[0]);
             batch.truncated.push(flags[1]);
+            batch.discount.push(flags[2]);
         }
     }
 
@@ -196,7 +182,15 @@ mod tests {
 
     fn push_numbered(buffer: &mut ReplayBuffer, k: usize) {
         let x = k as f32;
-        buffer.push(&[x; 3], &[x; 2], &[x], &[x + 0.5; 3], k % 3 == 0, k % 3 == 1);
+        buffer.push(
+            &[x; 3],
+            &[x; 2],
+            &[x],
+            &[x + 0.5; 3],
+            k % 3 == 0,
+            k % 3 == 1,
+            x / 10.0,
+        );
     }
 
     #[test]
@@ -222,6 +216,7 @@ mod tests {
             assert_eq!(batch.next_state[3 * i + 2], k as f32 + 0.5);
             assert_eq!(batch.terminated[i], (k % 3 == 0) as u8 as f32);
             assert_eq!(batch.truncated[i], (k % 3 == 1) as u8 as f32);
+            assert_eq!(batch.discount[i], k as f32 / 10.0);
         }
     }
 

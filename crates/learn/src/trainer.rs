@@ -1,24 +1,28 @@
 //! The training loop of all three algorithms (SPEC 7). MADDPG and M3DDPG collect from a
 //! `VecEnv` with Gaussian exploration noise (linear decay) after a warm-up of random steps;
-//! PSO-M3DDPG collects from its swarm, one episode per member per generation
-//! (`pso_m3ddpg.rs`). Either way every episode is a training round, transitions go into the
-//! replay buffer, the learner takes an update round every `update_every` env steps, and the
-//! run folder gets per-episode logs and checkpoints.
+//! PSO-M3DDPG runs generations (`pso_m3ddpg.rs`): its members' episodes and the learner's own
+//! noisy ones. Either way every episode is a training round, transitions go into the replay
+//! buffer as n-step returns (`nstep.rs`), the learner takes an update round every
+//! `update_every` env steps, and the run folder gets per-episode logs and checkpoints. Every
+//! `eval_every` episodes the deterministic actors fly `eval_episodes` fixed episodes and the
+//! best so far is kept as `checkpoint/best`.
 //!
 //! Run folder: `config.toml` (the resolved preset), `episodes.jsonl`, `episodes.csv`,
-//! `generations.jsonl` (PSO-M3DDPG), `checkpoint/` (see `checkpoint.rs`).
+//! `evals.jsonl`, `generations.jsonl` (PSO-M3DDPG), `checkpoint/` (see `checkpoint.rs`).
 
 use crate::checkpoint::{self, CheckpointMeta, RngState, TensorMap};
 use crate::config::Algorithm;
 use crate::error::{LearnError, Result};
-use crate::logging::{EpisodeLog, EpisodeRow, GenerationLog, GenerationRow};
+use crate::logging::{EpisodeLog, EpisodeRow, EvalLog, EvalRow, GenerationLog};
 use crate::m3ddpg::{M3ddpg, ACTION_DIM};
-use crate::pso_m3ddpg::{self as pso, Swarm};
+use crate::nstep::NStepAccumulator;
+use crate::pso_m3ddpg::{self as pso, FlownEpisode, Swarm, SwarmRun};
 use crate::replay::{Batch, ReplayBuffer, TransitionLayout};
 use crate::run_config::RunConfig;
 use pursuit_sim::{derive_seed, VecEnv};
-use rand::{Rng, RngCore, SeedableRng};
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -45,33 +49,45 @@ pub fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
-/// The swarm of a PSO-M3DDPG run and its bookkeeping.
-struct SwarmRun {
-    swarm: Swarm,
-    actor_widths: Vec<usize>,
-    generation: u64,
-    log: GenerationLog,
+/// Base of the episode seeds of the periodic evaluations: the same episodes every time and
+/// in every run, apart from training seeds (derived from the run's seed) and from the seeds
+/// `pursuit eval` uses.
+pub const PERIODIC_EVAL_SEED: u64 = 0x5EED_E7A1_0000_0001;
+
+/// Running sums of update statistics between two log rows.
+#[derive(Default)]
+struct LossSums {
+    critic: f64,
+    critic_count: u64,
+    actor: f64,
+    actor_count: u64,
+    q: f64,
 }
 
 /// A learner being trained in a run folder.
 pub struct Trainer {
-    run: RunConfig,
+    pub(crate) run: RunConfig,
     algorithm: Algorithm,
     seed: u64,
     dir: PathBuf,
-    learner: M3ddpg,
-    swarm: Option<SwarmRun>,
+    pub(crate) learner: M3ddpg,
+    pub(crate) swarm: Option<SwarmRun>,
     buffer: ReplayBuffer,
+    nstep: NStepAccumulator,
+    flown_nstep: NStepAccumulator,
     vec_env: VecEnv,
-    rng: ChaCha8Rng,
-    episodes_done: u64,
+    pub(crate) rng: ChaCha8Rng,
+    pub(crate) episodes_done: u64,
     checkpointed_at: u64,
-    env_steps: u64,
+    evaluated_at: u64,
+    best_eval: Option<f64>,
+    eval_log: EvalLog,
+    pub(crate) env_steps: u64,
     wall_before: f64,
     log: EpisodeLog,
     returns: Vec<f64>,
     episode_captures: Vec<u32>,
-    loss_sum: (f64, f64, u64),
+    losses: LossSums,
     update_credit: u64,
     actions: Vec<f32>,
     state: Vec<f32>,
@@ -91,6 +107,7 @@ impl Trainer {
         let config_path = dir.join("config.toml");
         std::fs::write(&config_path, run.to_toml_string()).map_err(|e| LearnError::io(&config_path, e))?;
         let log = EpisodeLog::create(dir)?;
+        let eval_log = EvalLog::create(dir)?;
         // Seeding: one stream for the networks (learner, then swarm), one for noise, PSO
         // draws, sampling and member episode seeds, and the VecEnv's episode seeds, all
         // derived from the run's seed.
@@ -99,12 +116,17 @@ impl Trainer {
         let learner = build_learner(&run, algorithm, &mut init_rng)?;
         let swarm = match algorithm {
             Algorithm::PsoM3ddpg => {
-                let widths = learner.agents()[0].actor.widths();
+                let widths = learner.actor_of(0).widths();
+                let nets = learner.nets().len();
                 Some(SwarmRun {
-                    swarm: Swarm::new(run.pso.population, &widths, learner.n(), &mut init_rng)?,
+                    swarm: Swarm::new(run.pso.population, &widths, nets, &mut init_rng)?,
                     actor_widths: widths,
+                    nets,
                     generation: 0,
                     log: GenerationLog::create(dir)?,
+                    learner_member: None,
+                    learner_elite_hits: 0,
+                    learner_elite_checks: 0,
                 })
             }
             _ => None,
@@ -117,8 +139,8 @@ impl Trainer {
             learner,
             swarm,
             rng,
-            (0, 0, 0.0),
-            log,
+            (0, 0, 0.0, None),
+            (log, eval_log),
         ))
     }
 
@@ -139,16 +161,22 @@ impl Trainer {
             .restore()
             .ok_or_else(|| LearnError::checkpoint(&path, "unreadable random state"))?;
         let log = EpisodeLog::resume(dir, meta.episode)?;
+        let eval_log = EvalLog::resume(dir, meta.episode)?;
         let swarm = match algorithm {
             Algorithm::PsoM3ddpg => {
-                let widths = learner.agents()[0].actor.widths();
+                let widths = learner.actor_of(0).widths();
                 let swarm = checkpoint::take_swarm(&tensors, &meta, &path)?;
-                let generation = meta.extra["generation"].as_u64().unwrap_or(0);
+                let extra = &meta.extra;
+                let generation = extra["generation"].as_u64().unwrap_or(0);
                 Some(SwarmRun {
                     swarm,
                     actor_widths: widths,
+                    nets: learner.nets().len(),
                     generation,
                     log: GenerationLog::resume(dir, generation)?,
+                    learner_member: extra["learner_member"].as_u64().map(|m| m as usize),
+                    learner_elite_hits: extra["learner_elite_hits"].as_u64().unwrap_or(0),
+                    learner_elite_checks: extra["learner_elite_checks"].as_u64().unwrap_or(0),
                 })
             }
             _ => None,
@@ -161,8 +189,8 @@ impl Trainer {
             learner,
             swarm,
             rng,
-            (meta.episode, meta.env_steps, meta.wall_s),
-            log,
+            (meta.episode, meta.env_steps, meta.wall_s, meta.best_eval),
+            (log, eval_log),
         ))
     }
 
@@ -175,8 +203,8 @@ impl Trainer {
         learner: M3ddpg,
         swarm: Option<SwarmRun>,
         rng: ChaCha8Rng,
-        (episodes_done, env_steps, wall_before): (u64, u64, f64),
-        log: EpisodeLog,
+        (episodes_done, env_steps, wall_before, best_eval): (u64, u64, f64, Option<f64>),
+        (log, eval_log): (EpisodeLog, EvalLog),
     ) -> Self {
         let n = run.scenario.n_pursuers();
         let obs_dim = learner.obs_dim();
@@ -187,14 +215,20 @@ impl Trainer {
         };
         let envs = run.train.envs;
         let vec_env = VecEnv::new(&run.scenario, envs, derive_seed(seed, 2 + episodes_done));
+        let train = &run.train;
         Trainer {
             buffer: ReplayBuffer::new(layout, run.train.buffer_capacity),
+            nstep: NStepAccumulator::new(envs, train.n_step, train.gamma, train.reward_scale),
+            flown_nstep: NStepAccumulator::new(1, train.n_step, train.gamma, train.reward_scale),
+            evaluated_at: episodes_done,
+            best_eval,
+            eval_log,
             returns: vec![0.0; envs * n],
             episode_captures: vec![0; envs],
             actions: vec![0.0; envs * n * ACTION_DIM],
             state: vec![0.0; envs * n * obs_dim],
             batch: Batch::default(),
-            loss_sum: (0.0, 0.0, 0),
+            losses: LossSums::default(),
             update_credit: 0,
             vec_env,
             run,
@@ -244,9 +278,9 @@ impl Trainer {
         let steps_before = self.env_steps;
         while self.episodes_done < target && !stop.load(Ordering::Relaxed) {
             if self.swarm.is_some() {
-                self.generation(target, start, on_episode)?;
+                pso::run_generation(self, target, start, on_episode)?;
             } else {
-                self.vector_step(target, start, on_episode)?;
+                self.vector_step(target, start, on_episode, true, &mut Vec::new())?;
             }
         }
         self.save_checkpoint(start)?;
@@ -260,12 +294,16 @@ impl Trainer {
         })
     }
 
-    /// MADDPG / M3DDPG: one step of every environment with noisy actor actions.
+    /// One step of every environment with the learner's actors plus exploration noise (MADDPG
+    /// and M3DDPG, and the learner's own episodes in PSO-M3DDPG). Global returns of finished
+    /// episodes are pushed onto `finished`; with `checkpoints` a due checkpoint is written.
     fn vector_step(
         &mut self,
         target: u64,
         start: Instant,
         on_episode: &mut dyn FnMut(&EpisodeRow),
+        checkpoints: bool,
+        finished: &mut Vec<f64>,
     ) -> Result<()> {
         let train = &self.run.train;
         let n = self.learner.n();
@@ -285,11 +323,11 @@ impl Trainer {
         self.state.copy_from_slice(&self.vec_env.observations);
         self.vec_env.step(&self.actions)?;
         self.env_steps += envs as u64;
+        self.nstep
+            .push_vec_env(&mut self.buffer, &self.vec_env, &self.state, &self.actions);
         for b in 0..envs {
             let terminated = self.vec_env.terminated[b];
             let truncated = self.vec_env.truncated[b];
-            self.buffer
-                .push_vec_env_slot(&self.vec_env, &self.state, &self.actions, b);
             for i in 0..n {
                 self.returns[b * n + i] += self.vec_env.rewards[b * n + i] as f64;
             }
@@ -299,10 +337,15 @@ impl Trainer {
             }
             if self.episodes_done < target {
                 let returns = self.returns[b * n..(b + 1) * n].to_vec();
+                finished.push(returns.iter().sum());
                 let outcome = self.vec_env.outcomes[b].name();
                 let row = self.log_episode(&returns, self.episode_captures[b], outcome, "learner", start)?;
                 on_episode(&row);
-                self.checkpoint_if_due(target, start)?;
+                if checkpoints {
+                    self.after_episodes(target, start)?;
+                } else {
+                    self.evaluate_if_due(target)?;
+                }
             }
             self.returns[b * n..(b + 1) * n].fill(0.0);
             self.episode_captures[b] = 0;
@@ -310,96 +353,92 @@ impl Trainer {
         self.train_for(envs as u64)
     }
 
-    /// PSO-M3DDPG: one generation of the swarm (see `pso_m3ddpg.rs`).
-    fn generation(
+    /// PSO-M3DDPG's step 5: steps the learner's environments until `count` more episodes have
+    /// finished; returns their global returns. No checkpoint is written mid-generation.
+    pub(crate) fn collect_learner_episodes(
         &mut self,
+        count: u64,
         target: u64,
         start: Instant,
         on_episode: &mut dyn FnMut(&EpisodeRow),
-    ) -> Result<()> {
-        let s = self.swarm.as_mut().expect("generation needs a swarm");
-        let k = s.swarm.members.len();
-        let flying = k.min((target - self.episodes_done) as usize);
-        let seeds: Vec<u64> = (0..k).map(|_| self.rng.next_u64()).collect();
-        let learner_seed = self.rng.next_u64();
+    ) -> Result<Vec<f64>> {
+        let mut finished = Vec::new();
+        while (finished.len() as u64) < count && self.episodes_done < target {
+            self.vector_step(target, start, on_episode, false, &mut finished)?;
+        }
+        Ok(finished)
+    }
+
+    /// Stores a flown episode's transitions (as n-step returns) and counts its env steps.
+    pub(crate) fn store_flown(&mut self, episode: &FlownEpisode) {
         let n = self.learner.n();
-        // Step 2: every member flies an episode, in parallel; only a final partial
-        // generation flies fewer.
-        let flown = pso::fly_members(
-            &self.run.scenario,
-            &s.swarm.members[..flying],
-            &s.actor_widths,
-            n,
-            &seeds[..flying],
-        )?;
-        let mut fitness = Vec::with_capacity(flying);
-        let mut steps = 0u64;
         let per_obs = n * self.learner.obs_dim();
-        for (m, episode) in flown.iter().enumerate() {
-            for t in 0..episode.steps {
-                let last = t + 1 == episode.steps;
-                self.buffer.push(
-                    &episode.states[t * per_obs..(t + 1) * per_obs],
-                    &episode.actions[t * n * ACTION_DIM..(t + 1) * n * ACTION_DIM],
-                    &episode.rewards[t * n..(t + 1) * n],
-                    &episode.next_states[t * per_obs..(t + 1) * per_obs],
-                    last && episode.terminated,
-                    last && !episode.terminated,
-                );
-            }
-            self.env_steps += episode.steps as u64;
-            steps += episode.steps as u64;
-            fitness.push(episode.returns.iter().sum::<f64>());
-            let row = self.log_episode(
-                &episode.returns,
-                episode.captures,
-                episode.outcome,
-                &format!("member-{m}"),
-                start,
-            )?;
-            on_episode(&row);
+        for t in 0..episode.steps {
+            let last = t + 1 == episode.steps;
+            self.flown_nstep.push(
+                &mut self.buffer,
+                0,
+                &episode.states[t * per_obs..(t + 1) * per_obs],
+                &episode.actions[t * n * ACTION_DIM..(t + 1) * n * ACTION_DIM],
+                &episode.rewards[t * n..(t + 1) * n],
+                &episode.next_states[t * per_obs..(t + 1) * per_obs],
+                last && episode.terminated,
+                last && !episode.terminated,
+            );
         }
-        let s = self.swarm.as_mut().expect("swarm present");
-        let mut all_fitness: Vec<f64> = s.swarm.members.iter().map(|m| m.fitness).collect();
-        all_fitness[..flying].copy_from_slice(&fitness);
-        s.swarm.record_fitness(&all_fitness);
-        if flying < k {
-            // The run ends inside this generation: no PSO step for members that did not fly.
-            return self.train_for(steps);
+        self.env_steps += episode.steps as u64;
+    }
+
+    /// After logging episodes: a due checkpoint, then a due periodic evaluation.
+    pub(crate) fn after_episodes(&mut self, target: u64, start: Instant) -> Result<()> {
+        self.checkpoint_if_due(target, start)?;
+        self.evaluate_if_due(target)
+    }
+
+    /// Every `eval_every` episodes: the deterministic actors fly the fixed evaluation
+    /// episodes; a better capture rate (ties: success rate) than any before becomes
+    /// `checkpoint/best`.
+    fn evaluate_if_due(&mut self, target: u64) -> Result<()> {
+        let train = &self.run.train;
+        let every = train.eval_every;
+        if every == 0
+            || self.episodes_done > target
+            || self.episodes_done / every <= self.evaluated_at / every
+        {
+            return Ok(());
         }
-        // Steps 3-4: elites kept, the others move.
-        let (elites, velocity_norm) = s.swarm.advance(&self.run.pso, &mut self.rng);
-        // Step 5: the learner trains in proportion to the env steps collected.
-        self.train_for(steps)?;
-        // Step 6: the learner's actors replace the worst non-elite member.
-        let theta = pso::learner_theta(&self.learner)?;
-        let s = self.swarm.as_mut().expect("swarm present");
-        let replaced = s.swarm.copy_in(theta, &elites);
-        // The learner's own return, on an episode that neither trains nor counts as a round.
-        let actors: Vec<_> = self.learner.agents().iter().map(|a| a.actor.clone()).collect();
-        let learner_episode = pso::fly_episode(&self.run.scenario, actors, learner_seed)?;
-        let finite = |v: f64| v.is_finite().then_some(v);
-        let row = GenerationRow {
-            generation: s.generation,
-            episodes: self.episodes_done,
+        self.evaluated_at = self.episodes_done;
+        let actors = self.learner.actors();
+        let scenario = &self.run.scenario;
+        let flown: Vec<FlownEpisode> = (0..train.eval_episodes)
+            .into_par_iter()
+            .map(|k| pso::fly_episode(scenario, actors.clone(), derive_seed(PERIODIC_EVAL_SEED, k)))
+            .collect::<Result<_>>()?;
+        let episodes = flown.len() as f64;
+        let m = scenario.n_evaders() as f64;
+        let capture_rate = flown.iter().map(|e| e.captures as f64 / m).sum::<f64>() / episodes;
+        let success_rate = flown.iter().filter(|e| e.outcome == "success").count() as f64 / episodes;
+        let mean_return = flown.iter().map(|e| e.returns.iter().sum::<f64>()).sum::<f64>() / episodes;
+        let score = capture_rate + 1e-3 * success_rate;
+        let best = self.best_eval.is_none_or(|b| score > b);
+        if best {
+            self.best_eval = Some(score);
+            let (tensors, meta) = self.checkpoint_contents(0.0)?;
+            checkpoint::save_best(&self.dir, &tensors, &meta)?;
+        }
+        self.eval_log.append(&EvalRow {
+            episode: self.episodes_done,
             env_steps: self.env_steps,
-            fitness_best: fitness.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
-            fitness_mean: fitness.iter().sum::<f64>() / fitness.len() as f64,
-            fitness_worst: fitness.iter().cloned().fold(f64::INFINITY, f64::min),
-            learner_return: learner_episode.returns.iter().sum(),
-            global_best_member: s.swarm.best_member,
-            global_best_fitness: finite(s.swarm.best_fitness),
-            velocity_norm,
-            elites,
-            replaced_member: replaced,
-        };
-        s.log.append(&row)?;
-        s.generation += 1;
-        self.checkpoint_if_due(target, start)
+            episodes: flown.len() as u64,
+            capture_rate,
+            success_rate,
+            mean_return,
+            best,
+        })
     }
 
     /// Adds `steps` env steps of update credit and takes the update rounds it buys.
-    fn train_for(&mut self, steps: u64) -> Result<()> {
+    pub(crate) fn train_for(&mut self, steps: u64) -> Result<()> {
         let train = &self.run.train;
         if self.env_steps < train.warmup_steps || self.buffer.len() < train.batch_size {
             return Ok(());
@@ -410,16 +449,21 @@ impl Trainer {
             for _ in 0..train.gradient_steps {
                 self.buffer
                     .sample_into(train.batch_size, &mut self.rng, &mut self.batch);
-                let stats = self.learner.update(&self.batch)?;
-                self.loss_sum.0 += stats.critic_loss;
-                self.loss_sum.1 += stats.actor_loss;
-                self.loss_sum.2 += 1;
+                let stats = self.learner.update(&self.batch, &mut self.rng)?;
+                let l = &mut self.losses;
+                l.critic += stats.critic_loss;
+                l.q += stats.q_mean;
+                l.critic_count += 1;
+                if let Some(a) = stats.actor_loss {
+                    l.actor += a;
+                    l.actor_count += 1;
+                }
             }
         }
         Ok(())
     }
 
-    fn log_episode(
+    pub(crate) fn log_episode(
         &mut self,
         returns: &[f64],
         captures: u32,
@@ -429,8 +473,9 @@ impl Trainer {
     ) -> Result<EpisodeRow> {
         let n = returns.len();
         let global: f64 = returns.iter().sum();
-        let (weight_mean, weight_var) = self.learner.agents()[0].actor.weight_stats()?;
-        let (c, a, k) = self.loss_sum;
+        let (weight_mean, weight_var) = self.learner.actor_of(0).weight_stats()?;
+        let l = std::mem::take(&mut self.losses);
+        let mean = |sum: f64, count: u64| (count > 0).then(|| sum / count as f64);
         let row = EpisodeRow {
             episode: self.episodes_done,
             env_steps: self.env_steps,
@@ -440,12 +485,12 @@ impl Trainer {
             outcome: outcome.to_string(),
             weight_mean,
             weight_var,
-            critic_loss: (k > 0).then(|| c / k as f64),
-            actor_loss: (k > 0).then(|| a / k as f64),
+            critic_loss: mean(l.critic, l.critic_count),
+            actor_loss: mean(l.actor, l.actor_count),
+            q_mean: mean(l.q, l.critic_count),
             wall_s: self.wall_before + start.elapsed().as_secs_f64(),
             source: source.to_string(),
         };
-        self.loss_sum = (0.0, 0.0, 0);
         self.log.append(&row)?;
         self.episodes_done += 1;
         Ok(row)
@@ -466,35 +511,45 @@ impl Trainer {
 
     fn save_checkpoint(&mut self, start: Instant) -> Result<()> {
         self.checkpointed_at = self.episodes_done;
+        let (tensors, meta) = self.checkpoint_contents(start.elapsed().as_secs_f64())?;
+        checkpoint::save(&self.dir, &tensors, &meta)
+    }
+
+    /// Every tensor and the metadata of a checkpoint of the current state.
+    fn checkpoint_contents(&self, wall_this_call: f64) -> Result<(TensorMap, CheckpointMeta)> {
         let mut tensors = TensorMap::new();
         let adam_steps = checkpoint::put_learner(&mut tensors, &self.learner)?;
         let extra = match &self.swarm {
-            Some(s) => checkpoint::put_swarm(
-                &mut tensors,
-                &s.swarm,
-                &s.actor_widths,
-                self.learner.n(),
-                s.generation,
-            )?,
+            Some(s) => {
+                let mut extra =
+                    checkpoint::put_swarm(&mut tensors, &s.swarm, &s.actor_widths, s.nets, s.generation)?;
+                extra["learner_member"] = serde_json::json!(s.learner_member);
+                extra["learner_elite_hits"] = serde_json::json!(s.learner_elite_hits);
+                extra["learner_elite_checks"] = serde_json::json!(s.learner_elite_checks);
+                extra
+            }
             None => serde_json::Value::Null,
         };
-        let agent = &self.learner.agents()[0];
+        let set = &self.learner.nets()[0];
         let meta = CheckpointMeta {
             format_version: checkpoint::FORMAT_VERSION,
             algorithm: self.algorithm.name().to_string(),
             episode: self.episodes_done,
             env_steps: self.env_steps,
-            wall_s: self.wall_before + start.elapsed().as_secs_f64(),
+            wall_s: self.wall_before + wall_this_call,
             seed: self.seed,
             config: self.run.to_toml_string(),
             agents: self.learner.n(),
-            actor_widths: agent.actor.widths(),
-            critic_widths: agent.critic.widths(),
+            nets: self.learner.nets().len(),
+            updates: self.learner.updates(),
+            actor_widths: set.actor.widths(),
+            critic_widths: set.critic.widths(),
             adam_steps,
             rng: RngState::of(&self.rng),
+            best_eval: self.best_eval,
             extra,
         };
-        checkpoint::save(&self.dir, &tensors, &meta)
+        Ok((tensors, meta))
     }
 }
 

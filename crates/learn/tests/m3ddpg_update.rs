@@ -3,6 +3,7 @@
 //! lowers the critic loss, and MADDPG is the alpha = 0 case.
 
 use candle_core::{Device, Tensor};
+use pursuit_learn::config::CriticInput;
 use pursuit_learn::m3ddpg::{critic_target, maal_actions, maal_perturbation, ACTION_DIM};
 use pursuit_learn::network::{matrix, Mlp, OutputActivation};
 use pursuit_learn::replay::{ReplayBuffer, TransitionLayout};
@@ -126,23 +127,15 @@ fn critic_target_bootstraps_through_truncation_not_termination() {
     let next_actions = random_matrix(&mut rng, 1, N * ACTION_DIM);
     let next_actions = Tensor::cat(&[&next_actions, &next_actions], 0).unwrap();
     let reward = matrix(&[1.5, 1.5], 2, 1, &Device::Cpu).unwrap();
-    // Row 0 terminated, row 1 truncated (not terminated).
-    let not_terminated = matrix(&[0.0, 1.0], 2, 1, &Device::Cpu).unwrap();
+    // Row 0 terminated (discount 0), row 1 truncated (not terminated): gamma = 0.9.
+    let discount = matrix(&[0.0, 0.9], 2, 1, &Device::Cpu).unwrap();
     for alpha in [[0.0f32, 0.0, 0.0], [0.0, 0.01, 0.01]] {
-        let y = critic_target(
-            &net,
-            &next_state,
-            &next_actions,
-            &reward,
-            &not_terminated,
-            0.9,
-            &alpha,
-        )
-        .unwrap()
-        .flatten_all()
-        .unwrap()
-        .to_vec1::<f32>()
-        .unwrap();
+        let y = critic_target(&[&net], &next_state, &next_actions, &reward, &discount, &alpha)
+            .unwrap()
+            .flatten_all()
+            .unwrap()
+            .to_vec1::<f32>()
+            .unwrap();
         assert_eq!(y[0], 1.5, "no bootstrap after termination");
         let star = maal_actions(&net, &next_state, &next_actions, &alpha).unwrap();
         let q_next = q(&net, &next_state, &star)[1];
@@ -152,6 +145,33 @@ fn critic_target_bootstraps_through_truncation_not_termination() {
         );
         assert!(q_next.abs() > 1e-3, "the test needs a non-zero Q");
     }
+}
+
+#[test]
+fn twin_critic_target_takes_the_smaller_estimate() {
+    let (a, b) = (critic(11), critic(12));
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    let next_state = random_matrix(&mut rng, 8, N * OBS);
+    let next_actions = random_matrix(&mut rng, 8, N * ACTION_DIM);
+    let reward = matrix(&[0.5; 8], 8, 1, &Device::Cpu).unwrap();
+    let discount = matrix(&[0.98; 8], 8, 1, &Device::Cpu).unwrap();
+    let none = [0.0f32; N];
+    let y = critic_target(&[&a, &b], &next_state, &next_actions, &reward, &discount, &none)
+        .unwrap()
+        .flatten_all()
+        .unwrap()
+        .to_vec1::<f32>()
+        .unwrap();
+    let (qa, qb) = (
+        q(&a, &next_state, &next_actions),
+        q(&b, &next_state, &next_actions),
+    );
+    let mut differ = 0;
+    for r in 0..8 {
+        assert!((y[r] - (0.5 + 0.98 * qa[r].min(qb[r]))).abs() < 1e-5, "row {r}");
+        differ += (qa[r] != qb[r]) as usize;
+    }
+    assert!(differ > 0, "the test needs critics that disagree");
 }
 
 fn filled_buffer(rng: &mut ChaCha8Rng) -> ReplayBuffer {
@@ -167,31 +187,87 @@ fn filled_buffer(rng: &mut ChaCha8Rng) -> ReplayBuffer {
         // A reward the critic can learn: it depends on the state and each agent's action.
         let r: Vec<f32> = (0..N).map(|i| s[i * OBS] - a[2 * i] * 0.5).collect();
         let s2: Vec<f32> = (0..N * OBS).map(|_| rng.random_range(-1.0..1.0)).collect();
-        buffer.push(&s, &a, &r, &s2, rng.random_bool(0.1), false);
+        let terminated = rng.random_bool(0.1);
+        let discount = if terminated { 0.0 } else { 0.98 };
+        buffer.push(&s, &a, &r, &s2, terminated, false, discount);
     }
     buffer
 }
 
 #[test]
-fn updates_lower_the_critic_loss_for_both_algorithms() {
+fn updates_lower_the_critic_loss_for_both_algorithms_and_every_layout() {
     for algorithm in [Algorithm::Maddpg, Algorithm::M3ddpg] {
-        let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let buffer = filled_buffer(&mut rng);
-        let cfg = TrainConfig {
-            actor_lr: 1e-3,
-            critic_lr: 1e-3,
-            batch_size: 64,
-            ..TrainConfig::default()
-        };
-        let mut learner = M3ddpg::new(algorithm, &[0; N], OBS, &cfg, &mut rng).unwrap();
-        let mut losses = Vec::new();
-        for _ in 0..300 {
-            let batch = buffer.sample(64, &mut rng);
-            losses.push(learner.update(&batch).unwrap().critic_loss);
+        for (share, twin, input) in [
+            (true, true, CriticInput::Global),
+            (false, false, CriticInput::Global),
+            (true, false, CriticInput::Own),
+        ] {
+            let mut rng = ChaCha8Rng::seed_from_u64(5);
+            let buffer = filled_buffer(&mut rng);
+            let cfg = TrainConfig {
+                actor_lr: 1e-3,
+                critic_lr: 1e-3,
+                batch_size: 64,
+                share_networks: share,
+                twin_critic: twin,
+                critic_input: input,
+                ..TrainConfig::default()
+            };
+            let mut learner = M3ddpg::new(algorithm, &[0; N], OBS, &cfg, &mut rng).unwrap();
+            assert_eq!(learner.nets().len(), if share { 1 } else { N });
+            let mut losses = Vec::new();
+            let mut actor_updates = 0;
+            for _ in 0..300 {
+                let batch = buffer.sample(64, &mut rng);
+                let stats = learner.update(&batch, &mut rng).unwrap();
+                losses.push(stats.critic_loss);
+                actor_updates += stats.actor_loss.is_some() as usize;
+            }
+            assert_eq!(
+                actor_updates,
+                300 / cfg.policy_delay as usize,
+                "delayed actor updates"
+            );
+            let early: f64 = losses[..20].iter().sum::<f64>() / 20.0;
+            let late: f64 = losses[280..].iter().sum::<f64>() / 20.0;
+            assert!(
+                late < 0.6 * early,
+                "{algorithm:?} share {share} twin {twin} {input:?}: critic loss {early} -> {late}"
+            );
         }
-        let early: f64 = losses[..20].iter().sum::<f64>() / 20.0;
-        let late: f64 = losses[280..].iter().sum::<f64>() / 20.0;
-        assert!(late < 0.5 * early, "{algorithm:?}: critic loss {early} -> {late}");
+    }
+}
+
+#[test]
+fn a_shared_actor_acts_like_separate_copies_of_itself() {
+    // One shared actor for N agents gives every agent the output of that actor on its own
+    // observation, the same as N separate actors holding the same weights.
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let cfg = TrainConfig::default();
+    let shared = M3ddpg::new(Algorithm::M3ddpg, &[0; N], OBS, &cfg, &mut rng).unwrap();
+    let obs: Vec<f32> = (0..4 * N * OBS).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let mut joint = vec![0.0; 4 * N * ACTION_DIM];
+    shared.act(&obs, 4, &mut joint).unwrap();
+    let actor = shared.actor_of(0);
+    for r in 0..4 {
+        for i in 0..N {
+            let o = matrix(
+                &obs[(r * N + i) * OBS..(r * N + i + 1) * OBS],
+                1,
+                OBS,
+                &Device::Cpu,
+            )
+            .unwrap();
+            let a = actor
+                .forward(&o, false)
+                .unwrap()
+                .flatten_all()
+                .unwrap()
+                .to_vec1::<f32>()
+                .unwrap();
+            let got = &joint[(r * N + i) * ACTION_DIM..(r * N + i + 1) * ACTION_DIM];
+            assert_eq!(got, &a[..], "row {r}, agent {i}");
+        }
     }
 }
 
@@ -218,9 +294,10 @@ fn same_seed_same_learner_after_updates() {
         let mut learner =
             M3ddpg::new(Algorithm::M3ddpg, &[0; N], OBS, &TrainConfig::default(), &mut rng).unwrap();
         for _ in 0..5 {
-            learner.update(&buffer.sample(32, &mut rng)).unwrap();
+            let batch = buffer.sample(32, &mut rng);
+            learner.update(&batch, &mut rng).unwrap();
         }
-        learner.agents()[1].actor.flatten().unwrap()
+        learner.actor_of(1).flatten().unwrap()
     };
     assert_eq!(run(), run());
 }

@@ -15,6 +15,7 @@ fn member(position: Vec<f32>, velocity: Vec<f32>, best: Vec<f32>) -> Member {
         velocity,
         best_position: best,
         best_fitness: 0.0,
+        best_generation: 0,
         fitness: 0.0,
     }
 }
@@ -55,8 +56,58 @@ fn pso_step_matches_a_hand_computed_update() {
 fn swarm_of(fitness: &[f64]) -> Swarm {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut swarm = Swarm::new(fitness.len(), &[3, 4, 2], 2, &mut rng).unwrap();
-    swarm.record_fitness(fitness);
+    swarm.record_fitness(fitness, 0, 10);
     swarm
+}
+
+#[test]
+fn a_lucky_personal_best_expires_and_takes_the_global_best_with_it() {
+    let mut swarm = swarm_of(&[5.0, 100.0, 3.0]);
+    assert_eq!((swarm.best_member, swarm.best_fitness), (1, 100.0));
+    let lucky = swarm.members[1].best_position.clone();
+    // Member 1 moves and scores worse; its old best stands for max_age - 1 generations.
+    swarm.members[1].position[0] += 1.0;
+    for generation in 1..10 {
+        swarm.record_fitness(&[5.0, 1.0, 3.0], generation, 10);
+        assert_eq!(swarm.best_fitness, 100.0, "generation {generation}");
+        assert_eq!(swarm.members[1].best_position, lucky);
+    }
+    // At age 10 it is forgotten: the member's current position and fitness replace it.
+    swarm.record_fitness(&[5.0, 1.0, 3.0], 10, 10);
+    assert_eq!(swarm.members[1].best_fitness, 1.0);
+    assert_eq!(swarm.members[1].best_position, swarm.members[1].position);
+    assert_eq!((swarm.best_member, swarm.best_fitness), (0, 5.0));
+    assert_eq!(swarm.best_position, swarm.members[0].best_position);
+}
+
+#[test]
+fn members_fly_common_seeds() {
+    let run = pso_config();
+    let widths = {
+        let trainer_dir = tempfile::tempdir().unwrap();
+        let t = Trainer::new(run.clone(), Algorithm::PsoM3ddpg, 3, trainer_dir.path()).unwrap();
+        t.learner().actor_of(0).widths()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let swarm = Swarm::new(2, &widths, 1, &mut rng).unwrap();
+    let members = vec![
+        swarm.members[0].clone(),
+        swarm.members[0].clone(),
+        swarm.members[1].clone(),
+    ];
+    let flown =
+        pursuit_learn::pso_m3ddpg::fly_members(&run.scenario, &members, &widths, 1, &[11, 12]).unwrap();
+    assert_eq!(flown.len(), 3);
+    assert!(flown.iter().all(|episodes| episodes.len() == 2));
+    for s in 0..2 {
+        assert_eq!(flown[0][s].returns, flown[1][s].returns, "same member, same seed");
+        assert_eq!(flown[0][s].states, flown[1][s].states);
+    }
+    assert_ne!(
+        flown[0][0].states[..],
+        flown[0][1].states[..],
+        "the two seeds differ"
+    );
 }
 
 #[test]
@@ -106,6 +157,7 @@ fn pso_config() -> RunConfig {
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/smoke-1v1.toml")).unwrap();
     let mut run = RunConfig::from_toml_str(&text).unwrap();
     run.pso.population = 4;
+    run.pso.learner_episodes = 2;
     run.train.warmup_steps = 50;
     run.train.batch_size = 32;
     run
@@ -131,9 +183,9 @@ fn swarm_after(threads: usize, episodes: u64) -> (Swarm, Vec<f32>) {
 
 #[test]
 fn same_seed_same_swarm_with_one_or_two_threads() {
-    // Two generations of four members.
-    let (one, learner_one) = swarm_after(1, 8);
-    let (two, learner_two) = swarm_after(2, 8);
+    // Two generations of four members and two learner episodes.
+    let (one, learner_one) = swarm_after(1, 12);
+    let (two, learner_two) = swarm_after(2, 12);
     assert_eq!(one, two);
     assert_eq!(learner_one, learner_two);
     // The learner's actors joined the swarm at the end of the last generation.
@@ -144,12 +196,23 @@ fn same_seed_same_swarm_with_one_or_two_threads() {
 fn generations_log_and_resume_continue_the_swarm_exactly() {
     let dir = tempfile::tempdir().unwrap();
     let mut trainer = Trainer::new(pso_config(), Algorithm::PsoM3ddpg, 7, dir.path()).unwrap();
-    trainer.run(8, &AtomicBool::new(false), &mut |_| {}).unwrap();
+    trainer.run(12, &AtomicBool::new(false), &mut |_| {}).unwrap();
     let swarm = trainer.swarm().unwrap().clone();
     drop(trainer);
     let resumed = Trainer::resume(dir.path()).unwrap();
-    assert_eq!(resumed.swarm().unwrap(), &swarm);
-    assert_eq!(resumed.episodes_done(), 8);
+    let back = resumed.swarm().unwrap();
+    for (k, (a, b)) in back.members.iter().zip(&swarm.members).enumerate() {
+        assert!(a.position == b.position, "member {k} position");
+        assert!(a.velocity == b.velocity, "member {k} velocity");
+        assert!(a.best_position == b.best_position, "member {k} best position");
+        assert_eq!(
+            (a.fitness, a.best_fitness, a.best_generation),
+            (b.fitness, b.best_fitness, b.best_generation),
+            "member {k}"
+        );
+    }
+    assert_eq!(back, &swarm);
+    assert_eq!(resumed.episodes_done(), 12);
     let gens = std::fs::read_to_string(dir.path().join("generations.jsonl")).unwrap();
     assert_eq!(gens.lines().count(), 2);
     let row: serde_json::Value = serde_json::from_str(gens.lines().last().unwrap()).unwrap();
@@ -160,14 +223,40 @@ fn generations_log_and_resume_continue_the_swarm_exactly() {
         "fitness_mean",
         "fitness_worst",
         "learner_return",
+        "learner_member",
+        "learner_elite",
+        "learner_elite_rate",
         "global_best_member",
         "velocity_norm",
     ] {
         assert!(row.get(key).is_some(), "generation row lacks {key}");
     }
+    // The second generation ranks the learner's copy made at the end of the first.
+    assert!(row["learner_member"].is_u64() && row["learner_elite"].is_boolean());
+    assert!(
+        row["learner_return"].is_f64(),
+        "the learner flew its own episodes"
+    );
+    // Per generation: four member episodes, then the learner's two (SPEC 7, step 5).
     let episodes = std::fs::read_to_string(dir.path().join("episodes.jsonl")).unwrap();
-    assert!(episodes.lines().all(|l| l.contains("\"source\":\"member-")));
+    let sources: Vec<String> = episodes
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["source"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    assert_eq!(sources.len(), 12);
+    assert_eq!(sources.iter().filter(|s| *s == "learner").count(), 4);
+    assert!(sources[..4].iter().all(|s| s.starts_with("member-")));
     // The swarm's best is loadable as a policy.
-    let (best, _, meta) = pursuit_learn::ActorPolicy::from_run(dir.path(), "swarm.best").unwrap();
+    let (best, _, meta) = pursuit_learn::ActorPolicy::from_run(
+        dir.path(),
+        "swarm.best",
+        pursuit_learn::checkpoint::Which::Last,
+    )
+    .unwrap();
     assert_eq!((best.agents(), meta.algorithm.as_str()), (1, "pso-m3ddpg"));
 }

@@ -1,7 +1,7 @@
 //! Training end to end on tiny budgets: M3DDPG learns an easy chase, checkpoints round-trip
 //! to identical actions, runs resume, and bad checkpoints are refused with a clear message.
 
-use pursuit_learn::checkpoint;
+use pursuit_learn::checkpoint::{self, Which};
 use pursuit_learn::{ActorPolicy, Algorithm, RunConfig, Trainer};
 use pursuit_sim::{derive_seed, run_episode, EvalStats, Policy, PursuitEnv, RandomPolicy, StrategyChoice};
 use rand::SeedableRng;
@@ -38,7 +38,7 @@ fn m3ddpg_learns_an_easy_chase() {
     let dir = tempfile::tempdir().unwrap();
     let run = smoke_config();
     train(run.clone(), Algorithm::M3ddpg, dir.path(), run.train.episodes);
-    let (mut learned, _, meta) = ActorPolicy::from_run(dir.path(), "learner").unwrap();
+    let (mut learned, _, meta) = ActorPolicy::from_run(dir.path(), "learner", Which::Last).unwrap();
     assert_eq!(meta.episode, 300);
     let trained = evaluate(&run, &mut learned, 100);
     let random = evaluate(&run, &mut RandomPolicy::new(ChaCha8Rng::seed_from_u64(0)), 100);
@@ -58,7 +58,7 @@ fn checkpoint_round_trip_gives_identical_actions() {
     let mut run = smoke_config();
     run.train.warmup_steps = 100;
     let trainer = train(run.clone(), Algorithm::M3ddpg, dir.path(), 20);
-    let (mut loaded, loaded_run, _) = ActorPolicy::from_run(dir.path(), "learner").unwrap();
+    let (mut loaded, loaded_run, _) = ActorPolicy::from_run(dir.path(), "learner", Which::Last).unwrap();
     assert_eq!(loaded_run, run);
     let mut env = PursuitEnv::new(run.scenario.clone());
     for seed in 0..20 {
@@ -90,7 +90,9 @@ fn resume_continues_the_logs_and_the_episode_count() {
     assert!(rows.windows(2).all(|w| w[1].env_steps >= w[0].env_steps));
     let csv = std::fs::read_to_string(dir.path().join("episodes.csv")).unwrap();
     assert_eq!(csv.lines().count(), 41);
-    assert!(csv.starts_with("episode,env_steps,mean_reward,global_reward,captures,outcome,weight_mean,weight_var,critic_loss,actor_loss,wall_s"));
+    assert!(csv.starts_with(
+        "episode,env_steps,mean_reward,global_reward,captures,outcome,weight_mean,weight_var,critic_loss,actor_loss,q_mean,wall_s"
+    ));
     // A fresh run into an existing run folder is refused.
     let err = Trainer::new(smoke_config(), Algorithm::Maddpg, 0, dir.path())
         .err()
@@ -120,7 +122,7 @@ fn mismatched_truncated_or_half_swapped_checkpoints() {
     // A kill between the two renames of a save leaves only checkpoint.old: still readable.
     std::fs::rename(&ckpt, dir.path().join("checkpoint.old")).unwrap();
     std::fs::create_dir(dir.path().join("checkpoint.partial")).unwrap();
-    assert!(ActorPolicy::from_run(dir.path(), "learner").is_ok());
+    assert!(ActorPolicy::from_run(dir.path(), "learner", Which::Last).is_ok());
     std::fs::rename(dir.path().join("checkpoint.old"), &ckpt).unwrap();
 
     // Config that asks for other network widths.
@@ -131,7 +133,7 @@ fn mismatched_truncated_or_half_swapped_checkpoints() {
     std::fs::write(&meta_path, &widened).unwrap();
     let err = Trainer::resume(dir.path()).err().unwrap().to_string();
     assert!(
-        err.contains("has shape") && err.contains("learner.agent0.actor.l0.weight"),
+        err.contains("has shape") && err.contains("learner.net0.actor.l0.weight"),
         "{err}"
     );
     std::fs::write(&meta_path, &original).unwrap();
@@ -140,7 +142,7 @@ fn mismatched_truncated_or_half_swapped_checkpoints() {
     let networks = ckpt.join("networks.safetensors");
     let bytes = std::fs::read(&networks).unwrap();
     std::fs::write(&networks, &bytes[..bytes.len() / 2]).unwrap();
-    let err = ActorPolicy::from_run(dir.path(), "learner")
+    let err = ActorPolicy::from_run(dir.path(), "learner", Which::Last)
         .err()
         .unwrap()
         .to_string();
@@ -151,9 +153,50 @@ fn mismatched_truncated_or_half_swapped_checkpoints() {
 
     // No checkpoint at all.
     let empty = tempfile::tempdir().unwrap();
-    let err = ActorPolicy::from_run(empty.path(), "learner")
+    let err = ActorPolicy::from_run(empty.path(), "learner", Which::Last)
         .err()
         .unwrap()
         .to_string();
     assert!(err.contains("no checkpoint"), "{err}");
+}
+
+#[test]
+fn periodic_evaluation_keeps_the_best_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut run = smoke_config();
+    run.train.warmup_steps = 100;
+    run.train.eval_every = 10;
+    run.train.eval_episodes = 8;
+    run.train.checkpoint_every = 15;
+    train(run.clone(), Algorithm::M3ddpg, dir.path(), 40);
+    let evals: Vec<pursuit_learn::logging::EvalRow> =
+        pursuit_learn::logging::read_jsonl(&dir.path().join("evals.jsonl")).unwrap();
+    assert_eq!(
+        evals.iter().map(|e| e.episode).collect::<Vec<_>>(),
+        vec![10, 20, 30, 40]
+    );
+    assert!(evals[0].best, "the first evaluation is the best so far");
+    // The best survives the later checkpoint swaps and holds the best row's actors: flying
+    // the periodic evaluation's own episodes again gives its capture rate.
+    assert!(checkpoint::has_best(dir.path()));
+    let best_row = evals.iter().rfind(|e| e.best).unwrap();
+    let (_, meta, _) = checkpoint::load_which(dir.path(), Which::Best).unwrap();
+    assert_eq!(meta.episode, best_row.episode);
+    let (mut best, _, _) = ActorPolicy::from_run(dir.path(), "learner", Which::Best).unwrap();
+    let mut env = PursuitEnv::new(run.scenario.clone());
+    let mut captured = 0usize;
+    for k in 0..8 {
+        let seed = derive_seed(pursuit_learn::trainer::PERIODIC_EVAL_SEED, k);
+        captured += run_episode::<std::io::Sink>(&mut env, &mut best, seed, k, None)
+            .unwrap()
+            .captures as usize;
+    }
+    assert!((captured as f64 / 8.0 - best_row.capture_rate).abs() < 1e-12);
+    // Every later evaluation marked best is no worse than the ones before it.
+    let mut top = f64::NEG_INFINITY;
+    for e in &evals {
+        let score = e.capture_rate + 1e-3 * e.success_rate;
+        assert_eq!(e.best, score > top, "episode {}", e.episode);
+        top = top.max(score);
+    }
 }
