@@ -99,9 +99,9 @@ fn members_fly_common_seeds() {
         pursuit_learn::pso_m3ddpg::fly_members(&run.scenario, &members, &widths, 1, &[11, 12]).unwrap();
     assert_eq!(flown.len(), 3);
     assert!(flown.iter().all(|episodes| episodes.len() == 2));
-    for s in 0..2 {
-        assert_eq!(flown[0][s].returns, flown[1][s].returns, "same member, same seed");
-        assert_eq!(flown[0][s].states, flown[1][s].states);
+    for (a, b) in flown[0].iter().zip(&flown[1]) {
+        assert_eq!(a.returns, b.returns, "same member, same seed");
+        assert_eq!(a.states, b.states);
     }
     assert_ne!(
         flown[0][0].states[..],
