@@ -68,6 +68,10 @@ enum Command {
         /// Continue the run in this folder from its last checkpoint.
         #[arg(long)]
         resume: Option<PathBuf>,
+        /// Override one preset value, e.g. `--set train.actor_lr=0.001 --set pursuers.count=6`
+        /// (repeatable; validated like the file; recorded in the run's config.toml).
+        #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
+        set: Vec<String>,
     },
     /// Evaluate a policy against one evader strategy and print one JSON line of rates.
     #[command(group(ArgGroup::new("who").required(true).args(["policy", "run"])))]
@@ -232,6 +236,7 @@ fn main() -> Result<()> {
             episodes,
             out,
             resume,
+            set,
         } => {
             let request = match (config, resume) {
                 (_, Some(dir)) => train::TrainRequest::Resume(dir),
@@ -240,6 +245,7 @@ fn main() -> Result<()> {
                     algo: algo.expect("clap requires --algo with --config"),
                     seed,
                     out: out.expect("clap requires --out with --config"),
+                    overrides: set,
                 },
                 (None, None) => unreachable!("clap requires --config or --resume"),
             };

@@ -27,6 +27,8 @@ pub enum TrainRequest {
         seed: u64,
         /// Run folder.
         out: PathBuf,
+        /// `--set KEY=VALUE` overrides of the preset.
+        overrides: Vec<String>,
     },
     /// Continue the run in this folder.
     Resume(PathBuf),
@@ -51,8 +53,9 @@ pub fn run(request: TrainRequest, episodes: Option<u64>) -> Result<()> {
             algo,
             seed,
             out,
+            overrides,
         } => {
-            let run = scenario_file::load(&config)?;
+            let run = scenario_file::load_with(&config, &overrides)?;
             let algorithm = match Algorithm::parse(&algo) {
                 Some(a) => a,
                 None => bail!("unknown algorithm `{algo}`: expected maddpg, m3ddpg or pso-m3ddpg"),

@@ -87,7 +87,8 @@ pub struct TrainConfig {
     pub noise_decay_episodes: u64,
     /// Global gradient-norm clip per network (0 disables).
     pub max_grad_norm: f64,
-    /// Weight of the actor's action penalty mean(mu^2) (keeps tanh out of saturation).
+    /// Weight of the actor's penalty on its pre-tanh output, mean(u^2) (keeps tanh out of
+    /// saturation, where the actor's gradient vanishes).
     pub action_l2: f64,
     /// MAAL step size alpha for other agents of the same side (M3DDPG only).
     pub maal_alpha_teammate: f64,

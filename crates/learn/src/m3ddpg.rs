@@ -11,7 +11,8 @@
 //! L_Q   = mean (Q_i(x, a) - y)^2                            critic loss             (eq. 22)
 //! a^i   = a with a_i <- mu_i(o_i)
 //! a^i*  = a^i + eps,  eps_j = -alpha_ij g_j / |g_j|,  g = dQ_i/da(x, a^i), eps_i = 0 (eq. 26)
-//! L_mu  = -mean Q_i(x, a^i*) + l2 mean mu_i(o_i)^2          actor loss, through a_i only
+//! L_mu  = -mean Q_i(x, a^i*) + l2 mean u_i(o_i)^2            actor loss, through a_i only
+//!         (u_i the pre-tanh output, mu_i = tanh(u_i))
 //! theta' <- tau theta + (1 - tau) theta'                    soft target update      (eq. 24)
 //! ```
 //!
@@ -458,7 +459,8 @@ fn update_set(set: &mut NetSet, d: &Shared<'_>) -> Result<SetLosses> {
     if d.update_actor {
         // Actor: ascend Q_i through a_i, the others' actions perturbed by MAAL (eq. 26).
         let own_obs = gather_own_rows(&d.batch.state, b, n, od, &agents);
-        let mu = set.actor.forward(&matrix(&own_obs, rows, od, dev)?, true)?;
+        let pre = set.actor.forward_linear(&matrix(&own_obs, rows, od, dev)?, true)?;
+        let mu = pre.tanh()?;
         let mu_values = mu.flatten_all()?.to_vec1::<f32>()?;
         let mut with_mu = actions.clone();
         for r in 0..rows {
@@ -474,7 +476,9 @@ fn update_set(set: &mut NetSet, d: &Shared<'_>) -> Result<SetLosses> {
             mu.clone()
         };
         let q_pi = set.critic.forward(&Tensor::cat(&[&x, &joint], 1)?, false)?;
-        let actor_loss = (q_pi.mean_all()?.neg()? + mu.sqr()?.mean_all()?.affine(d.action_l2, 0.0)?)?;
+        // The penalty acts on the pre-tanh value: it keeps the actor out of tanh's flat tails,
+        // where a penalty on mu itself would have no gradient left.
+        let actor_loss = (q_pi.mean_all()?.neg()? + pre.sqr()?.mean_all()?.affine(d.action_l2, 0.0)?)?;
         let grads = actor_loss.backward()?;
         set.actor_opt.step(&set.actor, &grads, d.max_grad_norm)?;
         set.target_actor.soft_update_from(&set.actor, d.tau)?;

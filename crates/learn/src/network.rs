@@ -73,6 +73,15 @@ impl Mlp {
     /// Forward pass; with `track = false` no gradient flows into this network's parameters
     /// (used for target networks and for a critic that only differentiates its inputs).
     pub fn forward(&self, x: &Tensor, track: bool) -> candle_core::Result<Tensor> {
+        let h = self.forward_linear(x, track)?;
+        match self.output {
+            OutputActivation::Tanh => h.tanh(),
+            OutputActivation::Linear => Ok(h),
+        }
+    }
+
+    /// The output layer's value before its activation (the actor's pre-tanh action).
+    pub fn forward_linear(&self, x: &Tensor, track: bool) -> candle_core::Result<Tensor> {
         let mut h = x.clone();
         let last = self.layers.len() - 1;
         // The bias enters as ones (rows x 1) times b: its gradient is then a matrix product
@@ -89,10 +98,7 @@ impl Mlp {
                 h = h.relu()?;
             }
         }
-        match self.output {
-            OutputActivation::Tanh => h.tanh(),
-            OutputActivation::Linear => Ok(h),
-        }
+        Ok(h)
     }
 
     /// The parameters in a fixed order: layer by layer, weight then bias.

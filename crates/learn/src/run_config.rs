@@ -20,9 +20,18 @@ pub struct RunConfig {
 impl RunConfig {
     /// Parses and validates preset text; errors name the key and the value.
     pub fn from_toml_str(text: &str) -> Result<Self> {
+        Self::from_toml_str_with(text, &[])
+    }
+
+    /// Parses preset text, sets each `section.key = value` override (the value in TOML
+    /// syntax; a bare word is a string), then validates the whole exactly as a file.
+    pub fn from_toml_str_with(text: &str, overrides: &[String]) -> Result<Self> {
         let mut table: toml::Table = text
             .parse()
             .map_err(|e: toml::de::Error| LearnError::Parse(e.to_string()))?;
+        for item in overrides {
+            apply_override(&mut table, item)?;
+        }
         let take = |table: &mut toml::Table, name: &str| -> Result<toml::Table> {
             match table.remove(name) {
                 None => Ok(toml::Table::new()),
@@ -51,8 +60,56 @@ impl RunConfig {
     }
 }
 
+/// Sets one `a.b.c=value` override in `table`, creating missing sections.
+fn apply_override(table: &mut toml::Table, item: &str) -> Result<()> {
+    let bad = |why: &str| LearnError::Parse(format!("--set `{item}`: {why}"));
+    let (path, raw) = item.split_once('=').ok_or_else(|| bad("expected KEY=VALUE"))?;
+    let keys: Vec<&str> = path.trim().split('.').collect();
+    if keys.iter().any(|k| k.is_empty()) {
+        return Err(bad("empty key"));
+    }
+    let raw = raw.trim();
+    let value = match format!("v = {raw}").parse::<toml::Table>() {
+        Ok(mut t) => t.remove("v").expect("parsed"),
+        Err(_) => toml::Value::String(raw.to_string()),
+    };
+    let (last, sections) = keys.split_last().expect("at least one key");
+    let mut at = table;
+    for key in sections {
+        let entry = at
+            .entry(key.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        at = entry
+            .as_table_mut()
+            .ok_or_else(|| bad(&format!("`{key}` is not a section")))?;
+    }
+    at.insert(last.to_string(), value);
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn overrides_set_values_create_sections_and_are_validated() {
+        let text = "[pursuers]\ncount = 3\n[train]\nactor_lr = 0.005\n";
+        let set = |items: &[&str]| {
+            let items: Vec<String> = items.iter().map(|s| s.to_string()).collect();
+            RunConfig::from_toml_str_with(text, &items)
+        };
+        let cfg = set(&["train.actor_lr=0.001", "observation.encoding=paper", "pursuers.count = 6"]).unwrap();
+        assert_eq!(cfg.train.actor_lr, 0.001);
+        assert_eq!(cfg.scenario.pursuers.count, 6);
+        assert_eq!(cfg.scenario.observation.encoding, pursuit_sim::ObservationEncoding::Paper);
+        let msg = set(&["train.gamma=1.5"]).unwrap_err().to_string();
+        assert!(msg.contains("`train.gamma` = 1.5"), "{msg}");
+        let msg = set(&["train.no_such_key=1"]).unwrap_err().to_string();
+        assert!(msg.contains("no_such_key"), "{msg}");
+        let msg = set(&["train.actor_lr"]).unwrap_err().to_string();
+        assert!(msg.contains("expected KEY=VALUE"), "{msg}");
+        let msg = set(&["pursuers.count.x=1"]).unwrap_err().to_string();
+        assert!(msg.contains("not a section"), "{msg}");
+    }
+
     use super::*;
 
     #[test]
