@@ -50,9 +50,11 @@ pub fn evaluate(
     Ok(EvalStats::from_summaries(&summaries, m, strategy.name()))
 }
 
-/// The `eval --policy` path: a baseline on a config file.
+/// The `eval --policy` path: a baseline on a config file with `--set` overrides.
+#[allow(clippy::too_many_arguments)]
 pub fn run_baseline(
     config: &Path,
+    overrides: &[String],
     policy: &str,
     strategy: &str,
     episodes: u64,
@@ -60,7 +62,7 @@ pub fn run_baseline(
     trajectories: Option<&Path>,
 ) -> Result<EvalStats> {
     let strategy = parse_strategy(strategy)?;
-    let file = scenario_file::load(config)?;
+    let file = scenario_file::load_with(config, overrides)?;
     let mut policy = baseline_policy(policy, seed)?;
     evaluate(
         file.scenario,

@@ -104,6 +104,9 @@ enum Command {
         /// Also write the episodes as trajectories to this file.
         #[arg(long)]
         trajectories: Option<PathBuf>,
+        /// With --policy: override one value of --config (repeatable), as `train --set`.
+        #[arg(long = "set", value_name = "KEY=VALUE", requires = "policy")]
+        set: Vec<String>,
     },
     /// Training curves (Figs. 15-16, capture rate) of one or more run folders, PNG and SVG.
     Plot {
@@ -287,11 +290,13 @@ fn main() -> Result<()> {
             episodes,
             seed,
             trajectories,
+            set,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
             let stats = match (policy, run) {
                 (Some(policy), None) => eval::run_baseline(
                     config.as_deref().expect("clap requires --config with --policy"),
+                    &set,
                     &policy,
                     &strategy,
                     episodes,

@@ -18,8 +18,9 @@ const STRATEGIES: [StrategyChoice; 4] = [
     StrategyChoice::Mix,
 ];
 
-fn row(policy: &str, stats: &EvalStats) -> EvalRow {
+fn row(group: &str, policy: &str, stats: &EvalStats) -> EvalRow {
     EvalRow {
+        group: group.to_string(),
         policy: policy.to_string(),
         strategy: stats.strategy.clone(),
         success_rate: stats.success_rate,
@@ -27,6 +28,43 @@ fn row(policy: &str, stats: &EvalStats) -> EvalRow {
         failure_rate: stats.failure_rate,
         mean_steps_to_success: stats.mean_steps_to_success,
     }
+}
+
+/// Episodes flown per strategy to pick the replays from.
+const REPLAY_POOL: u64 = 40;
+
+/// From a trajectory file of several episodes, the first success and a typical failure (the
+/// failure whose length is the median of the failures' lengths), each as its own JSON Lines
+/// text with a label; an episode kind that did not occur is left out.
+pub fn informative_episodes(text: &str) -> Vec<(String, String)> {
+    let mut episodes: Vec<(String, usize, String)> = Vec::new();
+    let mut current = String::new();
+    let mut steps = 0usize;
+    for line in text.lines() {
+        current.push_str(line);
+        current.push('\n');
+        if line.contains("\"kind\":\"step\"") {
+            steps += 1;
+        }
+        if line.contains("\"kind\":\"end\"") {
+            let outcome = serde_json::from_str::<serde_json::Value>(line)
+                .ok()
+                .and_then(|v| v["outcome"].as_str().map(str::to_string))
+                .unwrap_or_default();
+            episodes.push((outcome, steps, std::mem::take(&mut current)));
+            steps = 0;
+        }
+    }
+    let mut picked = Vec::new();
+    if let Some(ep) = episodes.iter().find(|e| e.0 == "success") {
+        picked.push((format!("a success ({} steps)", ep.1 - 1), ep.2.clone()));
+    }
+    let mut failures: Vec<&(String, usize, String)> = episodes.iter().filter(|e| e.0 == "failure").collect();
+    failures.sort_by_key(|e| e.1);
+    if let Some(ep) = failures.get(failures.len() / 2) {
+        picked.push((format!("a typical failure ({} steps)", ep.1 - 1), ep.2.clone()));
+    }
+    picked
 }
 
 /// Builds the report of `runs` into `out` (figures also as files in `OUT-figures/`).
@@ -37,7 +75,7 @@ pub fn run(runs: &[PathBuf], out: &Path, episodes: u64, seed: u64, subtitle: &st
         ..Report::default()
     };
     let mut logs = Vec::new();
-    let mut trained: Vec<(String, ActorPolicy, ScenarioConfig)> = Vec::new();
+    let mut trained: Vec<(String, String, ActorPolicy, ScenarioConfig)> = Vec::new();
     for dir in runs {
         match std::fs::read_to_string(dir.join("config.toml")) {
             Ok(text) => report.configs.push((dir.display().to_string(), text)),
@@ -57,7 +95,7 @@ pub fn run(runs: &[PathBuf], out: &Path, episodes: u64, seed: u64, subtitle: &st
                     .file_name()
                     .map_or_else(|| dir.display().to_string(), |f| f.to_string_lossy().into_owned());
                 let name = format!("{} (seed {}, run {folder})", meta.algorithm, meta.seed);
-                trained.push((name, policy, config.scenario));
+                trained.push((meta.algorithm.clone(), name, policy, config.scenario));
             }
             Err(e) => report
                 .missing
@@ -76,31 +114,33 @@ pub fn run(runs: &[PathBuf], out: &Path, episodes: u64, seed: u64, subtitle: &st
             report.figures.push((caption, svg));
         }
     }
-    for (name, policy, scenario) in trained.iter_mut() {
+    for (group, name, policy, scenario) in trained.iter_mut() {
         for strategy in STRATEGIES {
             let stats = evaluate(scenario.clone(), policy, strategy, episodes, seed, None)?;
-            report.eval.push(row(name, &stats));
+            report.eval.push(row(group, name, &stats));
         }
     }
-    let baseline_scenario = trained.first().map(|t| t.2.clone());
+    let baseline_scenario = trained.first().map(|t| t.3.clone());
     if let Some(scenario) = &baseline_scenario {
         for name in ["scripted", "random"] {
             let mut policy = baseline_policy(name, seed)?;
             for strategy in STRATEGIES {
                 let stats = evaluate(scenario.clone(), policy.as_mut(), strategy, episodes, seed, None)?;
-                report.eval.push(row(name, &stats));
+                report.eval.push(row(name, name, &stats));
             }
         }
     }
-    if let Some((name, policy, scenario)) = trained.first_mut() {
+    if let Some((_, name, policy, scenario)) = trained.first_mut() {
         std::fs::create_dir_all(&figure_dir)?;
         for strategy in STRATEGIES {
             let path = figure_dir.join(format!("replay-{}.jsonl", strategy.name()));
-            evaluate(scenario.clone(), policy, strategy, 1, seed, Some(&path))?;
+            evaluate(scenario.clone(), policy, strategy, REPLAY_POOL, seed, Some(&path))?;
             let text = std::fs::read_to_string(&path)?;
-            report
-                .replays
-                .push((format!("{name} vs {} evaders", strategy.name()), text));
+            for (what, episode) in informative_episodes(&text) {
+                report
+                    .replays
+                    .push((format!("{name} vs {} evaders: {what}", strategy.name()), episode));
+            }
         }
     }
     let mut file = AtomicFile::create(out)?;
@@ -108,4 +148,39 @@ pub fn run(runs: &[PathBuf], out: &Path, episodes: u64, seed: u64, subtitle: &st
     file.commit()?;
     println!("{}", out.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::informative_episodes;
+
+    fn episode(outcome: &str, steps: usize) -> String {
+        let mut s = String::from("{\"kind\":\"header\"}\n");
+        for t in 0..=steps {
+            s.push_str(&format!("{{\"kind\":\"step\",\"t\":{t}}}\n"));
+        }
+        s.push_str(&format!(
+            "{{\"kind\":\"end\",\"outcome\":\"{outcome}\",\"steps\":{steps}}}\n"
+        ));
+        s
+    }
+
+    #[test]
+    fn replays_are_the_first_success_and_the_median_failure() {
+        let text = [
+            episode("failure", 3),
+            episode("failure", 40),
+            episode("success", 25),
+            episode("failure", 12),
+            episode("success", 9),
+        ]
+        .concat();
+        let picked = informative_episodes(&text);
+        assert_eq!(picked.len(), 2);
+        assert_eq!(picked[0].0, "a success (25 steps)");
+        assert_eq!(picked[0].1, episode("success", 25));
+        assert_eq!(picked[1].0, "a typical failure (12 steps)");
+        assert_eq!(picked[1].1, episode("failure", 12));
+        assert!(informative_episodes(&episode("truncated", 5)).is_empty());
+    }
 }

@@ -18,7 +18,11 @@ pub fn load_with(path: &Path, overrides: &[String]) -> Result<RunConfig> {
         if overrides.is_empty() {
             format!("in config file {}", path.display())
         } else {
-            format!("in config file {} with --set {}", path.display(), overrides.join(" --set "))
+            format!(
+                "in config file {} with --set {}",
+                path.display(),
+                overrides.join(" --set ")
+            )
         }
     })
 }

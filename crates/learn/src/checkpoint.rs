@@ -86,9 +86,9 @@ pub struct CheckpointMeta {
     pub adam_steps: Vec<(u64, u64)>,
     /// Random state of the trainer.
     pub rng: RngState,
-    /// Score of the best periodic evaluation so far (capture rate + 0.001 success rate).
+    /// The best periodic evaluation so far: (capture rate, mean global return).
     #[serde(default)]
-    pub best_eval: Option<f64>,
+    pub best_eval: Option<[f64; 2]>,
     /// Anything the algorithm keeps besides the learner (the PSO swarm's scalars).
     #[serde(default)]
     pub extra: serde_json::Value,

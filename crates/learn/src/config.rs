@@ -144,7 +144,7 @@ impl Default for TrainConfig {
             maal_alpha_opponent: 0.1,
             checkpoint_every: 500,
             share_networks: true,
-            critic_input: CriticInput::Global,
+            critic_input: CriticInput::Own,
             twin_critic: true,
             policy_delay: 2,
             target_noise_std: 0.2,
@@ -152,7 +152,7 @@ impl Default for TrainConfig {
             n_step: 3,
             reward_scale: 0.1,
             eval_every: 250,
-            eval_episodes: 50,
+            eval_episodes: 100,
         }
     }
 }

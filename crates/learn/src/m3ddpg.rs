@@ -459,7 +459,9 @@ fn update_set(set: &mut NetSet, d: &Shared<'_>) -> Result<SetLosses> {
     if d.update_actor {
         // Actor: ascend Q_i through a_i, the others' actions perturbed by MAAL (eq. 26).
         let own_obs = gather_own_rows(&d.batch.state, b, n, od, &agents);
-        let pre = set.actor.forward_linear(&matrix(&own_obs, rows, od, dev)?, true)?;
+        let pre = set
+            .actor
+            .forward_linear(&matrix(&own_obs, rows, od, dev)?, true)?;
         let mu = pre.tanh()?;
         let mu_values = mu.flatten_all()?.to_vec1::<f32>()?;
         let mut with_mu = actions.clone();

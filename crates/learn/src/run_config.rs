@@ -96,10 +96,18 @@ mod tests {
             let items: Vec<String> = items.iter().map(|s| s.to_string()).collect();
             RunConfig::from_toml_str_with(text, &items)
         };
-        let cfg = set(&["train.actor_lr=0.001", "observation.encoding=paper", "pursuers.count = 6"]).unwrap();
+        let cfg = set(&[
+            "train.actor_lr=0.001",
+            "observation.encoding=paper",
+            "pursuers.count = 6",
+        ])
+        .unwrap();
         assert_eq!(cfg.train.actor_lr, 0.001);
         assert_eq!(cfg.scenario.pursuers.count, 6);
-        assert_eq!(cfg.scenario.observation.encoding, pursuit_sim::ObservationEncoding::Paper);
+        assert_eq!(
+            cfg.scenario.observation.encoding,
+            pursuit_sim::ObservationEncoding::Paper
+        );
         let msg = set(&["train.gamma=1.5"]).unwrap_err().to_string();
         assert!(msg.contains("`train.gamma` = 1.5"), "{msg}");
         let msg = set(&["train.no_such_key=1"]).unwrap_err().to_string();

@@ -80,7 +80,7 @@ pub struct Trainer {
     pub(crate) episodes_done: u64,
     checkpointed_at: u64,
     evaluated_at: u64,
-    best_eval: Option<f64>,
+    best_eval: Option<[f64; 2]>,
     eval_log: EvalLog,
     pub(crate) env_steps: u64,
     wall_before: f64,
@@ -203,7 +203,7 @@ impl Trainer {
         learner: M3ddpg,
         swarm: Option<SwarmRun>,
         rng: ChaCha8Rng,
-        (episodes_done, env_steps, wall_before, best_eval): (u64, u64, f64, Option<f64>),
+        (episodes_done, env_steps, wall_before, best_eval): (u64, u64, f64, Option<[f64; 2]>),
         (log, eval_log): (EpisodeLog, EvalLog),
     ) -> Self {
         let n = run.scenario.n_pursuers();
@@ -396,8 +396,8 @@ impl Trainer {
     }
 
     /// Every `eval_every` episodes: the deterministic actors fly the fixed evaluation
-    /// episodes; a better capture rate (ties: success rate) than any before becomes
-    /// `checkpoint/best`.
+    /// episodes; a better capture rate (ties: a higher mean global return) than any before
+    /// becomes `checkpoint/best`.
     fn evaluate_if_due(&mut self, target: u64) -> Result<()> {
         let train = &self.run.train;
         let every = train.eval_every;
@@ -419,8 +419,10 @@ impl Trainer {
         let capture_rate = flown.iter().map(|e| e.captures as f64 / m).sum::<f64>() / episodes;
         let success_rate = flown.iter().filter(|e| e.outcome == "success").count() as f64 / episodes;
         let mean_return = flown.iter().map(|e| e.returns.iter().sum::<f64>()).sum::<f64>() / episodes;
-        let score = capture_rate + 1e-3 * success_rate;
-        let best = self.best_eval.is_none_or(|b| score > b);
+        let score = [capture_rate, mean_return];
+        let best = self
+            .best_eval
+            .is_none_or(|b| score[0] > b[0] || (score[0] == b[0] && score[1] > b[1]));
         if best {
             self.best_eval = Some(score);
             let (tensors, meta) = self.checkpoint_contents(0.0)?;

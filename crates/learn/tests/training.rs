@@ -193,10 +193,12 @@ fn periodic_evaluation_keeps_the_best_checkpoint() {
     }
     assert!((captured as f64 / 8.0 - best_row.capture_rate).abs() < 1e-12);
     // Every later evaluation marked best is no worse than the ones before it.
-    let mut top = f64::NEG_INFINITY;
+    let mut top = (f64::NEG_INFINITY, f64::NEG_INFINITY);
     for e in &evals {
-        let score = e.capture_rate + 1e-3 * e.success_rate;
-        assert_eq!(e.best, score > top, "episode {}", e.episode);
-        top = top.max(score);
+        let better = e.capture_rate > top.0 || (e.capture_rate == top.0 && e.mean_return > top.1);
+        assert_eq!(e.best, better, "episode {}", e.episode);
+        if better {
+            top = (e.capture_rate, e.mean_return);
+        }
     }
 }

@@ -50,12 +50,7 @@ pub fn plot_runs(runs: &[RunLog], out: &Path) -> Result<Vec<PathBuf>> {
         p.dedup();
         p
     };
-    let mut seeds: Vec<String> = runs
-        .iter()
-        .filter_map(|r| r.seed.map(|s| s.to_string()))
-        .collect();
-    seeds.sort();
-    seeds.dedup();
+    let seeds: Vec<u64> = runs.iter().filter_map(|r| r.seed).collect();
     let mut written = Vec::new();
     for metric in Metric::ALL {
         for axis in [Axis::Rounds, Axis::EnvSteps] {
@@ -89,15 +84,11 @@ pub fn plot_runs(runs: &[RunLog], out: &Path) -> Result<Vec<PathBuf>> {
                 })
                 .collect();
             let title = format!(
-                "{} - {} vs {} (seeds {})",
+                "{} - {} vs {} ({})",
                 presets.join(", "),
                 metric.label(),
                 axis.slug().replace('_', " "),
-                if seeds.is_empty() {
-                    "-".to_string()
-                } else {
-                    seeds.join(", ")
-                }
+                seed_label(&seeds)
             );
             let stem = format!("{}_vs_{}", metric.slug(), axis.slug());
             let png = out.join(format!("{stem}.png"));
@@ -123,6 +114,28 @@ pub fn plot_runs(runs: &[RunLog], out: &Path) -> Result<Vec<PathBuf>> {
         }
     }
     Ok(written)
+}
+
+/// "seed 1", "seeds 1-3" (a run of consecutive seeds) or "seeds 1, 4, 9"; "no seed" when
+/// none is known.
+pub fn seed_label(seeds: &[u64]) -> String {
+    let mut s = seeds.to_vec();
+    s.sort_unstable();
+    s.dedup();
+    match s.as_slice() {
+        [] => "no seed".to_string(),
+        [one] => format!("seed {one}"),
+        [first, .., last] if last - first + 1 == s.len() as u64 => format!("seeds {first}-{last}"),
+        _ => format!(
+            "seeds {}",
+            s.iter().map(u64::to_string).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}
+
+/// Tick labels of the rounds and env-steps axes: whole numbers ("500", not "500.0").
+fn integer_label(x: &f64) -> String {
+    format!("{:.0}", x)
 }
 
 /// The value range of the curves, padded by 5 %.
@@ -170,6 +183,7 @@ fn draw_curves<DB: DrawingBackend>(
     chart
         .configure_mesh()
         .x_desc(axis.label())
+        .x_label_formatter(&integer_label)
         .y_desc(metric.label())
         .label_style((FAMILY, 13))
         .axis_desc_style((FAMILY, 14))
@@ -209,6 +223,16 @@ fn draw_curves<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn seed_labels_name_one_seed_a_range_or_a_list() {
+        assert_eq!(seed_label(&[1]), "seed 1");
+        assert_eq!(seed_label(&[3, 1, 2, 2]), "seeds 1-3");
+        assert_eq!(seed_label(&[1, 4, 9]), "seeds 1, 4, 9");
+        assert_eq!(seed_label(&[]), "no seed");
+        assert_eq!(integer_label(&500.0), "500");
+        assert_eq!(integer_label(&1234.4), "1234");
+    }
 
     #[test]
     fn extents_cover_every_point_with_a_five_percent_margin() {

@@ -5,6 +5,8 @@
 /// One row of the evaluation table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EvalRow {
+    /// What rows are aggregated by: the algorithm (`m3ddpg`) or the baseline (`scripted`).
+    pub group: String,
     /// Run or baseline, e.g. `m3ddpg (seed 1)` or `scripted`.
     pub policy: String,
     /// `straight`, `curve`, `intelligent` or `mix`.
@@ -55,6 +57,88 @@ pub fn escape(text: &str) -> String {
         .replace('"', "&quot;")
 }
 
+/// Mean and half-width of a 95 % interval (Student's t over the values; 0 for one value).
+pub fn mean_interval(values: &[f64]) -> (f64, f64) {
+    let n = values.len();
+    if n == 0 {
+        return (f64::NAN, 0.0);
+    }
+    let mean = values.iter().sum::<f64>() / n as f64;
+    if n == 1 {
+        return (mean, 0.0);
+    }
+    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    // Two-sided 97.5 % quantiles of Student's t for 1..10 degrees of freedom, then normal.
+    const T: [f64; 10] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+    ];
+    let t = T.get(n - 2).copied().unwrap_or(1.96);
+    (mean, t * (var / n as f64).sqrt())
+}
+
+/// The aggregated table (per group and strategy: mean and 95 % interval over its rows, the
+/// row count) with every row folded below it.
+fn eval_tables(rows: &[EvalRow]) -> String {
+    let mut groups: Vec<&str> = Vec::new();
+    let mut strategies: Vec<&str> = Vec::new();
+    for r in rows {
+        if !groups.contains(&r.group.as_str()) {
+            groups.push(&r.group);
+        }
+        if !strategies.contains(&r.strategy.as_str()) {
+            strategies.push(&r.strategy);
+        }
+    }
+    let cell = |values: &[f64]| {
+        let (m, hw) = mean_interval(values);
+        if values.len() > 1 {
+            format!("{m:.3} &plusmn; {hw:.3}")
+        } else {
+            format!("{m:.3}")
+        }
+    };
+    let mut h = String::from(
+        "<h2>Evaluation</h2>\n<p>Mean over runs with a 95 % interval (Student's t) where a group has several seeds; every run's own rows are folded below.</p>\n<table><tr><th>policy</th><th>strategy</th><th>runs</th><th>success</th><th>capture</th><th>failure</th></tr>\n",
+    );
+    for g in &groups {
+        for s in &strategies {
+            let sel: Vec<&EvalRow> = rows
+                .iter()
+                .filter(|r| r.group == *g && r.strategy == *s)
+                .collect();
+            if sel.is_empty() {
+                continue;
+            }
+            let of = |f: fn(&EvalRow) -> f64| sel.iter().map(|r| f(r)).collect::<Vec<f64>>();
+            h.push_str(&format!(
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
+                escape(g),
+                escape(s),
+                sel.len(),
+                cell(&of(|r| r.success_rate)),
+                cell(&of(|r| r.capture_rate)),
+                cell(&of(|r| r.failure_rate)),
+            ));
+        }
+    }
+    h.push_str("</table>\n<details><summary>every run</summary>\n<table><tr><th>policy</th><th>strategy</th><th>success</th><th>capture</th><th>failure</th><th>mean steps to success</th></tr>\n");
+    for r in rows {
+        let steps = r
+            .mean_steps_to_success
+            .map_or("-".to_string(), |s| format!("{s:.1}"));
+        h.push_str(&format!(
+            "<tr><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{steps}</td></tr>\n",
+            escape(&r.policy),
+            escape(&r.strategy),
+            r.success_rate,
+            r.capture_rate,
+            r.failure_rate
+        ));
+    }
+    h.push_str("</table></details>\n");
+    h
+}
+
 /// The report as one HTML document.
 pub fn render_html(report: &Report) -> String {
     let mut h = String::new();
@@ -76,21 +160,7 @@ pub fn render_html(report: &Report) -> String {
         }
         h.push_str("</ul>\n");
     }
-    h.push_str("<h2>Evaluation</h2>\n<table><tr><th>policy</th><th>strategy</th><th>success</th><th>capture</th><th>failure</th><th>mean steps to success</th></tr>\n");
-    for r in &report.eval {
-        let steps = r
-            .mean_steps_to_success
-            .map_or("-".to_string(), |s| format!("{s:.1}"));
-        h.push_str(&format!(
-            "<tr><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.3}</td><td>{:.3}</td><td>{steps}</td></tr>\n",
-            escape(&r.policy),
-            escape(&r.strategy),
-            r.success_rate,
-            r.capture_rate,
-            r.failure_rate
-        ));
-    }
-    h.push_str("</table>\n");
+    h.push_str(&eval_tables(&report.eval));
     if !report.replays.is_empty() {
         h.push_str("<h2>Replays</h2>\n");
         for (caption, jsonl) in &report.replays {
@@ -125,10 +195,40 @@ mod tests {
     use super::*;
 
     #[test]
+    fn intervals_by_hand_and_groups_aggregate_seeds() {
+        assert_eq!(mean_interval(&[0.4]), (0.4, 0.0));
+        // mean 0.2, sample sd 0.1, n 3: 4.303 * 0.1 / sqrt(3).
+        let (m, hw) = mean_interval(&[0.1, 0.2, 0.3]);
+        assert!((m - 0.2).abs() < 1e-12 && (hw - 4.303 * 0.1 / 3f64.sqrt()).abs() < 1e-9);
+        let row = |g: &str, p: &str, c: f64| EvalRow {
+            group: g.into(),
+            policy: p.into(),
+            strategy: "mix".into(),
+            success_rate: c / 2.0,
+            capture_rate: c,
+            failure_rate: 1.0 - c,
+            mean_steps_to_success: Some(40.0),
+        };
+        let html = eval_tables(&[
+            row("m3ddpg", "m3ddpg (seed 1)", 0.1),
+            row("m3ddpg", "m3ddpg (seed 2)", 0.3),
+            row("scripted", "scripted", 0.5),
+        ]);
+        assert!(html.contains("<td>m3ddpg</td><td>mix</td><td>2</td>"), "{html}");
+        assert!(html.contains("0.200 &plusmn;"), "{html}");
+        assert!(
+            html.contains("<td>scripted</td><td>mix</td><td>1</td><td>0.250</td><td>0.500</td>"),
+            "{html}"
+        );
+        assert!(html.contains("m3ddpg (seed 2)"));
+    }
+
+    #[test]
     fn report_is_self_contained_and_lists_what_is_missing() {
         let report = Report {
             title: "t <1>".into(),
             eval: vec![EvalRow {
+                group: "scripted".into(),
                 policy: "scripted".into(),
                 strategy: "mix".into(),
                 success_rate: 0.25,
@@ -142,6 +242,7 @@ mod tests {
         };
         let html = render_html(&report);
         assert!(html.contains("t &lt;1&gt;") && html.contains("<td>0.250</td>"));
+        assert!(html.contains("<details>"), "per-run rows are folded");
         assert!(html.contains("line 3 is truncated"));
         assert!(
             !html.contains("src=\"http") && !html.contains("<link"),
