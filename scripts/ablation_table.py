@@ -8,12 +8,12 @@ and the fraction of the random-to-scripted gap closed.
 """
 import collections
 import json
-import math
 import os
 import re
 import sys
 
-T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228]
+from stats import mean_ci
+
 ORDER = ["all", "paper_obs", "no_realloc", "separate_nets", "global_critic", "paper_reward_rules",
          "no_danger_ramp", "no_td3", "one_step", "unscaled_reward", "none"]
 WHAT = {
@@ -30,14 +30,6 @@ WHAT = {
     "none": "all of the above off at once (the learner before issue 8, last checkpoint)",
 }
 
-
-def mean_ci(v):
-    n = len(v)
-    m = sum(v) / n
-    if n < 2:
-        return m, float("nan")
-    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (n - 1))
-    return m, (T975[n - 2] if n - 2 < len(T975) else 1.96) * sd / math.sqrt(n)
 
 
 def main():

@@ -12,21 +12,12 @@ the longest preset name NAME starts with; pass --preset-of NAME=PRESET otherwise
 import argparse
 import collections
 import json
-import math
 import os
 import re
 
-T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228]
+from stats import mean_ci
 
 
-def mean_ci(values):
-    n = len(values)
-    m = sum(values) / n
-    if n == 1:
-        return m, 0.0
-    sd = math.sqrt(sum((v - m) ** 2 for v in values) / (n - 1))
-    t = T975[n - 2] if n - 2 < len(T975) else 1.96
-    return m, t * sd / math.sqrt(n)
 
 
 def main():

@@ -11,21 +11,13 @@ is the policy a run with N env steps would have handed over. Means with 95 % int
 (Student's t) over seeds, and the difference PSO - M3DDPG with its own interval.
 """
 import json
-import math
 import os
 import re
 import sys
 
-T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228]
+from stats import mean_ci
 
 
-def mean_ci(v):
-    n = len(v)
-    m = sum(v) / n
-    if n < 2:
-        return m, float("nan")
-    sd = math.sqrt(sum((x - m) ** 2 for x in v) / (n - 1))
-    return m, (T975[n - 2] if n - 2 < len(T975) else 1.96) * sd / math.sqrt(n)
 
 
 def runs_of(root, preset, algo):
