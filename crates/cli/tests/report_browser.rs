@@ -8,19 +8,25 @@ use common::{pursuit, SMOKE};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// Debian's Chromium, installed on first use when absent (the project installs what it needs).
-fn chromium() -> PathBuf {
-    let found = |p: &str| Path::new(p).exists().then(|| PathBuf::from(p));
-    if let Some(p) = found("/usr/bin/chromium") {
-        return p;
+/// The browser: `$CHROMIUM`, else Debian's `/usr/bin/chromium` (which `.ci/run` installs; a
+/// test installs nothing). Without one the browser half of the test is skipped with a note,
+/// unless `PURSUIT_REQUIRE_BROWSER=1` (set by `.ci/run`) makes its absence a failure.
+fn chromium() -> Option<PathBuf> {
+    let path = std::env::var_os("CHROMIUM").map_or_else(|| PathBuf::from("/usr/bin/chromium"), PathBuf::from);
+    if path.exists() {
+        return Some(path);
     }
-    let _ = Command::new("apt-get").args(["update", "-qq"]).status();
-    let _ = Command::new("apt-get")
-        .args(["install", "-y", "-qq", "chromium"])
-        .env("DEBIAN_FRONTEND", "noninteractive")
-        .status();
-    found("/usr/bin/chromium")
-        .expect("Chromium is needed for the replay test and could not be installed with apt-get")
+    let required = std::env::var("PURSUIT_REQUIRE_BROWSER").is_ok_and(|v| v == "1");
+    assert!(
+        !required,
+        "PURSUIT_REQUIRE_BROWSER=1 but no browser at {} (set CHROMIUM or run .ci/run, which installs Debian's chromium)",
+        path.display()
+    );
+    eprintln!(
+        "skipping the browser half of the replay test: no browser at {} (set CHROMIUM, or run .ci/run)",
+        path.display()
+    );
+    None
 }
 
 fn dump_dom(browser: &Path, url: &str, profile: &Path) -> String {
@@ -90,7 +96,9 @@ fn report_replay_advances_in_a_real_browser() {
     assert!(text.contains("<h2>Evaluation</h2>") && text.contains("scripted") && text.contains("random"));
     assert!(text.contains("<svg") && !text.contains("src=\"http"));
 
-    let browser = chromium();
+    let Some(browser) = chromium() else {
+        return;
+    };
     let url = |step: u32| format!("file://{}#step={step}", html.display());
     let at0 = dump_dom(&browser, &url(0), &dir.path().join("profile0"));
     let at3 = dump_dom(&browser, &url(3), &dir.path().join("profile3"));
