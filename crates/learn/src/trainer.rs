@@ -162,6 +162,15 @@ impl Trainer {
             .ok_or_else(|| LearnError::checkpoint(&path, "unreadable random state"))?;
         let log = EpisodeLog::resume(dir, meta.episode)?;
         let eval_log = EvalLog::resume(dir, meta.episode)?;
+        // `checkpoint/best` may come from an evaluation after the last checkpoint: a resumed
+        // run replaces it only with a better one.
+        let best_eval = match checkpoint::has_best(dir) {
+            true => {
+                let (_, best, _) = checkpoint::load_which(dir, checkpoint::Which::Best)?;
+                better_eval(meta.best_eval, best.best_eval)
+            }
+            false => meta.best_eval,
+        };
         let swarm = match algorithm {
             Algorithm::PsoM3ddpg => {
                 let widths = learner.actor_of(0).widths();
@@ -189,7 +198,7 @@ impl Trainer {
             learner,
             swarm,
             rng,
-            (meta.episode, meta.env_steps, meta.wall_s, meta.best_eval),
+            (meta.episode, meta.env_steps, meta.wall_s, best_eval),
             (log, eval_log),
         ))
     }
@@ -420,9 +429,7 @@ impl Trainer {
         let success_rate = flown.iter().filter(|e| e.outcome == "success").count() as f64 / episodes;
         let mean_return = flown.iter().map(|e| e.returns.iter().sum::<f64>()).sum::<f64>() / episodes;
         let score = [capture_rate, mean_return];
-        let best = self
-            .best_eval
-            .is_none_or(|b| score[0] > b[0] || (score[0] == b[0] && score[1] > b[1]));
+        let best = better_eval(self.best_eval, Some(score)) != self.best_eval;
         if best {
             self.best_eval = Some(score);
             let (tensors, meta) = self.checkpoint_contents(0.0)?;
@@ -555,6 +562,15 @@ impl Trainer {
     }
 }
 
+/// The better of two periodic-evaluation scores (capture rate, then mean return); `a` on a tie.
+fn better_eval(a: Option<[f64; 2]>, b: Option<[f64; 2]>) -> Option<[f64; 2]> {
+    match (a, b) {
+        (Some(x), Some(y)) if y[0] > x[0] || (y[0] == x[0] && y[1] > x[1]) => Some(y),
+        (None, y) => y,
+        (x, _) => x,
+    }
+}
+
 /// A learner for the run's pursuers (all on one side) with the run's network sizes.
 pub fn build_learner(run: &RunConfig, algorithm: Algorithm, rng: &mut ChaCha8Rng) -> Result<M3ddpg> {
     let n = run.scenario.n_pursuers();
@@ -563,4 +579,21 @@ pub fn build_learner(run: &RunConfig, algorithm: Algorithm, rng: &mut ChaCha8Rng
         run.scenario.n_evaders(),
     );
     M3ddpg::new(algorithm, &vec![0; n], obs_dim, &run.train, rng)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::better_eval;
+
+    #[test]
+    fn better_eval_compares_capture_then_return_and_keeps_the_first_on_ties() {
+        let (a, b) = (Some([0.4, 10.0]), Some([0.4, 12.0]));
+        assert_eq!(better_eval(a, b), b);
+        assert_eq!(better_eval(b, a), b);
+        assert_eq!(better_eval(Some([0.5, -99.0]), b), Some([0.5, -99.0]));
+        assert_eq!(better_eval(a, a), a);
+        assert_eq!(better_eval(None, a), a);
+        assert_eq!(better_eval(a, None), a);
+        assert_eq!(better_eval(None, None), None);
+    }
 }
