@@ -363,12 +363,11 @@ fn brute_force_value(adv: &[f64], n: usize, m: usize, active: &[bool]) -> f64 {
     best
 }
 
-#[test]
-fn after_a_capture_the_allocation_is_rerun_among_active_evaders() {
-    // 4 pursuers, 3 evaders; p0 catches e0 at once. Afterwards every pursuer hunts e1 or e2,
-    // the assignment is optimal by brute force, and the trajectory line says so.
-    let mut env = placed(
-        project_scenario(4, 3),
+/// 4 pursuers and 3 evaders placed so that p0 catches e0 in the first step and the others
+/// are far from everything.
+fn four_versus_three(cfg: ScenarioConfig) -> PursuitEnv {
+    placed(
+        cfg,
         &[
             uav(100.0, 100.0, 2.0, 0.0),
             uav(300.0, 400.0, 1.0, 0.0),
@@ -380,7 +379,14 @@ fn after_a_capture_the_allocation_is_rerun_among_active_evaders() {
             uav(400.0, 100.0, 2.0, PI / 2.0),
             uav(200.0, 420.0, 3.0, -PI / 2.0),
         ],
-    );
+    )
+}
+
+#[test]
+fn after_a_capture_the_allocation_is_rerun_among_active_evaders() {
+    // 4 pursuers, 3 evaders; p0 catches e0 at once. Afterwards every pursuer hunts e1 or e2,
+    // the assignment is optimal by brute force, and the trajectory line says so.
+    let mut env = four_versus_three(project_scenario(4, 3));
     let mut writer = TrajectoryWriter::new(Vec::new());
     let step = env.step(&[COAST; 4]).unwrap();
     assert_eq!(step.info.captured, vec![0]);
@@ -425,20 +431,7 @@ fn after_a_capture_the_allocation_is_rerun_among_active_evaders() {
 fn the_reset_rule_keeps_the_allocation_after_a_capture() {
     let mut cfg = project_scenario(4, 3);
     cfg.allocation.reallocate_after_capture = false;
-    let mut env = placed(
-        cfg,
-        &[
-            uav(100.0, 100.0, 2.0, 0.0),
-            uav(300.0, 400.0, 1.0, 0.0),
-            uav(420.0, 300.0, 1.5, PI),
-            uav(250.0, 250.0, 2.5, 1.0),
-        ],
-        &[
-            uav(110.0, 100.0, 2.0, PI / 2.0),
-            uav(400.0, 100.0, 2.0, PI / 2.0),
-            uav(200.0, 420.0, 3.0, -PI / 2.0),
-        ],
-    );
+    let mut env = four_versus_three(cfg);
     let before = env.allocation().target.clone();
     env.step(&[COAST; 4]).unwrap();
     assert!(!env.reallocated_now());
