@@ -353,7 +353,7 @@ impl Trainer {
                 if checkpoints {
                     self.after_episodes(target, start)?;
                 } else {
-                    self.evaluate_if_due(target)?;
+                    self.evaluate_if_due(target, start)?;
                 }
             }
             self.returns[b * n..(b + 1) * n].fill(0.0);
@@ -401,13 +401,13 @@ impl Trainer {
     /// After logging episodes: a due checkpoint, then a due periodic evaluation.
     pub(crate) fn after_episodes(&mut self, target: u64, start: Instant) -> Result<()> {
         self.checkpoint_if_due(target, start)?;
-        self.evaluate_if_due(target)
+        self.evaluate_if_due(target, start)
     }
 
     /// Every `eval_every` episodes: the deterministic actors fly the fixed evaluation
     /// episodes; a better capture rate (ties: a higher mean global return) than any before
     /// becomes `checkpoint/best`.
-    fn evaluate_if_due(&mut self, target: u64) -> Result<()> {
+    fn evaluate_if_due(&mut self, target: u64, start: Instant) -> Result<()> {
         let train = &self.run.train;
         let every = train.eval_every;
         if every == 0
@@ -432,7 +432,7 @@ impl Trainer {
         let best = better_eval(self.best_eval, Some(score)) != self.best_eval;
         if best {
             self.best_eval = Some(score);
-            let (tensors, meta) = self.checkpoint_contents(0.0)?;
+            let (tensors, meta) = self.checkpoint_contents(start.elapsed().as_secs_f64())?;
             checkpoint::save_best(&self.dir, &tensors, &meta)?;
         }
         self.eval_log.append(&EvalRow {
