@@ -60,31 +60,18 @@ impl RunConfig {
     }
 }
 
-/// Sets one `a.b.c=value` override in `table`, creating missing sections.
+/// Sets one `a.b.c=value` override in `table` (the rules are `pursuit_sim::overrides`),
+/// naming the `--set` item in any error.
 fn apply_override(table: &mut toml::Table, item: &str) -> Result<()> {
-    let bad = |why: &str| LearnError::Parse(format!("--set `{item}`: {why}"));
-    let (path, raw) = item.split_once('=').ok_or_else(|| bad("expected KEY=VALUE"))?;
-    let keys: Vec<&str> = path.trim().split('.').collect();
-    if keys.iter().any(|k| k.is_empty()) {
-        return Err(bad("empty key"));
-    }
-    let raw = raw.trim();
-    let value = match format!("v = {raw}").parse::<toml::Table>() {
-        Ok(mut t) => t.remove("v").expect("parsed"),
-        Err(_) => toml::Value::String(raw.to_string()),
+    let bad = |e: pursuit_sim::ConfigError| {
+        let why = match e {
+            pursuit_sim::ConfigError::Parse(msg) => msg,
+            other => other.to_string(),
+        };
+        LearnError::Parse(format!("--set `{item}`: {why}"))
     };
-    let (last, sections) = keys.split_last().expect("at least one key");
-    let mut at = table;
-    for key in sections {
-        let entry = at
-            .entry(key.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        at = entry
-            .as_table_mut()
-            .ok_or_else(|| bad(&format!("`{key}` is not a section")))?;
-    }
-    at.insert(last.to_string(), value);
-    Ok(())
+    let (key, value) = pursuit_sim::overrides::parse_assignment(item).map_err(bad)?;
+    pursuit_sim::overrides::set_key(table, &key, value).map_err(bad)
 }
 
 #[cfg(test)]

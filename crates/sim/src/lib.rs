@@ -16,6 +16,7 @@ pub mod episode;
 pub mod error;
 pub mod evader;
 pub mod observation;
+pub mod overrides;
 pub mod policy;
 pub mod reward;
 pub mod trajectory;

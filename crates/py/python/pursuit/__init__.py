@@ -1,0 +1,34 @@
+"""pursuit: the multi-UAV pursuit-evasion battlefield of the Rust crate ``pursuit-sim``.
+
+* :func:`parallel_env` -- a PettingZoo ``ParallelEnv`` over the n pursuers;
+* :func:`vector_env` -- N environments stepped in one call, numpy arrays in and out;
+* :func:`scenario_keys` -- every scenario key with its default.
+
+Both take ``config`` (a preset TOML file, or None for the paper's 4-vs-2 scenario) and
+scenario overrides as keywords (``pursuers_count=6``) or as ``overrides={"pursuers.count": 6}``,
+validated exactly like the file. Errors are :class:`ConfigError`, :class:`ActionError` and
+:class:`EpisodeOverError`, all subclasses of ``ValueError``.
+"""
+
+from __future__ import annotations
+
+from ._native import ActionError, ConfigError, EpisodeOverError
+from ._native import scenario_keys as _scenario_keys
+from .parallel import PursuitParallelEnv, parallel_env
+from .vector import PursuitVectorEnv, vector_env
+
+__all__ = [
+    "ActionError",
+    "ConfigError",
+    "EpisodeOverError",
+    "PursuitParallelEnv",
+    "PursuitVectorEnv",
+    "parallel_env",
+    "scenario_keys",
+    "vector_env",
+]
+
+
+def scenario_keys() -> dict[str, str]:
+    """Every dotted scenario key with its default value as TOML text."""
+    return dict(_scenario_keys())

@@ -1,0 +1,285 @@
+//! `_native.Env`: one `pursuit_sim::PursuitEnv` for the PettingZoo wrapper. Arrays cross
+//! as numpy; per-step info is built here so that the Python layer only renames.
+
+use crate::errors::{sim_error, ActionError};
+use crate::frame::{frame_size, Canvas, Kind, Mark, TRAIL_POINTS};
+use crate::scenario;
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pursuit_sim::{AgentId, PursuitEnv};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::collections::VecDeque;
+
+/// What `Env.step` returns: observations, rewards, terminated, truncated.
+type StepResult<'py> = (Bound<'py, PyArray2<f32>>, Bound<'py, PyArray1<f32>>, bool, bool);
+
+/// One battlefield; `reset(seed)` then `step(actions)` until the episode ends.
+#[pyclass(module = "pursuit._native")]
+pub struct Env {
+    env: PursuitEnv,
+    obs: Vec<f32>,
+    rewards: Vec<f32>,
+    /// Positions since reset, pursuers then evaders, for `render`.
+    trails: Vec<VecDeque<(f64, f64)>>,
+    /// Evaders captured since reset.
+    captured_total: u32,
+}
+
+#[pymethods]
+impl Env {
+    /// `path`: a preset TOML file, or None for the paper's 4-vs-2 scenario; `overrides`:
+    /// (dotted key, value) pairs applied in order and validated like the file.
+    #[new]
+    #[pyo3(signature = (path=None, overrides=Vec::new()))]
+    fn new(path: Option<&str>, overrides: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<Self> {
+        let config = scenario::load(path, &overrides)?;
+        let env = PursuitEnv::new(config);
+        let (n, m, d) = (env.n(), env.m(), env.observation_dim());
+        let mut me = Env {
+            env,
+            obs: vec![0.0; n * d],
+            rewards: vec![0.0; n],
+            trails: vec![VecDeque::with_capacity(TRAIL_POINTS); n + m],
+            captured_total: 0,
+        };
+        me.reset_trails();
+        Ok(me)
+    }
+
+    /// Number of pursuers n.
+    #[getter]
+    fn n(&self) -> usize {
+        self.env.n()
+    }
+
+    /// Number of evaders m.
+    #[getter]
+    fn m(&self) -> usize {
+        self.env.m()
+    }
+
+    /// Observation length per pursuer.
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.env.observation_dim()
+    }
+
+    /// Global state length (all pursuers' observations concatenated).
+    #[getter]
+    fn state_dim(&self) -> usize {
+        self.env.n() * self.env.observation_dim()
+    }
+
+    /// Step limit of an episode.
+    #[getter]
+    fn max_steps(&self) -> u32 {
+        self.env.config().episode.max_steps
+    }
+
+    /// Steps taken in this episode.
+    #[getter]
+    fn t(&self) -> u32 {
+        self.env.t()
+    }
+
+    /// `running`, `success`, `failure` or `truncated`.
+    #[getter]
+    fn outcome(&self) -> &'static str {
+        self.env.outcome().name()
+    }
+
+    /// The resolved scenario as TOML (every value spelled out).
+    #[getter]
+    fn config_toml(&self) -> String {
+        self.env.config().to_toml_string()
+    }
+
+    /// Frame size of `render()`: (height, width).
+    #[getter]
+    fn frame_shape(&self) -> (usize, usize) {
+        let (w, h) = self.field();
+        let (pw, ph) = frame_size(w, h);
+        (ph, pw)
+    }
+
+    /// Starts episode `seed`; returns the observations, shape (n, obs_dim), float32.
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray2<f32>> {
+        self.env.reset_into(seed, &mut self.obs);
+        self.captured_total = 0;
+        self.reset_trails();
+        self.observations(py)
+    }
+
+    /// Steps with `actions` of shape (n, 2) in [-1, 1] (larger values are clipped); returns
+    /// (observations, rewards, terminated, truncated). A bad action raises ActionError and
+    /// leaves the env as it was.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<StepResult<'py>> {
+        let n = self.env.n();
+        if actions.shape() != [n, 2] {
+            return Err(ActionError::new_err(format!(
+                "actions have shape {:?}, expected ({n}, 2): one (a_v, a_alpha) pair per pursuer",
+                actions.shape()
+            )));
+        }
+        let flat: Vec<f32> = actions.as_array().iter().copied().collect();
+        let outcome = self
+            .env
+            .step_into(&flat, &mut self.obs, &mut self.rewards)
+            .map_err(sim_error)?;
+        self.captured_total += self.env.captured_now().len() as u32;
+        self.record_trails();
+        Ok((
+            self.observations(py),
+            PyArray1::from_slice(py, &self.rewards),
+            outcome.terminated(),
+            outcome.truncated(),
+        ))
+    }
+
+    /// The global state: every pursuer's observation in pursuer order, float32.
+    fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        let mut state = vec![0.0; self.obs.len()];
+        self.env.write_observations(&mut state);
+        PyArray1::from_vec(py, state)
+    }
+
+    /// One info dict per pursuer for the last step: its reward terms, its evader, whether it
+    /// is in a sub-team, the evaders captured at this step and in the episode, the outcome.
+    fn infos<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let env = &self.env;
+        let allocation = env.allocation();
+        let captured_now: Vec<usize> = env.captured_now().to_vec();
+        let left: Vec<String> = env.out_of_bounds_now().iter().map(AgentId::to_string).collect();
+        let list = PyList::empty(py);
+        for i in 0..env.n() {
+            let terms = &env.reward_terms()[i];
+            let reward_terms = PyDict::new(py);
+            reward_terms.set_item("distance", terms.distance)?;
+            reward_terms.set_item("alignment", terms.alignment)?;
+            reward_terms.set_item("capture", terms.capture)?;
+            reward_terms.set_item("boundary", terms.boundary)?;
+            reward_terms.set_item("team", terms.team)?;
+            reward_terms.set_item("danger", terms.danger)?;
+            let info = PyDict::new(py);
+            info.set_item("reward_terms", reward_terms)?;
+            let target = allocation.target.get(i).copied();
+            let target_active = target.is_some_and(|j| env.evader_active()[j]);
+            info.set_item("target", if target_active { target } else { None })?;
+            info.set_item(
+                "team",
+                allocation.team.get(i).copied().unwrap_or(false) && target_active,
+            )?;
+            info.set_item("captured", captured_now.clone())?;
+            info.set_item("captures", self.captured_total)?;
+            info.set_item("out_of_bounds", left.clone())?;
+            info.set_item("collisions", env.collisions_now())?;
+            info.set_item("outcome", env.outcome().name())?;
+            info.set_item("t", env.t())?;
+            list.append(info)?;
+        }
+        Ok(list)
+    }
+
+    /// Pursuer states (n, 4): x (m), y (m), v (m/s), heading (rad).
+    fn pursuer_states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        states(py, self.env.pursuers())
+    }
+
+    /// Evader states (m, 4): x, y, v, heading.
+    fn evader_states<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        states(py, self.env.evaders())
+    }
+
+    /// Which evaders are still in the game.
+    fn evader_active(&self) -> Vec<bool> {
+        self.env.evader_active().to_vec()
+    }
+
+    /// The field drawn from above: (H, W, 3) uint8.
+    fn render<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<u8>> {
+        let (w, h) = self.field();
+        let (pw, ph) = frame_size(w, h);
+        let mut pixels = vec![0u8; pw * ph * 3];
+        let env = &self.env;
+        let n = env.n();
+        let mut marks = Vec::with_capacity(n + env.m());
+        for (i, p) in env.pursuers().iter().enumerate() {
+            marks.push(Mark {
+                x: p.x,
+                y: p.y,
+                heading: p.heading,
+                colour_kind: Kind::Pursuer,
+                trail: &self.trails[i],
+            });
+        }
+        for (j, e) in env.evaders().iter().enumerate() {
+            marks.push(Mark {
+                x: e.x,
+                y: e.y,
+                heading: e.heading,
+                colour_kind: if env.evader_active()[j] {
+                    Kind::Evader
+                } else {
+                    Kind::Captured
+                },
+                trail: &self.trails[n + j],
+            });
+        }
+        let targets: Vec<(usize, usize)> = env
+            .allocation()
+            .target
+            .iter()
+            .enumerate()
+            .filter(|&(_, &j)| env.evader_active().get(j).copied().unwrap_or(false))
+            .map(|(i, &j)| (i, n + j))
+            .collect();
+        Canvas::new(&mut pixels, w, h).draw(&marks, &targets, env.config().sensing.capture_radius);
+        PyArray1::from_vec(py, pixels)
+            .reshape([ph, pw, 3])
+            .expect("the frame buffer has H x W x 3 bytes")
+    }
+}
+
+impl Env {
+    fn field(&self) -> (f64, f64) {
+        let field = &self.env.config().field;
+        (field.width, field.height)
+    }
+
+    fn observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
+        PyArray1::from_slice(py, &self.obs)
+            .reshape([self.env.n(), self.env.observation_dim()])
+            .expect("the observation buffer has n x obs_dim numbers")
+    }
+
+    fn reset_trails(&mut self) {
+        for trail in &mut self.trails {
+            trail.clear();
+        }
+        self.record_trails();
+    }
+
+    fn record_trails(&mut self) {
+        let positions = self
+            .env
+            .pursuers()
+            .iter()
+            .chain(self.env.evaders())
+            .map(|u| (u.x, u.y));
+        for (trail, point) in self.trails.iter_mut().zip(positions) {
+            if trail.len() == TRAIL_POINTS {
+                trail.pop_front();
+            }
+            trail.push_back(point);
+        }
+    }
+}
+
+fn states<'py>(py: Python<'py>, uavs: &[pursuit_sim::UavState]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = uavs.iter().flat_map(|u| [u.x, u.y, u.v, u.heading]).collect();
+    PyArray1::from_vec(py, flat).reshape([uavs.len(), 4])
+}

@@ -1,0 +1,49 @@
+//! The native half of the `pursuit` Python package: a thin pyo3 layer over `pursuit-sim`
+//! (no simulation logic lives here). The Python half (`python/pursuit`) builds the
+//! PettingZoo `ParallelEnv` and the Gymnasium-style vector env on these classes.
+
+mod env;
+mod errors;
+mod frame;
+mod scenario;
+mod vector;
+
+use pyo3::prelude::*;
+
+/// The seed of item `index` of a family seeded by `seed` (`pursuit_sim::derive_seed`); the
+/// ParallelEnv uses it for the episodes after a seeded reset.
+#[pyfunction]
+fn derive_seed(seed: u64, index: u64) -> u64 {
+    pursuit_sim::derive_seed(seed, index)
+}
+
+/// The dotted keys a scenario file has, each with its default value as TOML text.
+#[pyfunction]
+fn scenario_keys() -> Vec<(String, String)> {
+    let table = toml::Table::try_from(pursuit_sim::ScenarioConfig::default())
+        .expect("the default scenario serialises");
+    let mut keys = Vec::new();
+    for (section, value) in table {
+        match value {
+            toml::Value::Table(inner) => {
+                for (key, v) in inner {
+                    keys.push((format!("{section}.{key}"), v.to_string()));
+                }
+            }
+            other => keys.push((section, other.to_string())),
+        }
+    }
+    keys
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<env::Env>()?;
+    m.add_class::<vector::VectorEnv>()?;
+    m.add_function(wrap_pyfunction!(derive_seed, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_keys, m)?)?;
+    m.add("ConfigError", m.py().get_type::<errors::ConfigError>())?;
+    m.add("ActionError", m.py().get_type::<errors::ActionError>())?;
+    m.add("EpisodeOverError", m.py().get_type::<errors::EpisodeOverError>())?;
+    Ok(())
+}

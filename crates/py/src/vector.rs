@@ -1,0 +1,148 @@
+//! `_native.VectorEnv`: a `pursuit_sim::VecEnv` of N environments stepped in one call, with
+//! automatic reset. Results are written by Rust into fresh numpy arrays; the GIL is released
+//! while the batch steps, on a private rayon pool of the requested size.
+
+use crate::errors::{sim_error, ActionError};
+use crate::scenario;
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
+use pursuit_sim::{Outcome, ScenarioConfig, VecEnv};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+/// Most threads a VectorEnv may ask for.
+const MAX_THREADS: usize = 256;
+
+/// N environments of one scenario.
+#[pyclass(module = "pursuit._native")]
+pub struct VectorEnv {
+    config: ScenarioConfig,
+    envs: VecEnv,
+    pool: rayon::ThreadPool,
+}
+
+/// Outcome codes of `step`'s `outcome` array.
+fn outcome_code(outcome: Outcome) -> i8 {
+    match outcome {
+        Outcome::Running => 0,
+        Outcome::Success => 1,
+        Outcome::Failure => 2,
+        Outcome::Truncated => 3,
+    }
+}
+
+#[pymethods]
+impl VectorEnv {
+    /// `num_envs` environments of the scenario in `path` (None: the paper's 4-vs-2) with
+    /// `overrides`; stepped on `threads` threads.
+    #[new]
+    #[pyo3(signature = (path=None, overrides=Vec::new(), num_envs=1, threads=1, seed=0))]
+    fn new(
+        path: Option<&str>,
+        overrides: Vec<(String, Bound<'_, PyAny>)>,
+        num_envs: usize,
+        threads: usize,
+        seed: u64,
+    ) -> PyResult<Self> {
+        if num_envs == 0 {
+            return Err(PyValueError::new_err(
+                "num_envs = 0: a vector env needs at least one environment",
+            ));
+        }
+        if threads == 0 || threads > MAX_THREADS {
+            return Err(PyValueError::new_err(format!(
+                "threads = {threads}: must be in 1..={MAX_THREADS}"
+            )));
+        }
+        let config = scenario::load(path, &overrides)?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| PyValueError::new_err(format!("cannot start {threads} threads: {e}")))?;
+        let envs = pool.install(|| VecEnv::new(&config, num_envs, seed));
+        Ok(VectorEnv { config, envs, pool })
+    }
+
+    /// Number of environments N.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.envs.batch()
+    }
+
+    /// Pursuers per environment n.
+    #[getter]
+    fn n(&self) -> usize {
+        self.envs.n()
+    }
+
+    /// Observation length per pursuer.
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.envs.observation_dim()
+    }
+
+    /// Restarts every environment; slot b's episode seeds come from (`seed`, b), exactly as in
+    /// `pursuit_sim::VecEnv::new`. Returns observations (N, n, obs_dim).
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray3<f32>> {
+        let (config, batch) = (&self.config, self.envs.batch());
+        self.envs = py.detach(|| self.pool.install(|| VecEnv::new(config, batch, seed)));
+        self.observations(py, false)
+    }
+
+    /// Steps every environment with actions (N, n, 2); an environment whose episode ends is
+    /// reset at once. Returns (observations, rewards (N, n), terminated (N,), truncated (N,),
+    /// final_observations (N, n, obs_dim, meaningful where an episode ended), outcome (N,) int8
+    /// (0 running, 1 success, 2 failure, 3 truncated), captures (N,) uint32 at this step).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: PyReadonlyArray3<'py, f32>,
+    ) -> PyResult<(
+        Bound<'py, PyArray3<f32>>,
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray3<f32>>,
+        Bound<'py, PyArray1<i8>>,
+        Bound<'py, PyArray1<u32>>,
+    )> {
+        let (batch, n) = (self.envs.batch(), self.envs.n());
+        if actions.shape() != [batch, n, 2] {
+            return Err(ActionError::new_err(format!(
+                "actions have shape {:?}, expected ({batch}, {n}, 2): one (a_v, a_alpha) pair per pursuer per env",
+                actions.shape()
+            )));
+        }
+        let flat: Vec<f32> = match actions.as_slice() {
+            Ok(slice) => slice.to_vec(),
+            Err(_) => actions.as_array().iter().copied().collect(),
+        };
+        let (envs, pool) = (&mut self.envs, &self.pool);
+        py.detach(|| pool.install(|| envs.step(&flat)))
+            .map_err(sim_error)?;
+        let rewards = PyArray1::from_slice(py, &self.envs.rewards).reshape([batch, n])?;
+        let outcome: Vec<i8> = self.envs.outcomes.iter().map(|&o| outcome_code(o)).collect();
+        Ok((
+            self.observations(py, false),
+            rewards,
+            PyArray1::from_slice(py, &self.envs.terminated),
+            PyArray1::from_slice(py, &self.envs.truncated),
+            self.observations(py, true),
+            PyArray1::from_vec(py, outcome),
+            PyArray1::from_slice(py, &self.envs.captures),
+        ))
+    }
+}
+
+impl VectorEnv {
+    fn observations<'py>(&self, py: Python<'py>, last: bool) -> Bound<'py, PyArray3<f32>> {
+        let source = if last {
+            &self.envs.final_observations
+        } else {
+            &self.envs.observations
+        };
+        PyArray1::from_slice(py, source)
+            .reshape([self.envs.batch(), self.envs.n(), self.envs.observation_dim()])
+            .expect("the buffer has N x n x obs_dim numbers")
+    }
+}
