@@ -80,6 +80,13 @@ impl VectorEnv {
         self.envs.observation_dim()
     }
 
+    /// The seed of the episode each slot is playing now, (N,) uint64: `parallel_env().reset(seed)`
+    /// with it replays that slot.
+    fn episode_seeds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
+        let seeds: Vec<u64> = (0..self.envs.batch()).map(|b| self.envs.env(b).seed()).collect();
+        PyArray1::from_vec(py, seeds)
+    }
+
     /// Restarts every environment; slot b's episode seeds come from (`seed`, b), exactly as in
     /// `pursuit_sim::VecEnv::new`. Returns observations (N, n, obs_dim).
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray3<f32>> {

@@ -70,5 +70,10 @@ class PursuitVectorEnv:
         }
         return obs, rewards, terminated, truncated, infos
 
+    def episode_seeds(self) -> np.ndarray:
+        """The seed of the episode each slot plays now (N,): ``parallel_env().reset(seed=s)``
+        with it replays that slot's episode."""
+        return self._env.episode_seeds()
+
     def close(self) -> None:
         pass
