@@ -17,7 +17,8 @@ const MAX_THREADS: usize = 256;
 pub struct VectorEnv {
     config: ScenarioConfig,
     envs: VecEnv,
-    pool: rayon::ThreadPool,
+    /// None for one thread: the batch then steps on the calling thread, with no hand-off.
+    pool: Option<rayon::ThreadPool>,
 }
 
 /// Outcome codes of `step`'s `outcome` array.
@@ -54,11 +55,16 @@ impl VectorEnv {
             )));
         }
         let config = scenario::load(path, &overrides)?;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| PyValueError::new_err(format!("cannot start {threads} threads: {e}")))?;
-        let envs = pool.install(|| VecEnv::new(&config, num_envs, seed));
+        let pool = match threads {
+            1 => None,
+            _ => Some(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .map_err(|e| PyValueError::new_err(format!("cannot start {threads} threads: {e}")))?,
+            ),
+        };
+        let envs = VecEnv::new(&config, num_envs, seed);
         Ok(VectorEnv { config, envs, pool })
     }
 
@@ -91,13 +97,13 @@ impl VectorEnv {
     /// `pursuit_sim::VecEnv::new`. Returns observations (N, n, obs_dim).
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray3<f32>> {
         let (config, batch) = (&self.config, self.envs.batch());
-        self.envs = py.detach(|| self.pool.install(|| VecEnv::new(config, batch, seed)));
-        self.observations(py, false)
+        self.envs = py.detach(|| VecEnv::new(config, batch, seed));
+        self.observations(py)
     }
 
     /// Steps every environment with actions (N, n, 2); an environment whose episode ends is
     /// reset at once. Returns (observations, rewards (N, n), terminated (N,), truncated (N,),
-    /// final_observations (N, n, obs_dim, meaningful where an episode ended), outcome (N,) int8
+    /// final_observations (N, n, obs_dim, zeros where no episode ended), outcome (N,) int8
     /// (0 running, 1 success, 2 failure, 3 truncated), captures (N,) uint32 at this step).
     #[allow(clippy::type_complexity)]
     fn step<'py>(
@@ -125,16 +131,19 @@ impl VectorEnv {
             Err(_) => actions.as_array().iter().copied().collect(),
         };
         let (envs, pool) = (&mut self.envs, &self.pool);
-        py.detach(|| pool.install(|| envs.step(&flat)))
-            .map_err(sim_error)?;
+        py.detach(|| match pool {
+            Some(pool) => pool.install(|| envs.step(&flat)),
+            None => envs.step_on_this_thread(&flat),
+        })
+        .map_err(sim_error)?;
         let rewards = PyArray1::from_slice(py, &self.envs.rewards).reshape([batch, n])?;
         let outcome: Vec<i8> = self.envs.outcomes.iter().map(|&o| outcome_code(o)).collect();
         Ok((
-            self.observations(py, false),
+            self.observations(py),
             rewards,
             PyArray1::from_slice(py, &self.envs.terminated),
             PyArray1::from_slice(py, &self.envs.truncated),
-            self.observations(py, true),
+            self.final_observations(py),
             PyArray1::from_vec(py, outcome),
             PyArray1::from_slice(py, &self.envs.captures),
         ))
@@ -142,14 +151,28 @@ impl VectorEnv {
 }
 
 impl VectorEnv {
-    fn observations<'py>(&self, py: Python<'py>, last: bool) -> Bound<'py, PyArray3<f32>> {
-        let source = if last {
-            &self.envs.final_observations
-        } else {
-            &self.envs.observations
-        };
-        PyArray1::from_slice(py, source)
-            .reshape([self.envs.batch(), self.envs.n(), self.envs.observation_dim()])
+    fn observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f32>> {
+        PyArray1::from_slice(py, &self.envs.observations)
+            .reshape(self.shape())
             .expect("the buffer has N x n x obs_dim numbers")
+    }
+
+    /// Zeros but for the slots whose episode ended at this step: few slots end per step, so
+    /// only their rows are copied.
+    fn final_observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f32>> {
+        let out = PyArray3::<f32>::zeros(py, self.shape(), false);
+        let per_env = self.envs.n() * self.envs.observation_dim();
+        // SAFETY: `out` was created just above and no Python code has seen it yet.
+        let target = unsafe { out.as_slice_mut() }.expect("a new array is contiguous");
+        let ended = self.envs.terminated.iter().zip(&self.envs.truncated);
+        for (b, _) in ended.enumerate().filter(|(_, (te, tr))| **te || **tr) {
+            let rows = b * per_env..(b + 1) * per_env;
+            target[rows.clone()].copy_from_slice(&self.envs.final_observations[rows]);
+        }
+        out
+    }
+
+    fn shape(&self) -> [usize; 3] {
+        [self.envs.batch(), self.envs.n(), self.envs.observation_dim()]
     }
 }

@@ -17,7 +17,8 @@ use crate::dynamics::{step_eq2_with_direction, wrap_angle, Limits, UavState};
 use crate::error::SimError;
 use crate::evader::{evader_accelerations, EvaderContext, EvaderPlan};
 use crate::observation::{
-    observation_dim, pursuer_distances2, write_all_observations, ObservationInput, ObservationScale,
+    heading_directions, observation_dim, pursuer_distances2, write_all_observations, ObservationInput,
+    ObservationScale,
 };
 use crate::reward::{alignment_term, danger_term, distance_term, RewardTerms};
 use rand::{Rng, SeedableRng};
@@ -137,6 +138,8 @@ pub struct PursuitEnv {
     pursuer_direction: Vec<(f64, f64)>,
     /// Squared pursuer-pursuer distances of the current state, n x n.
     pursuer_distance2: Vec<f64>,
+    /// (sin, cos) of every UAV's current heading, pursuers then evaders, for observations.
+    directions: Vec<(f64, f64)>,
     evader_requests: Vec<(f64, f64)>,
     distance_before: Vec<f64>,
     terms: Vec<RewardTerms>,
@@ -177,6 +180,7 @@ impl PursuitEnv {
             applied: vec![(0.0, 0.0); n + m],
             pursuer_direction: vec![(0.0, 1.0); n],
             pursuer_distance2: vec![0.0; n * n],
+            directions: vec![(0.0, 1.0); n + m],
             evader_requests: vec![(0.0, 0.0); m],
             distance_before: vec![0.0; n],
             terms: vec![RewardTerms::default(); n],
@@ -263,6 +267,7 @@ impl PursuitEnv {
         let evaders: Vec<_> = self.evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
         self.allocation = allocate(self.config.allocation.rule, &pursuers, &evaders);
         pursuer_distances2(&self.pursuers, &mut self.pursuer_distance2);
+        heading_directions(&self.pursuers, &self.evaders, &mut self.directions);
         self.applied.fill((0.0, 0.0));
         self.terms.fill(RewardTerms::default());
         self.captured_now.clear();
@@ -373,14 +378,14 @@ impl PursuitEnv {
             let p = &mut self.pursuers[i];
             (self.applied[i], self.pursuer_direction[i]) =
                 step_eq2_with_direction(p, a_v, a_alpha, &self.pursuer_limits, dt);
-            p.heading = wrap_angle(p.heading);
+            self.directions[i] = wrapped_direction(p, self.pursuer_direction[i]);
         }
         for j in 0..m {
             self.applied[n + j] = if self.evader_active[j] {
                 let (a_v, a_alpha) = self.evader_requests[j];
                 let e = &mut self.evaders[j];
-                let (applied, _) = step_eq2_with_direction(e, a_v, a_alpha, &self.evader_limits, dt);
-                e.heading = wrap_angle(e.heading);
+                let (applied, direction) = step_eq2_with_direction(e, a_v, a_alpha, &self.evader_limits, dt);
+                self.directions[n + j] = wrapped_direction(e, direction);
                 applied
             } else {
                 (0.0, 0.0)
@@ -550,6 +555,7 @@ impl PursuitEnv {
             target: &self.allocation.target,
             team: &self.allocation.team,
             pursuer_distance2: &self.pursuer_distance2,
+            directions: &self.directions,
         };
         write_all_observations(&input, &self.scale, obs);
     }
@@ -649,11 +655,25 @@ impl PursuitEnv {
         let e: Vec<_> = evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
         self.allocation = allocate(self.config.allocation.rule, &p, &e);
         pursuer_distances2(&self.pursuers, &mut self.pursuer_distance2);
+        heading_directions(&self.pursuers, &self.evaders, &mut self.directions);
         self.evader_active.fill(true);
         self.team_formed.fill(false);
         self.close_pairs.fill(false);
         self.t = 0;
         self.outcome = Outcome::Running;
+    }
+}
+
+/// Wraps `uav`'s heading to (-pi, pi] and returns (sin, cos) of the wrapped heading: eq. 2's
+/// own (sin, cos) when wrapping left the heading as it was (nearly always), so that the
+/// observation's direction is bit for bit what evaluating it again would give.
+fn wrapped_direction(uav: &mut UavState, direction: (f64, f64)) -> (f64, f64) {
+    let wrapped = wrap_angle(uav.heading);
+    if wrapped == uav.heading {
+        direction
+    } else {
+        uav.heading = wrapped;
+        wrapped.sin_cos()
     }
 }
 

@@ -83,6 +83,16 @@ pub struct ObservationInput<'a> {
     pub team: &'a [bool],
     /// Squared distances between pursuers, n x n row-major (see [`pursuer_distances2`]).
     pub pursuer_distance2: &'a [f64],
+    /// (sin, cos) of every UAV's heading, pursuers then evaders (see [`heading_directions`]).
+    pub directions: &'a [(f64, f64)],
+}
+
+/// Fills `out` (n + m) with (sin, cos) of each pursuer's then each evader's heading: computed
+/// once per step, where every observer would otherwise recompute them (n (1 + 3 + m) calls).
+pub fn heading_directions(pursuers: &[UavState], evaders: &[UavState], out: &mut [(f64, f64)]) {
+    for (d, u) in out.iter_mut().zip(pursuers.iter().chain(evaders)) {
+        *d = u.heading.sin_cos();
+    }
 }
 
 /// Fills `out` (n x n) with the squared distances between all pursuers, computed once per
@@ -182,7 +192,8 @@ fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: u
     let me = &input.pursuers[i];
     let inv_l = 1.0 / scale.width.max(scale.height);
     let inv_v = 1.0 / scale.top_speed;
-    let (sin_h, cos_h) = me.heading.sin_cos();
+    let n = input.pursuers.len();
+    let (sin_h, cos_h) = input.directions[i];
     out[0] = cos_h as f32;
     out[1] = sin_h as f32;
     out[2] = (me.v * inv_v) as f32;
@@ -193,7 +204,7 @@ fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: u
     out[7] = ((scale.height - me.y) * inv_l) as f32;
 
     // Another UAV in pursuer i's frame: rotate world vectors by -heading.
-    let relative = |other: &UavState, slot: &mut [f32]| {
+    let relative = |other: &UavState, (so, co): (f64, f64), slot: &mut [f32]| {
         let (dx, dy) = (other.x - me.x, other.y - me.y);
         let range = (dx * dx + dy * dy).sqrt();
         let (fwd, left) = (cos_h * dx + sin_h * dy, -sin_h * dx + cos_h * dy);
@@ -202,7 +213,6 @@ fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: u
         } else {
             (1.0, 0.0)
         };
-        let (so, co) = other.heading.sin_cos();
         let (vx, vy) = (other.v * co, other.v * so);
         slot[0] = 1.0;
         slot[1] = (range * inv_l) as f32;
@@ -222,7 +232,7 @@ fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: u
         if j == usize::MAX {
             slot.fill(0.0);
         } else {
-            relative(&input.pursuers[j], slot);
+            relative(&input.pursuers[j], input.directions[j], slot);
         }
     }
     let evader_block = &mut out[start + NEIGHBOURS * EGO_AGENT_FEATURES..];
@@ -231,7 +241,7 @@ fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: u
         .zip(evader_order(input, i))
     {
         if input.evader_active[j] {
-            relative(&input.evaders[j], slot);
+            relative(&input.evaders[j], input.directions[n + j], slot);
         } else {
             slot.fill(0.0);
         }
@@ -252,6 +262,12 @@ mod tests {
 
     fn s(x: f64, y: f64, v: f64, heading: f64) -> UavState {
         UavState { x, y, v, heading }
+    }
+
+    fn directions_of(pursuers: &[UavState], evaders: &[UavState]) -> Vec<(f64, f64)> {
+        let mut out = vec![(0.0, 0.0); pursuers.len() + evaders.len()];
+        heading_directions(pursuers, evaders, &mut out);
+        out
     }
 
     #[test]
@@ -275,6 +291,7 @@ mod tests {
             target: &target,
             team: &team,
             pursuer_distance2: &d2,
+            directions: &directions_of(&pursuers, &evaders),
         };
         let scale = ObservationScale {
             width: 500.0,
@@ -334,6 +351,7 @@ mod tests {
             target: &[0, 1],
             team: &[false, false],
             pursuer_distance2: &d2,
+            directions: &directions_of(&pursuers, &evaders),
         };
         let scale = ObservationScale {
             width: 500.0,
@@ -365,6 +383,7 @@ mod tests {
             target: &[1, 1],
             team: &[true, true],
             pursuer_distance2: &d2,
+            directions: &directions_of(&pursuers, &evaders),
         };
         let scale = ObservationScale {
             width: 500.0,
@@ -419,6 +438,7 @@ mod tests {
                 target: &[0, 1],
                 team: &[false, false],
                 pursuer_distance2: &d2,
+                directions: &directions_of(p, e),
             };
             let mut out = vec![0.0f32; 38];
             write_observation(&input, &scale, 0, &mut out);

@@ -98,9 +98,74 @@ impl VecEnv {
     }
 
     /// Steps all B environments with `actions` (B x n x 2 normalised numbers), resetting
-    /// those whose episode ends. Every action is checked before anything moves, so a bad
-    /// action leaves the batch untouched.
+    /// those whose episode ends, in parallel over rayon's current pool. Every action is
+    /// checked before anything moves, so a bad action leaves the batch untouched.
     pub fn step(&mut self, actions: &[f32]) -> Result<(), SimError> {
+        self.check(actions)?;
+        let (n, per_obs) = (self.n, self.n * self.obs_dim);
+        self.slots
+            .par_iter_mut()
+            .zip(actions.par_chunks_exact(n * 2))
+            .zip(self.observations.par_chunks_exact_mut(per_obs))
+            .zip(self.final_observations.par_chunks_exact_mut(per_obs))
+            .zip(self.rewards.par_chunks_exact_mut(n))
+            .zip(self.terminated.par_iter_mut())
+            .zip(self.truncated.par_iter_mut())
+            .zip(self.outcomes.par_iter_mut())
+            .zip(self.captures.par_iter_mut())
+            .zip(self.collisions.par_iter_mut())
+            .with_min_len(MIN_ENVS_PER_TASK)
+            .for_each(
+                |(
+                    (
+                        (((((((slot, a), obs), final_obs), rewards), terminated), truncated), outcome),
+                        captures,
+                    ),
+                    collisions,
+                )| {
+                    slot.step(
+                        a,
+                        SlotOut {
+                            obs,
+                            final_obs,
+                            rewards,
+                            terminated,
+                            truncated,
+                            outcome,
+                            captures,
+                            collisions,
+                        },
+                    );
+                },
+            );
+        Ok(())
+    }
+
+    /// `step` on the calling thread alone, with no thread pool involved: the same numbers,
+    /// without the hand-off to a pool worker that costs a one-thread caller on every call.
+    pub fn step_on_this_thread(&mut self, actions: &[f32]) -> Result<(), SimError> {
+        self.check(actions)?;
+        let (n, per_obs) = (self.n, self.n * self.obs_dim);
+        for (b, (slot, a)) in self.slots.iter_mut().zip(actions.chunks_exact(n * 2)).enumerate() {
+            slot.step(
+                a,
+                SlotOut {
+                    obs: &mut self.observations[b * per_obs..(b + 1) * per_obs],
+                    final_obs: &mut self.final_observations[b * per_obs..(b + 1) * per_obs],
+                    rewards: &mut self.rewards[b * n..(b + 1) * n],
+                    terminated: &mut self.terminated[b],
+                    truncated: &mut self.truncated[b],
+                    outcome: &mut self.outcomes[b],
+                    captures: &mut self.captures[b],
+                    collisions: &mut self.collisions[b],
+                },
+            );
+        }
+        Ok(())
+    }
+
+    /// Refuses a wrong-length batch or any bad action before anything moves.
+    fn check(&self, actions: &[f32]) -> Result<(), SimError> {
         let per_action = self.n * 2;
         if actions.len() != self.batch() * per_action {
             return Err(SimError::ActionLength {
@@ -116,47 +181,43 @@ impl VecEnv {
         {
             slot.env.check_actions(a, b)?;
         }
-        let per_obs = self.n * self.obs_dim;
-        self.slots
-            .par_iter_mut()
-            .zip(actions.par_chunks_exact(per_action))
-            .zip(self.observations.par_chunks_exact_mut(per_obs))
-            .zip(self.final_observations.par_chunks_exact_mut(per_obs))
-            .zip(self.rewards.par_chunks_exact_mut(self.n))
-            .zip(self.terminated.par_iter_mut())
-            .zip(self.truncated.par_iter_mut())
-            .zip(self.outcomes.par_iter_mut())
-            .zip(self.captures.par_iter_mut())
-            .zip(self.collisions.par_iter_mut())
-            .with_min_len(MIN_ENVS_PER_TASK)
-            .for_each(
-                |(
-                    (
-                        (((((((slot, a), obs), final_obs), rewards), terminated), truncated), outcome),
-                        captures,
-                    ),
-                    collisions,
-                )| {
-                    let env = &mut slot.env;
-                    env.advance(a);
-                    for (r, terms) in rewards.iter_mut().zip(env.reward_terms()) {
-                        *r = terms.total() as f32;
-                    }
-                    *outcome = env.outcome();
-                    *terminated = outcome.terminated();
-                    *truncated = outcome.truncated();
-                    *captures = env.captured_now().len() as u32;
-                    *collisions = env.collisions_now() as u32;
-                    if outcome.is_done() {
-                        env.write_observations(final_obs);
-                        let episode_seed = slot.seeds.next_u64();
-                        env.reset_into(episode_seed, obs);
-                    } else {
-                        env.write_observations(obs);
-                    }
-                },
-            );
         Ok(())
+    }
+}
+
+/// One slot's share of the batch buffers.
+struct SlotOut<'a> {
+    obs: &'a mut [f32],
+    final_obs: &'a mut [f32],
+    rewards: &'a mut [f32],
+    terminated: &'a mut bool,
+    truncated: &'a mut bool,
+    outcome: &'a mut Outcome,
+    captures: &'a mut u32,
+    collisions: &'a mut u32,
+}
+
+impl Slot {
+    /// Advances this slot's env by checked actions `a`, resetting it if its episode ends.
+    fn step(&mut self, a: &[f32], out: SlotOut<'_>) {
+        let env = &mut self.env;
+        env.advance(a);
+        for (r, terms) in out.rewards.iter_mut().zip(env.reward_terms()) {
+            *r = terms.total() as f32;
+        }
+        let outcome = env.outcome();
+        *out.outcome = outcome;
+        *out.terminated = outcome.terminated();
+        *out.truncated = outcome.truncated();
+        *out.captures = env.captured_now().len() as u32;
+        *out.collisions = env.collisions_now() as u32;
+        if outcome.is_done() {
+            env.write_observations(out.final_obs);
+            let episode_seed = self.seeds.next_u64();
+            env.reset_into(episode_seed, out.obs);
+        } else {
+            env.write_observations(out.obs);
+        }
     }
 }
 

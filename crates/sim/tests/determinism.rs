@@ -36,10 +36,11 @@ fn same_seed_same_episode_bit_for_bit() {
     assert_ne!(episode_bits(&cfg, 1, 9), episode_bits(&cfg, 2, 9));
 }
 
-/// Steps a VecEnv with seeded random actions and collects every buffer it fills.
+/// Steps a VecEnv with seeded random actions and collects every buffer it fills; `threads`
+/// 0 steps with `step_on_this_thread` instead of the pool.
 fn vec_env_bits(cfg: &ScenarioConfig, batch: usize, steps: usize, threads: usize) -> Vec<u32> {
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
+        .num_threads(threads.max(1))
         .build()
         .unwrap();
     pool.install(|| {
@@ -51,8 +52,20 @@ fn vec_env_bits(cfg: &ScenarioConfig, batch: usize, steps: usize, threads: usize
             for a in actions.iter_mut() {
                 *a = rand::Rng::random_range(&mut rng, -1.0..=1.0);
             }
-            venv.step(&actions).unwrap();
+            if threads == 0 {
+                venv.step_on_this_thread(&actions).unwrap();
+            } else {
+                venv.step(&actions).unwrap();
+            }
             bits.extend(venv.observations.iter().chain(&venv.rewards).map(|x| x.to_bits()));
+            let per_obs = venv.n() * venv.observation_dim();
+            for (b, ended) in venv.terminated.iter().zip(&venv.truncated).enumerate() {
+                if *ended.0 || *ended.1 {
+                    let last = &venv.final_observations[b * per_obs..(b + 1) * per_obs];
+                    bits.extend(last.iter().map(|x| x.to_bits()));
+                }
+            }
+            bits.extend(venv.captures.iter().chain(&venv.collisions).copied());
             bits.extend(venv.terminated.iter().chain(&venv.truncated).map(|&b| b as u32));
         }
         bits
@@ -60,9 +73,11 @@ fn vec_env_bits(cfg: &ScenarioConfig, batch: usize, steps: usize, threads: usize
 }
 
 #[test]
-fn vec_env_is_identical_with_one_or_two_threads() {
+fn vec_env_is_identical_with_one_or_two_threads_or_no_pool() {
     let cfg = ScenarioConfig::paper(4, 2);
-    assert_eq!(vec_env_bits(&cfg, 96, 150, 1), vec_env_bits(&cfg, 96, 150, 2));
+    let one = vec_env_bits(&cfg, 96, 150, 1);
+    assert_eq!(one, vec_env_bits(&cfg, 96, 150, 2));
+    assert_eq!(one, vec_env_bits(&cfg, 96, 150, 0));
 }
 
 #[test]
