@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# The whole test suite: the Rust workspace, then the Python package (built into .venv by
+# scripts/python-env.sh) with pytest, including PettingZoo's own API, seed and render tests
+# and the Ray Tune smoke test. Extra arguments go to pytest; CARGO_FLAGS to cargo test.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo test --workspace ${CARGO_FLAGS:-}
+scripts/python-env.sh
+# The Python parity tests compare against the binary `cargo test` just built.
+PURSUIT_BIN="$PWD/target/debug/pursuit" .venv/bin/python -m pytest -q crates/py/tests "$@"
