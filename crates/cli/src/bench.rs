@@ -30,7 +30,7 @@ pub fn env(config: &Path, envs: usize, steps: u64, threads: usize) -> Result<Env
         .num_threads(threads)
         .build()
         .context("cannot start the thread pool")?;
-    let mut vec_env = VecEnv::new(&file.scenario, envs, 0);
+    let mut vec_env = VecEnv::new(&file.scenario, envs, 0)?;
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let actions: Vec<f32> = (0..envs * vec_env.n() * 2)
         .map(|_| rng.random_range(-1.0..=1.0))

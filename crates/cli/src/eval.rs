@@ -28,7 +28,7 @@ pub fn evaluate(
     scenario.evader_strategy.kind = strategy;
     scenario.validate()?;
     let m = scenario.n_evaders();
-    let mut env = PursuitEnv::new(scenario);
+    let mut env = PursuitEnv::new(scenario)?;
     let mut summaries = Vec::with_capacity(episodes as usize);
     let mut output = trajectories.map(AtomicFile::create).transpose()?;
     let mut writer = output.as_mut().map(|o| TrajectoryWriter::new(o.writer()));

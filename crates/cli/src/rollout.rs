@@ -9,7 +9,7 @@ use std::path::Path;
 pub fn run(config: &Path, policy: &str, seed: u64, episodes: u64, out: &Path) -> Result<()> {
     let file = scenario_file::load(config)?;
     let mut policy = baseline_policy(policy, seed)?;
-    let mut env = PursuitEnv::new(file.scenario);
+    let mut env = PursuitEnv::new(file.scenario)?;
     let mut output = AtomicFile::create(out)?;
     let mut writer = TrajectoryWriter::new(output.writer());
     for k in 0..episodes {

@@ -20,7 +20,7 @@ pub fn fill_with_random_play(
     seed: u64,
 ) -> Result<()> {
     let envs = 64.min(transitions.max(1));
-    let mut vec_env = VecEnv::new(scenario, envs, seed);
+    let mut vec_env = VecEnv::new(scenario, envs, seed)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let n = vec_env.n();
     let per_obs = n * vec_env.observation_dim();
@@ -32,7 +32,7 @@ pub fn fill_with_random_play(
         for a in actions.iter_mut() {
             *a = rng.random_range(-1.0..=1.0);
         }
-        state.copy_from_slice(&vec_env.observations);
+        state.copy_from_slice(vec_env.observations());
         vec_env.step(&actions)?;
         nstep.push_vec_env(buffer, &vec_env, &state, &actions);
         steps += envs;

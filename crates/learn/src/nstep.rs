@@ -115,18 +115,18 @@ impl NStepAccumulator {
         let per_obs = n * vec_env.observation_dim();
         let per_action = actions.len() / vec_env.batch();
         for b in 0..vec_env.batch() {
-            let (terminated, truncated) = (vec_env.terminated[b], vec_env.truncated[b]);
+            let (terminated, truncated) = (vec_env.terminated()[b], vec_env.truncated()[b]);
             let next = if terminated || truncated {
-                &vec_env.final_observations
+                vec_env.final_observations()
             } else {
-                &vec_env.observations
+                vec_env.observations()
             };
             self.push(
                 buffer,
                 b,
                 &state[b * per_obs..(b + 1) * per_obs],
                 &actions[b * per_action..(b + 1) * per_action],
-                &vec_env.rewards[b * n..(b + 1) * n],
+                &vec_env.rewards()[b * n..(b + 1) * n],
                 &next[b * per_obs..(b + 1) * per_obs],
                 terminated,
                 truncated,

@@ -297,7 +297,7 @@ impl EpisodeObserver for FlownEpisode {
 
 /// Flies episode `seed` with deterministic `actors` (no noise) and keeps every transition.
 pub fn fly_episode(scenario: &ScenarioConfig, actors: Vec<Mlp>, seed: u64) -> Result<FlownEpisode> {
-    let mut env = PursuitEnv::new(scenario.clone());
+    let mut env = PursuitEnv::new(scenario.clone())?;
     let mut policy = ActorPolicy::new(actors, env.n(), env.observation_dim());
     let mut flown = FlownEpisode {
         states: Vec::new(),

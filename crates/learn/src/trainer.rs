@@ -131,7 +131,7 @@ impl Trainer {
             }
             _ => None,
         };
-        Ok(Self::assemble(
+        Self::assemble(
             run,
             algorithm,
             seed,
@@ -141,7 +141,7 @@ impl Trainer {
             rng,
             (0, 0, 0.0, None),
             (log, eval_log),
-        ))
+        )
     }
 
     /// Continues the run in `dir` from its last checkpoint: networks, optimisers, random
@@ -190,7 +190,7 @@ impl Trainer {
             }
             _ => None,
         };
-        Ok(Self::assemble(
+        Self::assemble(
             run,
             algorithm,
             meta.seed,
@@ -200,7 +200,7 @@ impl Trainer {
             rng,
             (meta.episode, meta.env_steps, meta.wall_s, best_eval),
             (log, eval_log),
-        ))
+        )
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -214,7 +214,7 @@ impl Trainer {
         rng: ChaCha8Rng,
         (episodes_done, env_steps, wall_before, best_eval): (u64, u64, f64, Option<[f64; 2]>),
         (log, eval_log): (EpisodeLog, EvalLog),
-    ) -> Self {
+    ) -> Result<Self> {
         let n = run.scenario.n_pursuers();
         let obs_dim = learner.obs_dim();
         let layout = TransitionLayout {
@@ -223,9 +223,9 @@ impl Trainer {
             agents: n,
         };
         let envs = run.train.envs;
-        let vec_env = VecEnv::new(&run.scenario, envs, derive_seed(seed, 2 + episodes_done));
+        let vec_env = VecEnv::new(&run.scenario, envs, derive_seed(seed, 2 + episodes_done))?;
         let train = &run.train;
-        Trainer {
+        Ok(Trainer {
             buffer: ReplayBuffer::new(layout, run.train.buffer_capacity),
             nstep: NStepAccumulator::new(envs, train.n_step, train.gamma, train.reward_scale),
             flown_nstep: NStepAccumulator::new(1, train.n_step, train.gamma, train.reward_scale),
@@ -252,7 +252,7 @@ impl Trainer {
             env_steps,
             wall_before,
             log,
-        }
+        })
     }
 
     /// The learner.
@@ -323,31 +323,31 @@ impl Trainer {
             }
         } else {
             self.learner
-                .act(&self.vec_env.observations, envs, &mut self.actions)?;
+                .act(self.vec_env.observations(), envs, &mut self.actions)?;
             let std = train.noise_std(self.episodes_done);
             for a in self.actions.iter_mut() {
                 *a = (*a as f64 + std * standard_normal(&mut self.rng)).clamp(-1.0, 1.0) as f32;
             }
         }
-        self.state.copy_from_slice(&self.vec_env.observations);
+        self.state.copy_from_slice(self.vec_env.observations());
         self.vec_env.step(&self.actions)?;
         self.env_steps += envs as u64;
         self.nstep
             .push_vec_env(&mut self.buffer, &self.vec_env, &self.state, &self.actions);
         for b in 0..envs {
-            let terminated = self.vec_env.terminated[b];
-            let truncated = self.vec_env.truncated[b];
+            let terminated = self.vec_env.terminated()[b];
+            let truncated = self.vec_env.truncated()[b];
             for i in 0..n {
-                self.returns[b * n + i] += self.vec_env.rewards[b * n + i] as f64;
+                self.returns[b * n + i] += self.vec_env.rewards()[b * n + i] as f64;
             }
-            self.episode_captures[b] += self.vec_env.captures[b];
+            self.episode_captures[b] += self.vec_env.captures()[b];
             if !(terminated || truncated) {
                 continue;
             }
             if self.episodes_done < target {
                 let returns = self.returns[b * n..(b + 1) * n].to_vec();
                 finished.push(returns.iter().sum());
-                let outcome = self.vec_env.outcomes[b].name();
+                let outcome = self.vec_env.outcomes()[b].name();
                 let row = self.log_episode(&returns, self.episode_captures[b], outcome, "learner", start)?;
                 on_episode(&row);
                 if checkpoints {

@@ -18,7 +18,7 @@ fn smoke_config() -> RunConfig {
 fn evaluate(run: &RunConfig, policy: &mut dyn Policy, episodes: u64) -> EvalStats {
     let mut scenario = run.scenario.clone();
     scenario.evader_strategy.kind = StrategyChoice::Straight;
-    let mut env = PursuitEnv::new(scenario);
+    let mut env = PursuitEnv::new(scenario).unwrap();
     let summaries: Vec<_> = (0..episodes)
         .map(|k| run_episode::<std::io::Sink>(&mut env, policy, derive_seed(99, k), k, None).unwrap())
         .collect();
@@ -60,7 +60,7 @@ fn checkpoint_round_trip_gives_identical_actions() {
     let trainer = train(run.clone(), Algorithm::M3ddpg, dir.path(), 20);
     let (mut loaded, loaded_run, _) = ActorPolicy::from_run(dir.path(), "learner", Which::Last).unwrap();
     assert_eq!(loaded_run, run);
-    let mut env = PursuitEnv::new(run.scenario.clone());
+    let mut env = PursuitEnv::new(run.scenario.clone()).unwrap();
     for seed in 0..20 {
         let obs = env.reset(seed).concat();
         let mut expected = vec![0.0; 2];
@@ -183,7 +183,7 @@ fn periodic_evaluation_keeps_the_best_checkpoint() {
     let (_, meta, _) = checkpoint::load_which(dir.path(), Which::Best).unwrap();
     assert_eq!(meta.episode, best_row.episode);
     let (mut best, _, _) = ActorPolicy::from_run(dir.path(), "learner", Which::Best).unwrap();
-    let mut env = PursuitEnv::new(run.scenario.clone());
+    let mut env = PursuitEnv::new(run.scenario.clone()).unwrap();
     let mut captured = 0usize;
     for k in 0..8 {
         let seed = derive_seed(pursuit_learn::trainer::PERIODIC_EVAL_SEED, k);

@@ -1,7 +1,7 @@
 //! `_native.Env`: one `pursuit_sim::PursuitEnv` for the PettingZoo wrapper. Arrays cross
 //! as numpy; per-step info is built here so that the Python layer only renames.
 
-use crate::errors::{sim_error, ActionError};
+use crate::errors::{sim_error, ActionError, ConfigError};
 use crate::frame::{frame_size, Canvas, Kind, Mark, TRAIL_POINTS};
 use crate::scenario;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -33,7 +33,7 @@ impl Env {
     #[pyo3(signature = (path=None, overrides=Vec::new()))]
     fn new(path: Option<&str>, overrides: Vec<(String, Bound<'_, PyAny>)>) -> PyResult<Self> {
         let config = scenario::load(path, &overrides)?;
-        let env = PursuitEnv::new(config);
+        let env = PursuitEnv::new(config).map_err(|e| ConfigError::new_err(e.to_string()))?;
         let (n, m, d) = (env.n(), env.m(), env.observation_dim());
         let mut me = Env {
             env,
@@ -103,11 +103,11 @@ impl Env {
     }
 
     /// Starts episode `seed`; returns the observations, shape (n, obs_dim), float32.
-    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray2<f32>> {
-        self.env.reset_into(seed, &mut self.obs);
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        self.env.reset_into(seed, &mut self.obs).map_err(sim_error)?;
         self.captured_total = 0;
         self.reset_trails();
-        self.observations(py)
+        Ok(self.observations(py))
     }
 
     /// Steps with `actions` of shape (n, 2) in [-1, 1] (larger values are clipped); returns
@@ -141,10 +141,10 @@ impl Env {
     }
 
     /// The global state: every pursuer's observation in pursuer order, float32.
-    fn state<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f32>>> {
         let mut state = vec![0.0; self.obs.len()];
-        self.env.write_observations(&mut state);
-        PyArray1::from_vec(py, state)
+        self.env.observations_into(&mut state).map_err(sim_error)?;
+        Ok(PyArray1::from_vec(py, state))
     }
 
     /// One info dict per pursuer for the last step: its reward terms, its evader, whether it

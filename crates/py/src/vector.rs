@@ -2,7 +2,7 @@
 //! automatic reset. Results are written by Rust into fresh numpy arrays; the GIL is released
 //! while the batch steps, on a private rayon pool of the requested size.
 
-use crate::errors::{sim_error, ActionError};
+use crate::errors::{sim_error, ActionError, ConfigError};
 use crate::scenario;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
 use pursuit_sim::{Outcome, ScenarioConfig, VecEnv};
@@ -64,7 +64,7 @@ impl VectorEnv {
                     .map_err(|e| PyValueError::new_err(format!("cannot start {threads} threads: {e}")))?,
             ),
         };
-        let envs = VecEnv::new(&config, num_envs, seed);
+        let envs = VecEnv::new(&config, num_envs, seed).map_err(|e| ConfigError::new_err(e.to_string()))?;
         Ok(VectorEnv { config, envs, pool })
     }
 
@@ -95,10 +95,12 @@ impl VectorEnv {
 
     /// Restarts every environment; slot b's episode seeds come from (`seed`, b), exactly as in
     /// `pursuit_sim::VecEnv::new`. Returns observations (N, n, obs_dim).
-    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> Bound<'py, PyArray3<f32>> {
+    fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray3<f32>>> {
         let (config, batch) = (&self.config, self.envs.batch());
-        self.envs = py.detach(|| VecEnv::new(config, batch, seed));
-        self.observations(py)
+        self.envs = py
+            .detach(|| VecEnv::new(config, batch, seed))
+            .map_err(|e| ConfigError::new_err(e.to_string()))?;
+        Ok(self.observations(py))
     }
 
     /// Steps every environment with actions (N, n, 2); an environment whose episode ends is
@@ -136,23 +138,23 @@ impl VectorEnv {
             None => envs.step_on_this_thread(&flat),
         })
         .map_err(sim_error)?;
-        let rewards = PyArray1::from_slice(py, &self.envs.rewards).reshape([batch, n])?;
-        let outcome: Vec<i8> = self.envs.outcomes.iter().map(|&o| outcome_code(o)).collect();
+        let rewards = PyArray1::from_slice(py, self.envs.rewards()).reshape([batch, n])?;
+        let outcome: Vec<i8> = self.envs.outcomes().iter().map(|&o| outcome_code(o)).collect();
         Ok((
             self.observations(py),
             rewards,
-            PyArray1::from_slice(py, &self.envs.terminated),
-            PyArray1::from_slice(py, &self.envs.truncated),
+            PyArray1::from_slice(py, self.envs.terminated()),
+            PyArray1::from_slice(py, self.envs.truncated()),
             self.final_observations(py),
             PyArray1::from_vec(py, outcome),
-            PyArray1::from_slice(py, &self.envs.captures),
+            PyArray1::from_slice(py, self.envs.captures()),
         ))
     }
 }
 
 impl VectorEnv {
     fn observations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<f32>> {
-        PyArray1::from_slice(py, &self.envs.observations)
+        PyArray1::from_slice(py, self.envs.observations())
             .reshape(self.shape())
             .expect("the buffer has N x n x obs_dim numbers")
     }
@@ -164,10 +166,10 @@ impl VectorEnv {
         let per_env = self.envs.n() * self.envs.observation_dim();
         // SAFETY: `out` was created just above and no Python code has seen it yet.
         let target = unsafe { out.as_slice_mut() }.expect("a new array is contiguous");
-        let ended = self.envs.terminated.iter().zip(&self.envs.truncated);
+        let ended = self.envs.terminated().iter().zip(self.envs.truncated());
         for (b, _) in ended.enumerate().filter(|(_, (te, tr))| **te || **tr) {
             let rows = b * per_env..(b + 1) * per_env;
-            target[rows.clone()].copy_from_slice(&self.envs.final_observations[rows]);
+            target[rows.clone()].copy_from_slice(&self.envs.final_observations()[rows]);
         }
         out
     }

@@ -8,6 +8,29 @@ use crate::error::ConfigError;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+/// Upper bounds of a valid scenario. They keep every state finite over the longest episode
+/// (top speed x dt x steps stays below 1e13 m) and the memory of one environment far below a
+/// gigabyte (n x n distances, an n x n assignment per reset), and they leave room far beyond
+/// the paper's scenarios. docs/design.md lists them with the reasons.
+pub mod limits {
+    /// Most pursuers, and most evaders, in one scenario.
+    pub const MAX_UAVS_PER_SIDE: usize = 512;
+    /// Largest field side W or H (m).
+    pub const MAX_FIELD_SIDE: f64 = 1e7;
+    /// Most steps per episode.
+    pub const MAX_STEPS: u32 = 1_000_000;
+    /// Largest time step (s).
+    pub const MAX_DT: f64 = 100.0;
+    /// Largest speed bound (m/s).
+    pub const MAX_SPEED: f64 = 1e4;
+    /// Largest magnitude of an acceleration or turn-rate bound (m/s^2, rad/s).
+    pub const MAX_ACCELERATION: f64 = 1e4;
+    /// Largest radius, margin or distance parameter (m).
+    pub const MAX_DISTANCE: f64 = 1e7;
+    /// Largest magnitude of a reward weight, bonus or penalty, and of a mix weight.
+    pub const MAX_WEIGHT: f64 = 1e9;
+}
+
 /// A whole scenario: field, episode, both sides, sensing, evader behaviour, allocation, reward.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -437,11 +460,19 @@ impl ScenarioConfig {
     /// Checks every value; the first problem found is returned with its key and value.
     pub fn validate(&self) -> Result<(), ConfigError> {
         positive("field.width", self.field.width)?;
+        at_most("field.width", self.field.width, limits::MAX_FIELD_SIDE)?;
         positive("field.height", self.field.height)?;
+        at_most("field.height", self.field.height, limits::MAX_FIELD_SIDE)?;
         positive("episode.dt", self.episode.dt)?;
+        at_most("episode.dt", self.episode.dt, limits::MAX_DT)?;
         if self.episode.max_steps == 0 {
             return Err(ConfigError::invalid("episode.max_steps", 0, "must be at least 1"));
         }
+        at_most(
+            "episode.max_steps",
+            self.episode.max_steps as f64,
+            limits::MAX_STEPS as f64,
+        )?;
         for (name, side) in [("pursuers", &self.pursuers), ("evaders", &self.evaders)] {
             validate_side(name, side, &self.field)?;
         }
@@ -459,10 +490,23 @@ impl ScenarioConfig {
         non_negative("sensing.detection_radius", self.sensing.detection_radius)?;
         non_negative("sensing.comm_range", self.sensing.comm_range)?;
         non_negative("sensing.team_radius", self.sensing.team_radius)?;
+        for (key, value) in [
+            ("sensing.capture_radius", self.sensing.capture_radius),
+            ("sensing.detection_radius", self.sensing.detection_radius),
+            ("sensing.comm_range", self.sensing.comm_range),
+            ("sensing.team_radius", self.sensing.team_radius),
+        ] {
+            at_most(key, value, limits::MAX_DISTANCE)?;
+        }
 
         let strategy = &self.evader_strategy;
         for (i, w) in strategy.mix_weights.iter().enumerate() {
             non_negative(&format!("evader_strategy.mix_weights[{i}]"), *w)?;
+            at_most(
+                &format!("evader_strategy.mix_weights[{i}]"),
+                *w,
+                limits::MAX_WEIGHT,
+            )?;
         }
         if strategy.kind == StrategyChoice::Mix && strategy.mix_weights.iter().sum::<f64>() <= 0.0 {
             return Err(ConfigError::invalid(
@@ -472,7 +516,9 @@ impl ScenarioConfig {
             ));
         }
         positive("evader_strategy.curve_k", strategy.curve_k)?;
+        at_most("evader_strategy.curve_k", strategy.curve_k, limits::MAX_DISTANCE)?;
         finite("evader_strategy.curve_m", strategy.curve_m)?;
+        at_most("evader_strategy.curve_m", strategy.curve_m, limits::MAX_DISTANCE)?;
 
         let r = &self.reward;
         finite("reward.distance_weight", r.distance_weight)?;
@@ -482,8 +528,21 @@ impl ScenarioConfig {
         finite("reward.evader_exit_penalty", r.evader_exit_penalty)?;
         finite("reward.team_bonus", r.team_bonus)?;
         finite("reward.danger_penalty", r.danger_penalty)?;
+        for (key, value) in [
+            ("reward.distance_weight", r.distance_weight),
+            ("reward.alignment_weight", r.alignment_weight),
+            ("reward.capture_bonus", r.capture_bonus),
+            ("reward.exit_penalty", r.exit_penalty),
+            ("reward.evader_exit_penalty", r.evader_exit_penalty),
+            ("reward.team_bonus", r.team_bonus),
+            ("reward.danger_penalty", r.danger_penalty),
+        ] {
+            at_most(key, value, limits::MAX_WEIGHT)?;
+        }
         non_negative("reward.danger_distance", r.danger_distance)?;
+        at_most("reward.danger_distance", r.danger_distance, limits::MAX_DISTANCE)?;
         non_negative("reward.safe_distance", r.safe_distance)?;
+        at_most("reward.safe_distance", r.safe_distance, limits::MAX_DISTANCE)?;
         if r.safe_distance < r.danger_distance {
             return Err(ConfigError::invalid(
                 "reward.safe_distance",
@@ -503,7 +562,25 @@ fn validate_side(name: &str, side: &SideConfig, field: &FieldConfig) -> Result<(
             "must be at least 1",
         ));
     }
+    at_most(
+        &format!("{name}.count"),
+        side.count as f64,
+        limits::MAX_UAVS_PER_SIDE as f64,
+    )?;
     range(&format!("{name}.speed_range"), side.speed_range)?;
+    at_most(
+        &format!("{name}.speed_range[1]"),
+        side.speed_range[1],
+        limits::MAX_SPEED,
+    )?;
+    for (key, bounds) in [
+        ("a_v_range", side.a_v_range),
+        ("a_alpha_range", side.a_alpha_range),
+    ] {
+        for (k, value) in bounds.iter().enumerate() {
+            at_most(&format!("{name}.{key}[{k}]"), *value, limits::MAX_ACCELERATION)?;
+        }
+    }
     non_negative(&format!("{name}.speed_range[0]"), side.speed_range[0])?;
     if side.speed_range[1] <= 0.0 {
         return Err(ConfigError::invalid(
@@ -540,6 +617,19 @@ fn finite(key: &str, value: f64) -> Result<(), ConfigError> {
         Ok(())
     } else {
         Err(ConfigError::invalid(key, value, "must be a finite number"))
+    }
+}
+
+/// `value`'s magnitude is at most `limit` (a NaN fails too).
+fn at_most(key: &str, value: f64, limit: f64) -> Result<(), ConfigError> {
+    if value.abs() <= limit {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(
+            key,
+            value,
+            &format!("must be at most {limit} in magnitude (the documented limit)"),
+        ))
     }
 }
 

@@ -14,7 +14,7 @@ use crate::config::{
     CaptureCredit, EvaderStrategy, ExitPenaltyScope, ScenarioConfig, SideConfig, StrategyChoice,
 };
 use crate::dynamics::{step_eq2_with_direction, wrap_angle, Limits, UavState};
-use crate::error::SimError;
+use crate::error::{ConfigError, SimError};
 use crate::evader::{evader_accelerations, EvaderContext, EvaderPlan};
 use crate::observation::{
     heading_directions, observation_dim, pursuer_distances2, write_all_observations, ObservationInput,
@@ -151,9 +151,36 @@ pub struct PursuitEnv {
 }
 
 impl PursuitEnv {
-    /// A new environment; the config must already be valid (see `ScenarioConfig::validate`).
-    /// The environment is reset with seed 0; call `reset` to choose the episode.
-    pub fn new(config: ScenarioConfig) -> Self {
+    /// A new environment of a validated config (`ScenarioConfig::validate`, with the file's
+    /// checks and messages). The environment is reset with seed 0; call `reset` to choose the
+    /// episode.
+    ///
+    /// ```
+    /// use pursuit_sim::{PursuitEnv, ScenarioConfig};
+    ///
+    /// let mut env = PursuitEnv::new(ScenarioConfig::paper(4, 2)).unwrap();
+    /// let observations = env.reset(7);
+    /// assert_eq!(observations.len(), 4);
+    /// // Full throttle, no turn, for every pursuer, until the episode ends.
+    /// loop {
+    ///     let step = env.step(&[[1.0, 0.0]; 4]).unwrap();
+    ///     if step.terminated || step.truncated {
+    ///         println!("{} after {} steps", step.info.outcome.name(), env.t());
+    ///         break;
+    ///     }
+    /// }
+    /// // An invalid scenario is an error naming the key, not a panic.
+    /// let mut bad = ScenarioConfig::paper(4, 2);
+    /// bad.evaders.count = 5;
+    /// assert!(PursuitEnv::new(bad).unwrap_err().to_string().contains("pursuers.count"));
+    /// ```
+    pub fn new(config: ScenarioConfig) -> Result<Self, ConfigError> {
+        config.validate()?;
+        Ok(Self::new_validated(config))
+    }
+
+    /// `new` for a config already validated (a clone of one that built an environment).
+    pub(crate) fn new_validated(config: ScenarioConfig) -> Self {
         let (n, m) = (config.n_pursuers(), config.n_evaders());
         let scale = ObservationScale {
             width: config.field.width,
@@ -238,7 +265,14 @@ impl PursuitEnv {
     }
 
     /// Starts episode `seed` and writes the observations into `obs` (n * obs_dim floats).
-    pub fn reset_into(&mut self, seed: u64, obs: &mut [f32]) {
+    pub fn reset_into(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), SimError> {
+        check_length("obs", self.n() * self.observation_dim(), obs.len())?;
+        self.reset_state_into(seed, obs);
+        Ok(())
+    }
+
+    /// `reset_into` for a buffer whose length the caller guarantees.
+    pub(crate) fn reset_state_into(&mut self, seed: u64, obs: &mut [f32]) {
         self.reset_state(seed);
         self.write_observations(obs);
     }
@@ -312,6 +346,8 @@ impl PursuitEnv {
         rewards: &mut [f32],
     ) -> Result<Outcome, SimError> {
         self.check_actions(actions, 0)?;
+        check_length("obs", self.n() * self.observation_dim(), obs.len())?;
+        check_length("rewards", self.n(), rewards.len())?;
         self.advance(actions);
         self.write_observations(obs);
         for (r, terms) in rewards.iter_mut().zip(&self.terms) {
@@ -546,8 +582,16 @@ impl PursuitEnv {
         }
     }
 
-    /// Writes every pursuer's observation (the global state) into `obs`.
-    pub fn write_observations(&self, obs: &mut [f32]) {
+    /// Writes every pursuer's observation (the global state) into `obs`, which must hold
+    /// n * obs_dim floats.
+    pub fn observations_into(&self, obs: &mut [f32]) -> Result<(), SimError> {
+        check_length("obs", self.n() * self.observation_dim(), obs.len())?;
+        self.write_observations(obs);
+        Ok(())
+    }
+
+    /// Writes every pursuer's observation into `obs` (length checked by the callers).
+    pub(crate) fn write_observations(&self, obs: &mut [f32]) {
         let input = ObservationInput {
             pursuers: &self.pursuers,
             evaders: &self.evaders,
@@ -642,10 +686,45 @@ impl PursuitEnv {
     }
 
     /// Places the UAVs by hand (tests and what-if studies); the allocation is recomputed.
-    pub fn set_states(&mut self, pursuers: &[UavState], evaders: &[UavState], strategies: &[EvaderStrategy]) {
-        assert_eq!(pursuers.len(), self.n(), "one state per pursuer");
-        assert_eq!(evaders.len(), self.m(), "one state per evader");
-        assert_eq!(strategies.len(), self.m(), "one strategy per evader");
+    /// States must be finite with speeds in their side's range.
+    pub fn set_states(
+        &mut self,
+        pursuers: &[UavState],
+        evaders: &[UavState],
+        strategies: &[EvaderStrategy],
+    ) -> Result<(), SimError> {
+        check_length("pursuer states", self.n(), pursuers.len())?;
+        check_length("evader states", self.m(), evaders.len())?;
+        check_length("evader strategies", self.m(), strategies.len())?;
+        let sides = [
+            (pursuers, &self.pursuer_limits, 'p'),
+            (evaders, &self.evader_limits, 'e'),
+        ];
+        for (states, limits, letter) in sides {
+            for (k, u) in states.iter().enumerate() {
+                let bad = |reason: String| SimError::InvalidState {
+                    agent: format!("{letter}{k}"),
+                    reason,
+                };
+                if ![u.x, u.y, u.v, u.heading].iter().all(|x| x.is_finite()) {
+                    return Err(bad(format!("{u:?} has a non-finite number")));
+                }
+                // Within ten field limits: far enough to place a UAV outside on purpose,
+                // near enough that the allocation's costs stay finite.
+                let reach = 10.0 * crate::config::limits::MAX_FIELD_SIDE;
+                if u.x.abs() > reach || u.y.abs() > reach || u.heading.abs() > 1e6 {
+                    return Err(bad(format!(
+                        "{u:?} is beyond {reach} m from the origin or turned beyond 1e6 rad"
+                    )));
+                }
+                if u.v < limits.speed[0] || u.v > limits.speed[1] {
+                    return Err(bad(format!(
+                        "speed {} outside [{}, {}]",
+                        u.v, limits.speed[0], limits.speed[1]
+                    )));
+                }
+            }
+        }
         self.pursuers.copy_from_slice(pursuers);
         self.evaders.copy_from_slice(evaders);
         for (plan, (e, &s)) in self.plans.iter_mut().zip(evaders.iter().zip(strategies)) {
@@ -661,6 +740,15 @@ impl PursuitEnv {
         self.close_pairs.fill(false);
         self.t = 0;
         self.outcome = Outcome::Running;
+        Ok(())
+    }
+}
+
+fn check_length(what: &'static str, expected: usize, got: usize) -> Result<(), SimError> {
+    if expected == got {
+        Ok(())
+    } else {
+        Err(SimError::Length { what, expected, got })
     }
 }
 

@@ -80,7 +80,7 @@ pub fn play_episode(
     let mut next = vec![0.0f32; n * env.observation_dim()];
     let mut rewards = vec![0.0f32; n];
     let mut actions = vec![0.0f32; 2 * n];
-    env.reset_into(seed, &mut obs);
+    env.reset_state_into(seed, &mut obs);
     observer.reset(env, episode)?;
     let mut summary = EpisodeSummary {
         outcome: Outcome::Running,

@@ -64,6 +64,22 @@ pub enum SimError {
     },
     /// `step` was called on an episode that has already ended; call `reset` first.
     EpisodeOver,
+    /// An output buffer, or a list of states given by hand, has the wrong length.
+    Length {
+        /// What was given: `obs`, `rewards`, `pursuer states`, ...
+        what: &'static str,
+        /// Expected number of items.
+        expected: usize,
+        /// Number given.
+        got: usize,
+    },
+    /// A hand-placed state has a non-finite number or lies outside its side's speed range.
+    InvalidState {
+        /// The UAV, e.g. `p0` or `e1`.
+        agent: String,
+        /// What is wrong with it.
+        reason: String,
+    },
 }
 
 impl fmt::Display for SimError {
@@ -82,6 +98,10 @@ impl fmt::Display for SimError {
                 "action {component} of pursuer {agent} in env {env} is {value}; actions must be finite"
             ),
             SimError::EpisodeOver => write!(f, "step called after the episode ended; call reset"),
+            SimError::Length { what, expected, got } => {
+                write!(f, "{what} has {got} items, expected {expected}")
+            }
+            SimError::InvalidState { agent, reason } => write!(f, "state of {agent}: {reason}"),
         }
     }
 }

@@ -14,7 +14,7 @@ pub mod dynamics;
 pub mod env;
 pub mod episode;
 pub mod error;
-pub mod evader;
+pub(crate) mod evader;
 pub mod observation;
 pub mod overrides;
 pub mod policy;

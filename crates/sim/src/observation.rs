@@ -56,7 +56,7 @@ fn block_sizes(encoding: ObservationEncoding) -> (usize, usize) {
 
 /// Scales that map world units to observation units.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ObservationScale {
+pub(crate) struct ObservationScale {
     /// Field width W.
     pub width: f64,
     /// Field height H.
@@ -70,7 +70,7 @@ pub struct ObservationScale {
 }
 
 /// What an observation is built from.
-pub struct ObservationInput<'a> {
+pub(crate) struct ObservationInput<'a> {
     /// All pursuers.
     pub pursuers: &'a [UavState],
     /// All evaders.
@@ -89,7 +89,7 @@ pub struct ObservationInput<'a> {
 
 /// Fills `out` (n + m) with (sin, cos) of each pursuer's then each evader's heading: computed
 /// once per step, where every observer would otherwise recompute them (n (1 + 3 + m) calls).
-pub fn heading_directions(pursuers: &[UavState], evaders: &[UavState], out: &mut [(f64, f64)]) {
+pub(crate) fn heading_directions(pursuers: &[UavState], evaders: &[UavState], out: &mut [(f64, f64)]) {
     for (d, u) in out.iter_mut().zip(pursuers.iter().chain(evaders)) {
         *d = u.heading.sin_cos();
     }
@@ -97,7 +97,7 @@ pub fn heading_directions(pursuers: &[UavState], evaders: &[UavState], out: &mut
 
 /// Fills `out` (n x n) with the squared distances between all pursuers, computed once per
 /// step and shared by observations, the danger term and collision counting.
-pub fn pursuer_distances2(pursuers: &[UavState], out: &mut [f64]) {
+pub(crate) fn pursuer_distances2(pursuers: &[UavState], out: &mut [f64]) {
     let n = pursuers.len();
     for a in 0..n {
         out[a * n + a] = 0.0;
@@ -111,7 +111,12 @@ pub fn pursuer_distances2(pursuers: &[UavState], out: &mut [f64]) {
 }
 
 /// Writes pursuer `i`'s observation into `out` (length `observation_dim(encoding, m)`).
-pub fn write_observation(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize, out: &mut [f32]) {
+pub(crate) fn write_observation(
+    input: &ObservationInput<'_>,
+    scale: &ObservationScale,
+    i: usize,
+    out: &mut [f32],
+) {
     match scale.encoding {
         ObservationEncoding::Paper => write_paper(input, scale, i, out),
         ObservationEncoding::Egocentric => write_egocentric(input, scale, i, out),
@@ -249,7 +254,11 @@ fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: u
 }
 
 /// Writes every pursuer's observation; the result is also the global state.
-pub fn write_all_observations(input: &ObservationInput<'_>, scale: &ObservationScale, out: &mut [f32]) {
+pub(crate) fn write_all_observations(
+    input: &ObservationInput<'_>,
+    scale: &ObservationScale,
+    out: &mut [f32],
+) {
     let dim = observation_dim(scale.encoding, input.evaders.len());
     for (i, chunk) in out.chunks_exact_mut(dim).enumerate().take(input.pursuers.len()) {
         write_observation(input, scale, i, chunk);

@@ -60,7 +60,9 @@ impl Policy for ScriptedInterceptor {
                 Some(j) => {
                     let point = interception_point(p, top_speed, &evaders[j]);
                     // Aim inside the field: an interception beyond the edge is a failure anyway.
-                    let margin = top_speed * dt;
+                    // A field narrower than two steps of flight has no such inside; aim at
+                    // its centre line then (clamp needs margin <= side - margin).
+                    let margin = (top_speed * dt).min(0.5 * width.min(height));
                     [
                         point[0].clamp(margin, width - margin),
                         point[1].clamp(margin, height - margin),

@@ -29,14 +29,14 @@ impl RewardTerms {
 }
 
 /// r_d (eq. 32): the distance to the evader closed this step, times beta.
-pub fn distance_term(cfg: &RewardConfig, dis: f64, dis_next: f64) -> f64 {
+pub(crate) fn distance_term(cfg: &RewardConfig, dis: f64, dis_next: f64) -> f64 {
     cfg.distance_weight * (dis - dis_next)
 }
 
 /// r_a (eq. 33): gamma_r cos(phi), phi the angle between the pursuer's velocity and the line
 /// from it to its evader; `direction` is (sin, cos) of the pursuer's heading, the velocity's
 /// direction under eq. 2. Zero when the two coincide in position.
-pub fn alignment_term(
+pub(crate) fn alignment_term(
     cfg: &RewardConfig,
     direction: (f64, f64),
     pursuer: &UavState,
@@ -54,7 +54,7 @@ pub fn alignment_term(
 /// r_danger (eqs. 38-39) from the distance to the nearest other pursuer: the full penalty
 /// within d_danger, falling linearly to 0 at d_safe, 0 beyond (SPEC 8: a penalty, not the
 /// printed bonus).
-pub fn danger_term(cfg: &RewardConfig, nearest: f64) -> f64 {
+pub(crate) fn danger_term(cfg: &RewardConfig, nearest: f64) -> f64 {
     if nearest <= cfg.danger_distance {
         -cfg.danger_penalty
     } else if nearest < cfg.safe_distance {

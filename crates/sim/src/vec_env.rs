@@ -5,6 +5,7 @@
 
 use crate::config::ScenarioConfig;
 use crate::env::{Outcome, PursuitEnv};
+use crate::error::ConfigError;
 use crate::error::SimError;
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -19,37 +20,62 @@ struct Slot {
     seeds: ChaCha8Rng,
 }
 
-/// B environments with flat buffers laid out env-major.
+/// Most environments in one VecEnv.
+pub const MAX_BATCH: usize = 1 << 20;
+/// Most floats in one VecEnv's observation buffer (B x n x obs_dim): 256 Mi floats, 1 GiB,
+/// so that its two observation buffers stay within a few GB.
+pub const MAX_OBSERVATION_FLOATS: usize = 1 << 28;
+
+/// B environments with flat buffers laid out env-major, read through slices.
+///
+/// ```
+/// use pursuit_sim::{ScenarioConfig, VecEnv};
+///
+/// let mut envs = VecEnv::new(&ScenarioConfig::paper(4, 2), 16, 1).unwrap();
+/// let actions = vec![0.5f32; envs.batch() * envs.n() * 2];
+/// for _ in 0..100 {
+///     envs.step(&actions).unwrap(); // ended episodes are reset in the same call
+/// }
+/// assert_eq!(envs.observations().len(), 16 * 4 * envs.observation_dim());
+/// assert_eq!(envs.rewards().len(), 16 * 4);
+/// ```
 pub struct VecEnv {
     slots: Vec<Slot>,
     n: usize,
     obs_dim: usize,
-    /// Observations, B x n x obs_dim; after an auto-reset, the new episode's first ones.
-    pub observations: Vec<f32>,
-    /// Final observations of episodes that ended at the last step, B x n x obs_dim; only
-    /// slots with `terminated` or `truncated` set hold meaningful values.
-    pub final_observations: Vec<f32>,
-    /// Rewards of the last step, B x n.
-    pub rewards: Vec<f32>,
-    /// The episode ended by success or failure at the last step, B.
-    pub terminated: Vec<bool>,
-    /// The episode hit the step limit at the last step, B.
-    pub truncated: Vec<bool>,
-    /// The outcome of the last step, B.
-    pub outcomes: Vec<Outcome>,
-    /// Evaders captured at the last step, B.
-    pub captures: Vec<u32>,
-    /// Pursuer pairs that came within the danger distance at the last step, B.
-    pub collisions: Vec<u32>,
+    observations: Vec<f32>,
+    final_observations: Vec<f32>,
+    rewards: Vec<f32>,
+    terminated: Vec<bool>,
+    truncated: Vec<bool>,
+    outcomes: Vec<Outcome>,
+    captures: Vec<u32>,
+    collisions: Vec<u32>,
 }
 
 impl VecEnv {
-    /// B environments of one scenario; slot b's episode seeds come from a stream seeded by
-    /// (`seed`, b). The first episodes are reset at once.
-    pub fn new(config: &ScenarioConfig, batch: usize, seed: u64) -> Self {
-        assert!(batch >= 1, "a VecEnv needs at least one environment");
-        let prototype = PursuitEnv::new(config.clone());
+    /// B environments of a validated scenario; slot b's episode seeds come from a stream
+    /// seeded by (`seed`, b). The first episodes are reset at once. `batch` must be in
+    /// 1..=`MAX_BATCH`, with B x n x obs_dim at most `MAX_OBSERVATION_FLOATS`.
+    pub fn new(config: &ScenarioConfig, batch: usize, seed: u64) -> Result<Self, ConfigError> {
+        let prototype = PursuitEnv::new(config.clone())?;
+        if batch == 0 || batch > MAX_BATCH {
+            return Err(ConfigError::Invalid {
+                key: "batch".into(),
+                value: batch.to_string(),
+                reason: format!("must be in 1..={MAX_BATCH}"),
+            });
+        }
         let (n, obs_dim) = (prototype.n(), prototype.observation_dim());
+        if batch.saturating_mul(n * obs_dim) > MAX_OBSERVATION_FLOATS {
+            return Err(ConfigError::Invalid {
+                key: "batch".into(),
+                value: batch.to_string(),
+                reason: format!(
+                    "{batch} x {n} pursuers x {obs_dim} observation floats exceeds the limit of {MAX_OBSERVATION_FLOATS}"
+                ),
+            });
+        }
         let slots = (0..batch)
             .map(|b| Slot {
                 env: prototype.clone(),
@@ -72,9 +98,50 @@ impl VecEnv {
         let per_env = n * obs_dim;
         for (slot, obs) in v.slots.iter_mut().zip(v.observations.chunks_exact_mut(per_env)) {
             let episode_seed = slot.seeds.next_u64();
-            slot.env.reset_into(episode_seed, obs);
+            slot.env.reset_state_into(episode_seed, obs);
         }
-        v
+        Ok(v)
+    }
+
+    /// Observations, B x n x obs_dim; after an auto-reset, the new episode's first ones.
+    pub fn observations(&self) -> &[f32] {
+        &self.observations
+    }
+
+    /// Final observations of episodes that ended at the last step, B x n x obs_dim; only
+    /// slots with `terminated` or `truncated` set hold meaningful values.
+    pub fn final_observations(&self) -> &[f32] {
+        &self.final_observations
+    }
+
+    /// Rewards of the last step, B x n.
+    pub fn rewards(&self) -> &[f32] {
+        &self.rewards
+    }
+
+    /// The episode ended by success or failure at the last step, B.
+    pub fn terminated(&self) -> &[bool] {
+        &self.terminated
+    }
+
+    /// The episode hit the step limit at the last step, B.
+    pub fn truncated(&self) -> &[bool] {
+        &self.truncated
+    }
+
+    /// The outcome of the last step, B.
+    pub fn outcomes(&self) -> &[Outcome] {
+        &self.outcomes
+    }
+
+    /// Evaders captured at the last step, B.
+    pub fn captures(&self) -> &[u32] {
+        &self.captures
+    }
+
+    /// Pursuer pairs that came within the danger distance at the last step, B.
+    pub fn collisions(&self) -> &[u32] {
+        &self.collisions
     }
 
     /// Number of environments B.
@@ -214,7 +281,7 @@ impl Slot {
         if outcome.is_done() {
             env.write_observations(out.final_obs);
             let episode_seed = self.seeds.next_u64();
-            env.reset_into(episode_seed, out.obs);
+            env.reset_state_into(episode_seed, out.obs);
         } else {
             env.write_observations(out.obs);
         }

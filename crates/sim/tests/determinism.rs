@@ -9,13 +9,13 @@ use rand_chacha::ChaCha8Rng;
 
 /// Every float of an episode's observations and rewards, as bits.
 fn episode_bits(cfg: &ScenarioConfig, seed: u64, policy_seed: u64) -> Vec<u32> {
-    let mut env = PursuitEnv::new(cfg.clone());
+    let mut env = PursuitEnv::new(cfg.clone()).unwrap();
     let mut policy = RandomPolicy::new(ChaCha8Rng::seed_from_u64(policy_seed));
     let n = env.n();
     let mut obs = vec![0.0; n * env.observation_dim()];
     let mut rewards = vec![0.0; n];
     let mut actions = vec![0.0; 2 * n];
-    env.reset_into(seed, &mut obs);
+    env.reset_into(seed, &mut obs).unwrap();
     let mut bits: Vec<u32> = obs.iter().map(|x| x.to_bits()).collect();
     loop {
         policy.act(&env, &obs, &mut actions);
@@ -44,10 +44,10 @@ fn vec_env_bits(cfg: &ScenarioConfig, batch: usize, steps: usize, threads: usize
         .build()
         .unwrap();
     pool.install(|| {
-        let mut venv = VecEnv::new(cfg, batch, 11);
+        let mut venv = VecEnv::new(cfg, batch, 11).unwrap();
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let mut actions = vec![0.0f32; batch * venv.n() * 2];
-        let mut bits: Vec<u32> = venv.observations.iter().map(|x| x.to_bits()).collect();
+        let mut bits: Vec<u32> = venv.observations().iter().map(|x| x.to_bits()).collect();
         for _ in 0..steps {
             for a in actions.iter_mut() {
                 *a = rand::Rng::random_range(&mut rng, -1.0..=1.0);
@@ -57,16 +57,26 @@ fn vec_env_bits(cfg: &ScenarioConfig, batch: usize, steps: usize, threads: usize
             } else {
                 venv.step(&actions).unwrap();
             }
-            bits.extend(venv.observations.iter().chain(&venv.rewards).map(|x| x.to_bits()));
+            bits.extend(
+                venv.observations()
+                    .iter()
+                    .chain(venv.rewards())
+                    .map(|x| x.to_bits()),
+            );
             let per_obs = venv.n() * venv.observation_dim();
-            for (b, ended) in venv.terminated.iter().zip(&venv.truncated).enumerate() {
+            for (b, ended) in venv.terminated().iter().zip(venv.truncated()).enumerate() {
                 if *ended.0 || *ended.1 {
-                    let last = &venv.final_observations[b * per_obs..(b + 1) * per_obs];
+                    let last = &venv.final_observations()[b * per_obs..(b + 1) * per_obs];
                     bits.extend(last.iter().map(|x| x.to_bits()));
                 }
             }
-            bits.extend(venv.captures.iter().chain(&venv.collisions).copied());
-            bits.extend(venv.terminated.iter().chain(&venv.truncated).map(|&b| b as u32));
+            bits.extend(venv.captures().iter().chain(venv.collisions()).copied());
+            bits.extend(
+                venv.terminated()
+                    .iter()
+                    .chain(venv.truncated())
+                    .map(|&b| b as u32),
+            );
         }
         bits
     })
@@ -85,8 +95,10 @@ fn vec_env_slots_match_single_environments_and_auto_reset() {
     let mut cfg = ScenarioConfig::paper(2, 2);
     cfg.episode.max_steps = 40;
     let batch = 3;
-    let mut venv = VecEnv::new(&cfg, batch, 77);
-    let mut singles: Vec<PursuitEnv> = (0..batch).map(|_| PursuitEnv::new(cfg.clone())).collect();
+    let mut venv = VecEnv::new(&cfg, batch, 77).unwrap();
+    let mut singles: Vec<PursuitEnv> = (0..batch)
+        .map(|_| PursuitEnv::new(cfg.clone()).unwrap())
+        .collect();
     // Slot b's episode seeds are the stream derived from (77, b); read its first seed off
     // the environment it reset.
     for (b, single) in singles.iter_mut().enumerate() {
@@ -100,24 +112,24 @@ fn vec_env_slots_match_single_environments_and_auto_reset() {
         for (b, single) in singles.iter_mut().enumerate() {
             let step = single.step(&[[0.3, 0.3], [0.3, 0.3]]).unwrap();
             let flat: Vec<f32> = step.observations.concat();
-            assert_eq!(&venv.rewards[b * 2..b * 2 + 2], &step.rewards[..]);
-            assert_eq!(venv.terminated[b], step.terminated);
-            assert_eq!(venv.truncated[b], step.truncated);
+            assert_eq!(&venv.rewards()[b * 2..b * 2 + 2], &step.rewards[..]);
+            assert_eq!(venv.terminated()[b], step.terminated);
+            assert_eq!(venv.truncated()[b], step.truncated);
             if step.info.outcome.is_done() {
                 finished += 1;
                 assert_eq!(
-                    &venv.final_observations[b * per_obs..(b + 1) * per_obs],
+                    &venv.final_observations()[b * per_obs..(b + 1) * per_obs],
                     &flat[..]
                 );
                 // The slot has already begun its next episode with a fresh seed.
                 let obs = single.reset(venv.env(b).seed());
                 assert_eq!(
-                    &venv.observations[b * per_obs..(b + 1) * per_obs],
+                    &venv.observations()[b * per_obs..(b + 1) * per_obs],
                     &obs.concat()[..]
                 );
                 assert_eq!(venv.env(b).t(), 0);
             } else {
-                assert_eq!(&venv.observations[b * per_obs..(b + 1) * per_obs], &flat[..]);
+                assert_eq!(&venv.observations()[b * per_obs..(b + 1) * per_obs], &flat[..]);
             }
         }
     }
@@ -131,8 +143,8 @@ fn vec_env_slots_match_single_environments_and_auto_reset() {
 #[test]
 fn vec_env_refuses_a_nan_action_before_moving_anything() {
     let cfg = ScenarioConfig::paper(2, 2);
-    let mut venv = VecEnv::new(&cfg, 4, 0);
-    let before = venv.observations.clone();
+    let mut venv = VecEnv::new(&cfg, 4, 0).unwrap();
+    let before = venv.observations().to_vec();
     let mut actions = vec![0.0f32; 4 * 4];
     actions[2 * 4 + 3] = f32::NAN;
     let err = venv.step(&actions).unwrap_err();
@@ -140,14 +152,14 @@ fn vec_env_refuses_a_nan_action_before_moving_anything() {
         err.to_string(),
         "action a_alpha of pursuer p1 in env 2 is NaN; actions must be finite"
     );
-    assert_eq!(venv.observations, before);
+    assert_eq!(venv.observations(), before);
     assert!((0..4).all(|b| venv.env(b).t() == 0));
 }
 
 #[test]
 fn mix_draws_every_strategy_about_equally() {
     let cfg = ScenarioConfig::paper(2, 2);
-    let mut env = PursuitEnv::new(cfg);
+    let mut env = PursuitEnv::new(cfg).unwrap();
     let mut counts = [0usize; 3];
     for seed in 0..3000 {
         env.reset(seed);
@@ -169,7 +181,7 @@ proptest! {
         cfg.evaders.spawn_margin = margin;
         cfg.evaders.heading_spread_deg = spread;
         cfg.validate().unwrap();
-        let mut env = PursuitEnv::new(cfg.clone());
+        let mut env = PursuitEnv::new(cfg.clone()).unwrap();
         env.reset(seed);
         for e in env.evaders() {
             prop_assert!(e.x >= margin && e.x <= 500.0 - margin && e.y >= margin && e.y <= 500.0 - margin);
@@ -189,7 +201,7 @@ proptest! {
         seed in any::<u64>(),
         actions in proptest::collection::vec(-3.0f32..3.0, 8 * 60),
     ) {
-        let mut env = PursuitEnv::new(ScenarioConfig::paper(4, 2));
+        let mut env = PursuitEnv::new(ScenarioConfig::paper(4, 2)).unwrap();
         env.reset(seed);
         let mut frozen: Vec<Option<pursuit_sim::UavState>> = vec![None; 2];
         for chunk in actions.chunks(8) {

@@ -43,8 +43,9 @@ fn uav(x: f64, y: f64, v: f64, heading: f64) -> UavState {
 const COAST: [f32; 2] = [0.0, 0.0];
 
 fn placed(cfg: ScenarioConfig, pursuers: &[UavState], evaders: &[UavState]) -> PursuitEnv {
-    let mut env = PursuitEnv::new(cfg);
-    env.set_states(pursuers, evaders, &vec![EvaderStrategy::Straight; evaders.len()]);
+    let mut env = PursuitEnv::new(cfg).unwrap();
+    env.set_states(pursuers, evaders, &vec![EvaderStrategy::Straight; evaders.len()])
+        .unwrap();
     env
 }
 
@@ -274,7 +275,7 @@ fn capture_bonus_goes_to_the_capturing_team_member_only() {
 
 #[test]
 fn non_finite_and_misshapen_actions_are_refused_by_name() {
-    let mut env = PursuitEnv::new(ScenarioConfig::paper(4, 2));
+    let mut env = PursuitEnv::new(ScenarioConfig::paper(4, 2)).unwrap();
     env.reset(3);
     let before = env.pursuers().to_vec();
     let err = env.step(&[COAST, [0.0, f32::NAN], COAST, COAST]).unwrap_err();
@@ -290,7 +291,7 @@ fn non_finite_and_misshapen_actions_are_refused_by_name() {
 
 #[test]
 fn api_dimensions_and_ids() {
-    let env = PursuitEnv::new(ScenarioConfig::paper(4, 2));
+    let env = PursuitEnv::new(ScenarioConfig::paper(4, 2)).unwrap();
     assert_eq!(env.agents(), vec!["p0", "p1", "p2", "p3"]);
     assert_eq!(
         env.observation_dim(),
@@ -299,7 +300,7 @@ fn api_dimensions_and_ids() {
     );
     assert_eq!(env.action_dim(), 2);
     assert_eq!(env.action_bounds(), (-1.0, 1.0));
-    assert_eq!(PursuitEnv::new(scenario(4, 2)).observation_dim(), 25);
+    assert_eq!(PursuitEnv::new(scenario(4, 2)).unwrap().observation_dim(), 25);
     use pursuit_sim::observation::global_state_dim;
     assert_eq!(global_state_dim(ObservationEncoding::Paper, 4, 2), 100);
     assert_eq!(global_state_dim(ObservationEncoding::Egocentric, 4, 2), 152);
