@@ -56,9 +56,10 @@ enum Command {
         /// `maddpg`, `m3ddpg` or `pso-m3ddpg`.
         #[arg(long)]
         algo: Option<String>,
-        /// Run seed: networks, exploration and episodes all derive from it.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
+        /// Run seed: networks, exploration and episodes all derive from it (default 0). With
+        /// --resume it must match the run's own, if given.
+        #[arg(long)]
+        seed: Option<u64>,
         /// Total training episodes (default: the preset's train.episodes).
         #[arg(long)]
         episodes: Option<u64>,
@@ -68,6 +69,10 @@ enum Command {
         /// Continue the run in this folder from its last checkpoint.
         #[arg(long)]
         resume: Option<PathBuf>,
+        /// With --resume: start a folder that has no checkpoint yet (a run killed before its
+        /// first) again from episode 0, with its own config, algorithm and seed.
+        #[arg(long, requires = "resume")]
+        restart: bool,
         /// Override one preset value, e.g. `--set train.actor_lr=0.001 --set pursuers.count=6`
         /// (repeatable; validated like the file; recorded in the run's config.toml).
         #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
@@ -222,9 +227,35 @@ fn configure_threads() {
     std::env::set_var("RAYON_NUM_THREADS", "1");
 }
 
-fn main() -> Result<()> {
+/// Errors are printed as one line, `error: what: why: cause`, and exit with status 1; no
+/// backtrace whatever RUST_BACKTRACE says (a user's bad input is not a bug report).
+fn main() {
+    if let Err(e) = run(Cli::parse()) {
+        eprintln!("error: {}", one_line(&e));
+        std::process::exit(1);
+    }
+}
+
+/// The error and its causes as `what: why: cause`, each cause once: errors that already
+/// print their source's text are not repeated.
+fn one_line(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
+}
+
+fn run(cli: Cli) -> Result<()> {
     configure_threads();
-    match Cli::parse().command {
+    match cli.command {
         Command::Rollout {
             config,
             policy,
@@ -239,14 +270,20 @@ fn main() -> Result<()> {
             episodes,
             out,
             resume,
+            restart,
             set,
         } => {
             let request = match (config, resume) {
-                (_, Some(dir)) => train::TrainRequest::Resume(dir),
+                (_, Some(dir)) => train::TrainRequest::Resume {
+                    dir,
+                    restart,
+                    algo,
+                    seed,
+                },
                 (Some(config), None) => train::TrainRequest::Fresh {
                     config,
                     algo: algo.expect("clap requires --algo with --config"),
-                    seed,
+                    seed: seed.unwrap_or(0),
                     out: out.expect("clap requires --out with --config"),
                     overrides: set,
                 },

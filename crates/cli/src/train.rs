@@ -31,7 +31,16 @@ pub enum TrainRequest {
         overrides: Vec<String>,
     },
     /// Continue the run in this folder.
-    Resume(PathBuf),
+    Resume {
+        /// Run folder.
+        dir: PathBuf,
+        /// Start a folder without a checkpoint again from episode 0.
+        restart: bool,
+        /// `--algo`, which must match the run's own.
+        algo: Option<String>,
+        /// `--seed`, which must match the run's own.
+        seed: Option<u64>,
+    },
 }
 
 /// The line printed at the end.
@@ -62,10 +71,52 @@ pub fn run(request: TrainRequest, episodes: Option<u64>) -> Result<()> {
             };
             (Trainer::new(run, algorithm, seed, &out)?, out)
         }
-        TrainRequest::Resume(dir) => (
-            Trainer::resume(&dir).with_context(|| format!("cannot resume the run in {}", dir.display()))?,
+        TrainRequest::Resume {
             dir,
-        ),
+            restart,
+            algo,
+            seed,
+        } => {
+            let context = || format!("cannot resume the run in {}", dir.display());
+            let identity = pursuit_learn::trainer::read_identity(&dir).ok().or_else(|| {
+                pursuit_learn::checkpoint::load(&dir).ok().map(|(_, meta, _)| {
+                    pursuit_learn::trainer::RunIdentity {
+                        algorithm: meta.algorithm,
+                        seed: meta.seed,
+                    }
+                })
+            });
+            if let Some(identity) = &identity {
+                if let Some(algo) = algo.filter(|a| *a != identity.algorithm) {
+                    bail!(
+                        "--algo {algo} conflicts with the run in {}, which trains {}; drop --algo to resume it",
+                        dir.display(),
+                        identity.algorithm
+                    );
+                }
+                if let Some(seed) = seed.filter(|s| *s != identity.seed) {
+                    bail!(
+                        "--seed {seed} conflicts with the run in {}, which has seed {}; drop --seed to resume it",
+                        dir.display(),
+                        identity.seed
+                    );
+                }
+            }
+            let has_checkpoint = pursuit_learn::checkpoint::load(&dir).is_ok();
+            let trainer = match (restart, has_checkpoint) {
+                (true, _) => Trainer::restart(&dir)
+                    .with_context(|| format!("cannot restart the run in {}", dir.display()))?,
+                (false, true) => Trainer::resume(&dir).with_context(context)?,
+                (false, false) if dir.join("config.toml").exists() => bail!(
+                    "the run in {} has no checkpoint yet (it stopped before its first); \
+                     `pursuit train --resume {} --restart` starts it again from episode 0",
+                    dir.display(),
+                    dir.display()
+                ),
+                (false, false) => Trainer::resume(&dir).with_context(context)?,
+            };
+            (trainer, dir)
+        }
     };
     let target = episodes.unwrap_or(trainer.config().train.episodes);
     if target == 0 {

@@ -124,9 +124,13 @@ fn report_on_a_damaged_run_says_what_is_missing() {
         "--out",
         run.to_str().unwrap(),
     ]));
+    // A damaged row in the middle (a torn last line, what a kill leaves, is read past).
     let log = run.join("episodes.jsonl");
     let text = std::fs::read_to_string(&log).unwrap();
-    std::fs::write(&log, &text[..text.len() - 20]).unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    lines[4] = &lines[4][..lines[4].len() - 20];
+    lines.push(r#"{"episode":5,"env_st"#);
+    std::fs::write(&log, lines.join("\n")).unwrap();
     let html = dir.path().join("report.html");
     common::ok(&pursuit(&[
         "report",
@@ -143,7 +147,7 @@ fn report_on_a_damaged_run_says_what_is_missing() {
     assert!(page.contains("<h2>Missing</h2>"));
     assert!(
         page.contains("episodes.jsonl") && page.contains("line 5"),
-        "the truncated line is named"
+        "the damaged line is named"
     );
     assert!(page.contains("/no/such/run"), "the missing run is named");
 }

@@ -247,8 +247,10 @@ fn dir_of(run: &Path, suffix: &str) -> PathBuf {
 
 /// Writes `tensors` and `meta` as the run's checkpoint, replacing the previous one only
 /// once the new one is complete. The best checkpoint (`checkpoint/best/`) moves into the new
-/// folder before the swap.
-pub fn save(run: &Path, tensors: &TensorMap, meta: &CheckpointMeta) -> Result<()> {
+/// folder before the swap. The previous checkpoint moves to
+/// `checkpoint.history/episode-N/`, where the newest `keep - 1` are kept. Files and the
+/// folders they are renamed in are synced, so the swap survives a crash.
+pub fn save(run: &Path, tensors: &TensorMap, meta: &CheckpointMeta, keep: u64) -> Result<()> {
     let (current, partial, old) = (dir_of(run, ""), dir_of(run, ".partial"), dir_of(run, ".old"));
     // A kill between the two renames below can leave the best inside the partial folder.
     if partial.join(BEST).exists() && current.exists() && !current.join(BEST).exists() {
@@ -259,16 +261,65 @@ pub fn save(run: &Path, tensors: &TensorMap, meta: &CheckpointMeta) -> Result<()
         rename(&current.join(BEST), &partial.join(BEST))?;
     }
     if old.exists() {
-        std::fs::remove_dir_all(&old).map_err(|e| LearnError::io(&old, e))?;
+        retire(run, &old, keep)?;
     }
     if current.exists() {
         rename(&current, &old)?;
     }
     rename(&partial, &current)?;
+    sync_dir(run)?;
     if old.exists() {
-        std::fs::remove_dir_all(&old).map_err(|e| LearnError::io(&old, e))?;
+        retire(run, &old, keep)?;
     }
     Ok(())
+}
+
+/// The folder of older checkpoints.
+pub const HISTORY: &str = "checkpoint.history";
+
+/// Moves the replaced checkpoint `old` into the history (or deletes it when none is kept)
+/// and prunes the history to its newest `keep - 1` folders.
+fn retire(run: &Path, old: &Path, keep: u64) -> Result<()> {
+    let history = run.join(HISTORY);
+    let episode = std::fs::read_to_string(old.join("meta.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<CheckpointMeta>(&t).ok())
+        .map(|m| m.episode);
+    match episode {
+        Some(episode) if keep > 1 => {
+            std::fs::create_dir_all(&history).map_err(|e| LearnError::io(&history, e))?;
+            let target = history.join(format!("episode-{episode:09}"));
+            if target.exists() {
+                std::fs::remove_dir_all(&target).map_err(|e| LearnError::io(&target, e))?;
+            }
+            rename(old, &target)?;
+            sync_dir(&history)?;
+        }
+        _ => std::fs::remove_dir_all(old).map_err(|e| LearnError::io(old, e))?,
+    }
+    if history.exists() {
+        let mut kept: Vec<PathBuf> = std::fs::read_dir(&history)
+            .map_err(|e| LearnError::io(&history, e))?
+            .filter_map(|entry| entry.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.file_name()
+                    .is_some_and(|n| n.to_string_lossy().starts_with("episode-"))
+            })
+            .collect();
+        kept.sort();
+        let excess = kept.len().saturating_sub(keep.saturating_sub(1) as usize);
+        for dir in &kept[..excess] {
+            std::fs::remove_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Syncs a folder, so that the renames inside it are on disk.
+fn sync_dir(dir: &Path) -> Result<()> {
+    std::fs::File::open(dir)
+        .and_then(|d| d.sync_all())
+        .map_err(|e| LearnError::io(dir, e))
 }
 
 /// The best checkpoint's folder name inside `checkpoint/`.
@@ -284,7 +335,8 @@ pub fn save_best(run: &Path, tensors: &TensorMap, meta: &CheckpointMeta) -> Resu
     if best.exists() {
         std::fs::remove_dir_all(&best).map_err(|e| LearnError::io(&best, e))?;
     }
-    rename(&partial, &best)
+    rename(&partial, &best)?;
+    sync_dir(&current)
 }
 
 fn rename(from: &Path, to: &Path) -> Result<()> {
@@ -297,7 +349,9 @@ fn write_folder(dir: &Path, tensors: &TensorMap, meta: &CheckpointMeta) -> Resul
     }
     std::fs::create_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
     let networks = dir.join("networks.safetensors");
-    candle_core::safetensors::save(tensors, &networks)?;
+    candle_core::safetensors::save(tensors, &networks).map_err(|e| {
+        LearnError::checkpoint(&networks, format!("cannot write the networks (disk full?): {e}"))
+    })?;
     let meta_path = dir.join("meta.json");
     let text = serde_json::to_string_pretty(meta).expect("meta serialises");
     std::fs::write(&meta_path, text).map_err(|e| LearnError::io(&meta_path, e))?;

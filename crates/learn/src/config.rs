@@ -96,6 +96,9 @@ pub struct TrainConfig {
     pub maal_alpha_opponent: f64,
     /// Write a checkpoint every this many episodes (0: only at the end).
     pub checkpoint_every: u64,
+    /// Checkpoints kept: `checkpoint/` and the K - 1 before it, in
+    /// `checkpoint.history/episode-N/`, for rolling a diverged run back.
+    pub checkpoint_keep: u64,
     /// One actor and one critic shared by all pursuers (they are identical), else one each.
     pub share_networks: bool,
     /// The critic's state input: `global` (all observations) or `own`.
@@ -143,6 +146,7 @@ impl Default for TrainConfig {
             maal_alpha_teammate: 0.01,
             maal_alpha_opponent: 0.1,
             checkpoint_every: 500,
+            checkpoint_keep: 3,
             share_networks: true,
             critic_input: CriticInput::Own,
             twin_critic: true,
@@ -190,6 +194,7 @@ impl TrainConfig {
         positive_int("train.buffer_capacity", self.buffer_capacity as u64)?;
         positive_int("train.envs", self.envs as u64)?;
         positive_int("train.update_every", self.update_every)?;
+        positive_int("train.checkpoint_keep", self.checkpoint_keep)?;
         positive_int("train.gradient_steps", self.gradient_steps)?;
         positive_int("train.policy_delay", self.policy_delay)?;
         positive_int("train.n_step", self.n_step as u64)?;

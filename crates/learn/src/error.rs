@@ -76,6 +76,8 @@ impl fmt::Display for LearnError {
             LearnError::Checkpoint { path, reason } => {
                 write!(f, "cannot use checkpoint {}: {reason}", path.display())
             }
+            // The cause is in the message too (callers that print only the message lose
+            // nothing) and is the `source()` for callers that walk the chain.
             LearnError::Io { path, source } => write!(f, "{}: {source}", path.display()),
             LearnError::Tensor(e) => write!(f, "tensor error: {e}"),
             LearnError::Sim(e) => write!(f, "{e}"),
@@ -85,7 +87,16 @@ impl fmt::Display for LearnError {
     }
 }
 
-impl std::error::Error for LearnError {}
+impl std::error::Error for LearnError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            LearnError::Io { source, .. } => Some(source),
+            LearnError::Tensor(e) => Some(e),
+            // Sim and Scenario display their inner error itself (they are transparent).
+            _ => None,
+        }
+    }
+}
 
 impl From<candle_core::Error> for LearnError {
     fn from(e: candle_core::Error) -> Self {

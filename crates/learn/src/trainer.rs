@@ -94,6 +94,26 @@ pub struct Trainer {
     batch: Batch,
 }
 
+/// `run.json`: what a run folder was created with beside its config, so that a folder with
+/// no checkpoint yet can be restarted exactly.
+pub const RUN_IDENTITY: &str = "run.json";
+
+/// The algorithm and seed a run was created with.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct RunIdentity {
+    /// `maddpg`, `m3ddpg` or `pso-m3ddpg`.
+    pub algorithm: String,
+    /// The run seed.
+    pub seed: u64,
+}
+
+/// Reads `dir/run.json`.
+pub fn read_identity(dir: &Path) -> Result<RunIdentity> {
+    let path = dir.join(RUN_IDENTITY);
+    let text = std::fs::read_to_string(&path).map_err(|e| LearnError::io(&path, e))?;
+    serde_json::from_str(&text).map_err(|e| LearnError::checkpoint(&path, format!("unreadable: {e}")))
+}
+
 impl Trainer {
     /// Starts a fresh run in `dir` (created; an existing run there is refused).
     pub fn new(run: RunConfig, algorithm: Algorithm, seed: u64, dir: &Path) -> Result<Self> {
@@ -106,6 +126,16 @@ impl Trainer {
         std::fs::create_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
         let config_path = dir.join("config.toml");
         std::fs::write(&config_path, run.to_toml_string()).map_err(|e| LearnError::io(&config_path, e))?;
+        let identity = RunIdentity {
+            algorithm: algorithm.name().to_string(),
+            seed,
+        };
+        let identity_path = dir.join(RUN_IDENTITY);
+        std::fs::write(
+            &identity_path,
+            serde_json::to_string(&identity).expect("identity serialises"),
+        )
+        .map_err(|e| LearnError::io(&identity_path, e))?;
         let log = EpisodeLog::create(dir)?;
         let eval_log = EvalLog::create(dir)?;
         // Seeding: one stream for the networks (learner, then swarm), one for noise, PSO
@@ -142,6 +172,46 @@ impl Trainer {
             (0, 0, 0.0, None),
             (log, eval_log),
         )
+    }
+
+    /// Starts the run in `dir` again from episode 0 with the config, algorithm and seed it
+    /// was created with: for a folder a kill left without any checkpoint. A folder that has a
+    /// checkpoint is refused (resume it instead); its logs are discarded.
+    pub fn restart(dir: &Path) -> Result<Self> {
+        if checkpoint::load(dir).is_ok() {
+            return Err(LearnError::checkpoint(
+                dir,
+                "it has a checkpoint; resume it with --resume alone (a restart would discard it)",
+            ));
+        }
+        let config_path = dir.join("config.toml");
+        let text = std::fs::read_to_string(&config_path).map_err(|e| LearnError::io(&config_path, e))?;
+        let run = RunConfig::from_toml_str(&text)?;
+        let identity = read_identity(dir)?;
+        let algorithm = Algorithm::parse(&identity.algorithm).ok_or_else(|| {
+            LearnError::checkpoint(
+                dir,
+                format!("unknown algorithm `{}` in {RUN_IDENTITY}", identity.algorithm),
+            )
+        })?;
+        for name in [
+            "episodes.jsonl",
+            "episodes.csv",
+            "evals.jsonl",
+            "generations.jsonl",
+        ] {
+            let path = dir.join(name);
+            if path.exists() {
+                std::fs::remove_file(&path).map_err(|e| LearnError::io(&path, e))?;
+            }
+        }
+        for leftover in ["checkpoint", "checkpoint.partial", "checkpoint.old"] {
+            let path = dir.join(leftover);
+            if path.exists() {
+                std::fs::remove_dir_all(&path).map_err(|e| LearnError::io(&path, e))?;
+            }
+        }
+        Self::new(run, algorithm, identity.seed, dir)
     }
 
     /// Continues the run in `dir` from its last checkpoint: networks, optimisers, random
@@ -520,8 +590,14 @@ impl Trainer {
 
     fn save_checkpoint(&mut self, start: Instant) -> Result<()> {
         self.checkpointed_at = self.episodes_done;
+        // The rows up to this checkpoint reach the disk before it does.
+        self.log.sync()?;
+        self.eval_log.sync()?;
+        if let Some(swarm) = &self.swarm {
+            swarm.log.sync()?;
+        }
         let (tensors, meta) = self.checkpoint_contents(start.elapsed().as_secs_f64())?;
-        checkpoint::save(&self.dir, &tensors, &meta)
+        checkpoint::save(&self.dir, &tensors, &meta, self.run.train.checkpoint_keep)
     }
 
     /// Every tensor and the metadata of a checkpoint of the current state.

@@ -128,11 +128,17 @@ fn curves_of_a_hand_written_log_have_labels_and_every_figure() {
 }
 
 #[test]
-fn truncated_log_line_is_a_clear_error() {
+fn a_torn_last_line_is_read_past_and_a_damaged_one_is_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();
     write_run(dir.path(), 10, true);
+    // What a kill mid-write leaves: the ten whole rows are read.
+    assert_eq!(RunLog::read(dir.path()).unwrap().rows.len(), 10);
+    let log = dir.path().join("episodes.jsonl");
+    let text = std::fs::read_to_string(&log).unwrap();
+    let damaged = text.replacen("\"episode\":3,", "\"episode\":", 1);
+    std::fs::write(&log, damaged).unwrap();
     let err = RunLog::read(dir.path()).unwrap_err().to_string();
-    assert!(err.contains("episodes.jsonl") && err.contains("line 11"), "{err}");
+    assert!(err.contains("episodes.jsonl") && err.contains("line 4"), "{err}");
     std::fs::remove_file(dir.path().join("config.toml")).unwrap();
     let err = RunLog::read(dir.path()).unwrap_err().to_string();
     assert!(err.contains("config.toml"), "{err}");
