@@ -33,6 +33,7 @@ pub fn evaluate(
     let mut output = trajectories.map(AtomicFile::create).transpose()?;
     let mut writer = output.as_mut().map(|o| TrajectoryWriter::new(o.writer()));
     for k in 0..episodes {
+        crate::interrupt::check("evaluation")?;
         summaries.push(run_episode(
             &mut env,
             policy,

@@ -5,6 +5,7 @@ mod baseline;
 mod bench;
 mod eval;
 mod figures;
+mod interrupt;
 mod output_file;
 mod report;
 mod reproduce;
@@ -255,6 +256,14 @@ fn one_line(e: &anyhow::Error) -> String {
 
 fn run(cli: Cli) -> Result<()> {
     configure_threads();
+    // The commands that poll for Ctrl-C between episodes take it over; the others keep the
+    // default (the process ends at once, and their outputs are written atomically).
+    if matches!(
+        cli.command,
+        Command::Train { .. } | Command::Reproduce { .. } | Command::Eval { .. } | Command::Report { .. }
+    ) {
+        interrupt::flag()?;
+    }
     match cli.command {
         Command::Rollout {
             config,

@@ -11,8 +11,6 @@ use pursuit_sim::StrategyChoice;
 use pursuit_viz::render::{read_trajectories, render_episode};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 /// The presets `reproduce` knows, embedded so that it runs from any folder.
 fn preset_text(name: &str) -> Result<&'static str> {
@@ -50,12 +48,12 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
         .flat_map(|&a| (1..=seeds).map(move |s| (a, s)))
         .map(|(a, s)| (a, s, out.join("runs").join(format!("{}-s{s}", a.name()))))
         .collect();
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
-            .context("cannot install the Ctrl-C handler")?;
+    // An earlier `reproduce` into the same folder is continued, but only if it is the same
+    // experiment: a folder made from another preset, algorithm or seed is refused.
+    for (algorithm, seed, dir) in &jobs {
+        check_same_run(dir, &config, *algorithm, *seed)?;
     }
+    let stop = crate::interrupt::flag()?;
     let bar = ProgressBar::new(rounds * jobs.len() as u64);
     bar.set_style(
         ProgressStyle::with_template(
@@ -66,8 +64,11 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
     bar.set_message(format!("{} runs", jobs.len()));
     jobs.par_iter()
         .map(|(algorithm, seed, dir)| -> Result<()> {
-            let mut trainer = if dir.join("checkpoint").exists() {
+            let mut trainer = if pursuit_learn::checkpoint::load(dir).is_ok() {
                 Trainer::resume(dir)?
+            } else if dir.join("config.toml").exists() {
+                // Stopped before its first checkpoint: nothing to continue from.
+                Trainer::restart(dir)?
             } else {
                 Trainer::new(config.clone(), *algorithm, *seed, dir)?
             };
@@ -77,7 +78,7 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
         })
         .collect::<Result<Vec<()>>>()?;
     bar.finish_and_clear();
-    if stop.load(Ordering::Relaxed) {
+    if crate::interrupt::requested() {
         bail!(
             "stopped; run the same command again to continue from the checkpoints in {}",
             out.display()
@@ -105,6 +106,7 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
         let episodes = read_trajectories(&file)?;
         let picture_dir = traj_dir.join(strategy.name());
         for ep in &episodes {
+            crate::interrupt::check("rendering")?;
             render_episode(ep, &picture_dir)?;
         }
     }
@@ -113,5 +115,69 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
          made by `pursuit reproduce --preset {preset} --seeds {seeds} --rounds {rounds} --episodes {episodes}`"
     );
     let dirs: Vec<PathBuf> = jobs.into_iter().map(|j| j.2).collect();
-    report::run(&dirs, &out.join("report.html"), episodes, 0, &note)
+    report::run(&dirs, &out.join("report.html"), episodes, 0, &note).map_err(|e| {
+        if crate::interrupt::requested() {
+            e.context(format!(
+                "stopped; the runs are trained, run the same command again to evaluate and report into {}",
+                out.display()
+            ))
+        } else {
+            e
+        }
+    })
+}
+
+/// Refuses to continue `dir` when it holds a run of another config, algorithm or seed.
+fn check_same_run(dir: &Path, config: &RunConfig, algorithm: Algorithm, seed: u64) -> Result<()> {
+    let config_path = dir.join("config.toml");
+    if !config_path.exists() {
+        return Ok(());
+    }
+    let text = std::fs::read_to_string(&config_path)
+        .with_context(|| format!("cannot read {}", config_path.display()))?;
+    let theirs: toml::Table = text
+        .parse()
+        .with_context(|| format!("in {}", config_path.display()))?;
+    let ours: toml::Table = config.to_toml_string().parse().expect("a resolved config parses");
+    if let Some(key) = first_difference(&ours, &theirs, "") {
+        bail!(
+            "{} holds a run of another config (`{key}` differs from this preset's); \
+             choose another --out or remove that folder",
+            dir.display()
+        );
+    }
+    if let Ok(identity) = pursuit_learn::trainer::read_identity(dir) {
+        if identity.algorithm != algorithm.name() || identity.seed != seed {
+            bail!(
+                "{} holds a {} run with seed {}, not {} with seed {seed}; choose another --out",
+                dir.display(),
+                identity.algorithm,
+                identity.seed,
+                algorithm.name()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// The first dotted key whose value differs between two tables (or that only one has).
+fn first_difference(a: &toml::Table, b: &toml::Table, prefix: &str) -> Option<String> {
+    let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+    for key in keys {
+        let dotted = if prefix.is_empty() {
+            key.clone()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        match (a.get(key), b.get(key)) {
+            (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => {
+                if let Some(d) = first_difference(x, y, &dotted) {
+                    return Some(d);
+                }
+            }
+            (x, y) if x != y => return Some(dotted),
+            _ => {}
+        }
+    }
+    None
 }

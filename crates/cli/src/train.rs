@@ -9,8 +9,6 @@ use pursuit_learn::{Algorithm, TrainSummary, Trainer};
 use serde::Serialize;
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 /// Episodes averaged in the progress display.
 const RECENT: usize = 100;
@@ -122,12 +120,7 @@ pub fn run(request: TrainRequest, episodes: Option<u64>) -> Result<()> {
     if target == 0 {
         bail!("--episodes must be at least 1, got 0");
     }
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
-            .context("cannot install the Ctrl-C handler")?;
-    }
+    let stop = crate::interrupt::flag()?;
     let bar = ProgressBar::new(target);
     bar.set_style(
         ProgressStyle::with_template("{bar:30} {pos}/{len} episodes [{elapsed_precise}] {msg}")

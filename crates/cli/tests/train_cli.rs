@@ -211,4 +211,73 @@ fn reproduce_trains_every_algorithm_renders_and_reports() {
         out.to_str().unwrap(),
     ]);
     assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown preset `paper-9v9`"));
+    // The same folder with another preset is refused, naming the first differing key, and
+    // nothing in it changes.
+    let before = std::fs::read_to_string(out.join("runs/maddpg-s1/episodes.jsonl")).unwrap();
+    let other = pursuit(&[
+        "reproduce",
+        "--preset",
+        "paper-4v2",
+        "--seeds",
+        "1",
+        "--rounds",
+        "10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!other.status.success());
+    let msg = String::from_utf8_lossy(&other.stderr);
+    assert!(
+        msg.contains("holds a run of another config (`pursuers.count` differs"),
+        "{msg}"
+    );
+    assert_eq!(
+        before,
+        std::fs::read_to_string(out.join("runs/maddpg-s1/episodes.jsonl")).unwrap()
+    );
+}
+
+#[test]
+fn ctrl_c_stops_evaluation_within_two_seconds() {
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pursuit"))
+        .args([
+            "eval",
+            "--config",
+            "configs/paper-4v2.toml",
+            "--policy",
+            "scripted",
+            "--episodes",
+            "100000000",
+        ])
+        .current_dir(common::repo_root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    let sent = Instant::now();
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        assert!(
+            sent.elapsed() < Duration::from_secs(2),
+            "still evaluating 2 s after Ctrl-C"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    assert!(!status.success());
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut stderr).unwrap();
+    assert!(
+        stderr.contains("interrupted by Ctrl-C during evaluation"),
+        "{stderr}"
+    );
 }
