@@ -221,6 +221,9 @@ fn all_cores() -> usize {
 /// small matrices here; parallelism comes one level up (environments, agents, swarm
 /// members). candle reads RAYON_NUM_THREADS on every product, so the global pool is built
 /// first with all cores and the variable then pins candle to one thread.
+/// Most worker threads `bench` starts.
+const MAX_THREADS: usize = 256;
+
 fn configure_threads() {
     let _ = rayon::ThreadPoolBuilder::new()
         .num_threads(all_cores())
@@ -377,7 +380,10 @@ fn run(cli: Cli) -> Result<()> {
             ensure!(steps >= 1, "--steps must be at least 1, got {steps}");
             let threads =
                 threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            ensure!(threads >= 1, "--threads must be at least 1, got {threads}");
+            ensure!(
+                (1..=MAX_THREADS).contains(&threads),
+                "--threads must be in 1..={MAX_THREADS}, got {threads}"
+            );
             let result = bench::env(&config, envs, steps, threads)?;
             println!("{}", serde_json::to_string(&result)?);
             Ok(())
@@ -393,6 +399,10 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             ensure!(updates >= 1, "--updates must be at least 1, got {updates}");
             let threads = threads.unwrap_or_else(all_cores);
+            ensure!(
+                (1..=MAX_THREADS).contains(&threads),
+                "--threads must be in 1..={MAX_THREADS}, got {threads}"
+            );
             ensure!(threads >= 1, "--threads must be at least 1, got {threads}");
             let result = bench::train(&config, &algo, updates, threads)?;
             println!("{}", serde_json::to_string(&result)?);

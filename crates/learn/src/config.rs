@@ -5,6 +5,19 @@
 use crate::error::{LearnError, Result};
 use serde::{Deserialize, Serialize};
 
+/// Most transitions a replay buffer holds.
+pub const MAX_BUFFER_CAPACITY: u64 = 10_000_000;
+/// Largest minibatch.
+pub const MAX_BATCH_SIZE: u64 = 65_536;
+/// Most hidden layers.
+pub const MAX_HIDDEN_LAYERS: usize = 8;
+/// Most units in one hidden layer.
+pub const MAX_HIDDEN_WIDTH: usize = 4096;
+/// Most environments stepped together while collecting.
+pub const MAX_ENVS: u64 = 4096;
+/// Most training episodes in one run.
+pub const MAX_EPISODES: u64 = 100_000_000;
+
 /// Which learner to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Algorithm {
@@ -215,6 +228,46 @@ impl TrainConfig {
                 "needs at least one hidden layer, each of positive width",
             ));
         }
+        // Limits that keep a run's memory within a few GB (docs/training.md).
+        let at_most = |key: &str, v: u64, limit: u64| {
+            if v > limit {
+                Err(LearnError::config(
+                    key,
+                    v,
+                    &format!("must be at most {limit} (the documented limit)"),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        if self.hidden.len() > MAX_HIDDEN_LAYERS || self.hidden.iter().any(|&w| w > MAX_HIDDEN_WIDTH) {
+            return Err(LearnError::config(
+                "train.hidden",
+                format!("{:?}", self.hidden),
+                &format!("at most {MAX_HIDDEN_LAYERS} hidden layers of at most {MAX_HIDDEN_WIDTH} units (the documented limit)"),
+            ));
+        }
+        at_most(
+            "train.buffer_capacity",
+            self.buffer_capacity as u64,
+            MAX_BUFFER_CAPACITY,
+        )?;
+        at_most("train.batch_size", self.batch_size as u64, MAX_BATCH_SIZE)?;
+        if self.batch_size > self.buffer_capacity {
+            return Err(LearnError::config(
+                "train.batch_size",
+                self.batch_size,
+                &format!(
+                    "must not exceed train.buffer_capacity = {} (no batch could ever be drawn)",
+                    self.buffer_capacity
+                ),
+            ));
+        }
+        at_most("train.envs", self.envs as u64, MAX_ENVS)?;
+        at_most("train.episodes", self.episodes, MAX_EPISODES)?;
+        at_most("train.gradient_steps", self.gradient_steps, 1000)?;
+        at_most("train.checkpoint_keep", self.checkpoint_keep, 1000)?;
+        at_most("train.eval_episodes", self.eval_episodes, 1_000_000)?;
         let in_range = |key: &str, v: f64, lo: f64, hi: f64, lo_open: bool| {
             let ok = v.is_finite() && v <= hi && if lo_open { v > lo } else { v >= lo };
             if ok {

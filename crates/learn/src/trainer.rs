@@ -94,6 +94,42 @@ pub struct Trainer {
     batch: Batch,
 }
 
+/// Most memory the replay buffer may take (it is allocated whole at the start).
+pub const MAX_BUFFER_BYTES: u64 = 4 << 30;
+
+/// Refuses a replay buffer above `MAX_BUFFER_BYTES`, before anything is written.
+fn check_buffer_memory(run: &RunConfig, layout: &TransitionLayout) -> Result<()> {
+    let bytes = run.train.buffer_capacity as u64 * layout.row_len() as u64 * 4;
+    if bytes > MAX_BUFFER_BYTES {
+        return Err(LearnError::config(
+            "train.buffer_capacity",
+            run.train.buffer_capacity,
+            &format!(
+                "{} transitions of {} floats need {:.1} GiB, above the limit of {} GiB",
+                run.train.buffer_capacity,
+                layout.row_len(),
+                bytes as f64 / (1u64 << 30) as f64,
+                MAX_BUFFER_BYTES >> 30
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The replay row layout of a run: global state, joint action, per-agent rewards.
+fn transition_layout(run: &RunConfig) -> TransitionLayout {
+    let n = run.scenario.n_pursuers();
+    let obs_dim = pursuit_sim::observation::observation_dim(
+        run.scenario.observation.encoding,
+        run.scenario.n_evaders(),
+    );
+    TransitionLayout {
+        state: n * obs_dim,
+        action: n * ACTION_DIM,
+        agents: n,
+    }
+}
+
 /// `run.json`: what a run folder was created with beside its config, so that a folder with
 /// no checkpoint yet can be restarted exactly.
 pub const RUN_IDENTITY: &str = "run.json";
@@ -117,6 +153,7 @@ pub fn read_identity(dir: &Path) -> Result<RunIdentity> {
 impl Trainer {
     /// Starts a fresh run in `dir` (created; an existing run there is refused).
     pub fn new(run: RunConfig, algorithm: Algorithm, seed: u64, dir: &Path) -> Result<Self> {
+        check_buffer_memory(&run, &transition_layout(&run))?;
         if dir.join("checkpoint").exists() || dir.join("episodes.jsonl").exists() {
             return Err(LearnError::checkpoint(
                 dir,
@@ -292,6 +329,7 @@ impl Trainer {
             action: n * ACTION_DIM,
             agents: n,
         };
+        check_buffer_memory(&run, &layout)?;
         let envs = run.train.envs;
         let vec_env = VecEnv::new(&run.scenario, envs, derive_seed(seed, 2 + episodes_done))?;
         let train = &run.train;

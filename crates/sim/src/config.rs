@@ -612,11 +612,22 @@ fn validate_side(name: &str, side: &SideConfig, field: &FieldConfig) -> Result<(
     Ok(())
 }
 
+/// A value as an error message shows it: scientific notation when very large or very small,
+/// so that `1e300` is not printed as 301 digits.
+fn show(value: f64) -> String {
+    let magnitude = value.abs();
+    if value.is_finite() && value != 0.0 && !(1e-6..1e15).contains(&magnitude) {
+        format!("{value:e}")
+    } else {
+        value.to_string()
+    }
+}
+
 fn finite(key: &str, value: f64) -> Result<(), ConfigError> {
     if value.is_finite() {
         Ok(())
     } else {
-        Err(ConfigError::invalid(key, value, "must be a finite number"))
+        Err(ConfigError::invalid(key, show(value), "must be a finite number"))
     }
 }
 
@@ -627,8 +638,11 @@ fn at_most(key: &str, value: f64, limit: f64) -> Result<(), ConfigError> {
     } else {
         Err(ConfigError::invalid(
             key,
-            value,
-            &format!("must be at most {limit} in magnitude (the documented limit)"),
+            show(value),
+            &format!(
+                "must be at most {} in magnitude (the documented limit)",
+                show(limit)
+            ),
         ))
     }
 }
@@ -638,7 +652,7 @@ fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
     if value > 0.0 {
         Ok(())
     } else {
-        Err(ConfigError::invalid(key, value, "must be positive"))
+        Err(ConfigError::invalid(key, show(value), "must be positive"))
     }
 }
 
@@ -647,7 +661,7 @@ fn non_negative(key: &str, value: f64) -> Result<(), ConfigError> {
     if value >= 0.0 {
         Ok(())
     } else {
-        Err(ConfigError::invalid(key, value, "must not be negative"))
+        Err(ConfigError::invalid(key, show(value), "must not be negative"))
     }
 }
 
