@@ -146,7 +146,7 @@ fn check_same_run(dir: &Path, config: &RunConfig, algorithm: Algorithm, seed: u6
             dir.display()
         );
     }
-    if let Ok(identity) = pursuit_learn::trainer::read_identity(dir) {
+    if let Ok(identity) = pursuit_learn::identity::RunIdentity::read(dir) {
         if identity.algorithm != algorithm.name() || identity.seed != seed {
             bail!(
                 "{} holds a {} run with seed {}, not {} with seed {seed}; choose another --out",

@@ -4,6 +4,7 @@
 use crate::scenario_file;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use pursuit_learn::identity::RunIdentity;
 use pursuit_learn::logging::EpisodeRow;
 use pursuit_learn::{Algorithm, TrainSummary, Trainer};
 use serde::Serialize;
@@ -76,13 +77,14 @@ pub fn run(request: TrainRequest, episodes: Option<u64>) -> Result<()> {
             seed,
         } => {
             let context = || format!("cannot resume the run in {}", dir.display());
-            let identity = pursuit_learn::trainer::read_identity(&dir).ok().or_else(|| {
-                pursuit_learn::checkpoint::load(&dir).ok().map(|(_, meta, _)| {
-                    pursuit_learn::trainer::RunIdentity {
+            let identity = RunIdentity::read(&dir).ok().or_else(|| {
+                // Runs made before run.json existed: the checkpoint knows.
+                pursuit_learn::checkpoint::load(&dir)
+                    .ok()
+                    .map(|(_, meta, _)| RunIdentity {
                         algorithm: meta.algorithm,
                         seed: meta.seed,
-                    }
-                })
+                    })
             });
             if let Some(identity) = &identity {
                 if let Some(algo) = algo.filter(|a| *a != identity.algorithm) {

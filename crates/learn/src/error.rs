@@ -40,6 +40,8 @@ pub enum LearnError {
     Scenario(pursuit_sim::ConfigError),
     /// An episode could not be played to its end (a refused action, for example NaN).
     Episode(String),
+    /// A run folder's config or log (`pursuit-runs`).
+    Run(pursuit_runs::RunError),
 }
 
 impl LearnError {
@@ -83,6 +85,7 @@ impl fmt::Display for LearnError {
             LearnError::Sim(e) => write!(f, "{e}"),
             LearnError::Scenario(e) => write!(f, "{e}"),
             LearnError::Episode(e) => write!(f, "episode stopped: {e}"),
+            LearnError::Run(e) => write!(f, "{e}"),
         }
     }
 }
@@ -92,7 +95,8 @@ impl std::error::Error for LearnError {
         match self {
             LearnError::Io { source, .. } => Some(source),
             LearnError::Tensor(e) => Some(e),
-            // Sim and Scenario display their inner error itself (they are transparent).
+            // Run, Sim and Scenario display their inner error itself (they are transparent).
+            LearnError::Run(e) => e.source(),
             _ => None,
         }
     }
@@ -107,6 +111,12 @@ impl From<candle_core::Error> for LearnError {
 impl From<pursuit_sim::SimError> for LearnError {
     fn from(e: pursuit_sim::SimError) -> Self {
         LearnError::Sim(e)
+    }
+}
+
+impl From<pursuit_runs::RunError> for LearnError {
+    fn from(e: pursuit_runs::RunError) -> Self {
+        LearnError::Run(e)
     }
 }
 

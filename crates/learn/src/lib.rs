@@ -8,9 +8,7 @@
 pub mod adam;
 pub mod bench;
 pub mod checkpoint;
-pub mod config;
 pub mod error;
-pub mod logging;
 pub mod m3ddpg;
 pub mod maddpg;
 pub mod network;
@@ -18,12 +16,14 @@ pub mod nstep;
 pub mod policy;
 pub mod pso_m3ddpg;
 pub mod replay;
-pub mod run_config;
 pub mod trainer;
 
+// The run folder's formats live in `pursuit-runs` (no ML dependency, shared with the figures);
+// re-exported here under their old paths.
 pub use config::{Algorithm, PsoConfig, TrainConfig};
 pub use error::{LearnError, Result};
 pub use m3ddpg::{M3ddpg, UpdateStats};
 pub use policy::ActorPolicy;
+pub use pursuit_runs::{config, identity, logging, run_config};
 pub use run_config::RunConfig;
 pub use trainer::{TrainSummary, Trainer};

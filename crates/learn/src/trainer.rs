@@ -19,6 +19,7 @@ use crate::nstep::NStepAccumulator;
 use crate::pso_m3ddpg::{self as pso, FlownEpisode, Swarm, SwarmRun};
 use crate::replay::{Batch, ReplayBuffer, TransitionLayout};
 use crate::run_config::RunConfig;
+use pursuit_runs::identity::{RunIdentity, RUN_IDENTITY};
 use pursuit_sim::{derive_seed, VecEnv};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -130,26 +131,6 @@ fn transition_layout(run: &RunConfig) -> TransitionLayout {
     }
 }
 
-/// `run.json`: what a run folder was created with beside its config, so that a folder with
-/// no checkpoint yet can be restarted exactly.
-pub const RUN_IDENTITY: &str = "run.json";
-
-/// The algorithm and seed a run was created with.
-#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-pub struct RunIdentity {
-    /// `maddpg`, `m3ddpg` or `pso-m3ddpg`.
-    pub algorithm: String,
-    /// The run seed.
-    pub seed: u64,
-}
-
-/// Reads `dir/run.json`.
-pub fn read_identity(dir: &Path) -> Result<RunIdentity> {
-    let path = dir.join(RUN_IDENTITY);
-    let text = std::fs::read_to_string(&path).map_err(|e| LearnError::io(&path, e))?;
-    serde_json::from_str(&text).map_err(|e| LearnError::checkpoint(&path, format!("unreadable: {e}")))
-}
-
 impl Trainer {
     /// Starts a fresh run in `dir` (created; an existing run there is refused).
     pub fn new(run: RunConfig, algorithm: Algorithm, seed: u64, dir: &Path) -> Result<Self> {
@@ -224,7 +205,7 @@ impl Trainer {
         let config_path = dir.join("config.toml");
         let text = std::fs::read_to_string(&config_path).map_err(|e| LearnError::io(&config_path, e))?;
         let run = RunConfig::from_toml_str(&text)?;
-        let identity = read_identity(dir)?;
+        let identity = RunIdentity::read(dir)?;
         let algorithm = Algorithm::parse(&identity.algorithm).ok_or_else(|| {
             LearnError::checkpoint(
                 dir,
@@ -551,7 +532,8 @@ impl Trainer {
             success_rate,
             mean_return,
             best,
-        })
+        })?;
+        Ok(())
     }
 
     /// Adds `steps` env steps of update credit and takes the update rounds it buys.

@@ -2,8 +2,8 @@
 //! one algorithm combined into a mean with a spread band, against rounds or env steps.
 
 use crate::error::{input, Result};
-use pursuit_learn::logging::{read_rows, EpisodeRow};
-use pursuit_learn::RunConfig;
+use pursuit_runs::logging::{read_rows, EpisodeRow};
+use pursuit_runs::RunConfig;
 use std::path::{Path, PathBuf};
 
 /// One run folder's log and what names it.

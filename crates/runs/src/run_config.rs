@@ -3,7 +3,7 @@
 
 use crate::config::PsoConfig;
 use crate::config::TrainConfig;
-use crate::error::{LearnError, Result};
+use crate::error::{Result, RunError};
 use pursuit_sim::ScenarioConfig;
 
 /// A preset: scenario, training and swarm settings.
@@ -28,7 +28,7 @@ impl RunConfig {
     pub fn from_toml_str_with(text: &str, overrides: &[String]) -> Result<Self> {
         let mut table: toml::Table = text
             .parse()
-            .map_err(|e: toml::de::Error| LearnError::Parse(e.to_string()))?;
+            .map_err(|e: toml::de::Error| RunError::Parse(e.to_string()))?;
         for item in overrides {
             apply_override(&mut table, item)?;
         }
@@ -36,7 +36,7 @@ impl RunConfig {
             match table.remove(name) {
                 None => Ok(toml::Table::new()),
                 Some(toml::Value::Table(t)) => Ok(t),
-                Some(other) => Err(LearnError::config(name, other, "must be a table ([section])")),
+                Some(other) => Err(RunError::config(name, other, "must be a table ([section])")),
             }
         };
         let train = TrainConfig::from_table(take(&mut table, "train")?)?;
@@ -68,7 +68,7 @@ fn apply_override(table: &mut toml::Table, item: &str) -> Result<()> {
             pursuit_sim::ConfigError::Parse(msg) => msg,
             other => other.to_string(),
         };
-        LearnError::Parse(format!("--set `{item}`: {why}"))
+        RunError::Parse(format!("--set `{item}`: {why}"))
     };
     let (key, value) = pursuit_sim::overrides::parse_assignment(item).map_err(bad)?;
     pursuit_sim::overrides::set_key(table, &key, value).map_err(bad)

@@ -2,7 +2,7 @@
 //! them, documented defaults elsewhere, docs/training.md) and the `[pso]` section of
 //! PSO-M3DDPG's swarm (docs/pso.md), validated with errors that name the key and the value.
 
-use crate::error::{LearnError, Result};
+use crate::error::{Result, RunError};
 use serde::{Deserialize, Serialize};
 
 /// Most transitions a replay buffer holds.
@@ -179,7 +179,7 @@ impl TrainConfig {
     pub fn from_table(table: toml::Table) -> Result<Self> {
         let cfg: TrainConfig = toml::Value::Table(table)
             .try_into()
-            .map_err(|e: toml::de::Error| LearnError::Parse(format!("[train]: {e}")))?;
+            .map_err(|e: toml::de::Error| RunError::Parse(format!("[train]: {e}")))?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -197,7 +197,7 @@ impl TrainConfig {
     pub fn validate(&self) -> Result<()> {
         let positive_int = |key: &str, v: u64| {
             if v == 0 {
-                Err(LearnError::config(key, v, "must be at least 1"))
+                Err(RunError::config(key, v, "must be at least 1"))
             } else {
                 Ok(())
             }
@@ -212,7 +212,7 @@ impl TrainConfig {
         positive_int("train.policy_delay", self.policy_delay)?;
         positive_int("train.n_step", self.n_step as u64)?;
         if self.n_step > 100 {
-            return Err(LearnError::config(
+            return Err(RunError::config(
                 "train.n_step",
                 self.n_step,
                 "must be at most 100",
@@ -222,7 +222,7 @@ impl TrainConfig {
             positive_int("train.eval_episodes", self.eval_episodes)?;
         }
         if self.hidden.is_empty() || self.hidden.contains(&0) {
-            return Err(LearnError::config(
+            return Err(RunError::config(
                 "train.hidden",
                 format!("{:?}", self.hidden),
                 "needs at least one hidden layer, each of positive width",
@@ -231,7 +231,7 @@ impl TrainConfig {
         // Limits that keep a run's memory within a few GB (docs/training.md).
         let at_most = |key: &str, v: u64, limit: u64| {
             if v > limit {
-                Err(LearnError::config(
+                Err(RunError::config(
                     key,
                     v,
                     &format!("must be at most {limit} (the documented limit)"),
@@ -241,7 +241,7 @@ impl TrainConfig {
             }
         };
         if self.hidden.len() > MAX_HIDDEN_LAYERS || self.hidden.iter().any(|&w| w > MAX_HIDDEN_WIDTH) {
-            return Err(LearnError::config(
+            return Err(RunError::config(
                 "train.hidden",
                 format!("{:?}", self.hidden),
                 &format!("at most {MAX_HIDDEN_LAYERS} hidden layers of at most {MAX_HIDDEN_WIDTH} units (the documented limit)"),
@@ -254,7 +254,7 @@ impl TrainConfig {
         )?;
         at_most("train.batch_size", self.batch_size as u64, MAX_BATCH_SIZE)?;
         if self.batch_size > self.buffer_capacity {
-            return Err(LearnError::config(
+            return Err(RunError::config(
                 "train.batch_size",
                 self.batch_size,
                 &format!(
@@ -274,7 +274,7 @@ impl TrainConfig {
                 Ok(())
             } else {
                 let open = if lo_open { "(" } else { "[" };
-                Err(LearnError::config(
+                Err(RunError::config(
                     key,
                     v,
                     &format!("must be a finite number in {open}{lo}, {hi}]"),
@@ -367,7 +367,7 @@ impl PsoConfig {
     pub fn from_table(table: toml::Table) -> Result<Self> {
         let cfg: PsoConfig = toml::Value::Table(table)
             .try_into()
-            .map_err(|e: toml::de::Error| LearnError::Parse(format!("[pso]: {e}")))?;
+            .map_err(|e: toml::de::Error| RunError::Parse(format!("[pso]: {e}")))?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -375,7 +375,7 @@ impl PsoConfig {
     /// Checks every value.
     pub fn validate(&self) -> Result<()> {
         if self.population < 2 {
-            return Err(LearnError::config(
+            return Err(RunError::config(
                 "pso.population",
                 self.population,
                 "must be at least 2",
@@ -385,7 +385,7 @@ impl PsoConfig {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
             } else {
-                Err(LearnError::config(
+                Err(RunError::config(
                     key,
                     v,
                     &format!("must be a finite number in [{lo}, {hi}]"),
@@ -399,14 +399,10 @@ impl PsoConfig {
         check("pso.velocity_clamp", self.velocity_clamp, 0.0, 100.0)?;
         check("pso.mutation_std", self.mutation_std, 0.0, 10.0)?;
         if self.fitness_episodes == 0 {
-            return Err(LearnError::config(
-                "pso.fitness_episodes",
-                0,
-                "must be at least 1",
-            ));
+            return Err(RunError::config("pso.fitness_episodes", 0, "must be at least 1"));
         }
         if self.best_max_age == 0 {
-            return Err(LearnError::config("pso.best_max_age", 0, "must be at least 1"));
+            return Err(RunError::config("pso.best_max_age", 0, "must be at least 1"));
         }
         Ok(())
     }

@@ -9,7 +9,7 @@
 //!   any other bad line;
 //! * NaN and infinities are written as the strings `"NaN"`, `"inf"`, `"-inf"` and read back.
 
-use crate::error::{LearnError, Result};
+use crate::error::{Result, RunError};
 use serde::{Deserialize, Serialize};
 use std::fs::{File, OpenOptions};
 use std::io::Write;
@@ -90,7 +90,7 @@ struct AppendFile {
 impl AppendFile {
     /// A new, empty file (an existing one is replaced: a fresh run).
     fn create(path: PathBuf) -> Result<Self> {
-        let file = File::create(&path).map_err(|e| LearnError::io(&path, e))?;
+        let file = File::create(&path).map_err(|e| RunError::io(&path, e))?;
         Ok(AppendFile { file, path })
     }
 
@@ -104,7 +104,7 @@ impl AppendFile {
         let bytes = match std::fs::read(&path) {
             Ok(b) => b,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-            Err(e) => return Err(LearnError::io(&path, e)),
+            Err(e) => return Err(RunError::io(&path, e)),
         };
         let (mut kept_end, mut kept) = (0usize, Vec::new());
         let mut start = 0usize;
@@ -125,15 +125,15 @@ impl AppendFile {
             .create(true)
             .append(true)
             .open(&path)
-            .map_err(|e| LearnError::io(&path, e))?;
+            .map_err(|e| RunError::io(&path, e))?;
         file.set_len(kept_end as u64)
-            .map_err(|e| LearnError::io(&path, e))?;
+            .map_err(|e| RunError::io(&path, e))?;
         Ok((AppendFile { file, path }, kept))
     }
 
     /// Forces the file's contents to disk.
     fn sync(&self) -> Result<()> {
-        self.file.sync_all().map_err(|e| LearnError::io(&self.path, e))
+        self.file.sync_all().map_err(|e| RunError::io(&self.path, e))
     }
 
     /// Appends one line and flushes it to the operating system.
@@ -145,14 +145,14 @@ impl AppendFile {
         self.file
             .write_all(buffer.as_bytes())
             .and_then(|()| self.file.flush())
-            .map_err(|e| LearnError::io(&self.path, e))
+            .map_err(|e| RunError::io(&self.path, e))
     }
 }
 
 /// Parses one kept JSONL line, naming the file and line number when it does not parse.
 fn parse_line<T: serde::de::DeserializeOwned>(path: &Path, number: usize, line: &str) -> Result<T> {
     serde_json::from_str(line).map_err(|e| {
-        LearnError::io(
+        RunError::io(
             path,
             std::io::Error::new(std::io::ErrorKind::InvalidData, format!("line {number}: {e}")),
         )
@@ -286,7 +286,7 @@ pub fn read_rows(path: &Path) -> Result<Vec<EpisodeRow>> {
 /// short: no newline, not parseable); any other malformed line is an error naming the file
 /// and the line number.
 pub fn read_jsonl<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
-    let text = std::fs::read_to_string(path).map_err(|e| LearnError::io(path, e))?;
+    let text = std::fs::read_to_string(path).map_err(|e| RunError::io(path, e))?;
     let torn_tail = !text.is_empty() && !text.ends_with('\n');
     let lines: Vec<&str> = text.lines().collect();
     let mut rows = Vec::new();

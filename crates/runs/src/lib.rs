@@ -1,0 +1,21 @@
+//! `pursuit-runs`: what a run folder holds, typed once for the trainer (`pursuit-learn`),
+//! the figures (`pursuit-viz`) and the binary, with no ML dependency:
+//!
+//! * [`config`]: the `[train]` and `[pso]` settings and the algorithm names;
+//! * [`run_config`]: the resolved preset (`config.toml`), with `--set` overrides;
+//! * [`logging`]: `episodes.jsonl`/`.csv`, `generations.jsonl`, `evals.jsonl`, written so
+//!   that a kill loses nothing before the last checkpoint;
+//! * [`identity`]: `run.json`, the algorithm and seed a run was created with.
+
+#![deny(missing_docs)]
+
+pub mod config;
+pub mod error;
+pub mod identity;
+pub mod logging;
+pub mod run_config;
+
+pub use config::{Algorithm, PsoConfig, TrainConfig};
+pub use error::{Result, RunError};
+pub use identity::RunIdentity;
+pub use run_config::RunConfig;
