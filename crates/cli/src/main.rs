@@ -14,7 +14,7 @@ mod scenario_file;
 mod train;
 
 use anyhow::{ensure, Result};
-use clap::{ArgGroup, Parser, Subcommand};
+use clap::{ArgGroup, Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -28,6 +28,39 @@ struct Cli {
     command: Command,
 }
 
+/// `--algo`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum AlgoArg {
+    Maddpg,
+    M3ddpg,
+    PsoM3ddpg,
+}
+
+/// `--policy`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum PolicyArg {
+    Random,
+    Scripted,
+}
+
+/// `--strategy`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum StrategyArg {
+    Straight,
+    Curve,
+    Intelligent,
+    Mix,
+}
+
+/// The name clap parsed, which the library's own parsers take.
+fn arg_name(value: impl ValueEnum) -> String {
+    value
+        .to_possible_value()
+        .expect("no variant is skipped")
+        .get_name()
+        .to_string()
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Play episodes with a baseline policy and write them as JSON Lines trajectories.
@@ -35,9 +68,9 @@ enum Command {
         /// Scenario TOML file (e.g. configs/paper-4v2.toml).
         #[arg(long)]
         config: PathBuf,
-        /// `random` or `scripted`.
-        #[arg(long, default_value = "scripted")]
-        policy: String,
+        /// Baseline policy.
+        #[arg(long, value_enum, default_value = "scripted")]
+        policy: PolicyArg,
         /// Seed of the whole rollout; episode k uses a seed derived from it.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -54,9 +87,9 @@ enum Command {
         /// Preset TOML file (scenario plus [train]).
         #[arg(long, requires_all = ["algo", "out"], conflicts_with = "resume")]
         config: Option<PathBuf>,
-        /// `maddpg`, `m3ddpg` or `pso-m3ddpg`.
-        #[arg(long)]
-        algo: Option<String>,
+        /// The learner.
+        #[arg(long, value_enum)]
+        algo: Option<AlgoArg>,
         /// Run seed: networks, exploration and episodes all derive from it (default 0). With
         /// --resume it must match the run's own, if given.
         #[arg(long)]
@@ -85,9 +118,9 @@ enum Command {
         /// Scenario TOML file (required with --policy; with --run it replaces the run's own).
         #[arg(long)]
         config: Option<PathBuf>,
-        /// Baseline policy: `random` or `scripted`.
-        #[arg(long, requires = "config")]
-        policy: Option<String>,
+        /// Baseline policy.
+        #[arg(long, value_enum, requires = "config")]
+        policy: Option<PolicyArg>,
         /// A run folder: evaluate its trained actors (no exploration noise).
         #[arg(long)]
         run: Option<PathBuf>,
@@ -98,9 +131,9 @@ enum Command {
         /// default: best when the run has one, else last.
         #[arg(long, requires = "run")]
         checkpoint: Option<String>,
-        /// `straight`, `curve`, `intelligent` or `mix`.
-        #[arg(long, default_value = "mix")]
-        strategy: String,
+        /// Evader strategy.
+        #[arg(long, value_enum, default_value = "mix")]
+        strategy: StrategyArg,
         /// Number of episodes.
         #[arg(long, default_value_t = 200)]
         episodes: u64,
@@ -201,9 +234,9 @@ enum BenchCommand {
         /// Preset TOML file (its [train] gives the batch size and network widths).
         #[arg(long)]
         config: PathBuf,
-        /// `maddpg`, `m3ddpg` or `pso-m3ddpg` (whose learner update is M3DDPG's).
-        #[arg(long, default_value = "m3ddpg")]
-        algo: String,
+        /// The learner (pso-m3ddpg's learner update is M3DDPG's).
+        #[arg(long, value_enum, default_value = "m3ddpg")]
+        algo: AlgoArg,
         /// Timed updates.
         #[arg(long, default_value_t = 200)]
         updates: usize,
@@ -274,7 +307,7 @@ fn run(cli: Cli) -> Result<()> {
             seed,
             episodes,
             out,
-        } => rollout::run(&config, &policy, seed, episodes, &out),
+        } => rollout::run(&config, &arg_name(policy), seed, episodes, &out),
         Command::Train {
             config,
             algo,
@@ -289,12 +322,12 @@ fn run(cli: Cli) -> Result<()> {
                 (_, Some(dir)) => train::TrainRequest::Resume {
                     dir,
                     restart,
-                    algo,
+                    algo: algo.map(arg_name),
                     seed,
                 },
                 (Some(config), None) => train::TrainRequest::Fresh {
                     config,
-                    algo: algo.expect("clap requires --algo with --config"),
+                    algo: arg_name(algo.expect("clap requires --algo with --config")),
                     seed: seed.unwrap_or(0),
                     out: out.expect("clap requires --out with --config"),
                     overrides: set,
@@ -346,8 +379,8 @@ fn run(cli: Cli) -> Result<()> {
                 (Some(policy), None) => eval::run_baseline(
                     config.as_deref().expect("clap requires --config with --policy"),
                     &set,
-                    &policy,
-                    &strategy,
+                    &arg_name(policy),
+                    &arg_name(strategy),
                     episodes,
                     seed,
                     trajectories.as_deref(),
@@ -357,7 +390,7 @@ fn run(cli: Cli) -> Result<()> {
                     member.as_deref(),
                     checkpoint.as_deref(),
                     config.as_deref(),
-                    &strategy,
+                    &arg_name(strategy),
                     episodes,
                     seed,
                     trajectories.as_deref(),
@@ -403,8 +436,7 @@ fn run(cli: Cli) -> Result<()> {
                 (1..=MAX_THREADS).contains(&threads),
                 "--threads must be in 1..={MAX_THREADS}, got {threads}"
             );
-            ensure!(threads >= 1, "--threads must be at least 1, got {threads}");
-            let result = bench::train(&config, &algo, updates, threads)?;
+            let result = bench::train(&config, &arg_name(algo), updates, threads)?;
             println!("{}", serde_json::to_string(&result)?);
             Ok(())
         }

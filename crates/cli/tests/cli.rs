@@ -243,7 +243,9 @@ fn bad_input_is_refused_by_name_and_earlier_output_survives() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(String::from_utf8_lossy(&result.stderr).contains("unknown policy `clever`"));
+    assert!(
+        String::from_utf8_lossy(&result.stderr).contains("invalid value 'clever' for '--policy <POLICY>'")
+    );
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "precious\n");
 
     let result = pursuit(&[
@@ -255,7 +257,8 @@ fn bad_input_is_refused_by_name_and_earlier_output_survives() {
         "--strategy",
         "zigzag",
     ]);
-    assert!(String::from_utf8_lossy(&result.stderr).contains("unknown strategy `zigzag`"));
+    assert!(String::from_utf8_lossy(&result.stderr)
+        .contains("invalid value 'zigzag' for '--strategy <STRATEGY>'"));
     let result = pursuit(&[
         "bench",
         "env",

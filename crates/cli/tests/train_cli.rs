@@ -112,7 +112,7 @@ fn train_refuses_bad_requests_clearly() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(String::from_utf8_lossy(&r.stderr).contains("unknown algorithm `dqn`"));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("invalid value 'dqn' for '--algo <ALGO>'"));
     let bad = dir.path().join("bad.toml");
     std::fs::write(&bad, "[train]\ngamma = 2.0\n").unwrap();
     let r = pursuit(&[
