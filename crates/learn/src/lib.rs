@@ -12,6 +12,7 @@ pub mod error;
 pub mod m3ddpg;
 pub mod maddpg;
 pub mod network;
+pub mod noise;
 pub mod nstep;
 pub mod policy;
 pub mod pso_m3ddpg;

@@ -20,19 +20,21 @@
 //! 5. the learner's actors replace the worst non-elite member (Step 7); the next generation's
 //!    ranking tells whether that copy ended among the elites (logged).
 
+use crate::checkpoint::{put_network, CheckpointMeta, TensorMap};
 use crate::config::Algorithm;
 use crate::config::PsoConfig;
 use crate::error::{LearnError, Result};
 use crate::logging::{EpisodeRow, GenerationLog, GenerationRow};
 use crate::m3ddpg::M3ddpg;
 use crate::network::{Mlp, OutputActivation};
+use crate::noise::standard_normal;
 use crate::policy::ActorPolicy;
-use crate::trainer::{standard_normal, Trainer};
-use candle_core::Device;
+use candle_core::{Device, Tensor};
 use pursuit_sim::{play_episode, EpisodeObserver, PursuitEnv, ScenarioConfig};
 use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use std::path::Path;
 use std::time::Instant;
 
 /// One particle: a policy's flat parameters (all n actors, concatenated in agent order).
@@ -362,22 +364,63 @@ pub struct SwarmRun {
     pub learner_elite_checks: u64,
 }
 
+/// What a generation needs from the training loop that runs it: the trainer implements it,
+/// so that this file holds the whole generation while knowing nothing of the trainer.
+pub trait GenerationHost {
+    /// The `[pso]` settings.
+    fn pso(&self) -> &PsoConfig;
+    /// The battlefield.
+    fn scenario(&self) -> &ScenarioConfig;
+    /// The swarm and its bookkeeping, with the run's random stream beside it.
+    fn swarm_and_rng(&mut self) -> (&mut SwarmRun, &mut ChaCha8Rng);
+    /// Episodes finished so far.
+    fn episodes_done(&self) -> u64;
+    /// Env steps collected so far.
+    fn env_steps(&self) -> u64;
+    /// The M3DDPG learner.
+    fn learner(&self) -> &M3ddpg;
+    /// Puts a member's episode into the replay buffer.
+    fn store_flown(&mut self, episode: &FlownEpisode);
+    /// Logs one finished episode and counts it as a round.
+    fn log_episode(
+        &mut self,
+        returns: &[f64],
+        captures: u32,
+        outcome: &str,
+        source: &str,
+        start: Instant,
+    ) -> Result<EpisodeRow>;
+    /// Adds `steps` env steps of update credit and takes the updates it buys.
+    fn train_for(&mut self, steps: u64) -> Result<()>;
+    /// Flies `count` of the learner's own noisy episodes (training as they go); their returns.
+    fn collect_learner_episodes(
+        &mut self,
+        count: u64,
+        target: u64,
+        start: Instant,
+        on_episode: &mut dyn FnMut(&EpisodeRow),
+    ) -> Result<Vec<f64>>;
+    /// Checkpoints and evaluates when due.
+    fn after_episodes(&mut self, target: u64, start: Instant) -> Result<()>;
+}
+
 /// One generation of PSO-M3DDPG (SPEC 7, Steps 2-7) on `t`'s learner, buffer and logs.
 pub fn run_generation(
-    t: &mut Trainer,
+    t: &mut impl GenerationHost,
     target: u64,
     start: Instant,
     on_episode: &mut dyn FnMut(&EpisodeRow),
 ) -> Result<()> {
-    let pso = t.run.pso.clone();
-    let s = t.swarm.as_mut().expect("a PSO-M3DDPG run has a swarm");
+    let pso = t.pso().clone();
+    let scenario = t.scenario().clone();
+    let left = (target - t.episodes_done()) as usize;
+    let (s, rng) = t.swarm_and_rng();
     let k = s.swarm.members.len();
     // Step 2: common seeds, so that members are ranked on the same episodes.
-    let seeds: Vec<u64> = (0..pso.fitness_episodes).map(|_| t.rng.next_u64()).collect();
-    let left = (target - t.episodes_done) as usize;
+    let seeds: Vec<u64> = (0..pso.fitness_episodes).map(|_| rng.next_u64()).collect();
     let flying = k.min(left.div_ceil(pso.fitness_episodes));
     let flown = fly_members(
-        &t.run.scenario,
+        &scenario,
         &s.swarm.members[..flying],
         &s.actor_widths,
         s.nets,
@@ -391,7 +434,7 @@ pub fn run_generation(
             t.store_flown(episode);
             steps += episode.steps as u64;
             total += episode.returns.iter().sum::<f64>();
-            if t.episodes_done < target {
+            if t.episodes_done() < target {
                 let row = t.log_episode(
                     &episode.returns,
                     episode.captures,
@@ -409,10 +452,10 @@ pub fn run_generation(
         t.train_for(steps)?;
         return t.after_episodes(target, start);
     }
-    let s = t.swarm.as_mut().expect("swarm present");
+    let (s, rng) = t.swarm_and_rng();
     s.swarm.record_fitness(&fitness, s.generation, pso.best_max_age);
     // Steps 3-4: elites kept, the others move.
-    let (elites, velocity_norm) = s.swarm.advance(&pso, &mut t.rng);
+    let (elites, velocity_norm) = s.swarm.advance(&pso, rng);
     let learner_member = s.learner_member;
     let learner_elite = learner_member.map(|m| elites.contains(&m));
     if let Some(hit) = learner_elite {
@@ -424,18 +467,19 @@ pub fn run_generation(
     // Steps 5-6: the learner's own noisy episodes, training as it goes, plus the update
     // credit of the members' env steps.
     t.train_for(steps)?;
-    let wanted = pso.learner_episodes.min((target - t.episodes_done) as usize);
+    let wanted = pso.learner_episodes.min((target - t.episodes_done()) as usize);
     let learner_returns = t.collect_learner_episodes(wanted as u64, target, start, on_episode)?;
     // Step 7: the learner's actors replace the worst non-elite member.
-    let theta = learner_theta(&t.learner)?;
-    let s = t.swarm.as_mut().expect("swarm present");
+    let theta = learner_theta(t.learner())?;
+    let (episodes, env_steps) = (t.episodes_done(), t.env_steps());
+    let (s, _) = t.swarm_and_rng();
     let replaced = s.swarm.copy_in(theta, &elites);
     s.learner_member = Some(replaced);
     let finite = |v: f64| v.is_finite().then_some(v);
     let row = GenerationRow {
         generation: s.generation,
-        episodes: t.episodes_done,
-        env_steps: t.env_steps,
+        episodes,
+        env_steps,
         fitness_best: fitness.iter().cloned().fold(f64::NEG_INFINITY, f64::max),
         fitness_mean: fitness.iter().sum::<f64>() / fitness.len() as f64,
         fitness_worst: fitness.iter().cloned().fold(f64::INFINITY, f64::min),
@@ -460,3 +504,82 @@ pub const NAME: &str = "pso-m3ddpg";
 
 /// The learner inside PSO-M3DDPG is always M3DDPG.
 pub const LEARNER: Algorithm = Algorithm::M3ddpg;
+
+// Checkpointing the swarm: stored beside the learner in the run's checkpoint.
+
+/// Adds the swarm (every member's position, velocity and personal best, the global best, and
+/// the global best as actors under `swarm.best.net{s}.actor` for `eval --member best`);
+/// returns the scalars for `meta.extra`. `nets` is the number of actors in a theta.
+pub fn put_swarm(
+    map: &mut TensorMap,
+    swarm: &Swarm,
+    widths: &[usize],
+    nets: usize,
+    generation: u64,
+) -> Result<serde_json::Value> {
+    let vector = |v: &[f32]| Tensor::from_slice(v, v.len(), &Device::Cpu);
+    for (k, m) in swarm.members.iter().enumerate() {
+        map.insert(format!("swarm.member{k}.position"), vector(&m.position)?);
+        map.insert(format!("swarm.member{k}.velocity"), vector(&m.velocity)?);
+        map.insert(
+            format!("swarm.member{k}.best_position"),
+            vector(&m.best_position)?,
+        );
+    }
+    map.insert("swarm.best_position".into(), vector(&swarm.best_position)?);
+    for (s, actor) in actors_from(&swarm.best_position, widths, nets)?
+        .iter()
+        .enumerate()
+    {
+        put_network(map, &format!("swarm.best.net{s}.actor"), actor)?;
+    }
+    let finite = |v: f64| {
+        if v.is_finite() {
+            serde_json::json!(v)
+        } else {
+            serde_json::Value::Null
+        }
+    };
+    Ok(serde_json::json!({
+        "generation": generation,
+        "members": swarm.members.len(),
+        "fitness": swarm.members.iter().map(|m| finite(m.fitness)).collect::<Vec<_>>(),
+        "best_fitness": swarm.members.iter().map(|m| finite(m.best_fitness)).collect::<Vec<_>>(),
+        "best_generation": swarm.members.iter().map(|m| m.best_generation).collect::<Vec<_>>(),
+        "global_best_fitness": finite(swarm.best_fitness),
+        "global_best_member": swarm.best_member,
+    }))
+}
+
+/// Restores the swarm written by [`put_swarm`].
+pub fn take_swarm(map: &TensorMap, meta: &CheckpointMeta, path: &Path) -> Result<Swarm> {
+    let extra = &meta.extra;
+    let bad = |what: &str| LearnError::checkpoint(path, format!("swarm metadata lacks {what}"));
+    let count = extra["members"].as_u64().ok_or_else(|| bad("members"))? as usize;
+    let number = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NEG_INFINITY);
+    let vector = |key: String| -> Result<Vec<f32>> {
+        let t = map
+            .get(&key)
+            .ok_or_else(|| LearnError::checkpoint(path, format!("tensor `{key}` is missing")))?;
+        Ok(t.flatten_all()?.to_vec1::<f32>()?)
+    };
+    let mut members = Vec::with_capacity(count);
+    for k in 0..count {
+        members.push(Member {
+            position: vector(format!("swarm.member{k}.position"))?,
+            velocity: vector(format!("swarm.member{k}.velocity"))?,
+            best_position: vector(format!("swarm.member{k}.best_position"))?,
+            fitness: number(&extra["fitness"][k]),
+            best_fitness: number(&extra["best_fitness"][k]),
+            best_generation: extra["best_generation"][k].as_u64().unwrap_or(0),
+        });
+    }
+    Ok(Swarm {
+        members,
+        best_position: vector("swarm.best_position".into())?,
+        best_fitness: number(&extra["global_best_fitness"]),
+        best_member: extra["global_best_member"]
+            .as_u64()
+            .ok_or_else(|| bad("global_best_member"))? as usize,
+    })
+}

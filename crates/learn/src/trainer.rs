@@ -15,6 +15,7 @@ use crate::config::Algorithm;
 use crate::error::{LearnError, Result};
 use crate::logging::{EpisodeLog, EpisodeRow, EvalLog, EvalRow, GenerationLog};
 use crate::m3ddpg::{M3ddpg, ACTION_DIM};
+use crate::noise::standard_normal;
 use crate::nstep::NStepAccumulator;
 use crate::pso_m3ddpg::{self as pso, FlownEpisode, Swarm, SwarmRun};
 use crate::replay::{Batch, ReplayBuffer, TransitionLayout};
@@ -41,13 +42,6 @@ pub struct TrainSummary {
     pub env_steps_per_s: f64,
     /// Stopped by the stop flag before the target.
     pub interrupted: bool,
-}
-
-/// A standard normal draw (Box-Muller).
-pub fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
-    let u1: f64 = rng.random_range(f64::MIN_POSITIVE..1.0);
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 /// Base of the episode seeds of the periodic evaluations: the same episodes every time and
@@ -262,7 +256,7 @@ impl Trainer {
         let swarm = match algorithm {
             Algorithm::PsoM3ddpg => {
                 let widths = learner.actor_of(0).widths();
-                let swarm = checkpoint::take_swarm(&tensors, &meta, &path)?;
+                let swarm = pso::take_swarm(&tensors, &meta, &path)?;
                 let extra = &meta.extra;
                 let generation = extra["generation"].as_u64().unwrap_or(0);
                 Some(SwarmRun {
@@ -627,7 +621,7 @@ impl Trainer {
         let extra = match &self.swarm {
             Some(s) => {
                 let mut extra =
-                    checkpoint::put_swarm(&mut tensors, &s.swarm, &s.actor_widths, s.nets, s.generation)?;
+                    pso::put_swarm(&mut tensors, &s.swarm, &s.actor_widths, s.nets, s.generation)?;
                 extra["learner_member"] = serde_json::json!(s.learner_member);
                 extra["learner_elite_hits"] = serde_json::json!(s.learner_elite_hits);
                 extra["learner_elite_checks"] = serde_json::json!(s.learner_elite_checks);
@@ -675,6 +669,68 @@ pub fn build_learner(run: &RunConfig, algorithm: Algorithm, rng: &mut ChaCha8Rng
         run.scenario.n_evaders(),
     );
     M3ddpg::new(algorithm, &vec![0; n], obs_dim, &run.train, rng)
+}
+
+/// The trainer runs PSO-M3DDPG's generations (`pso_m3ddpg::run_generation`) on its own
+/// learner, buffer, logs and random stream.
+impl pso::GenerationHost for Trainer {
+    fn pso(&self) -> &crate::config::PsoConfig {
+        &self.run.pso
+    }
+
+    fn scenario(&self) -> &pursuit_sim::ScenarioConfig {
+        &self.run.scenario
+    }
+
+    fn swarm_and_rng(&mut self) -> (&mut SwarmRun, &mut ChaCha8Rng) {
+        let swarm = self.swarm.as_mut().expect("a PSO-M3DDPG run has a swarm");
+        (swarm, &mut self.rng)
+    }
+
+    fn episodes_done(&self) -> u64 {
+        self.episodes_done
+    }
+
+    fn env_steps(&self) -> u64 {
+        self.env_steps
+    }
+
+    fn learner(&self) -> &M3ddpg {
+        &self.learner
+    }
+
+    fn store_flown(&mut self, episode: &FlownEpisode) {
+        Trainer::store_flown(self, episode)
+    }
+
+    fn log_episode(
+        &mut self,
+        returns: &[f64],
+        captures: u32,
+        outcome: &str,
+        source: &str,
+        start: Instant,
+    ) -> Result<EpisodeRow> {
+        Trainer::log_episode(self, returns, captures, outcome, source, start)
+    }
+
+    fn train_for(&mut self, steps: u64) -> Result<()> {
+        Trainer::train_for(self, steps)
+    }
+
+    fn collect_learner_episodes(
+        &mut self,
+        count: u64,
+        target: u64,
+        start: Instant,
+        on_episode: &mut dyn FnMut(&EpisodeRow),
+    ) -> Result<Vec<f64>> {
+        Trainer::collect_learner_episodes(self, count, target, start, on_episode)
+    }
+
+    fn after_episodes(&mut self, target: u64, start: Instant) -> Result<()> {
+        Trainer::after_episodes(self, target, start)
+    }
 }
 
 #[cfg(test)]
