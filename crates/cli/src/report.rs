@@ -5,6 +5,7 @@
 use crate::{baseline::baseline_policy, eval::evaluate, output_file::AtomicFile};
 use anyhow::{Context, Result};
 use pursuit_learn::ActorPolicy;
+use pursuit_sim::trajectory::Record;
 use pursuit_sim::{EvalStats, ScenarioConfig, StrategyChoice};
 use pursuit_viz::report::{render_html, EvalRow, Report};
 use pursuit_viz::series::RunLog;
@@ -43,16 +44,14 @@ pub fn informative_episodes(text: &str) -> Vec<(String, String)> {
     for line in text.lines() {
         current.push_str(line);
         current.push('\n');
-        if line.contains("\"kind\":\"step\"") {
-            steps += 1;
-        }
-        if line.contains("\"kind\":\"end\"") {
-            let outcome = serde_json::from_str::<serde_json::Value>(line)
-                .ok()
-                .and_then(|v| v["outcome"].as_str().map(str::to_string))
-                .unwrap_or_default();
-            episodes.push((outcome, steps, std::mem::take(&mut current)));
-            steps = 0;
+        // The trajectory format's own types; a line they do not read is kept as text.
+        match serde_json::from_str::<Record>(line) {
+            Ok(Record::Step(_)) => steps += 1,
+            Ok(Record::End(end)) => {
+                episodes.push((end.outcome, steps, std::mem::take(&mut current)));
+                steps = 0;
+            }
+            _ => {}
         }
     }
     let mut picked = Vec::new();
@@ -157,10 +156,10 @@ mod tests {
     fn episode(outcome: &str, steps: usize) -> String {
         let mut s = String::from("{\"kind\":\"header\"}\n");
         for t in 0..=steps {
-            s.push_str(&format!("{{\"kind\":\"step\",\"t\":{t}}}\n"));
+            s.push_str(&format!("{{\"kind\":\"step\",\"t\":{t},\"agents\":[]}}\n"));
         }
         s.push_str(&format!(
-            "{{\"kind\":\"end\",\"outcome\":\"{outcome}\",\"steps\":{steps}}}\n"
+            "{{\"kind\":\"end\",\"episode\":0,\"outcome\":\"{outcome}\",\"steps\":{steps}}}\n"
         ));
         s
     }

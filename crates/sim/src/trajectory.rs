@@ -3,94 +3,155 @@
 
 use crate::dynamics::UavState;
 use crate::env::{AgentId, Outcome, PursuitEnv};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::{self, Write};
 
 /// The trajectory format's version.
 pub const FORMAT_VERSION: u32 = 1;
 
-#[derive(Serialize)]
-struct Header<'a> {
-    kind: &'static str,
-    version: u32,
-    episode: u64,
-    seed: u64,
-    dt: f64,
-    width: f64,
-    height: f64,
-    capture_radius: f64,
-    detection_radius: f64,
-    comm_range: f64,
-    max_steps: u32,
-    allocation_rule: &'static str,
-    pursuers: Vec<PursuerHeader>,
-    evaders: Vec<EvaderHeader>,
-    advantage: Vec<&'a [f64]>,
+/// One line of a trajectory file. The writer below and every reader (the figures, the
+/// report's replay) share these types; `kind` names the variant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum Record {
+    /// The start of an episode: the scenario's numbers, both sides and the allocation.
+    Header(Header),
+    /// A state: the initial one (t = 0) or the one after a step.
+    Step(StepRecord),
+    /// The end of an episode.
+    End(EndRecord),
 }
 
-#[derive(Serialize)]
-struct PursuerHeader {
-    id: String,
-    speed_range: [f64; 2],
-    a_v_range: [f64; 2],
-    a_alpha_range: [f64; 2],
-    target: String,
-    team: bool,
+/// An episode's header line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// The format's version (`FORMAT_VERSION`).
+    pub version: u32,
+    /// Episode index within the file.
+    pub episode: u64,
+    /// The episode's seed (`PursuitEnv::reset(seed)` replays it).
+    pub seed: u64,
+    /// Time step (s).
+    pub dt: f64,
+    /// Field width W (m).
+    pub width: f64,
+    /// Field height H (m).
+    pub height: f64,
+    /// Capture radius (m).
+    pub capture_radius: f64,
+    /// Evaders' detection radius (m).
+    pub detection_radius: f64,
+    /// Pursuers' communication range (m).
+    pub comm_range: f64,
+    /// Step limit.
+    pub max_steps: u32,
+    /// `rotation-invariant` or `paper-eq4`.
+    pub allocation_rule: String,
+    /// Every pursuer, with its evader at reset.
+    pub pursuers: Vec<PursuerHeader>,
+    /// Every evader, with its manoeuvre.
+    pub evaders: Vec<EvaderHeader>,
+    /// The advantage matrix X_ij at reset, one row per pursuer.
+    pub advantage: Vec<Vec<f64>>,
 }
 
-#[derive(Serialize)]
-struct EvaderHeader {
-    id: String,
-    speed_range: [f64; 2],
-    a_v_range: [f64; 2],
-    a_alpha_range: [f64; 2],
-    strategy: &'static str,
+/// A pursuer in a header.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PursuerHeader {
+    /// `p0`, `p1`, ...
+    pub id: String,
+    /// Speed range (m/s).
+    pub speed_range: [f64; 2],
+    /// Acceleration range (m/s^2).
+    pub a_v_range: [f64; 2],
+    /// Turn-rate range (rad/s).
+    pub a_alpha_range: [f64; 2],
+    /// Its evader, e.g. `e0`.
+    pub target: String,
+    /// Whether it is in a sub-team.
+    pub team: bool,
 }
 
-#[derive(Serialize)]
-struct AgentRecord {
-    id: String,
-    x: f64,
-    y: f64,
-    v: f64,
-    heading: f64,
-    active: bool,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    a_v: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    a_alpha: Option<f64>,
+/// An evader in a header.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvaderHeader {
+    /// `e0`, `e1`, ...
+    pub id: String,
+    /// Speed range (m/s).
+    pub speed_range: [f64; 2],
+    /// Acceleration range (m/s^2).
+    pub a_v_range: [f64; 2],
+    /// Turn-rate range (rad/s).
+    pub a_alpha_range: [f64; 2],
+    /// `straight`, `curve` or `intelligent`.
+    pub strategy: String,
 }
 
-#[derive(Serialize)]
-struct StepRecord {
-    kind: &'static str,
-    t: u32,
-    agents: Vec<AgentRecord>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rewards: Option<BTreeMap<String, f64>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    captured: Option<Vec<String>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    out_of_bounds: Option<Vec<String>>,
+/// One UAV in a step line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AgentRecord {
+    /// `p0` or `e0` and so on.
+    pub id: String,
+    /// Position x (m).
+    pub x: f64,
+    /// Position y (m).
+    pub y: f64,
+    /// Speed (m/s).
+    pub v: f64,
+    /// Heading (rad).
+    pub heading: f64,
+    /// Still in the game (an evader caught at this step is already inactive).
+    pub active: bool,
+    /// The acceleration applied at this step (absent at t = 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a_v: Option<f64>,
+    /// The turn rate applied at this step (absent at t = 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a_alpha: Option<f64>,
+}
+
+/// A step line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepRecord {
+    /// Steps taken (0 for the initial state).
+    pub t: u32,
+    /// Pursuers, then evaders, in header order.
+    pub agents: Vec<AgentRecord>,
+    /// Each pursuer's reward at this step (absent at t = 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rewards: Option<BTreeMap<String, f64>>,
+    /// Evaders captured at this step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub captured: Option<Vec<String>>,
+    /// UAVs that left the field at this step.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub out_of_bounds: Option<Vec<String>>,
     /// Present on a step after which the allocation was run again (SPEC 3).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    allocation: Option<Vec<AllocationEntry>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub allocation: Option<Vec<AllocationEntry>>,
 }
 
-#[derive(Serialize)]
-struct AllocationEntry {
-    id: String,
-    target: String,
-    team: bool,
+/// A pursuer's allocation after a re-allocation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AllocationEntry {
+    /// The pursuer.
+    pub id: String,
+    /// Its evader now.
+    pub target: String,
+    /// Whether it is in a sub-team now.
+    pub team: bool,
 }
 
-#[derive(Serialize)]
-struct EndRecord {
-    kind: &'static str,
-    episode: u64,
-    outcome: &'static str,
-    steps: u32,
+/// An end line.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EndRecord {
+    /// Episode index within the file.
+    pub episode: u64,
+    /// `success`, `failure` or `truncated`.
+    pub outcome: String,
+    /// Steps taken.
+    pub steps: u32,
 }
 
 /// Writes episodes of one environment in the trajectory format.
@@ -109,8 +170,7 @@ impl<W: Write> TrajectoryWriter<W> {
         let cfg = env.config();
         let alloc = env.allocation();
         let (pl, el) = (env.pursuer_limits(), env.evader_limits());
-        let header = Header {
-            kind: "header",
+        let header = Record::Header(Header {
             version: FORMAT_VERSION,
             episode,
             seed: env.seed(),
@@ -121,7 +181,7 @@ impl<W: Write> TrajectoryWriter<W> {
             detection_radius: cfg.sensing.detection_radius,
             comm_range: cfg.sensing.comm_range,
             max_steps: cfg.episode.max_steps,
-            allocation_rule: cfg.allocation.rule.name(),
+            allocation_rule: cfg.allocation.rule.name().to_string(),
             pursuers: (0..env.n())
                 .map(|i| PursuerHeader {
                     id: AgentId::Pursuer(i).to_string(),
@@ -140,25 +200,28 @@ impl<W: Write> TrajectoryWriter<W> {
                     speed_range: el.speed,
                     a_v_range: el.a_v,
                     a_alpha_range: el.a_alpha,
-                    strategy: s.name(),
+                    strategy: s.name().to_string(),
                 })
                 .collect(),
-            advantage: alloc.advantage.chunks(alloc.m.max(1)).collect(),
-        };
+            advantage: alloc
+                .advantage
+                .chunks(alloc.m.max(1))
+                .map(<[f64]>::to_vec)
+                .collect(),
+        });
         self.line(&header)
     }
 
     /// The initial state (t = 0); call right after `header`.
     pub fn initial_step(&mut self, env: &PursuitEnv) -> io::Result<()> {
-        let record = StepRecord {
-            kind: "step",
+        let record = Record::Step(StepRecord {
             t: 0,
             agents: agent_records(env, false),
             rewards: None,
             captured: None,
             out_of_bounds: None,
             allocation: None,
-        };
+        });
         self.line(&record)
     }
 
@@ -170,8 +233,7 @@ impl<W: Write> TrajectoryWriter<W> {
             .enumerate()
             .map(|(i, t)| (AgentId::Pursuer(i).to_string(), t.total()))
             .collect();
-        let record = StepRecord {
-            kind: "step",
+        let record = Record::Step(StepRecord {
             t: env.t(),
             agents: agent_records(env, true),
             rewards: Some(rewards),
@@ -192,18 +254,17 @@ impl<W: Write> TrajectoryWriter<W> {
                     })
                     .collect()
             }),
-        };
+        });
         self.line(&record)
     }
 
     /// The end of `episode`.
     pub fn end(&mut self, episode: u64, outcome: Outcome, steps: u32) -> io::Result<()> {
-        self.line(&EndRecord {
-            kind: "end",
+        self.line(&Record::End(EndRecord {
             episode,
-            outcome: outcome.name(),
+            outcome: outcome.name().to_string(),
             steps,
-        })
+        }))
     }
 
     /// Flushes and returns the inner writer.

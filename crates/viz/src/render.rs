@@ -6,7 +6,7 @@ use crate::error::{draw, input, Result};
 use crate::font::{ensure_registered, FAMILY};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use serde_json::Value;
+use pursuit_sim::trajectory::Record;
 use std::path::{Path, PathBuf};
 
 /// One episode read back from a trajectory file.
@@ -33,57 +33,44 @@ pub struct EpisodeTrace {
     pub outcome: String,
 }
 
-fn field<'a>(v: &'a Value, key: &str, path: &Path, line: usize) -> Result<&'a Value> {
-    v.get(key)
-        .ok_or_else(|| input(path, format!("line {line}: missing `{key}`")))
-}
-
-fn number(v: &Value, key: &str, path: &Path, line: usize) -> Result<f64> {
-    field(v, key, path, line)?
-        .as_f64()
-        .ok_or_else(|| input(path, format!("line {line}: `{key}` is not a number")))
-}
-
-/// Reads every episode of a trajectory file; a malformed or truncated line is an error
-/// naming the file and the line.
+/// Reads every episode of a trajectory file, through the format's own types
+/// (`pursuit_sim::trajectory::Record`). A malformed line is an error naming the file and the
+/// line; a torn last line (no newline, not parseable: a writer killed mid-line) and a file
+/// cut short after it still show what they have.
 pub fn read_trajectories(path: &Path) -> Result<Vec<EpisodeTrace>> {
     let text = std::fs::read_to_string(path).map_err(|e| input(path, e))?;
+    let torn_tail = !text.is_empty() && !text.ends_with('\n');
+    let lines: Vec<&str> = text.lines().collect();
     let mut episodes = Vec::new();
     let mut current: Option<EpisodeTrace> = None;
-    for (k, raw) in text.lines().enumerate() {
+    for (k, raw) in lines.iter().enumerate() {
         let line = k + 1;
         if raw.trim().is_empty() {
             continue;
         }
-        let v: Value = serde_json::from_str(raw).map_err(|e| input(path, format!("line {line}: {e}")))?;
-        match v["kind"].as_str() {
-            Some("header") => {
-                let pursuers = field(&v, "pursuers", path, line)?
-                    .as_array()
-                    .cloned()
-                    .unwrap_or_default();
-                let evaders = field(&v, "evaders", path, line)?
-                    .as_array()
-                    .cloned()
-                    .unwrap_or_default();
-                let id = |a: &Value| a["id"].as_str().unwrap_or("?").to_string();
+        let record: Record = match serde_json::from_str(raw) {
+            Ok(r) => r,
+            Err(_) if torn_tail && line == lines.len() => break,
+            Err(e) => return Err(input(path, format!("line {line}: {e}"))),
+        };
+        match record {
+            Record::Header(h) => {
                 let mut paths: Vec<(String, Vec<(f64, f64)>)> =
-                    pursuers.iter().map(|p| (id(p), Vec::new())).collect();
-                paths.extend(evaders.iter().map(|e| (id(e), Vec::new())));
+                    h.pursuers.iter().map(|p| (p.id.clone(), Vec::new())).collect();
+                paths.extend(h.evaders.iter().map(|e| (e.id.clone(), Vec::new())));
                 current = Some(EpisodeTrace {
-                    episode: field(&v, "episode", path, line)?.as_u64().unwrap_or(0),
-                    field: (
-                        number(&v, "width", path, line)?,
-                        number(&v, "height", path, line)?,
-                    ),
-                    capture_radius: number(&v, "capture_radius", path, line)?,
-                    targets: pursuers
+                    episode: h.episode,
+                    field: (h.width, h.height),
+                    capture_radius: h.capture_radius,
+                    targets: h
+                        .pursuers
                         .iter()
-                        .map(|p| (id(p), p["target"].as_str().unwrap_or("?").to_string()))
+                        .map(|p| (p.id.clone(), p.target.clone()))
                         .collect(),
-                    strategies: evaders
+                    strategies: h
+                        .evaders
                         .iter()
-                        .map(|e| (id(e), e["strategy"].as_str().unwrap_or("?").to_string()))
+                        .map(|e| (e.id.clone(), e.strategy.clone()))
                         .collect(),
                     paths,
                     captures: Vec::new(),
@@ -91,42 +78,37 @@ pub fn read_trajectories(path: &Path) -> Result<Vec<EpisodeTrace>> {
                     outcome: "unfinished".to_string(),
                 });
             }
-            Some("step") => {
+            Record::Step(step) => {
                 let ep = current
                     .as_mut()
                     .ok_or_else(|| input(path, format!("line {line}: step before any header")))?;
-                let agents = field(&v, "agents", path, line)?
-                    .as_array()
-                    .cloned()
-                    .unwrap_or_default();
-                let mut at = std::collections::HashMap::new();
-                for a in &agents {
-                    let id = a["id"].as_str().unwrap_or("?").to_string();
-                    let xy = (number(a, "x", path, line)?, number(a, "y", path, line)?);
-                    at.insert(id, xy);
-                }
+                let at: std::collections::HashMap<&str, (f64, f64)> =
+                    step.agents.iter().map(|a| (a.id.as_str(), (a.x, a.y))).collect();
                 for (id, points) in ep.paths.iter_mut() {
                     let xy = at
-                        .get(id)
+                        .get(id.as_str())
                         .ok_or_else(|| input(path, format!("line {line}: agent {id} missing")))?;
                     points.push(*xy);
                 }
-                for (list, key) in [(&mut ep.captures, "captured"), (&mut ep.exits, "out_of_bounds")] {
-                    for id in v[key].as_array().into_iter().flatten().filter_map(Value::as_str) {
-                        if let Some(xy) = at.get(id) {
-                            list.push((id.to_string(), *xy));
+                let events = [
+                    (&mut ep.captures, &step.captured),
+                    (&mut ep.exits, &step.out_of_bounds),
+                ];
+                for (list, ids) in events {
+                    for id in ids.iter().flatten() {
+                        if let Some(xy) = at.get(id.as_str()) {
+                            list.push((id.clone(), *xy));
                         }
                     }
                 }
             }
-            Some("end") => {
+            Record::End(end) => {
                 let mut ep = current
                     .take()
                     .ok_or_else(|| input(path, format!("line {line}: end before any header")))?;
-                ep.outcome = v["outcome"].as_str().unwrap_or("?").to_string();
+                ep.outcome = end.outcome;
                 episodes.push(ep);
             }
-            other => return Err(input(path, format!("line {line}: unknown record kind {other:?}"))),
         }
     }
     if let Some(ep) = current {

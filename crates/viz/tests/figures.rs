@@ -73,12 +73,30 @@ fn trajectory_picture_has_a_path_per_agent_with_every_step() {
 }
 
 #[test]
-fn truncated_trajectory_line_is_an_error_naming_the_line() {
+fn a_torn_trajectory_tail_is_read_past_and_a_damaged_line_is_an_error_naming_it() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("t.jsonl");
     write_trajectory(&file, true);
+    // What a kill mid-line leaves: the episode so far, unfinished.
+    let episodes = read_trajectories(&file).unwrap();
+    assert_eq!(episodes.len(), 1);
+    assert_eq!(episodes[0].outcome, "unfinished");
+    assert_eq!(episodes[0].paths[0].1.len(), 5);
+    let text = std::fs::read_to_string(&file).unwrap();
+    let damaged: Vec<String> = text
+        .lines()
+        .enumerate()
+        .map(|(k, l)| {
+            if k == 2 {
+                l.replace("\"x\":", "\"x\":\"east\",\"y0\":")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect();
+    std::fs::write(&file, damaged.join("\n") + "\n").unwrap();
     let err = read_trajectories(&file).unwrap_err().to_string();
-    assert!(err.contains("t.jsonl") && err.contains("line 7"), "{err}");
+    assert!(err.contains("t.jsonl") && err.contains("line 3"), "{err}");
 }
 
 fn write_run(dir: &Path, rows: usize, broken_last: bool) {
