@@ -4,7 +4,7 @@
 use crate::scenario_file;
 use anyhow::{Context, Result};
 use pursuit_learn::Algorithm;
-use pursuit_sim::VecEnv;
+use pursuit_sim::{ScenarioConfig, VecEnv};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -25,12 +25,16 @@ pub struct EnvBench {
 /// Steps `envs` environments `steps` times on `threads` threads.
 pub fn env(config: &Path, envs: usize, steps: u64, threads: usize) -> Result<EnvBench> {
     let file = scenario_file::load(config)?;
-    let agents = file.scenario.n_pursuers() + file.scenario.n_evaders();
+    env_of(&file.scenario, envs, steps, threads)
+}
+
+fn env_of(scenario: &ScenarioConfig, envs: usize, steps: u64, threads: usize) -> Result<EnvBench> {
+    let agents = scenario.n_pursuers() + scenario.n_evaders();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .context("cannot start the thread pool")?;
-    let mut vec_env = VecEnv::new(&file.scenario, envs, 0)?;
+    let mut vec_env = VecEnv::new(scenario, envs, 0)?;
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let actions: Vec<f32> = (0..envs * vec_env.n() * 2)
         .map(|_| rng.random_range(-1.0..=1.0))
@@ -52,6 +56,45 @@ pub fn env(config: &Path, envs: usize, steps: u64, threads: usize) -> Result<Env
         env_steps_per_s: env_steps,
         agent_steps_per_s: env_steps * agents as f64,
     })
+}
+
+/// One line of `bench env --scaling`.
+#[derive(Serialize)]
+pub struct ScalingLine {
+    size: String,
+    #[serde(flatten)]
+    bench: EnvBench,
+    /// Agent-steps/s of the first size divided by this size's: 1 is a flat per-agent cost.
+    per_agent_cost_vs_first: f64,
+}
+
+/// The per-agent rate for each `NvM` of `sizes` on the preset's field and settings, with
+/// about 4096 / n environments and about 2M agent-steps of work each.
+pub fn env_scaling(config: &Path, sizes: &str, threads: usize) -> Result<Vec<ScalingLine>> {
+    let file = scenario_file::load(config)?;
+    let mut lines: Vec<ScalingLine> = Vec::new();
+    for size in sizes.split(',').map(str::trim) {
+        let (n, m) = size
+            .split_once('v')
+            .and_then(|(n, m)| Some((n.parse::<usize>().ok()?, m.parse::<usize>().ok()?)))
+            .with_context(|| format!("--sizes: `{size}` is not NvM (e.g. 16v8)"))?;
+        let mut scenario = file.scenario.clone();
+        scenario.pursuers.count = n;
+        scenario.evaders.count = m;
+        scenario.validate().with_context(|| format!("--sizes: {size}"))?;
+        let envs = (4096 / n.max(1)).max(1);
+        let steps = (2_000_000 / (envs * (n + m))).clamp(5, 5000) as u64;
+        let bench = env_of(&scenario, envs, steps, threads)?;
+        let first = lines
+            .first()
+            .map_or(bench.agent_steps_per_s, |l| l.bench.agent_steps_per_s);
+        lines.push(ScalingLine {
+            size: size.to_string(),
+            per_agent_cost_vs_first: first / bench.agent_steps_per_s,
+            bench,
+        });
+    }
+    Ok(lines)
 }
 
 /// The `bench train` line.

@@ -228,6 +228,13 @@ enum BenchCommand {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// Instead: one line per team size (4v2 ... 128v64 on the preset's field and
+        /// settings), with about 4096 / n envs each, and the per-agent rate against the first.
+        #[arg(long)]
+        scaling: bool,
+        /// With --scaling: the sizes, e.g. `4v2,16v8,64v32`.
+        #[arg(long, requires = "scaling", default_value = "4v2,8v4,16v8,32v16,64v32,128v64")]
+        sizes: String,
     },
     /// Milliseconds per full learner update (every agent's critic and actor) on a filled buffer.
     Train {
@@ -407,6 +414,8 @@ fn run(cli: Cli) -> Result<()> {
                     envs,
                     steps,
                     threads,
+                    scaling,
+                    sizes,
                 },
         } => {
             ensure!(envs >= 1, "--envs must be at least 1, got {envs}");
@@ -417,6 +426,12 @@ fn run(cli: Cli) -> Result<()> {
                 (1..=MAX_THREADS).contains(&threads),
                 "--threads must be in 1..={MAX_THREADS}, got {threads}"
             );
+            if scaling {
+                for line in bench::env_scaling(&config, &sizes, threads)? {
+                    println!("{}", serde_json::to_string(&line)?);
+                }
+                return Ok(());
+            }
             let result = bench::env(&config, envs, steps, threads)?;
             println!("{}", serde_json::to_string(&result)?);
             Ok(())

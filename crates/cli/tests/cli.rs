@@ -206,6 +206,52 @@ fn bench_env_prints_one_json_line() {
     let env_rate = v["env_steps_per_s"].as_f64().unwrap();
     assert!(env_rate > 0.0);
     assert!((v["agent_steps_per_s"].as_f64().unwrap() - 6.0 * env_rate).abs() < 1e-6 * env_rate);
+
+    let out = ok(&pursuit(&[
+        "bench",
+        "env",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--scaling",
+        "--sizes",
+        "2v1,8v4",
+        "--threads",
+        "1",
+    ]));
+    let lines: Vec<Value> = out.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), 2);
+    assert_eq!(
+        (lines[0]["size"].as_str(), lines[0]["envs"].as_u64()),
+        (Some("2v1"), Some(2048))
+    );
+    assert_eq!(
+        (lines[1]["size"].as_str(), lines[1]["envs"].as_u64()),
+        (Some("8v4"), Some(512))
+    );
+    assert_eq!(lines[0]["per_agent_cost_vs_first"].as_f64(), Some(1.0));
+    let ratio =
+        lines[0]["agent_steps_per_s"].as_f64().unwrap() / lines[1]["agent_steps_per_s"].as_f64().unwrap();
+    assert!((lines[1]["per_agent_cost_vs_first"].as_f64().unwrap() - ratio).abs() < 1e-9 * ratio);
+    let bad = pursuit(&[
+        "bench",
+        "env",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--scaling",
+        "--sizes",
+        "4x2",
+    ]);
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("`4x2` is not NvM"));
+    let bad = pursuit(&[
+        "bench",
+        "env",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--scaling",
+        "--sizes",
+        "2v4",
+    ]);
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("`pursuers.count` = 2"));
 }
 
 #[test]

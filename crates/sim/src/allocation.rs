@@ -159,11 +159,12 @@ pub fn team_flags(target: &[usize], m: usize) -> Vec<bool> {
 /// The assignment maximising sum X_ij (eqs. 7-8) with each pursuer taking exactly one evader
 /// and each evader at least one pursuer; requires n >= m >= 1.
 ///
-/// Reduction to an n x n assignment problem (Hungarian, O(n^3)): m columns, one per evader,
-/// that must each be filled, and n - m free columns in which a pursuer earns its best X.
-/// Any feasible assignment picks one pursuer per evader for the first m columns and lets the
-/// rest take a value no better than their best, so the optimum of the square problem is the
-/// optimum of the original.
+/// Reduction to a rectangular assignment (Hungarian, O(m^2 n)): every pursuer first takes
+/// its best evader (value best_i); then each evader picks one distinct pursuer to cover it,
+/// paying best_i - X_ij for moving that pursuer off its best. Any feasible assignment is such
+/// a cover plus best choices for the rest, so the cheapest cover is the optimum. (The square
+/// n x n reduction, with n - m copies of a "free" column, costs O(n^3): at 64v32 the
+/// allocation was 75 % of an env step.)
 pub fn optimal_assignment(advantage: &[f64], n: usize, m: usize) -> Vec<usize> {
     assert!(
         n >= m && m >= 1,
@@ -177,30 +178,32 @@ pub fn optimal_assignment(advantage: &[f64], n: usize, m: usize) -> Vec<usize> {
             (0..m).fold(0, |b, j| if r[j] > r[b] { j } else { b })
         })
         .collect();
-    let mut cost = vec![0.0; n * n];
-    for i in 0..n {
-        for c in 0..n {
-            cost[i * n + c] = if c < m { -row(i)[c] } else { -row(i)[best[i]] };
+    // Rows are evaders, columns pursuers.
+    let mut cost = vec![0.0; m * n];
+    for j in 0..m {
+        for i in 0..n {
+            cost[j * n + i] = row(i)[best[i]] - row(i)[j];
         }
     }
-    hungarian_min(&cost, n)
-        .into_iter()
-        .enumerate()
-        .map(|(i, c)| if c < m { c } else { best[i] })
-        .collect()
+    let mut target = best;
+    for (j, i) in hungarian_min(&cost, m, n).into_iter().enumerate() {
+        target[i] = j;
+    }
+    target
 }
 
-/// Minimum-cost perfect matching of a square `n x n` row-major cost matrix; returns the
-/// column of each row. Shortest augmenting paths with row and column potentials.
-fn hungarian_min(cost: &[f64], n: usize) -> Vec<usize> {
+/// Minimum-cost matching of every row of a `rows x cols` row-major cost matrix
+/// (rows <= cols) to distinct columns; returns the column of each row. Shortest augmenting
+/// paths with row and column potentials.
+fn hungarian_min(cost: &[f64], rows: usize, cols: usize) -> Vec<usize> {
     // 1-based arrays; index 0 is the virtual column/row of the augmenting search.
-    let mut u = vec![0.0f64; n + 1];
-    let mut v = vec![0.0f64; n + 1];
-    let mut row_of_col = vec![0usize; n + 1];
-    let mut way = vec![0usize; n + 1];
-    let mut min_slack = vec![0.0f64; n + 1];
-    let mut used = vec![false; n + 1];
-    for i in 1..=n {
+    let mut u = vec![0.0f64; rows + 1];
+    let mut v = vec![0.0f64; cols + 1];
+    let mut row_of_col = vec![0usize; cols + 1];
+    let mut way = vec![0usize; cols + 1];
+    let mut min_slack = vec![0.0f64; cols + 1];
+    let mut used = vec![false; cols + 1];
+    for i in 1..=rows {
         row_of_col[0] = i;
         let mut col = 0usize;
         min_slack.fill(f64::INFINITY);
@@ -210,11 +213,11 @@ fn hungarian_min(cost: &[f64], n: usize) -> Vec<usize> {
             let row = row_of_col[col];
             let mut delta = f64::INFINITY;
             let mut next_col = 0usize;
-            for j in 1..=n {
+            for j in 1..=cols {
                 if used[j] {
                     continue;
                 }
-                let slack = cost[(row - 1) * n + (j - 1)] - u[row] - v[j];
+                let slack = cost[(row - 1) * cols + (j - 1)] - u[row] - v[j];
                 if slack < min_slack[j] {
                     min_slack[j] = slack;
                     way[j] = col;
@@ -224,7 +227,7 @@ fn hungarian_min(cost: &[f64], n: usize) -> Vec<usize> {
                     next_col = j;
                 }
             }
-            for j in 0..=n {
+            for j in 0..=cols {
                 if used[j] {
                     u[row_of_col[j]] += delta;
                     v[j] -= delta;
@@ -247,9 +250,11 @@ fn hungarian_min(cost: &[f64], n: usize) -> Vec<usize> {
             }
         }
     }
-    let mut col_of_row = vec![0usize; n];
-    for j in 1..=n {
-        col_of_row[row_of_col[j] - 1] = j - 1;
+    let mut col_of_row = vec![0usize; rows];
+    for j in 1..=cols {
+        if row_of_col[j] != 0 {
+            col_of_row[row_of_col[j] - 1] = j - 1;
+        }
     }
     col_of_row
 }
