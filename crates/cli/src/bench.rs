@@ -3,6 +3,7 @@
 
 use crate::scenario_file;
 use anyhow::{Context, Result};
+use pursuit_learn::config::CriticInput;
 use pursuit_learn::Algorithm;
 use pursuit_sim::{ScenarioConfig, VecEnv};
 use rand::{Rng, SeedableRng};
@@ -104,11 +105,23 @@ pub struct TrainBench {
     agents: usize,
     batch: usize,
     threads: usize,
+    /// One actor and critic for all pursuers, or one each.
+    share_networks: bool,
+    /// `own` or `global`.
+    critic_input: &'static str,
     ms_per_update: f64,
 }
 
-/// Times `updates` full updates of `algo` at the preset's batch size on `threads` threads.
-pub fn train(config: &Path, algo: &str, updates: usize, threads: usize) -> Result<TrainBench> {
+/// Times `updates` full updates of `algo` at the preset's batch size on `threads` threads:
+/// the preset's learner, or with `all_shapes` every combination of shared or separate
+/// networks and own or global critic input, the preset's first.
+pub fn train(
+    config: &Path,
+    algo: &str,
+    updates: usize,
+    threads: usize,
+    all_shapes: bool,
+) -> Result<Vec<TrainBench>> {
     let file = scenario_file::load(config)?;
     let algorithm = Algorithm::parse(algo)
         .with_context(|| format!("unknown algorithm `{algo}`: expected maddpg, m3ddpg or pso-m3ddpg"))?;
@@ -116,13 +129,35 @@ pub fn train(config: &Path, algo: &str, updates: usize, threads: usize) -> Resul
         .num_threads(threads)
         .build()
         .context("cannot start the thread pool")?;
-    let ms = pool
-        .install(|| pursuit_learn::bench::ms_per_update(&file.scenario, &file.train, algorithm, updates))?;
-    Ok(TrainBench {
-        algo: algorithm.name(),
-        agents: file.scenario.n_pursuers(),
-        batch: file.train.batch_size,
-        threads,
-        ms_per_update: ms,
-    })
+    let mut shapes = vec![(file.train.share_networks, file.train.critic_input)];
+    if all_shapes {
+        for share in [true, false] {
+            for input in [CriticInput::Own, CriticInput::Global] {
+                if !shapes.contains(&(share, input)) {
+                    shapes.push((share, input));
+                }
+            }
+        }
+    }
+    let mut lines = Vec::with_capacity(shapes.len());
+    for (share_networks, critic_input) in shapes {
+        let mut train = file.train.clone();
+        train.share_networks = share_networks;
+        train.critic_input = critic_input;
+        let ms =
+            pool.install(|| pursuit_learn::bench::ms_per_update(&file.scenario, &train, algorithm, updates))?;
+        lines.push(TrainBench {
+            algo: algorithm.name(),
+            agents: file.scenario.n_pursuers(),
+            batch: train.batch_size,
+            threads,
+            share_networks,
+            critic_input: match critic_input {
+                CriticInput::Own => "own",
+                CriticInput::Global => "global",
+            },
+            ms_per_update: ms,
+        });
+    }
+    Ok(lines)
 }

@@ -250,6 +250,10 @@ enum BenchCommand {
         /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
+        /// One line per update shape instead: shared or separate networks, times the
+        /// critic's `own` or `global` input (the preset's own first).
+        #[arg(long)]
+        all_shapes: bool,
     },
 }
 
@@ -443,6 +447,7 @@ fn run(cli: Cli) -> Result<()> {
                     algo,
                     updates,
                     threads,
+                    all_shapes,
                 },
         } => {
             ensure!(updates >= 1, "--updates must be at least 1, got {updates}");
@@ -451,8 +456,9 @@ fn run(cli: Cli) -> Result<()> {
                 (1..=MAX_THREADS).contains(&threads),
                 "--threads must be in 1..={MAX_THREADS}, got {threads}"
             );
-            let result = bench::train(&config, &arg_name(algo), updates, threads)?;
-            println!("{}", serde_json::to_string(&result)?);
+            for line in bench::train(&config, &arg_name(algo), updates, threads, all_shapes)? {
+                println!("{}", serde_json::to_string(&line)?);
+            }
             Ok(())
         }
     }

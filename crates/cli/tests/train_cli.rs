@@ -162,6 +162,44 @@ fn bench_train_prints_one_json_line() {
 }
 
 #[test]
+fn bench_train_all_shapes_prints_every_network_layout() {
+    let out = pursuit(&[
+        "bench",
+        "train",
+        "--config",
+        SMOKE,
+        "--algo",
+        "m3ddpg",
+        "--updates",
+        "2",
+        "--threads",
+        "1",
+        "--all-shapes",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let lines: Vec<Value> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let shapes: Vec<(bool, String)> = lines
+        .iter()
+        .map(|v| {
+            (
+                v["share_networks"].as_bool().unwrap(),
+                v["critic_input"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    assert_eq!(shapes.len(), 4, "{shapes:?}");
+    for share in [true, false] {
+        for input in ["own", "global"] {
+            assert!(shapes.contains(&(share, input.to_string())), "{shapes:?}");
+        }
+    }
+    assert!(lines.iter().all(|v| v["ms_per_update"].as_f64().unwrap() > 0.0));
+}
+
+#[test]
 fn reproduce_trains_every_algorithm_renders_and_reports() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("repro");
