@@ -79,9 +79,9 @@ pub fn run(request: TrainRequest, episodes: Option<u64>) -> Result<()> {
             let context = || format!("cannot resume the run in {}", dir.display());
             let identity = RunIdentity::read(&dir).ok().or_else(|| {
                 // Runs made before run.json existed: the checkpoint knows.
-                pursuit_learn::checkpoint::load(&dir)
+                pursuit_learn::checkpoint::read_meta(&dir, pursuit_learn::checkpoint::Which::Last)
                     .ok()
-                    .map(|(_, meta, _)| RunIdentity {
+                    .map(|(meta, _)| RunIdentity {
                         algorithm: meta.algorithm,
                         seed: meta.seed,
                     })

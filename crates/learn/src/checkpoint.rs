@@ -373,19 +373,12 @@ pub enum Which {
 
 /// Whether the run in `run` has a best checkpoint.
 pub fn has_best(run: &Path) -> bool {
-    let best = dir_of(run, "").join(BEST);
-    best.join("meta.json").exists() && best.join("networks.safetensors").exists()
+    find(run, Which::Best).is_some()
 }
 
-/// Reads the run's last good checkpoint; a missing, truncated or unreadable one is an error
-/// naming the file.
-pub fn load(run: &Path) -> Result<(TensorMap, CheckpointMeta, PathBuf)> {
-    load_which(run, Which::Last)
-}
-
-/// Reads the run's last or best checkpoint (`checkpoint.old/` stands in for `checkpoint/`
-/// when a kill hit between the renames of a save).
-pub fn load_which(run: &Path, which: Which) -> Result<(TensorMap, CheckpointMeta, PathBuf)> {
+/// The folder holding the run's last or best checkpoint (`checkpoint.old/` stands in for
+/// `checkpoint/` when a kill hit between the renames of a save).
+fn find(run: &Path, which: Which) -> Option<PathBuf> {
     let candidates = match which {
         Which::Last => vec![dir_of(run, ""), dir_of(run, ".old")],
         Which::Best => vec![
@@ -394,14 +387,34 @@ pub fn load_which(run: &Path, which: Which) -> Result<(TensorMap, CheckpointMeta
             dir_of(run, ".partial").join(BEST),
         ],
     };
+    candidates
+        .into_iter()
+        .find(|d| d.join("meta.json").exists() && d.join("networks.safetensors").exists())
+}
+
+/// Reads the run's last good checkpoint; a missing, truncated or unreadable one is an error
+/// naming the file.
+pub fn load(run: &Path) -> Result<(TensorMap, CheckpointMeta, PathBuf)> {
+    load_which(run, Which::Last)
+}
+
+/// Reads the run's last or best checkpoint (see `find` for where it is looked for).
+pub fn load_which(run: &Path, which: Which) -> Result<(TensorMap, CheckpointMeta, PathBuf)> {
+    let (meta, dir) = read_meta(run, which)?;
+    let networks = dir.join("networks.safetensors");
+    let tensors = candle_core::safetensors::load(&networks, &Device::Cpu).map_err(|e| {
+        LearnError::checkpoint(&networks, format!("truncated or corrupt safetensors file: {e}"))
+    })?;
+    Ok((tensors, meta, dir))
+}
+
+/// The metadata of the run's last or best checkpoint, and its folder, without its tensors.
+pub fn read_meta(run: &Path, which: Which) -> Result<(CheckpointMeta, PathBuf)> {
     let what = match which {
         Which::Last => "no checkpoint/ folder with meta.json and networks.safetensors",
         Which::Best => "no checkpoint/best/ folder (the run made no periodic evaluation; train.eval_every = 0 or too few episodes)",
     };
-    let dir = candidates
-        .into_iter()
-        .find(|d| d.join("meta.json").exists() && d.join("networks.safetensors").exists())
-        .ok_or_else(|| LearnError::checkpoint(run, what))?;
+    let dir = find(run, which).ok_or_else(|| LearnError::checkpoint(run, what))?;
     let meta_path = dir.join("meta.json");
     let text = std::fs::read_to_string(&meta_path).map_err(|e| LearnError::io(&meta_path, e))?;
     let meta: CheckpointMeta = serde_json::from_str(&text)
@@ -415,11 +428,7 @@ pub fn load_which(run: &Path, which: Which) -> Result<(TensorMap, CheckpointMeta
             ),
         ));
     }
-    let networks = dir.join("networks.safetensors");
-    let tensors = candle_core::safetensors::load(&networks, &Device::Cpu).map_err(|e| {
-        LearnError::checkpoint(&networks, format!("truncated or corrupt safetensors file: {e}"))
-    })?;
-    Ok((tensors, meta, dir))
+    Ok((meta, dir))
 }
 
 /// Checks that a checkpoint was written by `algorithm`.
