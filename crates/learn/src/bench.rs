@@ -4,7 +4,7 @@ use crate::config::{Algorithm, TrainConfig};
 use crate::error::Result;
 use crate::m3ddpg::{M3ddpg, ACTION_DIM};
 use crate::nstep::NStepAccumulator;
-use crate::replay::{Batch, ReplayBuffer, TransitionLayout};
+use crate::replay::{Batch, ReplayBuffer};
 use pursuit_sim::{ScenarioConfig, VecEnv};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -51,11 +51,7 @@ pub fn ms_per_update(
     let n = scenario.n_pursuers();
     let obs_dim =
         pursuit_sim::observation::observation_dim(scenario.observation.encoding, scenario.n_evaders());
-    let layout = TransitionLayout {
-        state: n * obs_dim,
-        action: n * ACTION_DIM,
-        agents: n,
-    };
+    let layout = crate::trainer::transition_layout(scenario);
     let fill = train.buffer_capacity.min(20_000).max(train.batch_size);
     let mut buffer = ReplayBuffer::new(layout, fill);
     fill_with_random_play(&mut buffer, scenario, train, fill, 0)?;

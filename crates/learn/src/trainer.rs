@@ -111,13 +111,11 @@ fn check_buffer_memory(run: &RunConfig, layout: &TransitionLayout) -> Result<()>
     Ok(())
 }
 
-/// The replay row layout of a run: global state, joint action, per-agent rewards.
-fn transition_layout(run: &RunConfig) -> TransitionLayout {
-    let n = run.scenario.n_pursuers();
-    let obs_dim = pursuit_sim::observation::observation_dim(
-        run.scenario.observation.encoding,
-        run.scenario.n_evaders(),
-    );
+/// The replay row layout of a scenario: global state, joint action, per-agent rewards.
+pub(crate) fn transition_layout(scenario: &pursuit_sim::ScenarioConfig) -> TransitionLayout {
+    let n = scenario.n_pursuers();
+    let obs_dim =
+        pursuit_sim::observation::observation_dim(scenario.observation.encoding, scenario.n_evaders());
     TransitionLayout {
         state: n * obs_dim,
         action: n * ACTION_DIM,
@@ -128,7 +126,7 @@ fn transition_layout(run: &RunConfig) -> TransitionLayout {
 impl Trainer {
     /// Starts a fresh run in `dir` (created; an existing run there is refused).
     pub fn new(run: RunConfig, algorithm: Algorithm, seed: u64, dir: &Path) -> Result<Self> {
-        check_buffer_memory(&run, &transition_layout(&run))?;
+        check_buffer_memory(&run, &transition_layout(&run.scenario))?;
         if dir.join("checkpoint").exists() || dir.join("episodes.jsonl").exists() {
             return Err(LearnError::checkpoint(
                 dir,
@@ -235,6 +233,7 @@ impl Trainer {
             LearnError::checkpoint(&path, format!("unknown algorithm `{}`", meta.algorithm))
         })?;
         let run = RunConfig::from_toml_str(&meta.config)?;
+        check_buffer_memory(&run, &transition_layout(&run.scenario))?;
         let mut init_rng = ChaCha8Rng::seed_from_u64(0);
         let mut learner = build_learner(&run, algorithm, &mut init_rng)?;
         checkpoint::take_learner(&tensors, &meta, &mut learner, &path)?;
@@ -299,12 +298,7 @@ impl Trainer {
     ) -> Result<Self> {
         let n = run.scenario.n_pursuers();
         let obs_dim = learner.obs_dim();
-        let layout = TransitionLayout {
-            state: n * obs_dim,
-            action: n * ACTION_DIM,
-            agents: n,
-        };
-        check_buffer_memory(&run, &layout)?;
+        let layout = transition_layout(&run.scenario);
         let envs = run.train.envs;
         let vec_env = VecEnv::new(&run.scenario, envs, derive_seed(seed, 2 + episodes_done))?;
         let train = &run.train;
