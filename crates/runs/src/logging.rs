@@ -286,6 +286,14 @@ pub fn read_rows(path: &Path) -> Result<Vec<EpisodeRow>> {
 /// short: no newline, not parseable); any other malformed line is an error naming the file
 /// and the line number.
 pub fn read_jsonl<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<T>> {
+    Ok(read_jsonl_numbered(path)?
+        .into_iter()
+        .map(|(_, row)| row)
+        .collect())
+}
+
+/// `read_jsonl` with each row's line number (from 1), for readers whose own checks name lines.
+pub fn read_jsonl_numbered<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<(usize, T)>> {
     let text = std::fs::read_to_string(path).map_err(|e| RunError::io(path, e))?;
     let torn_tail = !text.is_empty() && !text.ends_with('\n');
     let lines: Vec<&str> = text.lines().collect();
@@ -295,7 +303,7 @@ pub fn read_jsonl<T: serde::de::DeserializeOwned>(path: &Path) -> Result<Vec<T>>
             continue;
         }
         match parse_line(path, k + 1, line) {
-            Ok(row) => rows.push(row),
+            Ok(row) => rows.push((k + 1, row)),
             Err(_) if torn_tail && k + 1 == lines.len() => break,
             Err(e) => return Err(e),
         }

@@ -6,6 +6,8 @@ use crate::error::{draw, input, Result};
 use crate::font::{ensure_registered, FAMILY};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use pursuit_runs::logging::read_jsonl_numbered;
+use pursuit_runs::RunError;
 use pursuit_sim::trajectory::Record;
 use std::path::{Path, PathBuf};
 
@@ -38,21 +40,14 @@ pub struct EpisodeTrace {
 /// line; a torn last line (no newline, not parseable: a writer killed mid-line) and a file
 /// cut short after it still show what they have.
 pub fn read_trajectories(path: &Path) -> Result<Vec<EpisodeTrace>> {
-    let text = std::fs::read_to_string(path).map_err(|e| input(path, e))?;
-    let torn_tail = !text.is_empty() && !text.ends_with('\n');
-    let lines: Vec<&str> = text.lines().collect();
+    let records = read_jsonl_numbered::<Record>(path).map_err(|e| match e {
+        // The reader's message already names the line; the path is named once, here.
+        RunError::Io { source, .. } => input(path, source),
+        other => input(path, other),
+    })?;
     let mut episodes = Vec::new();
     let mut current: Option<EpisodeTrace> = None;
-    for (k, raw) in lines.iter().enumerate() {
-        let line = k + 1;
-        if raw.trim().is_empty() {
-            continue;
-        }
-        let record: Record = match serde_json::from_str(raw) {
-            Ok(r) => r,
-            Err(_) if torn_tail && line == lines.len() => break,
-            Err(e) => return Err(input(path, format!("line {line}: {e}"))),
-        };
+    for (line, record) in records {
         match record {
             Record::Header(h) => {
                 let mut paths: Vec<(String, Vec<(f64, f64)>)> =
