@@ -3,7 +3,7 @@
 
 use crate::scenario_file;
 use anyhow::{Context, Result};
-use pursuit_learn::config::CriticInput;
+use pursuit_learn::config::{CriticInput, UpdateBackend};
 use pursuit_learn::Algorithm;
 use pursuit_sim::{ScenarioConfig, VecEnv};
 use rand::{Rng, SeedableRng};
@@ -109,18 +109,22 @@ pub struct TrainBench {
     share_networks: bool,
     /// `own` or `global`.
     critic_input: &'static str,
+    /// `native` or `candle`.
+    backend: &'static str,
     ms_per_update: f64,
 }
 
 /// Times `updates` full updates of `algo` at the preset's batch size on `threads` threads:
 /// the preset's learner, or with `all_shapes` every combination of shared or separate
-/// networks and own or global critic input, the preset's first.
+/// networks and own or global critic input, the preset's first; one line per shape and
+/// backend, the backends of a shape timed back to back.
 pub fn train(
     config: &Path,
     algo: &str,
     updates: usize,
     threads: usize,
     all_shapes: bool,
+    backends: &[UpdateBackend],
 ) -> Result<Vec<TrainBench>> {
     let file = scenario_file::load(config)?;
     let algorithm = Algorithm::parse(algo)
@@ -141,23 +145,31 @@ pub fn train(
     }
     let mut lines = Vec::with_capacity(shapes.len());
     for (share_networks, critic_input) in shapes {
-        let mut train = file.train.clone();
-        train.share_networks = share_networks;
-        train.critic_input = critic_input;
-        let ms =
-            pool.install(|| pursuit_learn::bench::ms_per_update(&file.scenario, &train, algorithm, updates))?;
-        lines.push(TrainBench {
-            algo: algorithm.name(),
-            agents: file.scenario.n_pursuers(),
-            batch: train.batch_size,
-            threads,
-            share_networks,
-            critic_input: match critic_input {
-                CriticInput::Own => "own",
-                CriticInput::Global => "global",
-            },
-            ms_per_update: ms,
-        });
+        for &backend in backends {
+            let mut train = file.train.clone();
+            train.share_networks = share_networks;
+            train.critic_input = critic_input;
+            train.update_backend = backend;
+            let ms = pool.install(|| {
+                pursuit_learn::bench::ms_per_update(&file.scenario, &train, algorithm, updates)
+            })?;
+            lines.push(TrainBench {
+                algo: algorithm.name(),
+                agents: file.scenario.n_pursuers(),
+                batch: train.batch_size,
+                threads,
+                share_networks,
+                critic_input: match critic_input {
+                    CriticInput::Own => "own",
+                    CriticInput::Global => "global",
+                },
+                backend: match backend {
+                    UpdateBackend::Native => "native",
+                    UpdateBackend::Candle => "candle",
+                },
+                ms_per_update: ms,
+            });
+        }
     }
     Ok(lines)
 }

@@ -15,6 +15,7 @@ mod train;
 
 use anyhow::{ensure, Result};
 use clap::{ArgGroup, Parser, Subcommand, ValueEnum};
+use pursuit_learn::config::UpdateBackend;
 use std::path::PathBuf;
 
 #[derive(Parser)]
@@ -254,7 +255,22 @@ enum BenchCommand {
         /// critic's `own` or `global` input (the preset's own first).
         #[arg(long)]
         all_shapes: bool,
+        /// Which update code to time: `native` (hand-written, the CPU default), `candle`
+        /// (the autograd reference) or `both`, timed one after the other per shape.
+        #[arg(long, value_enum, default_value = "native")]
+        backend: BackendArg,
     },
+}
+
+/// `bench train --backend`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendArg {
+    /// The hand-written CPU update.
+    Native,
+    /// candle's graph.
+    Candle,
+    /// Both, side by side.
+    Both,
 }
 
 fn all_cores() -> usize {
@@ -448,6 +464,7 @@ fn run(cli: Cli) -> Result<()> {
                     updates,
                     threads,
                     all_shapes,
+                    backend,
                 },
         } => {
             ensure!(updates >= 1, "--updates must be at least 1, got {updates}");
@@ -456,7 +473,12 @@ fn run(cli: Cli) -> Result<()> {
                 (1..=MAX_THREADS).contains(&threads),
                 "--threads must be in 1..={MAX_THREADS}, got {threads}"
             );
-            for line in bench::train(&config, &arg_name(algo), updates, threads, all_shapes)? {
+            let backends: &[UpdateBackend] = match backend {
+                BackendArg::Native => &[UpdateBackend::Native],
+                BackendArg::Candle => &[UpdateBackend::Candle],
+                BackendArg::Both => &[UpdateBackend::Native, UpdateBackend::Candle],
+            };
+            for line in bench::train(&config, &arg_name(algo), updates, threads, all_shapes, backends)? {
                 println!("{}", serde_json::to_string(&line)?);
             }
             Ok(())

@@ -4,7 +4,6 @@
 
 use crate::network::Mlp;
 use candle_core::backprop::GradStore;
-use candle_core::Tensor;
 
 /// Adam's moments and step count for one network.
 #[derive(Debug, Clone)]
@@ -53,12 +52,25 @@ impl Adam {
                 None => vec![0.0; v.elem_count()],
             });
         }
-        let norm = gs
-            .iter()
-            .flatten()
-            .map(|&g| (g as f64).powi(2))
-            .sum::<f64>()
-            .sqrt();
+        let grads: Vec<f32> = gs.into_iter().flatten().collect();
+        let mut params = net.flatten()?;
+        let norm = self.step_flat(&mut params, &grads, max_grad_norm);
+        net.unflatten(&params)?;
+        Ok(norm)
+    }
+
+    /// The same update on flat vectors in `Mlp::flatten` order: `params` moves along
+    /// `grads`, clipped to a global norm of at most `max_grad_norm`. Returns the norm before
+    /// clipping.
+    pub fn step_flat(&mut self, params: &mut [f32], grads: &[f32], max_grad_norm: Option<f64>) -> f64 {
+        let total: usize = self.m.iter().map(Vec::len).sum();
+        assert!(
+            params.len() == total && grads.len() == total,
+            "Adam over {total} parameters was given {} parameters and {} gradients",
+            params.len(),
+            grads.len()
+        );
+        let norm = grads.iter().map(|&g| (g as f64).powi(2)).sum::<f64>().sqrt();
         let scale = match max_grad_norm {
             Some(max) if norm > max && norm > 0.0 => max / norm,
             _ => 1.0,
@@ -70,18 +82,14 @@ impl Adam {
         let step_size = (self.lr / correction1) as f32;
         let inv_sqrt_c2 = (1.0 / correction2.sqrt()) as f32;
         let (b1, b2, eps, scale) = (b1 as f32, b2 as f32, self.eps as f32, scale as f32);
-        for (k, var) in vars.iter().enumerate() {
-            let mut p = var.as_tensor().flatten_all()?.to_vec1::<f32>()?;
-            let (m, v) = (&mut self.m[k], &mut self.v[k]);
-            for i in 0..p.len() {
-                let g = gs[k][i] * scale;
-                m[i] = b1 * m[i] + (1.0 - b1) * g;
-                v[i] = b2 * v[i] + (1.0 - b2) * g * g;
-                p[i] -= step_size * m[i] / (v[i].sqrt() * inv_sqrt_c2 + eps);
-            }
-            var.set(&Tensor::from_vec(p, var.shape(), var.device())?)?;
+        let moments = self.m.iter_mut().flatten().zip(self.v.iter_mut().flatten());
+        for ((p, &g), (m, v)) in params.iter_mut().zip(grads).zip(moments) {
+            let g = g * scale;
+            *m = b1 * *m + (1.0 - b1) * g;
+            *v = b2 * *v + (1.0 - b2) * g * g;
+            *p -= step_size * *m / (v.sqrt() * inv_sqrt_c2 + eps);
         }
-        Ok(norm)
+        norm
     }
 }
 

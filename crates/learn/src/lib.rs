@@ -8,6 +8,8 @@
 pub mod adam;
 pub mod bench;
 pub mod checkpoint;
+pub mod cpu_mlp;
+pub mod cpu_update;
 pub mod error;
 pub mod m3ddpg;
 pub mod maddpg;

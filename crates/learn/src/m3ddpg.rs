@@ -29,7 +29,8 @@
 //! (all observations or the agent's own).
 
 use crate::adam::Adam;
-use crate::config::{Algorithm, CriticInput, TrainConfig};
+use crate::config::{Algorithm, CriticInput, TrainConfig, UpdateBackend};
+use crate::cpu_update;
 use crate::error::Result;
 use crate::network::{matrix, Mlp, OutputActivation};
 use crate::noise::standard_normal;
@@ -98,6 +99,9 @@ pub struct M3ddpg {
     target_noise_std: f64,
     target_noise_clip: f64,
     updates: u64,
+    backend: UpdateBackend,
+    /// The native update's buffers, one per network set.
+    workspaces: Vec<cpu_update::Workspace>,
     device: Device,
 }
 
@@ -187,8 +191,16 @@ impl M3ddpg {
             target_noise_std: cfg.target_noise_std,
             target_noise_clip: cfg.target_noise_clip,
             updates: 0,
+            backend: cfg.update_backend,
+            workspaces: Vec::new(),
             device,
         })
+    }
+
+    /// Whether updates run on the hand-written CPU path (`update_backend = "native"` on the
+    /// CPU) rather than on candle's graph.
+    pub fn uses_native_update(&self) -> bool {
+        self.backend == UpdateBackend::Native && self.device.is_cpu()
     }
 
     /// Which algorithm this learner runs.
@@ -270,16 +282,25 @@ impl M3ddpg {
 
         // a'_j = mu'_j(o'_j) for every agent, shared by every critic target (eq. 23).
         let mut next_actions = vec![0.0f32; b * n * ACTION_DIM];
-        let target_actors: Vec<Mlp> = self.nets.iter().map(|s| s.target_actor.clone()).collect();
-        act_with(
-            &target_actors,
-            &self.net_of,
-            od,
-            &batch.next_state,
-            b,
-            &mut next_actions,
-            &self.device,
-        )?;
+        let native = self.uses_native_update();
+        if native {
+            self.workspaces.resize_with(self.nets.len(), Default::default);
+            for (set, work) in self.nets.iter().zip(&mut self.workspaces) {
+                cpu_update::load_params(set, work)?;
+                cpu_update::target_actions(set, work, &batch.next_state, b, n, &mut next_actions);
+            }
+        } else {
+            let target_actors: Vec<Mlp> = self.nets.iter().map(|s| s.target_actor.clone()).collect();
+            act_with(
+                &target_actors,
+                &self.net_of,
+                od,
+                &batch.next_state,
+                b,
+                &mut next_actions,
+                &self.device,
+            )?;
+        }
         if self.target_noise_std > 0.0 {
             let (std, clip) = (self.target_noise_std, self.target_noise_clip);
             for a in next_actions.iter_mut() {
@@ -289,24 +310,50 @@ impl M3ddpg {
         }
 
         let update_actor = (self.updates + 1) % self.policy_delay == 0;
-        let shared = Shared {
-            batch,
-            next_actions: &next_actions,
-            n,
-            obs_dim: od,
-            critic_input: self.critic_input,
-            alpha: &self.alpha,
-            max_grad_norm: self.max_grad_norm,
-            action_l2: self.action_l2,
-            tau: self.tau,
-            update_actor,
-            device: &self.device,
+        let results: Vec<SetLosses> = if native {
+            let inputs = cpu_update::UpdateInputs {
+                batch,
+                next_actions: &next_actions,
+                n,
+                obs_dim: od,
+                critic_input: self.critic_input,
+                alpha: &self.alpha,
+                max_grad_norm: self.max_grad_norm,
+                action_l2: self.action_l2,
+                tau: self.tau,
+                update_actor,
+            };
+            self.nets
+                .par_iter_mut()
+                .zip(self.workspaces.par_iter_mut())
+                .map(|(set, work)| {
+                    let l = cpu_update::update_set(set, work, &inputs)?;
+                    Ok(SetLosses {
+                        critic: l.critic,
+                        actor: l.actor,
+                        q_mean: l.q_mean,
+                    })
+                })
+                .collect::<Result<_>>()?
+        } else {
+            let shared = Shared {
+                batch,
+                next_actions: &next_actions,
+                n,
+                obs_dim: od,
+                critic_input: self.critic_input,
+                alpha: &self.alpha,
+                max_grad_norm: self.max_grad_norm,
+                action_l2: self.action_l2,
+                tau: self.tau,
+                update_actor,
+                device: &self.device,
+            };
+            self.nets
+                .par_iter_mut()
+                .map(|set| update_set(set, &shared))
+                .collect::<Result<_>>()?
         };
-        let results: Vec<SetLosses> = self
-            .nets
-            .par_iter_mut()
-            .map(|set| update_set(set, &shared))
-            .collect::<Result<_>>()?;
         self.updates += 1;
         let sets = results.len() as f64;
         Ok(UpdateStats {
@@ -349,23 +396,51 @@ pub fn act_with(
 
 /// Agent-rows of a joint block (rows x n x width), row r's agents in `agents` order.
 fn gather_own_rows(joint: &[f32], rows: usize, n: usize, width: usize, agents: &[usize]) -> Vec<f32> {
-    if agents.len() == n {
-        return joint[..rows * n * width].to_vec();
-    }
     let mut out = Vec::with_capacity(rows * agents.len() * width);
+    gather_own_rows_into(joint, rows, n, width, agents, &mut out);
+    out
+}
+
+/// `gather_own_rows` into a reused buffer.
+pub(crate) fn gather_own_rows_into(
+    joint: &[f32],
+    rows: usize,
+    n: usize,
+    width: usize,
+    agents: &[usize],
+    out: &mut Vec<f32>,
+) {
+    out.clear();
+    if agents.len() == n {
+        out.extend_from_slice(&joint[..rows * n * width]);
+        return;
+    }
     for r in 0..rows {
         for &i in agents {
             let start = (r * n + i) * width;
             out.extend_from_slice(&joint[start..start + width]);
         }
     }
-    out
 }
 
 /// The joint block (rows x n x width) rotated for each agent in `agents`: for row r and agent
 /// i, the n blocks in the order i, i+1, .., i-1. One output row per (r, agent).
 fn gather_rotated(joint: &[f32], rows: usize, n: usize, width: usize, agents: &[usize]) -> Vec<f32> {
     let mut out = Vec::with_capacity(rows * agents.len() * n * width);
+    gather_rotated_into(joint, rows, n, width, agents, &mut out);
+    out
+}
+
+/// `gather_rotated` into a reused buffer.
+pub(crate) fn gather_rotated_into(
+    joint: &[f32],
+    rows: usize,
+    n: usize,
+    width: usize,
+    agents: &[usize],
+    out: &mut Vec<f32>,
+) {
+    out.clear();
     for r in 0..rows {
         let row = &joint[r * n * width..(r + 1) * n * width];
         for &i in agents {
@@ -373,7 +448,6 @@ fn gather_rotated(joint: &[f32], rows: usize, n: usize, width: usize, agents: &[
             out.extend_from_slice(&row[..i * width]);
         }
     }
-    out
 }
 
 struct Shared<'a> {
@@ -558,7 +632,15 @@ pub fn maal_actions(critic: &Mlp, state: &Tensor, joint: &Tensor, alpha_rows: &[
 /// eps_j = -alpha_j g_j / |g_j| per agent block of one sample's gradient `g` (2 numbers per
 /// agent); 0 where alpha_j is 0 or the gradient vanishes.
 pub fn maal_perturbation(g: &[f32], alpha: &[f32]) -> Vec<f32> {
-    let mut eps = vec![0.0; g.len()];
+    let mut eps = Vec::with_capacity(g.len());
+    maal_perturbation_into(g, alpha, &mut eps);
+    eps
+}
+
+/// `maal_perturbation` into a reused buffer.
+pub(crate) fn maal_perturbation_into(g: &[f32], alpha: &[f32], eps: &mut Vec<f32>) {
+    eps.clear();
+    eps.resize(g.len(), 0.0);
     for (j, &a) in alpha.iter().enumerate() {
         let block = &g[j * ACTION_DIM..(j + 1) * ACTION_DIM];
         let norm = block.iter().map(|x| x * x).sum::<f32>().sqrt();
@@ -569,7 +651,6 @@ pub fn maal_perturbation(g: &[f32], alpha: &[f32]) -> Vec<f32> {
             eps[j * ACTION_DIM + k] = -a * block[k] / norm;
         }
     }
-    eps
 }
 
 #[cfg(test)]

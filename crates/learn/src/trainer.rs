@@ -112,7 +112,7 @@ fn check_buffer_memory(run: &RunConfig, layout: &TransitionLayout) -> Result<()>
 }
 
 /// The replay row layout of a scenario: global state, joint action, per-agent rewards.
-pub(crate) fn transition_layout(scenario: &pursuit_sim::ScenarioConfig) -> TransitionLayout {
+pub fn transition_layout(scenario: &pursuit_sim::ScenarioConfig) -> TransitionLayout {
     let n = scenario.n_pursuers();
     let obs_dim =
         pursuit_sim::observation::observation_dim(scenario.observation.encoding, scenario.n_evaders());

@@ -64,6 +64,17 @@ pub enum CriticInput {
     Own,
 }
 
+/// Which code computes the learner's update on the CPU (the numbers agree to float rounding).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum UpdateBackend {
+    /// Hand-written f32 networks with reused buffers (`cpu_update.rs`): the fast path.
+    #[serde(rename = "native")]
+    Native,
+    /// candle's autograd graph, the reference (and the only path on a CUDA device).
+    #[serde(rename = "candle")]
+    Candle,
+}
+
 /// The `[train]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -134,6 +145,8 @@ pub struct TrainConfig {
     /// Episodes per periodic evaluation (their seeds are the same every time, and apart from
     /// training and final-evaluation seeds).
     pub eval_episodes: u64,
+    /// Which code computes the update on the CPU: `native` or `candle`.
+    pub update_backend: UpdateBackend,
 }
 
 impl Default for TrainConfig {
@@ -170,6 +183,7 @@ impl Default for TrainConfig {
             reward_scale: 0.1,
             eval_every: 250,
             eval_episodes: 100,
+            update_backend: UpdateBackend::Native,
         }
     }
 }

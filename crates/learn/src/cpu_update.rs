@@ -1,0 +1,510 @@
+//! The update of `m3ddpg.rs` for one network set, written out on `cpu_mlp`'s networks
+//! (`train.update_backend = "native"`, the CPU default). Same equations, same order, same
+//! random draws; the numbers agree with the candle path to float rounding
+//! (`tests/native_update.rs` checks it):
+//!
+//! ```text
+//! y    = R + d min_k Q'_k(x', a'*),  a'* = a' - alpha g/|g|, g = dQ'_1/da'   (eqs. 22, 27-28)
+//! L_Q  = mean (Q(x, a) - y)^2, for Q and its twin                           (eq. 22)
+//! L_mu = -mean Q(x, a^*) + l2 mean u^2, a^* = (mu, a_others - alpha g/|g|)  (eq. 26)
+//! theta' <- tau theta + (1 - tau) theta'                                    (eq. 24)
+//! ```
+//!
+//! A minibatch is cut into chunks of `CHUNK_TRANSITIONS` joint transitions. Each chunk's
+//! forward and backward passes run on their own, in parallel when rayon has threads, and the
+//! chunks' gradients are summed in chunk order, so the result does not depend on the number
+//! of threads. The candle networks stay the record of the parameters: they are read at the
+//! start of an update and written back at its end, so checkpoints, PSO and acting see no
+//! difference.
+
+use crate::config::CriticInput;
+use crate::cpu_mlp::{MlpShape, Tape};
+use crate::error::Result;
+use crate::m3ddpg::{gather_own_rows_into, gather_rotated_into, maal_perturbation_into, NetSet, ACTION_DIM};
+use crate::network::Mlp;
+use crate::replay::Batch;
+use rayon::prelude::*;
+
+/// Joint transitions per chunk (4 pursuers: 256 network rows).
+const CHUNK_TRANSITIONS: usize = 64;
+
+/// What every network set's update reads.
+pub struct UpdateInputs<'a> {
+    /// The minibatch.
+    pub batch: &'a Batch,
+    /// a' for every agent of every transition (b x n x 2), target noise included.
+    pub next_actions: &'a [f32],
+    /// Agents n.
+    pub n: usize,
+    /// Observation length.
+    pub obs_dim: usize,
+    /// What the critic sees.
+    pub critic_input: CriticInput,
+    /// alpha[i][j], the MAAL steps.
+    pub alpha: &'a [Vec<f32>],
+    /// Gradient-norm clip.
+    pub max_grad_norm: Option<f64>,
+    /// The actor's penalty on u^2.
+    pub action_l2: f64,
+    /// Soft update rate.
+    pub tau: f64,
+    /// Whether this update moves the actor.
+    pub update_actor: bool,
+}
+
+/// Mean losses of one set's update.
+pub struct SetLosses {
+    /// Mean L_Q of the first critic.
+    pub critic: f64,
+    /// L_mu (0 when the actor did not move).
+    pub actor: f64,
+    /// Mean Q(x, a).
+    pub q_mean: f64,
+}
+
+/// The buffers of one network set's native update, kept between updates.
+#[derive(Debug, Clone, Default)]
+pub struct Workspace {
+    chunks: Vec<Chunk>,
+    params: Params,
+    grads: Vec<f32>,
+    own: Vec<f32>,
+    tape: Tape,
+}
+
+#[derive(Debug, Clone, Default)]
+struct Params {
+    actor: Vec<f32>,
+    critic: Vec<f32>,
+    critic2: Vec<f32>,
+    target_actor: Vec<f32>,
+    target_critic: Vec<f32>,
+    target_critic2: Vec<f32>,
+}
+
+/// One chunk's inputs, tapes and partial gradients.
+#[derive(Debug, Clone, Default)]
+struct Chunk {
+    x: Vec<f32>,
+    x_next: Vec<f32>,
+    actions: Vec<f32>,
+    next_actions: Vec<f32>,
+    reward: Vec<f32>,
+    discount: Vec<f32>,
+    alpha: Vec<f32>,
+    y: Vec<f32>,
+    own: Vec<f32>,
+    mu: Vec<f32>,
+    d_out: Vec<f32>,
+    d_input: Vec<f32>,
+    eps: Vec<f32>,
+    critic_tape: Tape,
+    critic2_tape: Tape,
+    actor_tape: Tape,
+    grad_critic: Vec<f32>,
+    grad_critic2: Vec<f32>,
+    grad_actor: Vec<f32>,
+    loss_sum: f64,
+    q_sum: f64,
+    q_pi_sum: f64,
+    pre_sq_sum: f64,
+}
+
+/// Reads a set's networks out of candle, at the start of an update.
+pub fn load_params(set: &NetSet, work: &mut Workspace) -> Result<()> {
+    let p = &mut work.params;
+    p.actor = set.actor.flatten()?;
+    p.critic = set.critic.flatten()?;
+    p.target_actor = set.target_actor.flatten()?;
+    p.target_critic = set.target_critic.flatten()?;
+    if let (Some(c2), Some(t2)) = (&set.critic2, &set.target_critic2) {
+        p.critic2 = c2.flatten()?;
+        p.target_critic2 = t2.flatten()?;
+    }
+    Ok(())
+}
+
+/// a'_j = mu'(o'_j) for this set's agents (eq. 23), written into `next_actions`
+/// (rows x n x 2); `load_params` first.
+pub fn target_actions(
+    set: &NetSet,
+    work: &mut Workspace,
+    next_state: &[f32],
+    rows: usize,
+    n: usize,
+    next_actions: &mut [f32],
+) {
+    let shape = shape_of(&set.target_actor);
+    let od = shape.input();
+    let agents = &set.agents;
+    gather_own_rows_into(next_state, rows, n, od, agents, &mut work.own);
+    work.tape
+        .input_mut(rows * agents.len(), od)
+        .copy_from_slice(&work.own);
+    shape.forward(&work.params.target_actor, &mut work.tape);
+    let out = work.tape.output();
+    for r in 0..rows {
+        for (k, &i) in agents.iter().enumerate() {
+            let src = (r * agents.len() + k) * ACTION_DIM;
+            let dst = (r * n + i) * ACTION_DIM;
+            for c in 0..ACTION_DIM {
+                next_actions[dst + c] = out[src + c].tanh();
+            }
+        }
+    }
+}
+
+/// The shapes of a set's networks.
+fn shape_of(net: &Mlp) -> MlpShape {
+    MlpShape::new(&net.widths())
+}
+
+/// Critic and (maybe) actor step of one network set, its candle networks updated in place;
+/// `load_params` first.
+pub fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInputs<'_>) -> Result<SetLosses> {
+    let (n, od, b) = (d.n, d.obs_dim, d.batch.size);
+    let agents = set.agents.clone();
+    let na = agents.len();
+    let total_rows = (b * na) as f64;
+    let actor_shape = shape_of(&set.actor);
+    let critic_shape = shape_of(&set.critic);
+    let twin = set.critic2.is_some();
+    let state_width = match d.critic_input {
+        CriticInput::Global => n * od,
+        CriticInput::Own => od,
+    };
+    let joint_width = n * ACTION_DIM;
+    let maal = d.alpha.iter().flatten().any(|&a| a != 0.0);
+
+    let chunk_count = b.div_ceil(CHUNK_TRANSITIONS).max(1);
+    work.chunks.resize_with(chunk_count, Chunk::default);
+    let params = &work.params;
+
+    // Critics: targets, losses and gradients per chunk (eqs. 22, 27-28).
+    work.chunks.par_iter_mut().enumerate().for_each(|(c, ch)| {
+        let t0 = c * CHUNK_TRANSITIONS;
+        let cb = CHUNK_TRANSITIONS.min(b - t0);
+        let rows = cb * na;
+        let state = |joint: &[f32], out: &mut Vec<f32>| match d.critic_input {
+            CriticInput::Global => gather_rotated_into(&joint[t0 * n * od..], cb, n, od, &agents, out),
+            CriticInput::Own => gather_own_rows_into(&joint[t0 * n * od..], cb, n, od, &agents, out),
+        };
+        state(&d.batch.state, &mut ch.x);
+        state(&d.batch.next_state, &mut ch.x_next);
+        let ja = t0 * joint_width;
+        gather_rotated_into(&d.batch.action[ja..], cb, n, ACTION_DIM, &agents, &mut ch.actions);
+        gather_rotated_into(
+            &d.next_actions[ja..],
+            cb,
+            n,
+            ACTION_DIM,
+            &agents,
+            &mut ch.next_actions,
+        );
+        ch.reward.clear();
+        ch.discount.clear();
+        ch.alpha.clear();
+        for r in t0..t0 + cb {
+            for &i in &agents {
+                ch.reward.push(d.batch.reward[r * n + i]);
+                ch.discount.push(d.batch.discount[r]);
+                ch.alpha.extend((0..n).map(|k| d.alpha[i][(i + k) % n]));
+            }
+        }
+
+        // a'* = a' + eps' along the first target critic's gradient (eq. 27).
+        if maal {
+            fill_input(
+                &mut ch.critic_tape,
+                rows,
+                &ch.x_next,
+                &ch.next_actions,
+                state_width,
+                joint_width,
+            );
+            critic_shape.forward(&params.target_critic, &mut ch.critic_tape);
+            ch.d_out.clear();
+            ch.d_out.resize(rows, 1.0);
+            critic_shape.backward(
+                &params.target_critic,
+                &mut ch.critic_tape,
+                &ch.d_out,
+                None,
+                Some(&mut ch.d_input),
+            );
+            perturb(
+                &mut ch.next_actions,
+                &ch.d_input,
+                &ch.alpha,
+                rows,
+                state_width,
+                joint_width,
+                n,
+                &mut ch.eps,
+            );
+        }
+        // y = R + d min_k Q'_k(x', a'*) (eqs. 22, 28).
+        fill_input(
+            &mut ch.critic_tape,
+            rows,
+            &ch.x_next,
+            &ch.next_actions,
+            state_width,
+            joint_width,
+        );
+        critic_shape.forward(&params.target_critic, &mut ch.critic_tape);
+        ch.y.clear();
+        ch.y.extend_from_slice(ch.critic_tape.output());
+        if twin {
+            fill_input(
+                &mut ch.critic2_tape,
+                rows,
+                &ch.x_next,
+                &ch.next_actions,
+                state_width,
+                joint_width,
+            );
+            critic_shape.forward(&params.target_critic2, &mut ch.critic2_tape);
+            for (y, &q2) in ch.y.iter_mut().zip(ch.critic2_tape.output()) {
+                *y = y.min(q2);
+            }
+        }
+        for ((y, &r), &disc) in ch.y.iter_mut().zip(&ch.reward).zip(&ch.discount) {
+            *y = r + *y * disc;
+        }
+
+        // dL_Q/dQ = 2 (Q - y) / rows, for the critic and its twin on the same input.
+        let scale = (2.0 / total_rows) as f32;
+        fill_input(
+            &mut ch.critic_tape,
+            rows,
+            &ch.x,
+            &ch.actions,
+            state_width,
+            joint_width,
+        );
+        critic_shape.forward(&params.critic, &mut ch.critic_tape);
+        ch.loss_sum = 0.0;
+        ch.q_sum = 0.0;
+        ch.d_out.clear();
+        for (&q, &y) in ch.critic_tape.output().iter().zip(&ch.y) {
+            let diff = q - y;
+            ch.q_sum += q as f64;
+            ch.loss_sum += (diff as f64).powi(2);
+            ch.d_out.push(diff * scale);
+        }
+        ch.grad_critic.resize(critic_shape.parameter_count(), 0.0);
+        critic_shape.backward(
+            &params.critic,
+            &mut ch.critic_tape,
+            &ch.d_out,
+            Some(&mut ch.grad_critic),
+            None,
+        );
+        if twin {
+            fill_input(
+                &mut ch.critic2_tape,
+                rows,
+                &ch.x,
+                &ch.actions,
+                state_width,
+                joint_width,
+            );
+            critic_shape.forward(&params.critic2, &mut ch.critic2_tape);
+            ch.d_out.clear();
+            for (&q, &y) in ch.critic2_tape.output().iter().zip(&ch.y) {
+                ch.d_out.push((q - y) * scale);
+            }
+            ch.grad_critic2.resize(critic_shape.parameter_count(), 0.0);
+            critic_shape.backward(
+                &params.critic2,
+                &mut ch.critic2_tape,
+                &ch.d_out,
+                Some(&mut ch.grad_critic2),
+                None,
+            );
+        }
+    });
+    let critic_loss = work.chunks.iter().map(|c| c.loss_sum).sum::<f64>() / total_rows;
+    let q_mean = work.chunks.iter().map(|c| c.q_sum).sum::<f64>() / total_rows;
+    sum_chunks(&work.chunks, |c| &c.grad_critic, &mut work.grads);
+    set.critic_opt
+        .step_flat(&mut work.params.critic, &work.grads, d.max_grad_norm);
+    if let Some(opt) = &mut set.critic2_opt {
+        sum_chunks(&work.chunks, |c| &c.grad_critic2, &mut work.grads);
+        opt.step_flat(&mut work.params.critic2, &work.grads, d.max_grad_norm);
+    }
+
+    let mut actor_loss = 0.0;
+    if d.update_actor {
+        let params = &work.params;
+        let l2_scale = (d.action_l2 * 2.0 / (total_rows * ACTION_DIM as f64)) as f32;
+        // Actor: ascend Q through a_i, the others' actions perturbed by MAAL along the just
+        // updated critic (eq. 26).
+        work.chunks.par_iter_mut().enumerate().for_each(|(c, ch)| {
+            let t0 = c * CHUNK_TRANSITIONS;
+            let cb = CHUNK_TRANSITIONS.min(b - t0);
+            let rows = cb * na;
+            gather_own_rows_into(&d.batch.state[t0 * n * od..], cb, n, od, &agents, &mut ch.own);
+            ch.actor_tape.input_mut(rows, od).copy_from_slice(&ch.own);
+            actor_shape.forward(&params.actor, &mut ch.actor_tape);
+            ch.mu.clear();
+            ch.mu.extend(ch.actor_tape.output().iter().map(|u| u.tanh()));
+            for r in 0..rows {
+                let at = r * joint_width;
+                ch.actions[at..at + ACTION_DIM].copy_from_slice(&ch.mu[r * ACTION_DIM..(r + 1) * ACTION_DIM]);
+            }
+            if maal && n > 1 {
+                fill_input(
+                    &mut ch.critic_tape,
+                    rows,
+                    &ch.x,
+                    &ch.actions,
+                    state_width,
+                    joint_width,
+                );
+                critic_shape.forward(&params.critic, &mut ch.critic_tape);
+                ch.d_out.clear();
+                ch.d_out.resize(rows, 1.0);
+                critic_shape.backward(
+                    &params.critic,
+                    &mut ch.critic_tape,
+                    &ch.d_out,
+                    None,
+                    Some(&mut ch.d_input),
+                );
+                perturb(
+                    &mut ch.actions,
+                    &ch.d_input,
+                    &ch.alpha,
+                    rows,
+                    state_width,
+                    joint_width,
+                    n,
+                    &mut ch.eps,
+                );
+                // eps_i = 0 for the agent itself; keep its block exactly mu.
+                for r in 0..rows {
+                    let at = r * joint_width;
+                    ch.actions[at..at + ACTION_DIM]
+                        .copy_from_slice(&ch.mu[r * ACTION_DIM..(r + 1) * ACTION_DIM]);
+                }
+            }
+            fill_input(
+                &mut ch.critic_tape,
+                rows,
+                &ch.x,
+                &ch.actions,
+                state_width,
+                joint_width,
+            );
+            critic_shape.forward(&params.critic, &mut ch.critic_tape);
+            ch.q_pi_sum = ch.critic_tape.output().iter().map(|&q| q as f64).sum();
+            ch.d_out.clear();
+            ch.d_out.resize(rows, (-1.0 / total_rows) as f32);
+            critic_shape.backward(
+                &params.critic,
+                &mut ch.critic_tape,
+                &ch.d_out,
+                None,
+                Some(&mut ch.d_input),
+            );
+            // dL/du = dL/dmu (1 - mu^2) + l2 2 u / (rows 2).
+            let input_width = state_width + joint_width;
+            ch.d_out.clear();
+            ch.pre_sq_sum = 0.0;
+            for r in 0..rows {
+                for k in 0..ACTION_DIM {
+                    let u = ch.actor_tape.output()[r * ACTION_DIM + k];
+                    let mu = ch.mu[r * ACTION_DIM + k];
+                    let d_mu = ch.d_input[r * input_width + state_width + k];
+                    ch.pre_sq_sum += (u as f64).powi(2);
+                    ch.d_out.push(d_mu * (1.0 - mu * mu) + l2_scale * u);
+                }
+            }
+            ch.grad_actor.resize(actor_shape.parameter_count(), 0.0);
+            actor_shape.backward(
+                &params.actor,
+                &mut ch.actor_tape,
+                &ch.d_out,
+                Some(&mut ch.grad_actor),
+                None,
+            );
+        });
+        let q_pi = work.chunks.iter().map(|c| c.q_pi_sum).sum::<f64>() / total_rows;
+        let pre_sq = work.chunks.iter().map(|c| c.pre_sq_sum).sum::<f64>() / (total_rows * ACTION_DIM as f64);
+        actor_loss = -q_pi + d.action_l2 * pre_sq;
+        sum_chunks(&work.chunks, |c| &c.grad_actor, &mut work.grads);
+        set.actor_opt
+            .step_flat(&mut work.params.actor, &work.grads, d.max_grad_norm);
+        soft_update(&mut work.params.target_actor, &work.params.actor, d.tau);
+        set.actor.unflatten(&work.params.actor)?;
+        set.target_actor.unflatten(&work.params.target_actor)?;
+    }
+
+    // eq. 24.
+    let p = &mut work.params;
+    soft_update(&mut p.target_critic, &p.critic, d.tau);
+    set.critic.unflatten(&p.critic)?;
+    set.target_critic.unflatten(&p.target_critic)?;
+    if let (Some(c2), Some(t2)) = (&set.critic2, &set.target_critic2) {
+        soft_update(&mut p.target_critic2, &p.critic2, d.tau);
+        c2.unflatten(&p.critic2)?;
+        t2.unflatten(&p.target_critic2)?;
+    }
+    Ok(SetLosses {
+        critic: critic_loss,
+        actor: actor_loss,
+        q_mean,
+    })
+}
+
+/// Writes rows of [state | joint action] into a tape's input.
+fn fill_input(tape: &mut Tape, rows: usize, state: &[f32], joint: &[f32], sw: usize, jw: usize) {
+    let input = tape.input_mut(rows, sw + jw);
+    for r in 0..rows {
+        let row = &mut input[r * (sw + jw)..(r + 1) * (sw + jw)];
+        row[..sw].copy_from_slice(&state[r * sw..(r + 1) * sw]);
+        row[sw..].copy_from_slice(&joint[r * jw..(r + 1) * jw]);
+    }
+}
+
+/// a_j += -alpha_j g_j / |g_j| per row (eq. 27), g the action columns of the input gradient.
+#[allow(clippy::too_many_arguments)]
+fn perturb(
+    joint: &mut [f32],
+    d_input: &[f32],
+    alpha: &[f32],
+    rows: usize,
+    sw: usize,
+    jw: usize,
+    n: usize,
+    eps: &mut Vec<f32>,
+) {
+    for r in 0..rows {
+        let g = &d_input[r * (sw + jw) + sw..(r + 1) * (sw + jw)];
+        maal_perturbation_into(g, &alpha[r * n..(r + 1) * n], eps);
+        for (a, e) in joint[r * jw..(r + 1) * jw].iter_mut().zip(eps.iter()) {
+            *a += e;
+        }
+    }
+}
+
+/// out = the sum of every chunk's gradient, in chunk order.
+fn sum_chunks(chunks: &[Chunk], grad: impl Fn(&Chunk) -> &Vec<f32>, out: &mut Vec<f32>) {
+    out.clear();
+    out.extend_from_slice(grad(&chunks[0]));
+    for c in &chunks[1..] {
+        for (o, g) in out.iter_mut().zip(grad(c)) {
+            *o += g;
+        }
+    }
+}
+
+/// theta' <- tau theta + (1 - tau) theta' (eq. 24), rounded as candle rounds it.
+fn soft_update(target: &mut [f32], online: &[f32], tau: f64) {
+    let (tau, keep) = (tau as f32, (1.0 - tau) as f32);
+    for (t, &s) in target.iter_mut().zip(online) {
+        *t = s * tau + *t * keep;
+    }
+}
