@@ -111,6 +111,8 @@ pub struct TrainBench {
     critic_input: &'static str,
     /// `native` or `candle`.
     backend: &'static str,
+    /// `cpu` or the CUDA device.
+    device: String,
     ms_per_update: f64,
 }
 
@@ -125,6 +127,7 @@ pub fn train(
     threads: usize,
     all_shapes: bool,
     backends: &[UpdateBackend],
+    device: &pursuit_learn::device::Device,
 ) -> Result<Vec<TrainBench>> {
     let file = scenario_file::load(config)?;
     let algorithm = Algorithm::parse(algo)
@@ -151,7 +154,7 @@ pub fn train(
             train.critic_input = critic_input;
             train.update_backend = backend;
             let ms = pool.install(|| {
-                pursuit_learn::bench::ms_per_update(&file.scenario, &train, algorithm, updates)
+                pursuit_learn::bench::ms_per_update(&file.scenario, &train, algorithm, updates, device)
             })?;
             lines.push(TrainBench {
                 algo: algorithm.name(),
@@ -167,6 +170,7 @@ pub fn train(
                     UpdateBackend::Native => "native",
                     UpdateBackend::Candle => "candle",
                 },
+                device: pursuit_learn::device::device_name(device),
                 ms_per_update: ms,
             });
         }

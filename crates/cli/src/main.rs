@@ -112,6 +112,10 @@ enum Command {
         /// (repeatable; validated like the file; recorded in the run's config.toml).
         #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
         set: Vec<String>,
+        /// Where the learner's networks live: `cpu`, or `cuda` / `cuda:N` in a build with
+        /// `--features cuda` (then the update runs on candle's CUDA backend).
+        #[arg(long, default_value = "cpu")]
+        device: String,
     },
     /// Evaluate a policy against one evader strategy and print one JSON line of rates.
     #[command(group(ArgGroup::new("who").required(true).args(["policy", "run"])))]
@@ -259,6 +263,10 @@ enum BenchCommand {
         /// (the autograd reference) or `both`, timed one after the other per shape.
         #[arg(long, value_enum, default_value = "native")]
         backend: BackendArg,
+        /// `cpu`, or `cuda` / `cuda:N` in a build with `--features cuda` (the candle
+        /// backend then runs there; `native` is CPU-only).
+        #[arg(long, default_value = "cpu")]
+        device: String,
     },
 }
 
@@ -344,6 +352,7 @@ fn run(cli: Cli) -> Result<()> {
             resume,
             restart,
             set,
+            device,
         } => {
             let request = match (config, resume) {
                 (_, Some(dir)) => train::TrainRequest::Resume {
@@ -361,7 +370,7 @@ fn run(cli: Cli) -> Result<()> {
                 },
                 (None, None) => unreachable!("clap requires --config or --resume"),
             };
-            train::run(request, episodes)
+            train::run(request, episodes, &device)
         }
         Command::Plot { run, out } => figures::plot(&run, &out),
         Command::Reproduce {
@@ -465,6 +474,7 @@ fn run(cli: Cli) -> Result<()> {
                     threads,
                     all_shapes,
                     backend,
+                    device,
                 },
         } => {
             ensure!(updates >= 1, "--updates must be at least 1, got {updates}");
@@ -478,7 +488,20 @@ fn run(cli: Cli) -> Result<()> {
                 BackendArg::Candle => &[UpdateBackend::Candle],
                 BackendArg::Both => &[UpdateBackend::Native, UpdateBackend::Candle],
             };
-            for line in bench::train(&config, &arg_name(algo), updates, threads, all_shapes, backends)? {
+            let device = pursuit_learn::device::parse_device(&device)?;
+            ensure!(
+                device.is_cpu() || backend == BackendArg::Candle,
+                "--backend native runs only on the CPU; use --backend candle with --device cuda"
+            );
+            for line in bench::train(
+                &config,
+                &arg_name(algo),
+                updates,
+                threads,
+                all_shapes,
+                backends,
+                &device,
+            )? {
                 println!("{}", serde_json::to_string(&line)?);
             }
             Ok(())

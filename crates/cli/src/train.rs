@@ -53,8 +53,10 @@ struct Finished<'a> {
     interrupted: bool,
 }
 
-/// Runs the request until the target episode count (or Ctrl-C).
-pub fn run(request: TrainRequest, episodes: Option<u64>) -> Result<()> {
+/// Runs the request until the target episode count (or Ctrl-C), the learner on `device`.
+pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result<()> {
+    // Before anything is written: a device that cannot be opened loses nothing.
+    let device = pursuit_learn::device::parse_device(device)?;
     let (mut trainer, dir) = match request {
         TrainRequest::Fresh {
             config,
@@ -118,6 +120,9 @@ pub fn run(request: TrainRequest, episodes: Option<u64>) -> Result<()> {
             (trainer, dir)
         }
     };
+    if !device.is_cpu() {
+        trainer.learner_to_device(&device)?;
+    }
     let target = episodes.unwrap_or(trainer.config().train.episodes);
     if target == 0 {
         bail!("--episodes must be at least 1, got 0");

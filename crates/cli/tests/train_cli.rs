@@ -319,3 +319,54 @@ fn ctrl_c_stops_evaluation_within_two_seconds() {
         "{stderr}"
     );
 }
+
+#[test]
+fn bench_train_times_both_backends_on_the_cpu() {
+    let out = pursuit(&[
+        "bench",
+        "train",
+        "--config",
+        SMOKE,
+        "--updates",
+        "2",
+        "--threads",
+        "1",
+        "--backend",
+        "both",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let lines: Vec<Value> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let backends: Vec<&str> = lines.iter().map(|v| v["backend"].as_str().unwrap()).collect();
+    assert_eq!(backends, ["native", "candle"]);
+    assert!(lines.iter().all(|v| v["device"] == "cpu"));
+}
+
+#[cfg(not(feature = "cuda"))]
+#[test]
+fn a_cuda_device_without_cuda_support_is_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let out = pursuit(&[
+        "train",
+        "--config",
+        SMOKE,
+        "--algo",
+        "m3ddpg",
+        "--out",
+        run.to_str().unwrap(),
+        "--device",
+        "cuda",
+    ]);
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("--device cuda") && stderr.contains("--features cuda"),
+        "{stderr}"
+    );
+    assert!(!run.exists(), "nothing may be written for a refused device");
+    let out = pursuit(&["bench", "train", "--config", SMOKE, "--device", "tpu"]);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("expected cpu, cuda or cuda:N"));
+}

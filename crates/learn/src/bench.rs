@@ -41,12 +41,14 @@ pub fn fill_with_random_play(
 }
 
 /// Milliseconds per full update (every agent's critic and actor) at the preset's batch
-/// size, over `updates` updates after a few untimed ones; runs on rayon's current pool.
+/// size, over `updates` updates after a few untimed ones, with the networks on `device`;
+/// runs on rayon's current pool.
 pub fn ms_per_update(
     scenario: &ScenarioConfig,
     train: &TrainConfig,
     algorithm: Algorithm,
     updates: usize,
+    device: &candle_core::Device,
 ) -> Result<f64> {
     let n = scenario.n_pursuers();
     let obs_dim =
@@ -57,6 +59,7 @@ pub fn ms_per_update(
     fill_with_random_play(&mut buffer, scenario, train, fill, 0)?;
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut learner = M3ddpg::new(algorithm, &vec![0; n], obs_dim, train, &mut rng)?;
+    learner.to_device(device)?;
     let mut batch = Batch::default();
     for _ in 0..5 {
         buffer.sample_into(train.batch_size, &mut rng, &mut batch);
@@ -67,5 +70,7 @@ pub fn ms_per_update(
         buffer.sample_into(train.batch_size, &mut rng, &mut batch);
         learner.update(&batch, &mut rng)?;
     }
+    // A CUDA device works asynchronously: the time counts only once its queue has drained.
+    device.synchronize()?;
     Ok(start.elapsed().as_secs_f64() * 1e3 / updates.max(1) as f64)
 }

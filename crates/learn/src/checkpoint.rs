@@ -121,7 +121,7 @@ pub fn take_network(map: &TensorMap, prefix: &str, net: &Mlp, path: &Path) -> Re
                 ),
             ));
         }
-        var.set(t)?;
+        var.set(&t.to_device(var.device())?)?;
     }
     Ok(())
 }

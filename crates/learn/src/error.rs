@@ -42,6 +42,13 @@ pub enum LearnError {
     Episode(String),
     /// A run folder's config or log (`pursuit-runs`).
     Run(pursuit_runs::RunError),
+    /// A `--device` that cannot be used.
+    Device {
+        /// The name as given.
+        name: String,
+        /// Why not.
+        reason: String,
+    },
 }
 
 impl LearnError {
@@ -86,6 +93,7 @@ impl fmt::Display for LearnError {
             LearnError::Scenario(e) => write!(f, "{e}"),
             LearnError::Episode(e) => write!(f, "episode stopped: {e}"),
             LearnError::Run(e) => write!(f, "{e}"),
+            LearnError::Device { name, reason } => write!(f, "--device {name}: {reason}"),
         }
     }
 }

@@ -10,6 +10,7 @@ pub mod bench;
 pub mod checkpoint;
 pub mod cpu_mlp;
 pub mod cpu_update;
+pub mod device;
 pub mod error;
 pub mod m3ddpg;
 pub mod maddpg;

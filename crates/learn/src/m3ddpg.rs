@@ -203,6 +203,27 @@ impl M3ddpg {
         self.backend == UpdateBackend::Native && self.device.is_cpu()
     }
 
+    /// Moves every network to `device` (the optimisers' moments live on the host either way).
+    /// On a device other than the CPU the update runs on candle's graph.
+    pub fn to_device(&mut self, device: &Device) -> Result<()> {
+        for set in &mut self.nets {
+            let moved = |m: &Mlp| m.to_device(device);
+            set.actor = moved(&set.actor)?;
+            set.critic = moved(&set.critic)?;
+            set.target_actor = moved(&set.target_actor)?;
+            set.target_critic = moved(&set.target_critic)?;
+            set.critic2 = set.critic2.as_ref().map(moved).transpose()?;
+            set.target_critic2 = set.target_critic2.as_ref().map(moved).transpose()?;
+        }
+        self.device = device.clone();
+        Ok(())
+    }
+
+    /// The device the networks live on.
+    pub fn device(&self) -> &Device {
+        &self.device
+    }
+
     /// Which algorithm this learner runs.
     pub fn algorithm(&self) -> Algorithm {
         self.algorithm

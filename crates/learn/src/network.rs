@@ -186,6 +186,24 @@ impl Mlp {
         })
     }
 
+    /// A copy of this network with its parameters on `device`.
+    pub fn to_device(&self, device: &Device) -> candle_core::Result<Mlp> {
+        let layers = self
+            .layers
+            .iter()
+            .map(|l| {
+                Ok(Dense {
+                    weight: Var::from_tensor(&l.weight.as_tensor().to_device(device)?)?,
+                    bias: Var::from_tensor(&l.bias.as_tensor().to_device(device)?)?,
+                })
+            })
+            .collect::<candle_core::Result<Vec<_>>>()?;
+        Ok(Mlp {
+            layers,
+            output: self.output,
+        })
+    }
+
     /// Mean and (population) variance over all weights and biases (the paper's Fig. 15).
     pub fn weight_stats(&self) -> candle_core::Result<(f64, f64)> {
         let flat = self.flatten()?;

@@ -332,6 +332,12 @@ impl Trainer {
         })
     }
 
+    /// Moves the learner's networks to `device` (`device::parse_device`); call it before
+    /// `run`. Checkpoints are written from any device and always load on the CPU first.
+    pub fn learner_to_device(&mut self, device: &candle_core::Device) -> Result<()> {
+        self.learner.to_device(device)
+    }
+
     /// The learner.
     pub fn learner(&self) -> &M3ddpg {
         &self.learner
