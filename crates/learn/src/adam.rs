@@ -82,12 +82,18 @@ impl Adam {
         let step_size = (self.lr / correction1) as f32;
         let inv_sqrt_c2 = (1.0 / correction2.sqrt()) as f32;
         let (b1, b2, eps, scale) = (b1 as f32, b2 as f32, self.eps as f32, scale as f32);
-        let moments = self.m.iter_mut().flatten().zip(self.v.iter_mut().flatten());
-        for ((p, &g), (m, v)) in params.iter_mut().zip(grads).zip(moments) {
-            let g = g * scale;
-            *m = b1 * *m + (1.0 - b1) * g;
-            *v = b2 * *v + (1.0 - b2) * g * g;
-            *p -= step_size * *m / (v.sqrt() * inv_sqrt_c2 + eps);
+        // Tensor by tensor, over plain slices, so that the loop vectorises.
+        let mut at = 0;
+        for (m, v) in self.m.iter_mut().zip(self.v.iter_mut()) {
+            let len = m.len();
+            let (p, g) = (&mut params[at..at + len], &grads[at..at + len]);
+            for i in 0..len {
+                let g = g[i] * scale;
+                m[i] = b1 * m[i] + (1.0 - b1) * g;
+                v[i] = b2 * v[i] + (1.0 - b2) * g * g;
+                p[i] -= step_size * m[i] / (v[i].sqrt() * inv_sqrt_c2 + eps);
+            }
+            at += len;
         }
         norm
     }

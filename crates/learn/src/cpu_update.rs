@@ -68,8 +68,6 @@ pub struct Workspace {
     chunks: Vec<Chunk>,
     params: Params,
     grads: Vec<f32>,
-    own: Vec<f32>,
-    tape: Tape,
 }
 
 #[derive(Debug, Clone, Default)]
@@ -125,7 +123,7 @@ pub fn load_params(set: &NetSet, work: &mut Workspace) -> Result<()> {
 }
 
 /// a'_j = mu'(o'_j) for this set's agents (eq. 23), written into `next_actions`
-/// (rows x n x 2); `load_params` first.
+/// (rows x n x 2), chunk by chunk in parallel; `load_params` first.
 pub fn target_actions(
     set: &NetSet,
     work: &mut Workspace,
@@ -137,21 +135,32 @@ pub fn target_actions(
     let shape = shape_of(&set.target_actor);
     let od = shape.input();
     let agents = &set.agents;
-    gather_own_rows_into(next_state, rows, n, od, agents, &mut work.own);
-    work.tape
-        .input_mut(rows * agents.len(), od)
-        .copy_from_slice(&work.own);
-    shape.forward(&work.params.target_actor, &mut work.tape);
-    let out = work.tape.output();
-    for r in 0..rows {
-        for (k, &i) in agents.iter().enumerate() {
-            let src = (r * agents.len() + k) * ACTION_DIM;
-            let dst = (r * n + i) * ACTION_DIM;
-            for c in 0..ACTION_DIM {
-                next_actions[dst + c] = out[src + c].tanh();
+    let chunk_count = rows.div_ceil(CHUNK_TRANSITIONS).max(1);
+    work.chunks.resize_with(chunk_count, Chunk::default);
+    let params = &work.params.target_actor;
+    next_actions[..rows * n * ACTION_DIM]
+        .par_chunks_mut(CHUNK_TRANSITIONS * n * ACTION_DIM)
+        .zip(work.chunks.par_iter_mut())
+        .enumerate()
+        .for_each(|(c, (out, ch))| {
+            let t0 = c * CHUNK_TRANSITIONS;
+            let cb = CHUNK_TRANSITIONS.min(rows - t0);
+            gather_own_rows_into(&next_state[t0 * n * od..], cb, n, od, agents, &mut ch.own);
+            ch.actor_tape
+                .input_mut(cb * agents.len(), od)
+                .copy_from_slice(&ch.own);
+            shape.forward(params, &mut ch.actor_tape);
+            let actions = ch.actor_tape.output();
+            for r in 0..cb {
+                for (k, &i) in agents.iter().enumerate() {
+                    let src = (r * agents.len() + k) * ACTION_DIM;
+                    let dst = (r * n + i) * ACTION_DIM;
+                    for a in 0..ACTION_DIM {
+                        out[dst + a] = actions[src + a].tanh();
+                    }
+                }
             }
-        }
-    }
+        });
 }
 
 /// The shapes of a set's networks.
