@@ -6,6 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 mkdir -p runs/main runs/ablation
 G1="--set pursuers.count=6 --set evaders.count=3 --set field.width=700 --set field.height=700 --set episode.dt=0.5 --set episode.max_steps=600 --set sensing.capture_radius=25"
+G3="--set pursuers.count=6 --set field.width=600 --set field.height=600 --set episode.dt=1.5 --set episode.max_steps=200 --set sensing.capture_radius=35"
 G2="--set pursuers.count=3 --set evaders.count=1 --set field.width=400 --set field.height=400 --set episode.dt=2.0 --set episode.max_steps=150 --set sensing.capture_radius=40"
 {
   for s in 1 2 3 4 5; do
@@ -18,6 +19,7 @@ G2="--set pursuers.count=3 --set evaders.count=1 --set field.width=400 --set fie
   for s in 1 2; do
     echo "runs/main/g1-6v3-m3ddpg-s$s paper-4v2-inward m3ddpg $s $G1"
     echo "runs/main/g2-3v1-m3ddpg-s$s paper-4v2-inward m3ddpg $s $G2"
+    echo "runs/main/g3-6v2-m3ddpg-s$s paper-4v2 m3ddpg $s $G3"
   done
 } > runs/main/jobs.txt
 E="--set train.episodes=1000"
