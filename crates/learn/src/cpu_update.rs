@@ -20,47 +20,15 @@
 use crate::config::CriticInput;
 use crate::cpu_mlp::{MlpShape, Tape};
 use crate::error::Result;
-use crate::m3ddpg::{gather_own_rows_into, gather_rotated_into, maal_perturbation_into, NetSet, ACTION_DIM};
+use crate::m3ddpg::{
+    gather_own_rows_into, gather_rotated_into, maal_perturbation_into, NetSet, SetLosses, UpdateInputs,
+    ACTION_DIM,
+};
 use crate::network::Mlp;
-use crate::replay::Batch;
 use rayon::prelude::*;
 
 /// Joint transitions per chunk (4 pursuers: 256 network rows).
 const CHUNK_TRANSITIONS: usize = 64;
-
-/// What every network set's update reads.
-pub struct UpdateInputs<'a> {
-    /// The minibatch.
-    pub batch: &'a Batch,
-    /// a' for every agent of every transition (b x n x 2), target noise included.
-    pub next_actions: &'a [f32],
-    /// Agents n.
-    pub n: usize,
-    /// Observation length.
-    pub obs_dim: usize,
-    /// What the critic sees.
-    pub critic_input: CriticInput,
-    /// alpha[i][j], the MAAL steps.
-    pub alpha: &'a [Vec<f32>],
-    /// Gradient-norm clip.
-    pub max_grad_norm: Option<f64>,
-    /// The actor's penalty on u^2.
-    pub action_l2: f64,
-    /// Soft update rate.
-    pub tau: f64,
-    /// Whether this update moves the actor.
-    pub update_actor: bool,
-}
-
-/// Mean losses of one set's update.
-pub struct SetLosses {
-    /// Mean L_Q of the first critic.
-    pub critic: f64,
-    /// L_mu (0 when the actor did not move).
-    pub actor: f64,
-    /// Mean Q(x, a).
-    pub q_mean: f64,
-}
 
 /// The buffers of one network set's native update, kept between updates.
 #[derive(Debug, Clone, Default)]
@@ -170,7 +138,7 @@ fn shape_of(net: &Mlp) -> MlpShape {
 
 /// Critic and (maybe) actor step of one network set, its candle networks updated in place;
 /// `load_params` first.
-pub fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInputs<'_>) -> Result<SetLosses> {
+pub(crate) fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInputs<'_>) -> Result<SetLosses> {
     let (n, od, b) = (d.n, d.obs_dim, d.batch.size);
     let agents = set.agents.clone();
     let na = agents.len();
@@ -223,34 +191,8 @@ pub fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInputs<'_>) 
 
         // a'* = a' + eps' along the first target critic's gradient (eq. 27).
         if maal {
-            fill_input(
-                &mut ch.critic_tape,
-                rows,
-                &ch.x_next,
-                &ch.next_actions,
-                state_width,
-                joint_width,
-            );
-            critic_shape.forward(&params.target_critic, &mut ch.critic_tape);
-            ch.d_out.clear();
-            ch.d_out.resize(rows, 1.0);
-            critic_shape.backward(
-                &params.target_critic,
-                &mut ch.critic_tape,
-                &ch.d_out,
-                None,
-                Some(&mut ch.d_input),
-            );
-            perturb(
-                &mut ch.next_actions,
-                &ch.d_input,
-                &ch.alpha,
-                rows,
-                state_width,
-                joint_width,
-                n,
-                &mut ch.eps,
-            );
+            let dims = (rows, state_width, joint_width, n);
+            maal_step(ch, &critic_shape, &params.target_critic, Moment::Next, dims);
         }
         // y = R + d min_k Q'_k(x', a'*) (eqs. 22, 28).
         fill_input(
@@ -282,56 +224,13 @@ pub fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInputs<'_>) 
             *y = r + *y * disc;
         }
 
-        // dL_Q/dQ = 2 (Q - y) / rows, for the critic and its twin on the same input.
-        let scale = (2.0 / total_rows) as f32;
-        fill_input(
-            &mut ch.critic_tape,
-            rows,
-            &ch.x,
-            &ch.actions,
-            state_width,
-            joint_width,
-        );
-        critic_shape.forward(&params.critic, &mut ch.critic_tape);
-        ch.loss_sum = 0.0;
-        ch.q_sum = 0.0;
-        ch.d_out.clear();
-        for (&q, &y) in ch.critic_tape.output().iter().zip(&ch.y) {
-            let diff = q - y;
-            ch.q_sum += q as f64;
-            ch.loss_sum += (diff as f64).powi(2);
-            ch.d_out.push(diff * scale);
-        }
-        ch.grad_critic.resize(critic_shape.parameter_count(), 0.0);
-        critic_shape.backward(
-            &params.critic,
-            &mut ch.critic_tape,
-            &ch.d_out,
-            Some(&mut ch.grad_critic),
-            None,
-        );
+        // L_Q for the critic and its twin on the same input (eq. 22).
+        let dims = (rows, state_width, joint_width);
+        let (loss_sum, q_sum) = critic_step(ch, &critic_shape, &params.critic, Twin::First, dims, total_rows);
+        ch.loss_sum = loss_sum;
+        ch.q_sum = q_sum;
         if twin {
-            fill_input(
-                &mut ch.critic2_tape,
-                rows,
-                &ch.x,
-                &ch.actions,
-                state_width,
-                joint_width,
-            );
-            critic_shape.forward(&params.critic2, &mut ch.critic2_tape);
-            ch.d_out.clear();
-            for (&q, &y) in ch.critic2_tape.output().iter().zip(&ch.y) {
-                ch.d_out.push((q - y) * scale);
-            }
-            ch.grad_critic2.resize(critic_shape.parameter_count(), 0.0);
-            critic_shape.backward(
-                &params.critic2,
-                &mut ch.critic2_tape,
-                &ch.d_out,
-                Some(&mut ch.grad_critic2),
-                None,
-            );
+            critic_step(ch, &critic_shape, &params.critic2, Twin::Second, dims, total_rows);
         }
     });
     let critic_loss = work.chunks.iter().map(|c| c.loss_sum).sum::<f64>() / total_rows;
@@ -364,34 +263,8 @@ pub fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInputs<'_>) 
                 ch.actions[at..at + ACTION_DIM].copy_from_slice(&ch.mu[r * ACTION_DIM..(r + 1) * ACTION_DIM]);
             }
             if maal && n > 1 {
-                fill_input(
-                    &mut ch.critic_tape,
-                    rows,
-                    &ch.x,
-                    &ch.actions,
-                    state_width,
-                    joint_width,
-                );
-                critic_shape.forward(&params.critic, &mut ch.critic_tape);
-                ch.d_out.clear();
-                ch.d_out.resize(rows, 1.0);
-                critic_shape.backward(
-                    &params.critic,
-                    &mut ch.critic_tape,
-                    &ch.d_out,
-                    None,
-                    Some(&mut ch.d_input),
-                );
-                perturb(
-                    &mut ch.actions,
-                    &ch.d_input,
-                    &ch.alpha,
-                    rows,
-                    state_width,
-                    joint_width,
-                    n,
-                    &mut ch.eps,
-                );
+                let dims = (rows, state_width, joint_width, n);
+                maal_step(ch, &critic_shape, &params.critic, Moment::Now, dims);
                 // eps_i = 0 for the agent itself; keep its block exactly mu.
                 for r in 0..rows {
                     let at = r * joint_width;
@@ -466,6 +339,82 @@ pub fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInputs<'_>) 
         actor: actor_loss,
         q_mean,
     })
+}
+
+/// Which of the two critics a step trains.
+#[derive(Clone, Copy)]
+enum Twin {
+    First,
+    Second,
+}
+
+/// The gradient of L_Q = mean (Q(x, a) - y)^2 over all `total_rows` rows of the minibatch,
+/// this chunk's part, into the chunk's gradient of that critic. `dims` is (rows, state width,
+/// joint width). Returns this chunk's sums of (Q - y)^2 and of Q.
+fn critic_step(
+    ch: &mut Chunk,
+    critic: &MlpShape,
+    params: &[f32],
+    which: Twin,
+    (rows, sw, jw): (usize, usize, usize),
+    total_rows: f64,
+) -> (f64, f64) {
+    let (tape, grad) = match which {
+        Twin::First => (&mut ch.critic_tape, &mut ch.grad_critic),
+        Twin::Second => (&mut ch.critic2_tape, &mut ch.grad_critic2),
+    };
+    fill_input(tape, rows, &ch.x, &ch.actions, sw, jw);
+    critic.forward(params, tape);
+    // dL_Q/dQ = 2 (Q - y) / rows.
+    let scale = (2.0 / total_rows) as f32;
+    let (mut loss_sum, mut q_sum) = (0.0, 0.0);
+    ch.d_out.clear();
+    for (&q, &y) in tape.output().iter().zip(&ch.y) {
+        let diff = q - y;
+        q_sum += q as f64;
+        loss_sum += (diff as f64).powi(2);
+        ch.d_out.push(diff * scale);
+    }
+    grad.resize(critic.parameter_count(), 0.0);
+    critic.backward(params, tape, &ch.d_out, Some(grad), None);
+    (loss_sum, q_sum)
+}
+
+/// Which state and joint action of a chunk a MAAL step perturbs.
+#[derive(Clone, Copy)]
+enum Moment {
+    /// (x, a): the actor's objective (eq. 26).
+    Now,
+    /// (x', a'): the critic target (eq. 27).
+    Next,
+}
+
+/// One MAAL step on a chunk's joint actions (eqs. 25-27): a_j <- a_j - alpha_j g_j / |g_j|
+/// with g = dQ/da at (state, a) for the critic `params`, summed over rows. `dims` is
+/// (rows, state width, joint width, n).
+fn maal_step(
+    ch: &mut Chunk,
+    critic: &MlpShape,
+    params: &[f32],
+    moment: Moment,
+    (rows, sw, jw, n): (usize, usize, usize, usize),
+) {
+    let (state, joint) = match moment {
+        Moment::Now => (&ch.x, &mut ch.actions),
+        Moment::Next => (&ch.x_next, &mut ch.next_actions),
+    };
+    fill_input(&mut ch.critic_tape, rows, state, joint, sw, jw);
+    critic.forward(params, &mut ch.critic_tape);
+    ch.d_out.clear();
+    ch.d_out.resize(rows, 1.0);
+    critic.backward(
+        params,
+        &mut ch.critic_tape,
+        &ch.d_out,
+        None,
+        Some(&mut ch.d_input),
+    );
+    perturb(joint, &ch.d_input, &ch.alpha, rows, sw, jw, n, &mut ch.eps);
 }
 
 /// Writes rows of [state | joint action] into a tape's input.

@@ -331,48 +331,29 @@ impl M3ddpg {
         }
 
         let update_actor = (self.updates + 1) % self.policy_delay == 0;
+        let inputs = UpdateInputs {
+            batch,
+            next_actions: &next_actions,
+            n,
+            obs_dim: od,
+            critic_input: self.critic_input,
+            alpha: &self.alpha,
+            max_grad_norm: self.max_grad_norm,
+            action_l2: self.action_l2,
+            tau: self.tau,
+            update_actor,
+        };
         let results: Vec<SetLosses> = if native {
-            let inputs = cpu_update::UpdateInputs {
-                batch,
-                next_actions: &next_actions,
-                n,
-                obs_dim: od,
-                critic_input: self.critic_input,
-                alpha: &self.alpha,
-                max_grad_norm: self.max_grad_norm,
-                action_l2: self.action_l2,
-                tau: self.tau,
-                update_actor,
-            };
             self.nets
                 .par_iter_mut()
                 .zip(self.workspaces.par_iter_mut())
-                .map(|(set, work)| {
-                    let l = cpu_update::update_set(set, work, &inputs)?;
-                    Ok(SetLosses {
-                        critic: l.critic,
-                        actor: l.actor,
-                        q_mean: l.q_mean,
-                    })
-                })
+                .map(|(set, work)| cpu_update::update_set(set, work, &inputs))
                 .collect::<Result<_>>()?
         } else {
-            let shared = Shared {
-                batch,
-                next_actions: &next_actions,
-                n,
-                obs_dim: od,
-                critic_input: self.critic_input,
-                alpha: &self.alpha,
-                max_grad_norm: self.max_grad_norm,
-                action_l2: self.action_l2,
-                tau: self.tau,
-                update_actor,
-                device: &self.device,
-            };
+            let device = &self.device;
             self.nets
                 .par_iter_mut()
-                .map(|set| update_set(set, &shared))
+                .map(|set| update_set(set, &inputs, device))
                 .collect::<Result<_>>()?
         };
         self.updates += 1;
@@ -383,6 +364,40 @@ impl M3ddpg {
             q_mean: results.iter().map(|r| r.q_mean).sum::<f64>() / sets,
         })
     }
+}
+
+/// What every network set's update reads, on either path.
+pub(crate) struct UpdateInputs<'a> {
+    /// The minibatch.
+    pub batch: &'a Batch,
+    /// a' for every agent of every transition (b x n x 2), target noise included.
+    pub next_actions: &'a [f32],
+    /// Agents n.
+    pub n: usize,
+    /// Observation length.
+    pub obs_dim: usize,
+    /// What the critic sees.
+    pub critic_input: CriticInput,
+    /// alpha[i][j], the MAAL steps.
+    pub alpha: &'a [Vec<f32>],
+    /// Gradient-norm clip.
+    pub max_grad_norm: Option<f64>,
+    /// The actor's penalty on u^2.
+    pub action_l2: f64,
+    /// Soft update rate.
+    pub tau: f64,
+    /// Whether this update moves the actor.
+    pub update_actor: bool,
+}
+
+/// Mean losses of one network set's update.
+pub(crate) struct SetLosses {
+    /// Mean L_Q of the first critic.
+    pub critic: f64,
+    /// L_mu (0 when the actor did not move).
+    pub actor: f64,
+    /// Mean Q(x, a).
+    pub q_mean: f64,
 }
 
 /// Deterministic joint actions: agent i acts with `actors[net_of[i]]`. Each actor runs once
@@ -471,32 +486,11 @@ pub(crate) fn gather_rotated_into(
     }
 }
 
-struct Shared<'a> {
-    batch: &'a Batch,
-    next_actions: &'a [f32],
-    n: usize,
-    obs_dim: usize,
-    critic_input: CriticInput,
-    alpha: &'a [Vec<f32>],
-    max_grad_norm: Option<f64>,
-    action_l2: f64,
-    tau: f64,
-    update_actor: bool,
-    device: &'a Device,
-}
-
-struct SetLosses {
-    critic: f64,
-    actor: f64,
-    q_mean: f64,
-}
-
 /// Critic and (maybe) actor step of one network set over the rows of all its agents.
-fn update_set(set: &mut NetSet, d: &Shared<'_>) -> Result<SetLosses> {
+fn update_set(set: &mut NetSet, d: &UpdateInputs<'_>, dev: &Device) -> Result<SetLosses> {
     let (n, od, b) = (d.n, d.obs_dim, d.batch.size);
     let agents = set.agents.clone();
     let rows = b * agents.len();
-    let dev = d.device;
     let state_rows = |joint: &[f32]| match d.critic_input {
         CriticInput::Global => (gather_rotated(joint, b, n, od, &agents), n * od),
         CriticInput::Own => (gather_own_rows(joint, b, n, od, &agents), od),
