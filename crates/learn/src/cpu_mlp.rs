@@ -9,6 +9,7 @@
 //! (in, out) row-major, then bias), so they move between the two without reordering.
 
 use gemm::{gemm, Parallelism};
+use std::ops::Range;
 
 /// The widths `[input, hidden.., output]` of a ReLU network with a linear output layer
 /// (the caller applies tanh where the network has one).
@@ -89,14 +90,16 @@ impl MlpShape {
 
     /// Backward pass of the last `forward` on `tape`: `d_out` (rows x output) is the
     /// gradient of a loss with respect to the linear output. Writes the parameter gradient
-    /// into `grads` (overwritten) and the input gradient into `d_input`, each when given.
+    /// into `grads` (overwritten) and, for `d_input = (out, columns)`, the gradient with
+    /// respect to those input columns only (rows x columns.len(), MAAL and the actor need just
+    /// the action columns), each when given.
     pub fn backward(
         &self,
         params: &[f32],
         tape: &mut Tape,
         d_out: &[f32],
         mut grads: Option<&mut [f32]>,
-        d_input: Option<&mut Vec<f32>>,
+        mut d_input: Option<(&mut Vec<f32>, Range<usize>)>,
     ) {
         let rows = tape.rows;
         let layers = self.layers();
@@ -104,7 +107,6 @@ impl MlpShape {
         if let Some(g) = grads.as_deref() {
             assert_eq!(g.len(), self.parameter_count(), "gradient vector length");
         }
-        let want_input = d_input.is_some();
         let Tape { acts, dz, dh, .. } = tape;
         dz.clear();
         dz.extend_from_slice(d_out);
@@ -131,10 +133,25 @@ impl MlpShape {
                     }
                 }
             }
-            if k == 0 && !want_input {
+            if k == 0 {
+                if let Some((out, columns)) = d_input.take() {
+                    assert!(columns.end <= fan_in, "input columns beyond the input width");
+                    let width = columns.len();
+                    out.resize(rows * width, 0.0);
+                    let w_rows = &params[w_at + columns.start * fan_out..w_at + columns.end * fan_out];
+                    matmul(
+                        rows,
+                        width,
+                        fan_out,
+                        out,
+                        View::rows(dz, fan_out),
+                        View::transposed(w_rows, fan_out),
+                        false,
+                    );
+                }
                 break;
             }
-            // dh = dz W^T; through the ReLU below it (its output is x) unless this is the input.
+            // dh = dz W^T, then through the ReLU below it (its output is x).
             dh.resize(rows * fan_in, 0.0);
             matmul(
                 rows,
@@ -145,17 +162,11 @@ impl MlpShape {
                 View::transposed(&params[w_at..b_at], fan_out),
                 false,
             );
-            if k > 0 {
-                // An unconditional store of a select: the loop vectorises.
-                for (d, &a) in dh.iter_mut().zip(x) {
-                    *d = if a > 0.0 { *d } else { 0.0 };
-                }
+            // An unconditional store of a select: the loop vectorises.
+            for (d, &a) in dh.iter_mut().zip(x) {
+                *d = if a > 0.0 { *d } else { 0.0 };
             }
             std::mem::swap(dz, dh);
-        }
-        if let Some(out) = d_input {
-            out.clear();
-            out.extend_from_slice(&dz[..rows * self.input()]);
         }
     }
 }
@@ -348,7 +359,7 @@ mod tests {
         let d_out: Vec<f32> = (0..rows).flat_map(|_| c).collect();
         let mut grads = vec![0.0; p.len()];
         let mut d_in = Vec::new();
-        shape.backward(&p, &mut tape, &d_out, Some(&mut grads), Some(&mut d_in));
+        shape.backward(&p, &mut tape, &d_out, Some(&mut grads), Some((&mut d_in, 0..4)));
         let h = 1e-3f32;
         for k in 0..p.len() {
             let (mut up, mut down) = (p.clone(), p.clone());

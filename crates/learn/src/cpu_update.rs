@@ -284,22 +284,23 @@ pub(crate) fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInput
             ch.q_pi_sum = ch.critic_tape.output().iter().map(|&q| q as f64).sum();
             ch.d_out.clear();
             ch.d_out.resize(rows, (-1.0 / total_rows) as f32);
+            // Only the own action's columns: dL/dmu.
+            let own_action = state_width..state_width + ACTION_DIM;
             critic_shape.backward(
                 &params.critic,
                 &mut ch.critic_tape,
                 &ch.d_out,
                 None,
-                Some(&mut ch.d_input),
+                Some((&mut ch.d_input, own_action)),
             );
             // dL/du = dL/dmu (1 - mu^2) + l2 2 u / (rows 2).
-            let input_width = state_width + joint_width;
             ch.d_out.clear();
             ch.pre_sq_sum = 0.0;
             for r in 0..rows {
                 for k in 0..ACTION_DIM {
                     let u = ch.actor_tape.output()[r * ACTION_DIM + k];
                     let mu = ch.mu[r * ACTION_DIM + k];
-                    let d_mu = ch.d_input[r * input_width + state_width + k];
+                    let d_mu = ch.d_input[r * ACTION_DIM + k];
                     ch.pre_sq_sum += (u as f64).powi(2);
                     ch.d_out.push(d_mu * (1.0 - mu * mu) + l2_scale * u);
                 }
@@ -407,14 +408,15 @@ fn maal_step(
     critic.forward(params, &mut ch.critic_tape);
     ch.d_out.clear();
     ch.d_out.resize(rows, 1.0);
+    let actions = sw..sw + jw;
     critic.backward(
         params,
         &mut ch.critic_tape,
         &ch.d_out,
         None,
-        Some(&mut ch.d_input),
+        Some((&mut ch.d_input, actions)),
     );
-    perturb(joint, &ch.d_input, &ch.alpha, rows, sw, jw, n, &mut ch.eps);
+    perturb(joint, &ch.d_input, &ch.alpha, rows, jw, n, &mut ch.eps);
 }
 
 /// Writes rows of [state | joint action] into a tape's input.
@@ -427,20 +429,19 @@ fn fill_input(tape: &mut Tape, rows: usize, state: &[f32], joint: &[f32], sw: us
     }
 }
 
-/// a_j += -alpha_j g_j / |g_j| per row (eq. 27), g the action columns of the input gradient.
-#[allow(clippy::too_many_arguments)]
+/// a_j += -alpha_j g_j / |g_j| per row (eq. 27), `d_action` the gradient with respect to the
+/// joint action (rows x jw).
 fn perturb(
     joint: &mut [f32],
-    d_input: &[f32],
+    d_action: &[f32],
     alpha: &[f32],
     rows: usize,
-    sw: usize,
     jw: usize,
     n: usize,
     eps: &mut Vec<f32>,
 ) {
     for r in 0..rows {
-        let g = &d_input[r * (sw + jw) + sw..(r + 1) * (sw + jw)];
+        let g = &d_action[r * jw..(r + 1) * jw];
         maal_perturbation_into(g, &alpha[r * n..(r + 1) * n], eps);
         for (a, e) in joint[r * jw..(r + 1) * jw].iter_mut().zip(eps.iter()) {
             *a += e;
