@@ -5,7 +5,7 @@ use crate::scenario_file;
 use anyhow::{Context, Result};
 use pursuit_learn::config::{CriticInput, UpdateBackend};
 use pursuit_learn::Algorithm;
-use pursuit_sim::{ScenarioConfig, VecEnv};
+use pursuit_sim::{ScenarioConfig, StepPool, VecEnv};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -18,42 +18,62 @@ pub struct EnvBench {
     envs: usize,
     steps: u64,
     threads: usize,
+    /// `pool` or `rayon`.
+    stepper: &'static str,
     env_steps_per_s: f64,
     /// UAV moves per second: env-steps times (n + m).
     agent_steps_per_s: f64,
 }
 
-/// Steps `envs` environments `steps` times on `threads` threads.
-pub fn env(config: &Path, envs: usize, steps: u64, threads: usize) -> Result<EnvBench> {
+/// Steps `envs` environments `steps` times on `threads` threads: on a `StepPool`, or with
+/// `rayon` on a rayon pool.
+pub fn env(config: &Path, envs: usize, steps: u64, threads: usize, rayon: bool) -> Result<EnvBench> {
     let file = scenario_file::load(config)?;
-    env_of(&file.scenario, envs, steps, threads)
+    env_of(&file.scenario, envs, steps, threads, rayon)
 }
 
-fn env_of(scenario: &ScenarioConfig, envs: usize, steps: u64, threads: usize) -> Result<EnvBench> {
+fn env_of(
+    scenario: &ScenarioConfig,
+    envs: usize,
+    steps: u64,
+    threads: usize,
+    rayon: bool,
+) -> Result<EnvBench> {
     let agents = scenario.n_pursuers() + scenario.n_evaders();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("cannot start the thread pool")?;
     let mut vec_env = VecEnv::new(scenario, envs, 0)?;
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let actions: Vec<f32> = (0..envs * vec_env.n() * 2)
         .map(|_| rng.random_range(-1.0..=1.0))
         .collect();
-    let elapsed = pool.install(|| -> Result<f64> {
-        // One untimed step warms caches and the pool's threads.
-        vec_env.step(&actions)?;
+    // One untimed step first warms caches and the pool's threads.
+    let elapsed = if rayon {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .context("cannot start the thread pool")?;
+        pool.install(|| -> Result<f64> {
+            vec_env.step(&actions)?;
+            let start = Instant::now();
+            for _ in 0..steps {
+                vec_env.step(&actions)?;
+            }
+            Ok(start.elapsed().as_secs_f64())
+        })?
+    } else {
+        let pool = StepPool::new(threads).map_err(anyhow::Error::msg)?;
+        vec_env.step_on(&actions, &pool)?;
         let start = Instant::now();
         for _ in 0..steps {
-            vec_env.step(&actions)?;
+            vec_env.step_on(&actions, &pool)?;
         }
-        Ok(start.elapsed().as_secs_f64())
-    })?;
+        start.elapsed().as_secs_f64()
+    };
     let env_steps = (envs as u64 * steps) as f64 / elapsed.max(1e-12);
     Ok(EnvBench {
         envs,
         steps,
         threads,
+        stepper: if rayon { "rayon" } else { "pool" },
         env_steps_per_s: env_steps,
         agent_steps_per_s: env_steps * agents as f64,
     })
@@ -71,7 +91,7 @@ pub struct ScalingLine {
 
 /// The per-agent rate for each `NvM` of `sizes` on the preset's field and settings, with
 /// about 4096 / n environments and about 2M agent-steps of work each.
-pub fn env_scaling(config: &Path, sizes: &str, threads: usize) -> Result<Vec<ScalingLine>> {
+pub fn env_scaling(config: &Path, sizes: &str, threads: usize, rayon: bool) -> Result<Vec<ScalingLine>> {
     let file = scenario_file::load(config)?;
     let mut lines: Vec<ScalingLine> = Vec::new();
     for size in sizes.split(',').map(str::trim) {
@@ -85,7 +105,7 @@ pub fn env_scaling(config: &Path, sizes: &str, threads: usize) -> Result<Vec<Sca
         scenario.validate().with_context(|| format!("--sizes: {size}"))?;
         let envs = (4096 / n.max(1)).max(1);
         let steps = (2_000_000 / (envs * (n + m))).clamp(5, 5000) as u64;
-        let bench = env_of(&scenario, envs, steps, threads)?;
+        let bench = env_of(&scenario, envs, steps, threads, rayon)?;
         let first = lines
             .first()
             .map_or(bench.agent_steps_per_s, |l| l.bench.agent_steps_per_s);

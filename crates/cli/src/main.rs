@@ -240,6 +240,10 @@ enum BenchCommand {
         /// With --scaling: the sizes, e.g. `4v2,16v8,64v32`.
         #[arg(long, requires = "scaling", default_value = "4v2,8v4,16v8,32v16,64v32,128v64")]
         sizes: String,
+        /// What steps the batch: `pool` (`VecEnv::step_on` a `StepPool`, whose threads spin
+        /// between steps) or `rayon` (`VecEnv::step` on a rayon pool).
+        #[arg(long, value_enum, default_value = "pool")]
+        stepper: StepperArg,
     },
     /// Milliseconds per full learner update (every agent's critic and actor) on a filled buffer.
     Train {
@@ -268,6 +272,15 @@ enum BenchCommand {
         #[arg(long, default_value = "cpu")]
         device: String,
     },
+}
+
+/// `bench env --stepper`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StepperArg {
+    /// A `StepPool`.
+    Pool,
+    /// rayon.
+    Rayon,
 }
 
 /// `bench train --backend`.
@@ -445,6 +458,7 @@ fn run(cli: Cli) -> Result<()> {
                     threads,
                     scaling,
                     sizes,
+                    stepper,
                 },
         } => {
             ensure!(envs >= 1, "--envs must be at least 1, got {envs}");
@@ -456,12 +470,12 @@ fn run(cli: Cli) -> Result<()> {
                 "--threads must be in 1..={MAX_THREADS}, got {threads}"
             );
             if scaling {
-                for line in bench::env_scaling(&config, &sizes, threads)? {
+                for line in bench::env_scaling(&config, &sizes, threads, stepper == StepperArg::Rayon)? {
                     println!("{}", serde_json::to_string(&line)?);
                 }
                 return Ok(());
             }
-            let result = bench::env(&config, envs, steps, threads)?;
+            let result = bench::env(&config, envs, steps, threads, stepper == StepperArg::Rayon)?;
             println!("{}", serde_json::to_string(&result)?);
             Ok(())
         }

@@ -1,11 +1,12 @@
 //! `_native.VectorEnv`: a `pursuit_sim::VecEnv` of N environments stepped in one call, with
 //! automatic reset. Results are written by Rust into fresh numpy arrays; the GIL is released
-//! while the batch steps, on a private rayon pool of the requested size.
+//! while the batch steps, on a private `StepPool` of the requested size (its threads spin
+//! between steps, so a tight Python loop does not wake them through the kernel every time).
 
 use crate::errors::{sim_error, ActionError, ConfigError};
 use crate::scenario;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
-use pursuit_sim::{Outcome, ScenarioConfig, VecEnv};
+use pursuit_sim::{Outcome, ScenarioConfig, StepPool, VecEnv};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -18,7 +19,7 @@ pub struct VectorEnv {
     config: ScenarioConfig,
     envs: VecEnv,
     /// None for one thread: the batch then steps on the calling thread, with no hand-off.
-    pool: Option<rayon::ThreadPool>,
+    pool: Option<StepPool>,
 }
 
 /// Outcome codes of `step`'s `outcome` array.
@@ -57,12 +58,7 @@ impl VectorEnv {
         let config = scenario::load(path, &overrides)?;
         let pool = match threads {
             1 => None,
-            _ => Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| PyValueError::new_err(format!("cannot start {threads} threads: {e}")))?,
-            ),
+            _ => Some(StepPool::new(threads).map_err(PyValueError::new_err)?),
         };
         let envs = VecEnv::new(&config, num_envs, seed).map_err(|e| ConfigError::new_err(e.to_string()))?;
         Ok(VectorEnv { config, envs, pool })
@@ -134,7 +130,7 @@ impl VectorEnv {
         };
         let (envs, pool) = (&mut self.envs, &self.pool);
         py.detach(|| match pool {
-            Some(pool) => pool.install(|| envs.step(&flat)),
+            Some(pool) => envs.step_on(&flat, pool),
             None => envs.step_on_this_thread(&flat),
         })
         .map_err(sim_error)?;

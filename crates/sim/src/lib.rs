@@ -19,6 +19,7 @@ pub mod observation;
 pub mod overrides;
 pub mod policy;
 pub mod reward;
+pub mod step_pool;
 pub mod trajectory;
 pub mod vec_env;
 
@@ -32,4 +33,5 @@ pub use episode::{play_episode, run_episode, EpisodeObserver, EpisodeSummary, Ev
 pub use error::{ConfigError, SimError};
 pub use policy::{Policy, RandomPolicy, ScriptedInterceptor};
 pub use reward::RewardTerms;
+pub use step_pool::StepPool;
 pub use vec_env::{derive_seed, VecEnv};

@@ -7,6 +7,7 @@ use crate::config::ScenarioConfig;
 use crate::env::{Outcome, PursuitEnv};
 use crate::error::ConfigError;
 use crate::error::SimError;
+use crate::step_pool::StepPool;
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -212,23 +213,51 @@ impl VecEnv {
     /// without the hand-off to a pool worker that costs a one-thread caller on every call.
     pub fn step_on_this_thread(&mut self, actions: &[f32]) -> Result<(), SimError> {
         self.check(actions)?;
-        let (n, per_obs) = (self.n, self.n * self.obs_dim);
-        for (b, (slot, a)) in self.slots.iter_mut().zip(actions.chunks_exact(n * 2)).enumerate() {
-            slot.step(
-                a,
-                SlotOut {
-                    obs: &mut self.observations[b * per_obs..(b + 1) * per_obs],
-                    final_obs: &mut self.final_observations[b * per_obs..(b + 1) * per_obs],
-                    rewards: &mut self.rewards[b * n..(b + 1) * n],
-                    terminated: &mut self.terminated[b],
-                    truncated: &mut self.truncated[b],
-                    outcome: &mut self.outcomes[b],
-                    captures: &mut self.captures[b],
-                    collisions: &mut self.collisions[b],
-                },
-            );
-        }
+        let batch = self.batch();
+        let mut parts = self.parts(actions, &[batch]);
+        parts[0].step();
         Ok(())
+    }
+
+    /// `step` on `pool`'s threads: the batch is cut into one contiguous share of
+    /// environments per thread. The same numbers as `step`; faster than rayon when a batch is
+    /// stepped in a tight loop, since the pool's threads spin between calls instead of
+    /// sleeping (`step_pool.rs`).
+    pub fn step_on(&mut self, actions: &[f32], pool: &StepPool) -> Result<(), SimError> {
+        self.check(actions)?;
+        let (batch, threads) = (self.batch(), pool.threads());
+        let sizes: Vec<usize> = (0..threads)
+            .map(|k| (k + 1) * batch / threads - k * batch / threads)
+            .collect();
+        let mut parts = self.parts(actions, &sizes);
+        pool.run(&mut parts, &|part: &mut StepPart<'_>| part.step());
+        Ok(())
+    }
+
+    /// The batch cut into consecutive shares of `sizes` environments.
+    fn parts<'a>(&'a mut self, actions: &'a [f32], sizes: &[usize]) -> Vec<StepPart<'a>> {
+        let (n, per_obs) = (self.n, self.n * self.obs_dim);
+        let mut rest = StepPart {
+            n,
+            per_obs,
+            slots: &mut self.slots,
+            actions,
+            obs: &mut self.observations,
+            final_obs: &mut self.final_observations,
+            rewards: &mut self.rewards,
+            terminated: &mut self.terminated,
+            truncated: &mut self.truncated,
+            outcomes: &mut self.outcomes,
+            captures: &mut self.captures,
+            collisions: &mut self.collisions,
+        };
+        let mut parts = Vec::with_capacity(sizes.len());
+        for &size in sizes {
+            let (head, tail) = rest.split(size);
+            parts.push(head);
+            rest = tail;
+        }
+        parts
     }
 
     /// Refuses a wrong-length batch or any bad action before anything moves.
@@ -249,6 +278,94 @@ impl VecEnv {
             slot.env.check_actions(a, b)?;
         }
         Ok(())
+    }
+}
+
+/// A contiguous share of the batch: its slots, actions and buffers.
+struct StepPart<'a> {
+    n: usize,
+    per_obs: usize,
+    slots: &'a mut [Slot],
+    actions: &'a [f32],
+    obs: &'a mut [f32],
+    final_obs: &'a mut [f32],
+    rewards: &'a mut [f32],
+    terminated: &'a mut [bool],
+    truncated: &'a mut [bool],
+    outcomes: &'a mut [Outcome],
+    captures: &'a mut [u32],
+    collisions: &'a mut [u32],
+}
+
+impl<'a> StepPart<'a> {
+    /// The first `envs` environments, and the rest.
+    fn split(self, envs: usize) -> (StepPart<'a>, StepPart<'a>) {
+        let (n, per_obs) = (self.n, self.per_obs);
+        let (slots, slots_rest) = self.slots.split_at_mut(envs);
+        let (actions, actions_rest) = self.actions.split_at(envs * n * 2);
+        let (obs, obs_rest) = self.obs.split_at_mut(envs * per_obs);
+        let (final_obs, final_rest) = self.final_obs.split_at_mut(envs * per_obs);
+        let (rewards, rewards_rest) = self.rewards.split_at_mut(envs * n);
+        let (terminated, terminated_rest) = self.terminated.split_at_mut(envs);
+        let (truncated, truncated_rest) = self.truncated.split_at_mut(envs);
+        let (outcomes, outcomes_rest) = self.outcomes.split_at_mut(envs);
+        let (captures, captures_rest) = self.captures.split_at_mut(envs);
+        let (collisions, collisions_rest) = self.collisions.split_at_mut(envs);
+        (
+            StepPart {
+                n,
+                per_obs,
+                slots,
+                actions,
+                obs,
+                final_obs,
+                rewards,
+                terminated,
+                truncated,
+                outcomes,
+                captures,
+                collisions,
+            },
+            StepPart {
+                n,
+                per_obs,
+                slots: slots_rest,
+                actions: actions_rest,
+                obs: obs_rest,
+                final_obs: final_rest,
+                rewards: rewards_rest,
+                terminated: terminated_rest,
+                truncated: truncated_rest,
+                outcomes: outcomes_rest,
+                captures: captures_rest,
+                collisions: collisions_rest,
+            },
+        )
+    }
+
+    /// Steps every environment of this share, in order.
+    fn step(&mut self) {
+        let (n, per_obs) = (self.n, self.per_obs);
+        for (b, (slot, a)) in self
+            .slots
+            .iter_mut()
+            .zip(self.actions.chunks_exact(n * 2))
+            .enumerate()
+        {
+            slot.step(
+                a,
+                SlotOut {
+                    obs: &mut self.obs[b * per_obs..(b + 1) * per_obs],
+                    final_obs: &mut self.final_obs[b * per_obs..(b + 1) * per_obs],
+                    rewards: &mut self.rewards[b * n..(b + 1) * n],
+                    terminated: &mut self.terminated[b],
+                    truncated: &mut self.truncated[b],
+                    outcome: &mut self.outcomes[b],
+                    captures: &mut self.captures[b],
+                    collisions: &mut self.collisions[b],
+                },
+            );
+        }
     }
 }
 

@@ -3,7 +3,7 @@
 
 use proptest::prelude::*;
 use pursuit_sim::policy::{Policy, RandomPolicy};
-use pursuit_sim::{derive_seed, EvaderStrategy, Outcome, PursuitEnv, ScenarioConfig, VecEnv};
+use pursuit_sim::{derive_seed, EvaderStrategy, Outcome, PursuitEnv, ScenarioConfig, StepPool, VecEnv};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -36,13 +36,28 @@ fn same_seed_same_episode_bit_for_bit() {
     assert_ne!(episode_bits(&cfg, 1, 9), episode_bits(&cfg, 2, 9));
 }
 
-/// Steps a VecEnv with seeded random actions and collects every buffer it fills; `threads`
-/// 0 steps with `step_on_this_thread` instead of the pool.
-fn vec_env_bits(cfg: &ScenarioConfig, batch: usize, steps: usize, threads: usize) -> Vec<u32> {
+/// How a test steps its VecEnv.
+#[derive(Clone, Copy)]
+enum Stepping {
+    /// `step` on a rayon pool of this many threads.
+    Rayon(usize),
+    /// `step_on_this_thread`.
+    ThisThread,
+    /// `step_on` a `StepPool` of this many threads.
+    Pool(usize),
+}
+
+/// Steps a VecEnv with seeded random actions and collects every buffer it fills.
+fn vec_env_bits(cfg: &ScenarioConfig, batch: usize, steps: usize, how: Stepping) -> Vec<u32> {
+    let threads = match how {
+        Stepping::Rayon(t) | Stepping::Pool(t) => t,
+        Stepping::ThisThread => 1,
+    };
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.max(1))
+        .num_threads(threads)
         .build()
         .unwrap();
+    let step_pool = StepPool::new(threads).unwrap();
     pool.install(|| {
         let mut venv = VecEnv::new(cfg, batch, 11).unwrap();
         let mut rng = ChaCha8Rng::seed_from_u64(5);
@@ -52,10 +67,10 @@ fn vec_env_bits(cfg: &ScenarioConfig, batch: usize, steps: usize, threads: usize
             for a in actions.iter_mut() {
                 *a = rand::Rng::random_range(&mut rng, -1.0..=1.0);
             }
-            if threads == 0 {
-                venv.step_on_this_thread(&actions).unwrap();
-            } else {
-                venv.step(&actions).unwrap();
+            match how {
+                Stepping::Rayon(_) => venv.step(&actions).unwrap(),
+                Stepping::ThisThread => venv.step_on_this_thread(&actions).unwrap(),
+                Stepping::Pool(_) => venv.step_on(&actions, &step_pool).unwrap(),
             }
             bits.extend(
                 venv.observations()
@@ -85,9 +100,20 @@ fn vec_env_bits(cfg: &ScenarioConfig, batch: usize, steps: usize, threads: usize
 #[test]
 fn vec_env_is_identical_with_one_or_two_threads_or_no_pool() {
     let cfg = ScenarioConfig::paper(4, 2);
-    let one = vec_env_bits(&cfg, 96, 150, 1);
-    assert_eq!(one, vec_env_bits(&cfg, 96, 150, 2));
-    assert_eq!(one, vec_env_bits(&cfg, 96, 150, 0));
+    let one = vec_env_bits(&cfg, 96, 150, Stepping::Rayon(1));
+    assert_eq!(one, vec_env_bits(&cfg, 96, 150, Stepping::Rayon(2)));
+    assert_eq!(one, vec_env_bits(&cfg, 96, 150, Stepping::ThisThread));
+    // A step pool cuts the batch into one share per thread, uneven ones included (96 / 5),
+    // and more threads than environments leaves some shares empty.
+    for threads in [1, 2, 5] {
+        assert_eq!(
+            one,
+            vec_env_bits(&cfg, 96, 150, Stepping::Pool(threads)),
+            "{threads} threads"
+        );
+    }
+    let small = vec_env_bits(&cfg, 3, 60, Stepping::ThisThread);
+    assert_eq!(small, vec_env_bits(&cfg, 3, 60, Stepping::Pool(4)));
 }
 
 #[test]
