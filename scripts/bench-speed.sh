@@ -13,7 +13,7 @@ cfg=configs/paper-4v2.toml
 out=$(mktemp)
 for _ in $(seq "$repeats"); do
   for t in 1 2; do
-    $bin bench env --config $cfg --envs 1024 --steps 2000 --threads $t | sed "s/^/{\"row\":\"env $t thread(s)\",\"line\":/; s/$/}/" >> "$out"
+    $bin bench env --config $cfg --envs 1024 --steps 8000 --threads $t | sed "s/^/{\"row\":\"env $t thread(s)\",\"line\":/; s/$/}/" >> "$out"
   done
   $bin bench env --config $cfg --scaling --threads 1 | sed 's/^/{"row":"scaling","line":/; s/$/}/' >> "$out"
   for t in 1 2; do
