@@ -170,42 +170,13 @@ impl VecEnv {
     /// checked before anything moves, so a bad action leaves the batch untouched.
     pub fn step(&mut self, actions: &[f32]) -> Result<(), SimError> {
         self.check(actions)?;
-        let (n, per_obs) = (self.n, self.n * self.obs_dim);
-        self.slots
-            .par_iter_mut()
-            .zip(actions.par_chunks_exact(n * 2))
-            .zip(self.observations.par_chunks_exact_mut(per_obs))
-            .zip(self.final_observations.par_chunks_exact_mut(per_obs))
-            .zip(self.rewards.par_chunks_exact_mut(n))
-            .zip(self.terminated.par_iter_mut())
-            .zip(self.truncated.par_iter_mut())
-            .zip(self.outcomes.par_iter_mut())
-            .zip(self.captures.par_iter_mut())
-            .zip(self.collisions.par_iter_mut())
-            .with_min_len(MIN_ENVS_PER_TASK)
-            .for_each(
-                |(
-                    (
-                        (((((((slot, a), obs), final_obs), rewards), terminated), truncated), outcome),
-                        captures,
-                    ),
-                    collisions,
-                )| {
-                    slot.step(
-                        a,
-                        SlotOut {
-                            obs,
-                            final_obs,
-                            rewards,
-                            terminated,
-                            truncated,
-                            outcome,
-                            captures,
-                            collisions,
-                        },
-                    );
-                },
-            );
+        let batch = self.batch();
+        let sizes: Vec<usize> = (0..batch)
+            .step_by(MIN_ENVS_PER_TASK)
+            .map(|start| MIN_ENVS_PER_TASK.min(batch - start))
+            .collect();
+        let mut parts = self.parts(actions, &sizes);
+        parts.par_iter_mut().for_each(|part| part.step());
         Ok(())
     }
 
