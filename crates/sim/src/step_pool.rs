@@ -47,6 +47,9 @@ struct Shared {
 pub struct StepPool {
     shared: Arc<Shared>,
     workers: Vec<JoinHandle<()>>,
+    /// Held for the whole of a `run`: the pool is `Sync`, and two callers at once would
+    /// overwrite each other's job.
+    running: Mutex<()>,
 }
 
 impl std::fmt::Debug for StepPool {
@@ -79,6 +82,7 @@ impl StepPool {
         let mut pool = StepPool {
             shared,
             workers: Vec::with_capacity(threads - 1),
+            running: Mutex::new(()),
         };
         for k in 1..threads {
             let shared = Arc::clone(&pool.shared);
@@ -98,7 +102,8 @@ impl StepPool {
 
     /// Runs `f` on every task, task k on thread k (task 0 on the caller), and returns when
     /// all are done. `tasks` must hold exactly `threads()` tasks. A panic in any task is
-    /// raised again here, after every thread has finished.
+    /// raised again here, after every thread has finished. Calls from several threads at
+    /// once take turns.
     pub fn run<T: Send, F: Fn(&mut T) + Sync>(&self, tasks: &mut [T], f: &F) {
         assert_eq!(tasks.len(), self.threads(), "one task per thread");
         if self.workers.is_empty() {
@@ -113,11 +118,15 @@ impl StepPool {
             let task = unsafe { &mut *(tasks as *mut T).add(k) };
             f(task);
         }
+        // Every task, the caller's own included, is reached through this one pointer, so
+        // no reference to the slice is taken while the workers hold it.
+        let base = tasks.as_mut_ptr();
         let mut job = Job {
             call: trampoline::<T, F>,
             f: f as *const F as *const (),
-            tasks: tasks.as_mut_ptr() as *mut (),
+            tasks: base as *mut (),
         };
+        let _running = self.running.lock().unwrap_or_else(|e| e.into_inner());
         let shared = &*self.shared;
         shared.panicked.store(false, Ordering::Relaxed);
         shared.remaining.store(self.workers.len(), Ordering::Relaxed);
@@ -129,7 +138,8 @@ impl StepPool {
         }
         // Task 0 on this thread. The workers hold pointers into this frame, so it must not
         // be left, by a panic either, before they are done.
-        let own = catch_unwind(AssertUnwindSafe(|| f(&mut tasks[0])));
+        // SAFETY: task 0 is the caller's alone; the workers take tasks 1.. only.
+        let own = catch_unwind(AssertUnwindSafe(|| f(unsafe { &mut *base })));
         while shared.remaining.load(Ordering::Acquire) > 0 {
             std::hint::spin_loop();
         }
@@ -221,6 +231,23 @@ mod tests {
             distinct.dedup();
             assert_eq!(distinct.len(), threads);
         }
+    }
+
+    #[test]
+    fn callers_on_several_threads_take_turns() {
+        let pool = StepPool::new(2).unwrap();
+        std::thread::scope(|s| {
+            for caller in 0..3u64 {
+                let pool = &pool;
+                s.spawn(move || {
+                    for _ in 0..200 {
+                        let mut tasks = vec![caller, caller + 10];
+                        pool.run(&mut tasks, &|t: &mut u64| *t *= 3);
+                        assert_eq!(tasks, vec![caller * 3, (caller + 10) * 3]);
+                    }
+                });
+            }
+        });
     }
 
     #[test]
