@@ -5,7 +5,7 @@ use crate::scenario_file;
 use anyhow::{Context, Result};
 use pursuit_learn::config::{CriticInput, UpdateBackend};
 use pursuit_learn::Algorithm;
-use pursuit_sim::{ScenarioConfig, StepPool, VecEnv};
+use pursuit_sim::{ScenarioConfig, SimError, StepPool, VecEnv};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -45,28 +45,15 @@ fn env_of(
     let actions: Vec<f32> = (0..envs * vec_env.n() * 2)
         .map(|_| rng.random_range(-1.0..=1.0))
         .collect();
-    // One untimed step first warms caches and the pool's threads.
     let elapsed = if rayon {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .context("cannot start the thread pool")?;
-        pool.install(|| -> Result<f64> {
-            vec_env.step(&actions)?;
-            let start = Instant::now();
-            for _ in 0..steps {
-                vec_env.step(&actions)?;
-            }
-            Ok(start.elapsed().as_secs_f64())
-        })?
+        pool.install(|| time_steps(steps, || vec_env.step(&actions)))?
     } else {
         let pool = StepPool::new(threads).map_err(anyhow::Error::msg)?;
-        vec_env.step_on(&actions, &pool)?;
-        let start = Instant::now();
-        for _ in 0..steps {
-            vec_env.step_on(&actions, &pool)?;
-        }
-        start.elapsed().as_secs_f64()
+        time_steps(steps, || vec_env.step_on(&actions, &pool))?
     };
     let env_steps = (envs as u64 * steps) as f64 / elapsed.max(1e-12);
     Ok(EnvBench {
@@ -77,6 +64,16 @@ fn env_of(
         env_steps_per_s: env_steps,
         agent_steps_per_s: env_steps * agents as f64,
     })
+}
+
+/// Seconds for `steps` calls of `step`, after one untimed call that warms caches and threads.
+fn time_steps(steps: u64, mut step: impl FnMut() -> Result<(), SimError>) -> Result<f64> {
+    step()?;
+    let start = Instant::now();
+    for _ in 0..steps {
+        step()?;
+    }
+    Ok(start.elapsed().as_secs_f64())
 }
 
 /// One line of `bench env --scaling`.
@@ -182,14 +179,8 @@ pub fn train(
                 batch: train.batch_size,
                 threads,
                 share_networks,
-                critic_input: match critic_input {
-                    CriticInput::Own => "own",
-                    CriticInput::Global => "global",
-                },
-                backend: match backend {
-                    UpdateBackend::Native => "native",
-                    UpdateBackend::Candle => "candle",
-                },
+                critic_input: critic_input.name(),
+                backend: backend.name(),
                 device: pursuit_learn::device::device_name(device),
                 ms_per_update: ms,
             });

@@ -203,8 +203,6 @@ struct View<'a> {
     data: &'a [f32],
     row_stride: usize,
     col_stride: usize,
-    /// Columns of the stored (untransposed) matrix: bounds the index check.
-    stored_cols: usize,
 }
 
 impl<'a> View<'a> {
@@ -214,7 +212,6 @@ impl<'a> View<'a> {
             data,
             row_stride: cols,
             col_stride: 1,
-            stored_cols: cols,
         }
     }
 
@@ -224,7 +221,6 @@ impl<'a> View<'a> {
             data,
             row_stride: 1,
             col_stride: cols,
-            stored_cols: cols,
         }
     }
 }
@@ -240,14 +236,8 @@ fn matmul(m: usize, n: usize, k: usize, c: &mut [f32], a: View<'_>, b: View<'_>,
             (r - 1) * v.row_stride + (cl - 1) * v.col_stride + 1
         }
     };
-    assert!(
-        last(&a, m, k) <= a.data.len() && a.stored_cols > 0,
-        "matmul lhs too short"
-    );
-    assert!(
-        last(&b, k, n) <= b.data.len() && b.stored_cols > 0,
-        "matmul rhs too short"
-    );
+    assert!(last(&a, m, k) <= a.data.len(), "matmul lhs too short");
+    assert!(last(&b, k, n) <= b.data.len(), "matmul rhs too short");
     if m == 0 || n == 0 {
         return;
     }

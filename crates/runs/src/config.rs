@@ -64,6 +64,16 @@ pub enum CriticInput {
     Own,
 }
 
+impl CriticInput {
+    /// The name used in config files and output.
+    pub fn name(self) -> &'static str {
+        match self {
+            CriticInput::Global => "global",
+            CriticInput::Own => "own",
+        }
+    }
+}
+
 /// Which code computes the learner's update on the CPU (the numbers agree to float rounding).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum UpdateBackend {
@@ -73,6 +83,16 @@ pub enum UpdateBackend {
     /// candle's autograd graph, the reference (and the only path on a CUDA device).
     #[serde(rename = "candle")]
     Candle,
+}
+
+impl UpdateBackend {
+    /// The name used in config files and output.
+    pub fn name(self) -> &'static str {
+        match self {
+            UpdateBackend::Native => "native",
+            UpdateBackend::Candle => "candle",
+        }
+    }
 }
 
 /// The `[train]` section.
@@ -428,6 +448,16 @@ mod tests {
 
     fn parse(text: &str) -> Result<TrainConfig> {
         TrainConfig::from_table(text.parse().unwrap())
+    }
+
+    #[test]
+    fn enum_names_are_the_config_spellings() {
+        for input in [CriticInput::Own, CriticInput::Global] {
+            assert_eq!(serde_json::to_value(input).unwrap(), input.name());
+        }
+        for backend in [UpdateBackend::Native, UpdateBackend::Candle] {
+            assert_eq!(serde_json::to_value(backend).unwrap(), backend.name());
+        }
     }
 
     #[test]
