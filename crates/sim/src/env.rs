@@ -533,10 +533,8 @@ impl PursuitEnv {
                     }
                 }
             }
-            let nearest2 = (0..n)
-                .filter(|&k| k != i)
-                .map(|k| self.pursuer_distance2[i * n + k])
-                .fold(f64::INFINITY, f64::min);
+            let row = &self.pursuer_distance2[i * n..(i + 1) * n];
+            let nearest2 = min_of(&row[..i]).min(min_of(&row[i + 1..]));
             terms.danger = danger_term(cfg, nearest2.sqrt());
             self.terms[i] = terms;
         }
@@ -800,4 +798,19 @@ fn draw_strategy(config: &ScenarioConfig, rng: &mut ChaCha8Rng) -> EvaderStrateg
             EvaderStrategy::ALL[w.iter().rposition(|&x| x > 0.0).unwrap_or(0)]
         }
     }
+}
+
+/// The smallest value of `values` (infinity when empty), over four running minima so the
+/// loop is not one long chain of dependent `min`s. The minimum of non-NaN numbers does not
+/// depend on the order they are taken in, so the result is the sequential fold's.
+fn min_of(values: &[f64]) -> f64 {
+    let mut lanes = [f64::INFINITY; 4];
+    let mut chunks = values.chunks_exact(4);
+    for c in &mut chunks {
+        for (l, &v) in lanes.iter_mut().zip(c) {
+            *l = l.min(v);
+        }
+    }
+    let tail = chunks.remainder().iter().fold(f64::INFINITY, |a, &v| a.min(v));
+    lanes.iter().fold(tail, |a, &l| a.min(l))
 }

@@ -125,26 +125,53 @@ pub(crate) fn write_observation(
 
 /// The nearest `NEIGHBOURS` other pursuers within the communication range, nearest first;
 /// `usize::MAX` marks an empty slot. Kept sorted by insertion into a tiny array.
+///
+/// The empty slots start at the smallest distance beyond the range, so one comparison with
+/// the worst slot rejects both far and out-of-range pursuers: the scan over a row is one
+/// predictable branch per pursuer (a separate range test mispredicted about half the time
+/// and made this the hottest loop of a 64-vs-32 step).
 fn nearest_neighbours(
     input: &ObservationInput<'_>,
     scale: &ObservationScale,
     i: usize,
 ) -> [usize; NEIGHBOURS] {
     let range2 = scale.comm_range * scale.comm_range;
-    let mut nearest: [(f64, usize); NEIGHBOURS] = [(f64::INFINITY, usize::MAX); NEIGHBOURS];
+    let beyond = if range2.is_finite() {
+        f64::from_bits(range2.to_bits() + 1)
+    } else {
+        f64::INFINITY
+    };
+    // Three named slots rather than an array: the worst distance stays in a register
+    // instead of being reloaded from the stack after every store.
+    const _: () = assert!(NEIGHBOURS == 3, "nearest_neighbours keeps exactly three slots");
+    let (mut d0, mut d1, mut d2) = (beyond, beyond, beyond);
+    let (mut j0, mut j1, mut j2) = (usize::MAX, usize::MAX, usize::MAX);
     let n = input.pursuers.len();
-    for (j, &d2) in input.pursuer_distance2[i * n..(i + 1) * n].iter().enumerate() {
-        if j == i || d2 > range2 || d2 >= nearest[NEIGHBOURS - 1].0 {
-            continue;
+    let row = &input.pursuer_distance2[i * n..(i + 1) * n];
+    let mut consider = |j: usize, d: f64| {
+        if d >= d2 {
+            return;
         }
-        let mut k = NEIGHBOURS - 1;
-        while k > 0 && nearest[k - 1].0 > d2 {
-            nearest[k] = nearest[k - 1];
-            k -= 1;
+        // Insert keeping d0 <= d1 <= d2; an equal distance goes after the ones already in.
+        if d1 > d {
+            (d2, j2) = (d1, j1);
+            if d0 > d {
+                (d1, j1) = (d0, j0);
+                (d0, j0) = (d, j);
+            } else {
+                (d1, j1) = (d, j);
+            }
+        } else {
+            (d2, j2) = (d, j);
         }
-        nearest[k] = (d2, j);
+    };
+    for (j, &d) in row[..i].iter().enumerate() {
+        consider(j, d);
     }
-    nearest.map(|(_, j)| j)
+    for (j, &d) in row[i + 1..].iter().enumerate() {
+        consider(i + 1 + j, d);
+    }
+    [j0, j1, j2]
 }
 
 /// Evader indices in observation order: pursuer i's own evader first, then the others.
@@ -240,16 +267,25 @@ fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: u
             relative(&input.pursuers[j], input.directions[j], slot);
         }
     }
+    // Own evader first, then the others in index order (`evader_order`), written as two
+    // plain index ranges: the filtered iterator chain cost a branch per slot.
     let evader_block = &mut out[start + NEIGHBOURS * EGO_AGENT_FEATURES..];
-    for (slot, j) in evader_block
-        .chunks_exact_mut(EGO_AGENT_FEATURES)
-        .zip(evader_order(input, i))
-    {
+    let (first, rest) = evader_block.split_at_mut(EGO_AGENT_FEATURES);
+    let own = input.target[i];
+    let evader_slot = |j: usize, slot: &mut [f32]| {
         if input.evader_active[j] {
             relative(&input.evaders[j], input.directions[n + j], slot);
         } else {
             slot.fill(0.0);
         }
+    };
+    evader_slot(own, first);
+    let (before, after) = rest.split_at_mut(own * EGO_AGENT_FEATURES);
+    for (j, slot) in before.chunks_exact_mut(EGO_AGENT_FEATURES).enumerate() {
+        evader_slot(j, slot);
+    }
+    for (j, slot) in after.chunks_exact_mut(EGO_AGENT_FEATURES).enumerate() {
+        evader_slot(own + 1 + j, slot);
     }
 }
 
@@ -457,6 +493,57 @@ mod tests {
         let b = obs_of(&p.map(rotate), &e.map(rotate));
         for k in 8..38 {
             assert!((a[k] - b[k]).abs() < 1e-5, "feature {k}: {} vs {}", a[k], b[k]);
+        }
+    }
+
+    proptest::proptest! {
+        /// The scan with its register slots picks what sorting every in-range pursuer by
+        /// (distance, index) picks; positions on a coarse grid make ties and pursuers exactly
+        /// on the range common.
+        #[test]
+        fn nearest_neighbours_match_a_sort(
+            cells in proptest::collection::vec((0u8..12, 0u8..12), 1..24),
+            range_cells in 0u8..14,
+        ) {
+            let pursuers: Vec<UavState> = cells
+                .iter()
+                .map(|&(x, y)| s(f64::from(x) * 25.0, f64::from(y) * 25.0, 1.0, 0.0))
+                .collect();
+            let n = pursuers.len();
+            let mut d2 = vec![0.0; n * n];
+            pursuer_distances2(&pursuers, &mut d2);
+            let active = [true];
+            let (target, team) = (vec![0; n], vec![false; n]);
+            let evaders = [s(0.0, 0.0, 1.0, 0.0)];
+            let input = ObservationInput {
+                pursuers: &pursuers,
+                evaders: &evaders,
+                evader_active: &active,
+                target: &target,
+                team: &team,
+                pursuer_distance2: &d2,
+                directions: &directions_of(&pursuers, &evaders),
+            };
+            let scale = ObservationScale {
+                width: 300.0,
+                height: 300.0,
+                top_speed: 5.0,
+                comm_range: f64::from(range_cells) * 25.0,
+                encoding: ObservationEncoding::Egocentric,
+            };
+            for i in 0..n {
+                let range2 = scale.comm_range * scale.comm_range;
+                let mut expect: Vec<(f64, usize)> = (0..n)
+                    .filter(|&j| j != i && d2[i * n + j] <= range2)
+                    .map(|j| (d2[i * n + j], j))
+                    .collect();
+                expect.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                let mut want = [usize::MAX; NEIGHBOURS];
+                for (w, &(_, j)) in want.iter_mut().zip(&expect) {
+                    *w = j;
+                }
+                proptest::prop_assert_eq!(nearest_neighbours(&input, &scale, i), want, "pursuer {}", i);
+            }
         }
     }
 }

@@ -116,6 +116,68 @@ fn vec_env_is_identical_with_one_or_two_threads_or_no_pool() {
     assert_eq!(small, vec_env_bits(&cfg, 3, 60, Stepping::Pool(4)));
 }
 
+/// FNV-1a over the words: a short fingerprint of a long trajectory.
+fn digest(bits: &[u32]) -> u64 {
+    bits.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &w| {
+        w.to_le_bytes()
+            .iter()
+            .fold(h, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+    })
+}
+
+/// Trajectories recorded before the env's speed work (issue 11): observations, rewards,
+/// final observations, captures, collisions and episode ends of seeded random play, for the
+/// default encoding, the paper's, a short communication range (empty neighbour slots) and a
+/// large team (re-allocations after captures). A faster env must reproduce them bit for bit.
+#[test]
+fn trajectories_match_the_recorded_digests() {
+    let mut paper_layout = ScenarioConfig::paper(4, 2);
+    paper_layout.observation.encoding = pursuit_sim::ObservationEncoding::Paper;
+    let mut short_range = ScenarioConfig::paper(8, 4);
+    short_range.sensing.comm_range = 60.0;
+    let cases = [
+        (
+            "4v2 egocentric",
+            ScenarioConfig::paper(4, 2),
+            64,
+            300,
+            5_512_905_028_285_709_115u64,
+        ),
+        (
+            "4v2 paper layout",
+            paper_layout,
+            64,
+            300,
+            5_211_847_054_190_616_916,
+        ),
+        (
+            "8v4 comm range 60 m",
+            short_range,
+            32,
+            300,
+            8_015_217_072_949_574_195,
+        ),
+        (
+            "64v32",
+            ScenarioConfig::paper(64, 32),
+            4,
+            200,
+            12_749_549_812_012_571_247,
+        ),
+    ];
+    let got: Vec<(&str, u64)> = cases
+        .iter()
+        .map(|(name, cfg, batch, steps, _)| {
+            (
+                *name,
+                digest(&vec_env_bits(cfg, *batch, *steps, Stepping::ThisThread)),
+            )
+        })
+        .collect();
+    let want: Vec<(&str, u64)> = cases.iter().map(|c| (c.0, c.4)).collect();
+    assert_eq!(got, want);
+}
+
 #[test]
 fn vec_env_slots_match_single_environments_and_auto_reset() {
     let mut cfg = ScenarioConfig::paper(2, 2);
