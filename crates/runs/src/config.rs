@@ -354,7 +354,7 @@ impl TrainConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PsoConfig {
-    /// Population size K (SPEC 7: about 10).
+    /// Population size K (SPEC 7: about 10; the default 5 measured better, docs/pso.md).
     pub population: usize,
     /// Fraction of elites phi kept unchanged each generation (SPEC 7: about 20 %).
     pub elite_fraction: f64,
@@ -382,7 +382,7 @@ pub struct PsoConfig {
 impl Default for PsoConfig {
     fn default() -> Self {
         PsoConfig {
-            population: 10,
+            population: 5,
             elite_fraction: 0.2,
             inertia: 0.729,
             cognitive: 1.49445,
