@@ -534,7 +534,15 @@ impl PursuitEnv {
                 }
             }
             let row = &self.pursuer_distance2[i * n..(i + 1) * n];
-            let nearest2 = min_of(&row[..i]).min(min_of(&row[i + 1..]));
+            let nearest2 = if n < 16 {
+                (0..n)
+                    .filter(|&k| k != i)
+                    .map(|k| row[k])
+                    .fold(f64::INFINITY, f64::min)
+            } else {
+                // Large teams: four running minima instead of one chain of dependent mins.
+                min_of(&row[..i]).min(min_of(&row[i + 1..]))
+            };
             terms.danger = danger_term(cfg, nearest2.sqrt());
             self.terms[i] = terms;
         }
@@ -803,6 +811,7 @@ fn draw_strategy(config: &ScenarioConfig, rng: &mut ChaCha8Rng) -> EvaderStrateg
 /// The smallest value of `values` (infinity when empty), over four running minima so the
 /// loop is not one long chain of dependent `min`s. The minimum of non-NaN numbers does not
 /// depend on the order they are taken in, so the result is the sequential fold's.
+#[inline(always)]
 fn min_of(values: &[f64]) -> f64 {
     let mut lanes = [f64::INFINITY; 4];
     let mut chunks = values.chunks_exact(4);

@@ -130,6 +130,7 @@ pub(crate) fn write_observation(
 /// the worst slot rejects both far and out-of-range pursuers: the scan over a row is one
 /// predictable branch per pursuer (a separate range test mispredicted about half the time
 /// and made this the hottest loop of a 64-vs-32 step).
+#[inline(always)]
 fn nearest_neighbours(
     input: &ObservationInput<'_>,
     scale: &ObservationScale,
@@ -267,25 +268,16 @@ fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: u
             relative(&input.pursuers[j], input.directions[j], slot);
         }
     }
-    // Own evader first, then the others in index order (`evader_order`), written as two
-    // plain index ranges: the filtered iterator chain cost a branch per slot.
     let evader_block = &mut out[start + NEIGHBOURS * EGO_AGENT_FEATURES..];
-    let (first, rest) = evader_block.split_at_mut(EGO_AGENT_FEATURES);
-    let own = input.target[i];
-    let evader_slot = |j: usize, slot: &mut [f32]| {
+    for (slot, j) in evader_block
+        .chunks_exact_mut(EGO_AGENT_FEATURES)
+        .zip(evader_order(input, i))
+    {
         if input.evader_active[j] {
             relative(&input.evaders[j], input.directions[n + j], slot);
         } else {
             slot.fill(0.0);
         }
-    };
-    evader_slot(own, first);
-    let (before, after) = rest.split_at_mut(own * EGO_AGENT_FEATURES);
-    for (j, slot) in before.chunks_exact_mut(EGO_AGENT_FEATURES).enumerate() {
-        evader_slot(j, slot);
-    }
-    for (j, slot) in after.chunks_exact_mut(EGO_AGENT_FEATURES).enumerate() {
-        evader_slot(own + 1 + j, slot);
     }
 }
 
