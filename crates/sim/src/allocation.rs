@@ -94,12 +94,7 @@ pub fn allocate(
     evaders: &[([f64; 2], f64)],
 ) -> Allocation {
     let (n, m) = (pursuers.len(), evaders.len());
-    let mut advantage = Vec::with_capacity(n * m);
-    for &(p, v_p) in pursuers {
-        for &(e, v_e) in evaders {
-            advantage.push(self::advantage(rule, p, &apollonius_circle(p, v_p, e, v_e)));
-        }
-    }
+    let advantage = advantage_matrix(rule, pursuers, evaders);
     let target = optimal_assignment(&advantage, n, m);
     let team = team_flags(&target, m);
     Allocation {
@@ -109,6 +104,24 @@ pub fn allocate(
         target,
         team,
     }
+}
+
+/// X_ij for every pursuer (rows) and evader (columns), row-major. Written into a sized
+/// matrix rather than pushed, so that the inner loop over evaders has no capacity checks and
+/// can be vectorised; the arithmetic is `apollonius_circle` and `advantage`'s, bit for bit.
+fn advantage_matrix(
+    rule: AllocationRule,
+    pursuers: &[([f64; 2], f64)],
+    evaders: &[([f64; 2], f64)],
+) -> Vec<f64> {
+    let m = evaders.len();
+    let mut advantage = vec![0.0; pursuers.len() * m];
+    for (row, &(p, v_p)) in advantage.chunks_exact_mut(m.max(1)).zip(pursuers) {
+        for (x, &(e, v_e)) in row.iter_mut().zip(evaders) {
+            *x = self::advantage(rule, p, &apollonius_circle(p, v_p, e, v_e));
+        }
+    }
+    advantage
 }
 
 /// The allocation among the evaders with `active[j]` set only (SPEC 3: re-run after a
@@ -122,12 +135,7 @@ pub fn allocate_among_active(
 ) -> Allocation {
     let (n, m) = (pursuers.len(), evaders.len());
     let columns: Vec<usize> = (0..m).filter(|&j| active[j]).collect();
-    let mut advantage = Vec::with_capacity(n * m);
-    for &(p, v_p) in pursuers {
-        for &(e, v_e) in evaders {
-            advantage.push(self::advantage(rule, p, &apollonius_circle(p, v_p, e, v_e)));
-        }
-    }
+    let advantage = advantage_matrix(rule, pursuers, evaders);
     let k = columns.len();
     let sub: Vec<f64> = (0..n)
         .flat_map(|i| columns.iter().map(move |&j| (i, j)))
