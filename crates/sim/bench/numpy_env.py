@@ -369,6 +369,10 @@ def check(config, path):
             det = live_e & fixed
             close("requests", np.where(det, np.clip(req_v, *av), now["a_v"][1]), now["a_v"][1])
             close("requests", np.where(det, np.clip(req_a, *aa), now["a_alpha"][1]), now["a_alpha"][1])
+            drawn = live_e & ~fixed
+            close("requests", np.where(drawn, now["a_alpha"][1], 0.0), 0.0)
+            if not ((now["a_v"][1] >= av[0]) & (now["a_v"][1] <= av[1]) | ~drawn).all():
+                raise SystemExit(f"episode {counts['episodes']}, step {counts['steps']}: a straight a_v outside {av}")
             captured = np.array([[e in row["captured"] for e in eid]])
             out = set(row["out_of_bounds"])
             out_p, out_e = np.array([[p in out for p in pid]]), np.array([[e in out for e in eid]])
