@@ -65,6 +65,10 @@ pub enum ObservationEncoding {
     /// distances, presence flags.
     #[serde(rename = "egocentric")]
     Egocentric,
+    /// `egocentric` plus, for every slot, the other UAV's turn rate and speed change over
+    /// the last step: what two consecutive sightings tell a memoryless policy.
+    #[serde(rename = "egocentric-motion")]
+    EgocentricMotion,
 }
 
 impl ObservationEncoding {
@@ -73,6 +77,7 @@ impl ObservationEncoding {
         match self {
             ObservationEncoding::Paper => "paper",
             ObservationEncoding::Egocentric => "egocentric",
+            ObservationEncoding::EgocentricMotion => "egocentric-motion",
         }
     }
 }
@@ -81,7 +86,7 @@ impl ObservationEncoding {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ObservationConfig {
-    /// `egocentric` (default, measured in docs/training.md) or `paper`.
+    /// `egocentric` (default, measured in docs/training.md), `egocentric-motion` or `paper`.
     pub encoding: ObservationEncoding,
 }
 

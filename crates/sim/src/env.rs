@@ -188,6 +188,17 @@ impl PursuitEnv {
             top_speed: config.pursuers.speed_range[1].max(config.evaders.speed_range[1]),
             comm_range: config.sensing.comm_range,
             encoding: config.observation.encoding,
+            motion_scale: [&config.pursuers, &config.evaders].map(|side| {
+                let inverse = |range: [f64; 2]| {
+                    let top = range[0].abs().max(range[1].abs());
+                    if top > 0.0 {
+                        1.0 / top
+                    } else {
+                        0.0
+                    }
+                };
+                (inverse(side.a_alpha_range), inverse(side.a_v_range))
+            }),
         };
         let mut env = PursuitEnv {
             pursuer_limits: Limits::of_side(&config.pursuers),
@@ -606,6 +617,7 @@ impl PursuitEnv {
             team: &self.allocation.team,
             pursuer_distance2: &self.pursuer_distance2,
             directions: &self.directions,
+            applied: &self.applied,
         };
         write_all_observations(&input, &self.scale, obs);
     }

@@ -20,6 +20,11 @@
 //!
 //! v_top is the larger of the two sides' top speeds. For 4-vs-2: 5 + 12 + 8 = 25 (paper) and
 //! 8 + 18 + 12 = 38 (egocentric).
+//!
+//! `egocentric-motion` is `egocentric` with two more numbers in every neighbour and evader
+//! slot: the UAV's heading rate over the last step / the largest heading rate of its side,
+//! and its speed change / (the largest |a_v| of its side); both 0 at reset and for an empty
+//! slot. 8 + 24 + 16 = 48 for 4-vs-2.
 
 use crate::config::ObservationEncoding;
 use crate::dynamics::{wrap_angle, UavState};
@@ -35,6 +40,8 @@ pub const AGENT_FEATURES: usize = 4;
 pub const EGO_OWN_FEATURES: usize = 8;
 /// Numbers per neighbour or evader block of the egocentric encoding.
 pub const EGO_AGENT_FEATURES: usize = 6;
+/// Numbers per neighbour or evader block of the egocentric-motion encoding.
+pub const EGO_MOTION_AGENT_FEATURES: usize = 8;
 
 /// Length of one pursuer's observation with m evaders.
 pub fn observation_dim(encoding: ObservationEncoding, m: usize) -> usize {
@@ -51,6 +58,7 @@ fn block_sizes(encoding: ObservationEncoding) -> (usize, usize) {
     match encoding {
         ObservationEncoding::Paper => (OWN_FEATURES, AGENT_FEATURES),
         ObservationEncoding::Egocentric => (EGO_OWN_FEATURES, EGO_AGENT_FEATURES),
+        ObservationEncoding::EgocentricMotion => (EGO_OWN_FEATURES, EGO_MOTION_AGENT_FEATURES),
     }
 }
 
@@ -67,6 +75,9 @@ pub(crate) struct ObservationScale {
     pub comm_range: f64,
     /// Which encoding to write.
     pub encoding: ObservationEncoding,
+    /// 1 / the largest |heading rate| and 1 / the largest |a_v| of the pursuers, then of the
+    /// evaders (egocentric-motion; 0 for a side that cannot turn or accelerate).
+    pub motion_scale: [(f64, f64); 2],
 }
 
 /// What an observation is built from.
@@ -85,6 +96,8 @@ pub(crate) struct ObservationInput<'a> {
     pub pursuer_distance2: &'a [f64],
     /// (sin, cos) of every UAV's heading, pursuers then evaders (see [`heading_directions`]).
     pub directions: &'a [(f64, f64)],
+    /// (a_v, a_alpha) each UAV applied in the last step, pursuers then evaders (0 at reset).
+    pub applied: &'a [(f64, f64)],
 }
 
 /// Fills `out` (n + m) with (sin, cos) of each pursuer's then each evader's heading: computed
@@ -120,6 +133,7 @@ pub(crate) fn write_observation(
     match scale.encoding {
         ObservationEncoding::Paper => write_paper(input, scale, i, out),
         ObservationEncoding::Egocentric => write_egocentric(input, scale, i, out),
+        ObservationEncoding::EgocentricMotion => write_egocentric_motion(input, scale, i, out),
     }
 }
 
@@ -281,6 +295,47 @@ fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: u
     }
 }
 
+/// `egocentric` with each slot widened by (heading rate, speed change) of the last step.
+fn write_egocentric_motion(
+    input: &ObservationInput<'_>,
+    scale: &ObservationScale,
+    i: usize,
+    out: &mut [f32],
+) {
+    let n = input.pursuers.len();
+    let m = input.evaders.len();
+    let mut plain = [0.0f32; EGO_OWN_FEATURES + 64 * EGO_AGENT_FEATURES];
+    let mut buffer;
+    let ego_dim = observation_dim(ObservationEncoding::Egocentric, m);
+    let ego: &mut [f32] = if ego_dim <= plain.len() {
+        &mut plain[..ego_dim]
+    } else {
+        buffer = vec![0.0f32; ego_dim];
+        &mut buffer
+    };
+    write_egocentric(input, scale, i, ego);
+    out[..EGO_OWN_FEATURES].copy_from_slice(&ego[..EGO_OWN_FEATURES]);
+    let motion = |uav: usize| {
+        let side = usize::from(uav >= n);
+        let (a_v, a_alpha) = input.applied[uav];
+        let (inv_rate, inv_accel) = scale.motion_scale[side];
+        [(a_alpha * inv_rate) as f32, (a_v * inv_accel) as f32]
+    };
+    let nearest = nearest_neighbours(input, scale, i);
+    let uavs = nearest
+        .iter()
+        .copied()
+        .chain(evader_order(input, i).map(|j| n + j));
+    let slots = ego[EGO_OWN_FEATURES..]
+        .chunks_exact(EGO_AGENT_FEATURES)
+        .zip(out[EGO_OWN_FEATURES..].chunks_exact_mut(EGO_MOTION_AGENT_FEATURES));
+    for ((plain_slot, slot), uav) in slots.zip(uavs) {
+        slot[..EGO_AGENT_FEATURES].copy_from_slice(plain_slot);
+        let present = plain_slot[0] != 0.0;
+        slot[EGO_AGENT_FEATURES..].copy_from_slice(&if present { motion(uav) } else { [0.0, 0.0] });
+    }
+}
+
 /// Writes every pursuer's observation; the result is also the global state.
 pub(crate) fn write_all_observations(
     input: &ObservationInput<'_>,
@@ -329,6 +384,7 @@ mod tests {
             team: &team,
             pursuer_distance2: &d2,
             directions: &directions_of(&pursuers, &evaders),
+            applied: &vec![(0.0, 0.0); pursuers.len() + evaders.len()],
         };
         let scale = ObservationScale {
             width: 500.0,
@@ -336,6 +392,7 @@ mod tests {
             top_speed: 5.0,
             comm_range: 200.0,
             encoding: ObservationEncoding::Paper,
+            motion_scale: [(0.0, 0.0); 2],
         };
         assert_eq!(observation_dim(ObservationEncoding::Paper, 2), 25);
         let mut out = [9.0f32; 25];
@@ -389,6 +446,7 @@ mod tests {
             team: &[false, false],
             pursuer_distance2: &d2,
             directions: &directions_of(&pursuers, &evaders),
+            applied: &vec![(0.0, 0.0); pursuers.len() + evaders.len()],
         };
         let scale = ObservationScale {
             width: 500.0,
@@ -396,6 +454,7 @@ mod tests {
             top_speed: 5.0,
             comm_range: 100.0,
             encoding: ObservationEncoding::Paper,
+            motion_scale: [(0.0, 0.0); 2],
         };
         let mut out = vec![7.0f32; observation_dim(ObservationEncoding::Paper, 2)];
         write_observation(&input, &scale, 0, &mut out);
@@ -421,6 +480,7 @@ mod tests {
             team: &[true, true],
             pursuer_distance2: &d2,
             directions: &directions_of(&pursuers, &evaders),
+            applied: &vec![(0.0, 0.0); pursuers.len() + evaders.len()],
         };
         let scale = ObservationScale {
             width: 500.0,
@@ -428,6 +488,7 @@ mod tests {
             top_speed: 5.0,
             comm_range: 100.0,
             encoding: ObservationEncoding::Egocentric,
+            motion_scale: [(0.0, 0.0); 2],
         };
         assert_eq!(observation_dim(ObservationEncoding::Egocentric, 2), 38);
         let mut out = vec![9.0f32; 38];
@@ -452,6 +513,54 @@ mod tests {
     }
 
     #[test]
+    fn egocentric_motion_adds_turn_rate_and_speed_change_by_hand() {
+        // The scene of `egocentric_features_by_hand`, with last-step accelerations.
+        let pursuers = [s(100.0, 100.0, 2.0, PI / 2.0), s(130.0, 100.0, 1.0, PI)];
+        let evaders = [s(300.0, 300.0, 3.0, 0.0), s(100.0, 200.0, 4.0, 0.0)];
+        let mut d2 = vec![0.0; 4];
+        pursuer_distances2(&pursuers, &mut d2);
+        // p0, p1, e0, e1: (a_v, a_alpha).
+        let applied = [(1.0, 0.5), (-0.5, -0.25), (1.0, 0.1), (0.5, -0.2)];
+        let input = ObservationInput {
+            pursuers: &pursuers,
+            evaders: &evaders,
+            evader_active: &[false, true],
+            target: &[1, 1],
+            team: &[true, true],
+            pursuer_distance2: &d2,
+            directions: &directions_of(&pursuers, &evaders),
+            applied: &applied,
+        };
+        // Pursuers turn at most 0.5 rad/s and accelerate 1 m/s^2; evaders 0.4 and 2.
+        let scale = ObservationScale {
+            width: 500.0,
+            height: 400.0,
+            top_speed: 5.0,
+            comm_range: 100.0,
+            encoding: ObservationEncoding::EgocentricMotion,
+            motion_scale: [(2.0, 1.0), (2.5, 0.5)],
+        };
+        assert_eq!(observation_dim(ObservationEncoding::EgocentricMotion, 2), 48);
+        let mut out = vec![9.0f32; 48];
+        write_observation(&input, &scale, 0, &mut out);
+        #[rustfmt::skip]
+        let expect: [f32; 48] = [
+            0.0, 1.0, 0.4, 1.0, 0.2, 0.8, 0.2, 0.6,
+            // p1: the egocentric six, then turn rate -0.25 / 0.5 and speed change -0.5 / 1
+            1.0, 0.06, 0.0, -1.0, 0.0, 0.2, -0.5, -0.5,
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            // e1: -0.2 / 0.4 and 0.5 / 2
+            1.0, 0.2, 1.0, 0.0, 0.0, -0.8, -0.5, 0.25,
+            // e0 captured: absent, its motion too
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ];
+        for (k, (a, b)) in out.iter().zip(expect.iter()).enumerate() {
+            assert!((a - b).abs() < 1e-6, "slot {k}: {a} vs {b}");
+        }
+    }
+
+    #[test]
     fn egocentric_encoding_does_not_depend_on_the_world_rotation() {
         // Rotating the whole scene by 90 degrees about the centre of a square field leaves
         // every relative feature unchanged (the wall distances permute, which is tested above).
@@ -464,6 +573,7 @@ mod tests {
             top_speed: 5.0,
             comm_range: 250.0,
             encoding: ObservationEncoding::Egocentric,
+            motion_scale: [(0.0, 0.0); 2],
         };
         let obs_of = |p: &[UavState], e: &[UavState]| {
             let mut d2 = vec![0.0; 4];
@@ -476,6 +586,7 @@ mod tests {
                 team: &[false, false],
                 pursuer_distance2: &d2,
                 directions: &directions_of(p, e),
+                applied: &vec![(0.0, 0.0); p.len() + e.len()],
             };
             let mut out = vec![0.0f32; 38];
             write_observation(&input, &scale, 0, &mut out);
@@ -515,6 +626,7 @@ mod tests {
                 team: &team,
                 pursuer_distance2: &d2,
                 directions: &directions_of(&pursuers, &evaders),
+                applied: &vec![(0.0, 0.0); pursuers.len() + evaders.len()],
             };
             let scale = ObservationScale {
                 width: 300.0,
@@ -522,6 +634,7 @@ mod tests {
                 top_speed: 5.0,
                 comm_range: f64::from(range_cells) * 25.0,
                 encoding: ObservationEncoding::Egocentric,
+                motion_scale: [(0.0, 0.0); 2],
             };
             for i in 0..n {
                 let range2 = scale.comm_range * scale.comm_range;
