@@ -132,8 +132,10 @@ pub(crate) fn write_observation(
 ) {
     match scale.encoding {
         ObservationEncoding::Paper => write_paper(input, scale, i, out),
-        ObservationEncoding::Egocentric => write_egocentric(input, scale, i, out),
-        ObservationEncoding::EgocentricMotion => write_egocentric_motion(input, scale, i, out),
+        ObservationEncoding::Egocentric => write_egocentric(input, scale, i, out, EGO_AGENT_FEATURES),
+        ObservationEncoding::EgocentricMotion => {
+            write_egocentric(input, scale, i, out, EGO_MOTION_AGENT_FEATURES)
+        }
     }
 }
 
@@ -235,7 +237,16 @@ fn write_paper(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize,
     }
 }
 
-fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize, out: &mut [f32]) {
+/// The egocentric encoding with `slot_width` numbers per neighbour or evader slot: the six
+/// of `egocentric`, plus for `egocentric-motion` (width 8) the UAV's last heading rate and
+/// speed change.
+fn write_egocentric(
+    input: &ObservationInput<'_>,
+    scale: &ObservationScale,
+    i: usize,
+    out: &mut [f32],
+    slot_width: usize,
+) {
     let me = &input.pursuers[i];
     let inv_l = 1.0 / scale.width.max(scale.height);
     let inv_v = 1.0 / scale.top_speed;
@@ -268,71 +279,38 @@ fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: u
         slot[4] = ((cos_h * vx + sin_h * vy) * inv_v) as f32;
         slot[5] = ((-sin_h * vx + cos_h * vy) * inv_v) as f32;
     };
+    // egocentric-motion: UAV `uav` (pursuers, then evaders) applied (a_v, a_alpha) last step.
+    let motion = |uav: usize, slot: &mut [f32]| {
+        if slot_width > EGO_AGENT_FEATURES {
+            let (a_v, a_alpha) = input.applied[uav];
+            let (inv_rate, inv_accel) = scale.motion_scale[usize::from(uav >= n)];
+            slot[6] = (a_alpha * inv_rate) as f32;
+            slot[7] = (a_v * inv_accel) as f32;
+        }
+    };
 
     let nearest = nearest_neighbours(input, scale, i);
     let start = EGO_OWN_FEATURES;
-    let neighbours = &mut out[start..start + NEIGHBOURS * EGO_AGENT_FEATURES];
-    for (slot, &j) in neighbours
-        .chunks_exact_mut(EGO_AGENT_FEATURES)
-        .zip(nearest.iter())
-    {
+    let neighbours = &mut out[start..start + NEIGHBOURS * slot_width];
+    for (slot, &j) in neighbours.chunks_exact_mut(slot_width).zip(nearest.iter()) {
         if j == usize::MAX {
             slot.fill(0.0);
         } else {
             relative(&input.pursuers[j], input.directions[j], slot);
+            motion(j, slot);
         }
     }
-    let evader_block = &mut out[start + NEIGHBOURS * EGO_AGENT_FEATURES..];
+    let evader_block = &mut out[start + NEIGHBOURS * slot_width..];
     for (slot, j) in evader_block
-        .chunks_exact_mut(EGO_AGENT_FEATURES)
+        .chunks_exact_mut(slot_width)
         .zip(evader_order(input, i))
     {
         if input.evader_active[j] {
             relative(&input.evaders[j], input.directions[n + j], slot);
+            motion(n + j, slot);
         } else {
             slot.fill(0.0);
         }
-    }
-}
-
-/// `egocentric` with each slot widened by (heading rate, speed change) of the last step.
-fn write_egocentric_motion(
-    input: &ObservationInput<'_>,
-    scale: &ObservationScale,
-    i: usize,
-    out: &mut [f32],
-) {
-    let n = input.pursuers.len();
-    let m = input.evaders.len();
-    let mut plain = [0.0f32; EGO_OWN_FEATURES + 64 * EGO_AGENT_FEATURES];
-    let mut buffer;
-    let ego_dim = observation_dim(ObservationEncoding::Egocentric, m);
-    let ego: &mut [f32] = if ego_dim <= plain.len() {
-        &mut plain[..ego_dim]
-    } else {
-        buffer = vec![0.0f32; ego_dim];
-        &mut buffer
-    };
-    write_egocentric(input, scale, i, ego);
-    out[..EGO_OWN_FEATURES].copy_from_slice(&ego[..EGO_OWN_FEATURES]);
-    let motion = |uav: usize| {
-        let side = usize::from(uav >= n);
-        let (a_v, a_alpha) = input.applied[uav];
-        let (inv_rate, inv_accel) = scale.motion_scale[side];
-        [(a_alpha * inv_rate) as f32, (a_v * inv_accel) as f32]
-    };
-    let nearest = nearest_neighbours(input, scale, i);
-    let uavs = nearest
-        .iter()
-        .copied()
-        .chain(evader_order(input, i).map(|j| n + j));
-    let slots = ego[EGO_OWN_FEATURES..]
-        .chunks_exact(EGO_AGENT_FEATURES)
-        .zip(out[EGO_OWN_FEATURES..].chunks_exact_mut(EGO_MOTION_AGENT_FEATURES));
-    for ((plain_slot, slot), uav) in slots.zip(uavs) {
-        slot[..EGO_AGENT_FEATURES].copy_from_slice(plain_slot);
-        let present = plain_slot[0] != 0.0;
-        slot[EGO_AGENT_FEATURES..].copy_from_slice(&if present { motion(uav) } else { [0.0, 0.0] });
     }
 }
 
