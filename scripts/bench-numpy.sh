@@ -19,11 +19,7 @@ bin=${BIN:-./target/release/pursuit}
 ref=crates/sim/bench/numpy_env.py
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-sed -e 's/^rule = "rotation-invariant"/rule = "paper-eq4"/' \
-  -e 's/^capture_credit = "sub-team"/capture_credit = "captor"/' \
-  -e 's/^exit_penalty_scope = "team"/exit_penalty_scope = "own"/' \
-  -e 's/^danger_distance = 5.0/danger_distance = 20.0/' -e 's/^safe_distance = 15.0/safe_distance = 40.0/' \
-  configs/paper-4v2-inward.toml > "$work/variant.toml"
+.venv/bin/python $ref variant configs/paper-4v2-inward.toml > "$work/variant.toml"
 for cfg in configs/paper-2v2.toml configs/paper-4v2.toml configs/paper-4v2-inward.toml "$work/variant.toml"; do
   for policy in random scripted; do
     $bin eval --config "$cfg" --policy "$policy" --episodes 50 --seed 4 --trajectories "$work/t.jsonl" > /dev/null

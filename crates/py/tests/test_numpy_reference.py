@@ -16,15 +16,6 @@ spec = importlib.util.spec_from_file_location("numpy_env", REPO / "crates/sim/be
 numpy_env = importlib.util.module_from_spec(spec)
 spec.loader.exec_module(numpy_env)
 
-VARIANT = {
-    'rule = "rotation-invariant"': 'rule = "paper-eq4"',
-    'capture_credit = "sub-team"': 'capture_credit = "captor"',
-    'exit_penalty_scope = "team"': 'exit_penalty_scope = "own"',
-    "danger_distance = 5.0": "danger_distance = 20.0",
-    "safe_distance = 15.0": "safe_distance = 40.0",
-}
-
-
 def trajectories(pursuit_bin, config, policy, out):
     subprocess.run(
         [pursuit_bin, "eval", "--config", str(config), "--policy", policy, "--episodes", "30", "--seed", "3", "--trajectories", str(out)],
@@ -40,12 +31,8 @@ def test_numpy_reference_replays_the_rust_env(pursuit_bin, tmp_path, capsys, pre
     config = CONFIGS / f"{preset}.toml"
     if preset == "variant":
         # The other allocation rule, the paper's reward readings and a wide danger ramp.
-        text = (CONFIGS / "paper-4v2-inward.toml").read_text()
-        for old, new in VARIANT.items():
-            assert old in text
-            text = text.replace(old, new)
         config = tmp_path / "variant.toml"
-        config.write_text(text)
+        config.write_text(numpy_env.variant((CONFIGS / "paper-4v2-inward.toml").read_text()))
     numpy_env.check(str(config), str(trajectories(pursuit_bin, config, policy, tmp_path / "t.jsonl")))
     assert '"check": "ok"' in capsys.readouterr().out
 

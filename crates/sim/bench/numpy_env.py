@@ -10,6 +10,7 @@ same work, and `check` makes sure it is the same game:
 
     python numpy_env.py check CONFIG TRAJECTORIES   # replay `pursuit eval --trajectories`
     python numpy_env.py bench CONFIG [--envs B] [--steps S] [--seed K]
+    python numpy_env.py variant CONFIG              # print CONFIG with the checks' variant
 
 `check` replays every step of a trajectory file and requires eq. 2 (from the recorded
 applied accelerations), the curve and intelligent evaders' requests, every pursuer's reward,
@@ -32,6 +33,26 @@ TAU = 2.0 * np.pi
 MIN_DENOMINATOR = 1e-9
 NEIGHBOURS = 3
 STRATEGIES = ("straight", "curve", "intelligent")
+
+
+# The variant the replay checks add to the presets: the other allocation rule, the paper's
+# reward readings and a wide danger ramp (lines of a preset file, replaced as text).
+VARIANT = {
+    'rule = "rotation-invariant"': 'rule = "paper-eq4"',
+    'capture_credit = "sub-team"': 'capture_credit = "captor"',
+    'exit_penalty_scope = "team"': 'exit_penalty_scope = "own"',
+    "danger_distance = 5.0": "danger_distance = 20.0",
+    "safe_distance = 15.0": "safe_distance = 40.0",
+}
+
+
+def variant(text):
+    """A preset's TOML text with every `VARIANT` replacement made (each must apply)."""
+    for old, new in VARIANT.items():
+        if old not in text:
+            raise SystemExit(f"variant: `{old}` is not in the preset")
+        text = text.replace(old, new)
+    return text
 
 
 def wrap(a):
@@ -418,6 +439,9 @@ if __name__ == "__main__":
     args = sys.argv[1:]
     if len(args) >= 3 and args[0] == "check":
         check(args[1], args[2])
+    elif len(args) == 2 and args[0] == "variant":
+        with open(args[1]) as f:
+            sys.stdout.write(variant(f.read()))
     elif len(args) >= 2 and args[0] == "bench":
         opts = dict(zip(args[2::2], args[3::2]))
         bench(args[1], int(opts.get("--envs", 1024)), int(opts.get("--steps", 300)), int(opts.get("--seed", 0)))
