@@ -3,6 +3,7 @@
 
 mod baseline;
 mod bench;
+mod clone;
 mod eval;
 mod figures;
 mod interrupt;
@@ -151,6 +152,40 @@ enum Command {
         /// With --policy: override one value of --config (repeatable), as `train --set`.
         #[arg(long = "set", value_name = "KEY=VALUE", requires = "policy")]
         set: Vec<String>,
+    },
+    /// Clone the scripted interceptor into an actor network (DAgger) and evaluate the clone
+    /// beside its teacher: does the observation let an actor of the preset's size fly as well?
+    Clone {
+        /// Preset TOML file (scenario, and `[train] hidden` for the actor's widths).
+        #[arg(long)]
+        config: PathBuf,
+        /// Override one value of --config (repeatable), as `train --set`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Seed of the network, the shuffling and the fitting episodes.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// DAgger rounds; the first flies the interceptor, the later ones the clone.
+        #[arg(long, default_value_t = 6)]
+        rounds: usize,
+        /// Episodes flown per round.
+        #[arg(long, default_value_t = 200)]
+        episodes_per_round: u64,
+        /// Passes over all data so far after each round.
+        #[arg(long, default_value_t = 8)]
+        epochs: usize,
+        /// Rows per gradient step.
+        #[arg(long, default_value_t = 256)]
+        batch_size: usize,
+        /// Adam's learning rate.
+        #[arg(long, default_value_t = 1e-3)]
+        lr: f64,
+        /// Evaluation episodes per strategy, for the clone and for the interceptor.
+        #[arg(long, default_value_t = 500)]
+        eval_episodes: u64,
+        /// Seed of the evaluation episodes.
+        #[arg(long, default_value_t = 1000000)]
+        eval_seed: u64,
     },
     /// Training curves (Figs. 15-16, capture rate) of one or more run folders, PNG and SVG.
     Plot {
@@ -344,7 +379,11 @@ fn run(cli: Cli) -> Result<()> {
     // default (the process ends at once, and their outputs are written atomically).
     if matches!(
         cli.command,
-        Command::Train { .. } | Command::Reproduce { .. } | Command::Eval { .. } | Command::Report { .. }
+        Command::Train { .. }
+            | Command::Reproduce { .. }
+            | Command::Eval { .. }
+            | Command::Report { .. }
+            | Command::Clone { .. }
     ) {
         interrupt::flag()?;
     }
@@ -449,6 +488,31 @@ fn run(cli: Cli) -> Result<()> {
             println!("{}", serde_json::to_string(&stats)?);
             Ok(())
         }
+        Command::Clone {
+            config,
+            set,
+            seed,
+            rounds,
+            episodes_per_round,
+            epochs,
+            batch_size,
+            lr,
+            eval_episodes,
+            eval_seed,
+        } => clone::run(clone::CloneRequest {
+            config: &config,
+            overrides: &set,
+            clone: pursuit_learn::behaviour_clone::CloneConfig {
+                rounds,
+                episodes_per_round,
+                epochs,
+                batch_size,
+                lr,
+                seed,
+            },
+            eval_episodes,
+            eval_seed,
+        }),
         Command::Bench {
             what:
                 BenchCommand::Env {

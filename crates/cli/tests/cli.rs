@@ -319,3 +319,48 @@ fn bad_input_is_refused_by_name_and_earlier_output_survives() {
         .all(|e| !e.unwrap().file_name().to_string_lossy().ends_with(".partial"));
     assert!(no_partial, "no partial files left behind");
 }
+
+#[test]
+fn clone_flies_close_to_its_teacher_and_refuses_its_own_seeds() {
+    let out = ok(&pursuit(&[
+        "clone",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--rounds",
+        "2",
+        "--episodes-per-round",
+        "60",
+        "--epochs",
+        "6",
+        "--eval-episodes",
+        "100",
+    ]));
+    let rows: Vec<Value> = out.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(rows.iter().filter(|r| r["kind"] == "round").count(), 2);
+    let capture = |policy: &str| {
+        rows.iter()
+            .find(|r| r["kind"] == "eval" && r["policy"] == policy && r["stats"]["strategy"] == "mix")
+            .unwrap()["stats"]["capture_rate"]
+            .as_f64()
+            .unwrap()
+    };
+    let (clone, scripted) = (capture("clone"), capture("scripted"));
+    // Random pursuers capture about 0.1 of mixed evaders on this preset.
+    assert!(
+        clone > 0.7 * scripted && clone > 0.2,
+        "clone {clone} vs scripted {scripted}"
+    );
+
+    let refused = pursuit(&[
+        "clone",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--seed",
+        "5",
+        "--eval-seed",
+        "5",
+    ]);
+    assert!(!refused.status.success());
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(stderr.contains("--eval-seed 5"), "{stderr}");
+}

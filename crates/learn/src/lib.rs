@@ -6,6 +6,7 @@
 #![deny(missing_docs)]
 
 pub mod adam;
+pub mod behaviour_clone;
 pub mod bench;
 pub mod checkpoint;
 pub mod cpu_mlp;
