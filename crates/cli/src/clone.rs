@@ -43,7 +43,7 @@ pub fn run(request: CloneRequest<'_>) -> Result<()> {
     let scenario = run.scenario;
     let (actor, rounds) = clone_policy(
         &scenario,
-        &run.train.hidden,
+        run.train.actor_hidden_widths(),
         &mut ScriptedInterceptor,
         &request.clone,
     )?;

@@ -39,6 +39,19 @@ pub struct CloneConfig {
 }
 
 impl CloneConfig {
+    /// The budget `pursuit clone` uses by default and `train.actor_init = "clone-interceptor"`
+    /// always uses: 6 rounds of 200 episodes, 8 epochs, batch 256, lr 1e-3.
+    pub fn standard(seed: u64) -> Self {
+        CloneConfig {
+            rounds: 6,
+            episodes_per_round: 200,
+            epochs: 8,
+            batch_size: 256,
+            lr: 1e-3,
+            seed,
+        }
+    }
+
     fn validate(&self) -> Result<()> {
         let positive = [
             ("rounds", self.rounds as f64),

@@ -31,7 +31,7 @@
 use crate::adam::Adam;
 use crate::config::{Algorithm, CriticInput, TrainConfig, UpdateBackend};
 use crate::cpu_update;
-use crate::error::Result;
+use crate::error::{LearnError, Result};
 use crate::network::{matrix, Mlp, OutputActivation};
 use crate::noise::standard_normal;
 use crate::replay::Batch;
@@ -123,7 +123,7 @@ impl M3ddpg {
             CriticInput::Own => obs_dim,
         };
         let mut actor_widths = vec![obs_dim];
-        actor_widths.extend(&cfg.hidden);
+        actor_widths.extend(cfg.actor_hidden_widths());
         actor_widths.push(ACTION_DIM);
         let mut critic_widths = vec![state_in + n * ACTION_DIM];
         critic_widths.extend(&cfg.hidden);
@@ -195,6 +195,26 @@ impl M3ddpg {
             workspaces: Vec::new(),
             device,
         })
+    }
+
+    /// Gives every actor (and its target) the weights of `actor`, which must have the actors'
+    /// widths: a warm start before any update.
+    pub fn start_actors_from(&mut self, actor: &Mlp) -> Result<()> {
+        for set in &mut self.nets {
+            if set.actor.widths() != actor.widths() {
+                return Err(LearnError::config(
+                    "train.actor_init",
+                    format!("{:?}", actor.widths()),
+                    &format!(
+                        "the starting actor must have the learner's widths {:?}",
+                        set.actor.widths()
+                    ),
+                ));
+            }
+            set.actor.copy_from(actor)?;
+            set.target_actor.copy_from(actor)?;
+        }
+        Ok(())
     }
 
     /// Whether updates run on the hand-written CPU path (`update_backend = "native"` on the
@@ -690,5 +710,32 @@ mod tests {
             gather_rotated(&joint, 1, 3, 2, &[1]),
             vec![2.0, 2.5, 3.0, 3.5, 1.0, 1.5]
         );
+    }
+
+    #[test]
+    fn a_warm_start_sets_actor_and_target_and_refuses_other_widths() {
+        use rand::SeedableRng;
+        let cfg = TrainConfig::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let mut learner = M3ddpg::new(Algorithm::M3ddpg, &[0, 0], 6, &cfg, &mut rng).unwrap();
+        let mut widths = vec![6];
+        widths.extend(cfg.actor_hidden_widths());
+        widths.push(ACTION_DIM);
+        let start = Mlp::new(&widths, OutputActivation::Tanh, &mut rng, &Device::Cpu).unwrap();
+        learner.start_actors_from(&start).unwrap();
+        let want = start.flatten().unwrap();
+        for set in learner.nets() {
+            assert_eq!(set.actor.flatten().unwrap(), want);
+            assert_eq!(set.target_actor.flatten().unwrap(), want);
+        }
+        let narrow = Mlp::new(
+            &[6, 8, ACTION_DIM],
+            OutputActivation::Tanh,
+            &mut rng,
+            &Device::Cpu,
+        )
+        .unwrap();
+        let err = learner.start_actors_from(&narrow).unwrap_err().to_string();
+        assert!(err.contains("train.actor_init"), "{err}");
     }
 }

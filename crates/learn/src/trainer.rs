@@ -10,8 +10,9 @@
 //! Run folder: `config.toml` (the resolved preset), `episodes.jsonl`, `episodes.csv`,
 //! `evals.jsonl`, `generations.jsonl` (PSO-M3DDPG), `checkpoint/` (see `checkpoint.rs`).
 
+use crate::behaviour_clone::{clone_policy, CloneConfig};
 use crate::checkpoint::{self, CheckpointMeta, RngState, TensorMap};
-use crate::config::Algorithm;
+use crate::config::{ActorInit, Algorithm};
 use crate::error::{LearnError, Result};
 use crate::logging::{EpisodeLog, EpisodeRow, EvalLog, EvalRow, GenerationLog};
 use crate::m3ddpg::{M3ddpg, ACTION_DIM};
@@ -21,7 +22,7 @@ use crate::pso_m3ddpg::{self as pso, FlownEpisode, Swarm, SwarmRun};
 use crate::replay::{Batch, ReplayBuffer, TransitionLayout};
 use crate::run_config::RunConfig;
 use pursuit_runs::identity::{RunIdentity, RUN_IDENTITY};
-use pursuit_sim::{derive_seed, VecEnv};
+use pursuit_sim::{derive_seed, ScriptedInterceptor, VecEnv};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -153,7 +154,18 @@ impl Trainer {
         // derived from the run's seed.
         let mut init_rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 0));
         let rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 1));
-        let learner = build_learner(&run, algorithm, &mut init_rng)?;
+        let mut learner = build_learner(&run, algorithm, &mut init_rng)?;
+        if run.train.actor_init == ActorInit::CloneInterceptor {
+            // Its own stream: the clone's episodes must not repeat the VecEnv's seeds.
+            let cfg = CloneConfig::standard(derive_seed(seed, u64::MAX));
+            let (actor, _) = clone_policy(
+                &run.scenario,
+                run.train.actor_hidden_widths(),
+                &mut ScriptedInterceptor,
+                &cfg,
+            )?;
+            learner.start_actors_from(&actor)?;
+        }
         let swarm = match algorithm {
             Algorithm::PsoM3ddpg => {
                 let widths = learner.actor_of(0).widths();

@@ -134,6 +134,9 @@ fn single_critic_maddpg_and_odd_batches_match_candle() {
         r.train.batch_size = 100;
         r.train.hidden = vec![32, 48, 16];
     });
+    compare("an actor wider than the critics", Algorithm::M3ddpg, |r| {
+        r.train.actor_hidden = vec![96, 80];
+    });
 }
 
 #[test]

@@ -202,3 +202,25 @@ fn periodic_evaluation_keeps_the_best_checkpoint() {
         }
     }
 }
+
+#[test]
+fn a_cloned_start_flies_like_the_interceptor_before_any_update() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut run = smoke_config();
+    run.train.actor_init = pursuit_learn::config::ActorInit::CloneInterceptor;
+    let trainer = Trainer::new(run.clone(), Algorithm::M3ddpg, 3, dir.path()).unwrap();
+    assert_eq!(trainer.learner().updates(), 0);
+    let obs_dim = trainer.learner().obs_dim();
+    let mut cloned = ActorPolicy::new(trainer.learner().actors(), 1, obs_dim);
+    let cloned = evaluate(&run, &mut cloned, 100);
+    let scripted = evaluate(&run, &mut pursuit_sim::ScriptedInterceptor, 100);
+    let random = evaluate(&run, &mut RandomPolicy::new(ChaCha8Rng::seed_from_u64(0)), 100);
+    assert!(
+        scripted.capture_rate > random.capture_rate + 0.3,
+        "{scripted:?} {random:?}"
+    );
+    assert!(
+        cloned.capture_rate >= 0.9 * scripted.capture_rate,
+        "clone {cloned:?} vs interceptor {scripted:?}"
+    );
+}

@@ -95,6 +95,28 @@ impl UpdateBackend {
     }
 }
 
+/// How the actors start before the first update.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ActorInit {
+    /// Random weights (the paper's learners).
+    #[serde(rename = "random")]
+    Random,
+    /// The scripted interceptor behaviour-cloned into the actor (DAgger, the budget of
+    /// `pursuit clone`'s defaults) before training; critics and the swarm still start random.
+    #[serde(rename = "clone-interceptor")]
+    CloneInterceptor,
+}
+
+impl ActorInit {
+    /// The name used in config files and output.
+    pub fn name(self) -> &'static str {
+        match self {
+            ActorInit::Random => "random",
+            ActorInit::CloneInterceptor => "clone-interceptor",
+        }
+    }
+}
+
 /// The `[train]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -111,6 +133,8 @@ pub struct TrainConfig {
     pub batch_size: usize,
     /// Hidden layer widths of actor and critic (paper: four layers, widths not given).
     pub hidden: Vec<usize>,
+    /// Hidden layer widths of the actor alone; empty: the same as `hidden`.
+    pub actor_hidden: Vec<usize>,
     /// Soft target update rate tau (eq. 24).
     pub tau: f64,
     /// Replay buffer capacity in transitions.
@@ -167,6 +191,8 @@ pub struct TrainConfig {
     pub eval_episodes: u64,
     /// Which code computes the update on the CPU: `native` or `candle`.
     pub update_backend: UpdateBackend,
+    /// How the actors start: `random` or `clone-interceptor`.
+    pub actor_init: ActorInit,
 }
 
 impl Default for TrainConfig {
@@ -178,6 +204,7 @@ impl Default for TrainConfig {
             gamma: 0.98,
             batch_size: 128,
             hidden: vec![64, 64],
+            actor_hidden: Vec::new(),
             tau: 0.01,
             buffer_capacity: 100_000,
             envs: 8,
@@ -204,11 +231,21 @@ impl Default for TrainConfig {
             eval_every: 250,
             eval_episodes: 100,
             update_backend: UpdateBackend::Native,
+            actor_init: ActorInit::Random,
         }
     }
 }
 
 impl TrainConfig {
+    /// The actor's hidden widths: `actor_hidden`, or `hidden` when that is empty.
+    pub fn actor_hidden_widths(&self) -> &[usize] {
+        if self.actor_hidden.is_empty() {
+            &self.hidden
+        } else {
+            &self.actor_hidden
+        }
+    }
+
     /// Parses a `[train]` table and validates it.
     pub fn from_table(table: toml::Table) -> Result<Self> {
         let cfg: TrainConfig = toml::Value::Table(table)
@@ -274,11 +311,23 @@ impl TrainConfig {
                 Ok(())
             }
         };
-        if self.hidden.len() > MAX_HIDDEN_LAYERS || self.hidden.iter().any(|&w| w > MAX_HIDDEN_WIDTH) {
+        for (key, widths) in [
+            ("train.hidden", &self.hidden),
+            ("train.actor_hidden", &self.actor_hidden),
+        ] {
+            if widths.len() > MAX_HIDDEN_LAYERS || widths.iter().any(|&w| w > MAX_HIDDEN_WIDTH) {
+                return Err(RunError::config(
+                    key,
+                    format!("{widths:?}"),
+                    &format!("at most {MAX_HIDDEN_LAYERS} hidden layers of at most {MAX_HIDDEN_WIDTH} units (the documented limit)"),
+                ));
+            }
+        }
+        if self.actor_hidden.contains(&0) {
             return Err(RunError::config(
-                "train.hidden",
-                format!("{:?}", self.hidden),
-                &format!("at most {MAX_HIDDEN_LAYERS} hidden layers of at most {MAX_HIDDEN_WIDTH} units (the documented limit)"),
+                "train.actor_hidden",
+                format!("{:?}", self.actor_hidden),
+                "each hidden layer needs a positive width (an empty list means train.hidden)",
             ));
         }
         at_most(
@@ -458,6 +507,20 @@ mod tests {
         for backend in [UpdateBackend::Native, UpdateBackend::Candle] {
             assert_eq!(serde_json::to_value(backend).unwrap(), backend.name());
         }
+        for init in [ActorInit::Random, ActorInit::CloneInterceptor] {
+            assert_eq!(serde_json::to_value(init).unwrap(), init.name());
+        }
+    }
+
+    #[test]
+    fn the_actor_has_the_shared_widths_unless_it_has_its_own() {
+        let cfg = parse("hidden = [32, 32]").unwrap();
+        assert_eq!(cfg.actor_hidden_widths(), &[32, 32]);
+        let cfg = parse("hidden = [32, 32]\nactor_hidden = [128, 128]").unwrap();
+        assert_eq!(
+            (cfg.actor_hidden_widths(), &cfg.hidden[..]),
+            (&[128, 128][..], &[32, 32][..])
+        );
     }
 
     #[test]
@@ -475,6 +538,8 @@ mod tests {
             ("batch_size = 0", "`train.batch_size` = 0"),
             ("tau = nan", "`train.tau` = NaN"),
             ("hidden = []", "`train.hidden` = []"),
+            ("actor_hidden = [64, 0]", "`train.actor_hidden` = [64, 0]"),
+            ("actor_init = \"clone\"", "actor_init"),
             ("learning_rate = 0.1", "learning_rate"),
         ] {
             let msg = parse(text).unwrap_err().to_string();
