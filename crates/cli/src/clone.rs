@@ -29,6 +29,20 @@ pub struct CloneRequest<'a> {
 /// Runs the diagnostic, printing one JSON line per DAgger round and then one per policy and
 /// strategy.
 pub fn run(request: CloneRequest<'_>) -> Result<()> {
+    let c = &request.clone;
+    for (flag, value) in [
+        ("--rounds", c.rounds as u64),
+        ("--episodes-per-round", c.episodes_per_round),
+        ("--epochs", c.epochs as u64),
+        ("--batch-size", c.batch_size as u64),
+    ] {
+        ensure!(value >= 1, "{flag} must be at least 1, got {value}");
+    }
+    ensure!(
+        c.lr.is_finite() && c.lr > 0.0,
+        "--lr must be a positive number, got {}",
+        c.lr
+    );
     ensure!(
         request.eval_episodes >= 1,
         "--eval-episodes must be at least 1, got {}",

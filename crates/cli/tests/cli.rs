@@ -363,4 +363,12 @@ fn clone_flies_close_to_its_teacher_and_refuses_its_own_seeds() {
     assert!(!refused.status.success());
     let stderr = String::from_utf8_lossy(&refused.stderr);
     assert!(stderr.contains("--eval-seed 5"), "{stderr}");
+    for (flag, value) in [("--rounds", "0"), ("--lr", "nan")] {
+        let refused = pursuit(&["clone", "--config", "configs/paper-4v2.toml", flag, value]);
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert!(
+            !refused.status.success() && stderr.contains(flag),
+            "{flag}: {stderr}"
+        );
+    }
 }
