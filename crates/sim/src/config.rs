@@ -69,6 +69,11 @@ pub enum ObservationEncoding {
     /// the last step: what two consecutive sightings tell a memoryless policy.
     #[serde(rename = "egocentric-motion")]
     EgocentricMotion,
+    /// `egocentric` plus, for every evader slot, cos and sin of the bearing (relative to the
+    /// heading) to the point where the pursuer, flying straight at its top speed, would meet
+    /// the evader holding its velocity: the scripted interceptor's aim, as a feature.
+    #[serde(rename = "egocentric-intercept")]
+    EgocentricIntercept,
 }
 
 impl ObservationEncoding {
@@ -78,6 +83,7 @@ impl ObservationEncoding {
             ObservationEncoding::Paper => "paper",
             ObservationEncoding::Egocentric => "egocentric",
             ObservationEncoding::EgocentricMotion => "egocentric-motion",
+            ObservationEncoding::EgocentricIntercept => "egocentric-intercept",
         }
     }
 }
@@ -86,7 +92,8 @@ impl ObservationEncoding {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ObservationConfig {
-    /// `egocentric` (default, measured in docs/training.md), `egocentric-motion` or `paper`.
+    /// `egocentric` (default, measured in docs/training.md), `egocentric-motion`,
+    /// `egocentric-intercept` or `paper`.
     pub encoding: ObservationEncoding,
 }
 

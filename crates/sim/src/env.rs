@@ -186,6 +186,7 @@ impl PursuitEnv {
             width: config.field.width,
             height: config.field.height,
             top_speed: config.pursuers.speed_range[1].max(config.evaders.speed_range[1]),
+            pursuer_top_speed: config.pursuers.speed_range[1],
             comm_range: config.sensing.comm_range,
             encoding: config.observation.encoding,
             motion_scale: [&config.pursuers, &config.evaders].map(|side| {

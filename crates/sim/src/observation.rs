@@ -25,9 +25,16 @@
 //! slot: the UAV's heading rate over the last step / the largest heading rate of its side,
 //! and its speed change / (the largest |a_v| of its side); both 0 at reset and for an empty
 //! slot. 8 + 24 + 16 = 48 for 4-vs-2.
+//!
+//! `egocentric-intercept` is `egocentric` with two more numbers in every slot: for an evader,
+//! cos and sin of the bearing, relative to the heading, of the point where pursuer i flying
+//! straight at its top speed meets the evader holding its velocity (the scripted
+//! interceptor's aim, `policy::interception_point`; the evader itself when no such point
+//! exists); 0, 0 for a neighbour and for an empty slot. 8 + 24 + 16 = 48 for 4-vs-2.
 
 use crate::config::ObservationEncoding;
 use crate::dynamics::{wrap_angle, UavState};
+use crate::policy::interception_point;
 use std::f64::consts::PI;
 
 /// Other pursuers seen by each pursuer (SPEC 5).
@@ -58,7 +65,9 @@ fn block_sizes(encoding: ObservationEncoding) -> (usize, usize) {
     match encoding {
         ObservationEncoding::Paper => (OWN_FEATURES, AGENT_FEATURES),
         ObservationEncoding::Egocentric => (EGO_OWN_FEATURES, EGO_AGENT_FEATURES),
-        ObservationEncoding::EgocentricMotion => (EGO_OWN_FEATURES, EGO_MOTION_AGENT_FEATURES),
+        ObservationEncoding::EgocentricMotion | ObservationEncoding::EgocentricIntercept => {
+            (EGO_OWN_FEATURES, EGO_MOTION_AGENT_FEATURES)
+        }
     }
 }
 
@@ -71,6 +80,8 @@ pub(crate) struct ObservationScale {
     pub height: f64,
     /// Largest speed of either side.
     pub top_speed: f64,
+    /// The pursuers' top speed (egocentric-intercept's aim point).
+    pub pursuer_top_speed: f64,
     /// Communication range between pursuers.
     pub comm_range: f64,
     /// Which encoding to write.
@@ -132,9 +143,10 @@ pub(crate) fn write_observation(
 ) {
     match scale.encoding {
         ObservationEncoding::Paper => write_paper(input, scale, i, out),
-        ObservationEncoding::Egocentric => write_egocentric(input, scale, i, out, EGO_AGENT_FEATURES),
-        ObservationEncoding::EgocentricMotion => {
-            write_egocentric(input, scale, i, out, EGO_MOTION_AGENT_FEATURES)
+        ObservationEncoding::Egocentric => write_egocentric(input, scale, i, out, SlotExtra::None),
+        ObservationEncoding::EgocentricMotion => write_egocentric(input, scale, i, out, SlotExtra::Motion),
+        ObservationEncoding::EgocentricIntercept => {
+            write_egocentric(input, scale, i, out, SlotExtra::Intercept)
         }
     }
 }
@@ -237,16 +249,31 @@ fn write_paper(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize,
     }
 }
 
-/// The egocentric encoding with `slot_width` numbers per neighbour or evader slot: the six
-/// of `egocentric`, plus for `egocentric-motion` (width 8) the UAV's last heading rate and
-/// speed change.
+/// What an egocentric slot holds after its six numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum SlotExtra {
+    /// Nothing (`egocentric`, 6 per slot).
+    None,
+    /// The UAV's last heading rate and speed change (`egocentric-motion`, 8).
+    Motion,
+    /// cos, sin of the bearing to the interception point (`egocentric-intercept`, 8).
+    Intercept,
+}
+
+/// The egocentric encoding: the six numbers of `egocentric` per neighbour or evader slot,
+/// then the two of `extra`, if any.
 fn write_egocentric(
     input: &ObservationInput<'_>,
     scale: &ObservationScale,
     i: usize,
     out: &mut [f32],
-    slot_width: usize,
+    extra: SlotExtra,
 ) {
+    let slot_width = if extra == SlotExtra::None {
+        EGO_AGENT_FEATURES
+    } else {
+        EGO_MOTION_AGENT_FEATURES
+    };
     let me = &input.pursuers[i];
     let inv_l = 1.0 / scale.width.max(scale.height);
     let inv_v = 1.0 / scale.top_speed;
@@ -281,7 +308,7 @@ fn write_egocentric(
     };
     // egocentric-motion: UAV `uav` (pursuers, then evaders) applied (a_v, a_alpha) last step.
     let motion = |uav: usize, slot: &mut [f32]| {
-        if slot_width > EGO_AGENT_FEATURES {
+        if extra == SlotExtra::Motion {
             let (a_v, a_alpha) = input.applied[uav];
             let (inv_rate, inv_accel) = scale.motion_scale[usize::from(uav >= n)];
             slot[6] = (a_alpha * inv_rate) as f32;
@@ -298,6 +325,10 @@ fn write_egocentric(
         } else {
             relative(&input.pursuers[j], input.directions[j], slot);
             motion(j, slot);
+            if extra == SlotExtra::Intercept {
+                slot[6] = 0.0;
+                slot[7] = 0.0;
+            }
         }
     }
     let evader_block = &mut out[start + NEIGHBOURS * slot_width..];
@@ -308,6 +339,21 @@ fn write_egocentric(
         if input.evader_active[j] {
             relative(&input.evaders[j], input.directions[n + j], slot);
             motion(n + j, slot);
+            if extra == SlotExtra::Intercept {
+                let aim = interception_point(me, scale.pursuer_top_speed, &input.evaders[j]);
+                let (dx, dy) = (aim[0] - me.x, aim[1] - me.y);
+                let range = (dx * dx + dy * dy).sqrt();
+                let (cos_b, sin_b) = if range > 0.0 {
+                    (
+                        (cos_h * dx + sin_h * dy) / range,
+                        (-sin_h * dx + cos_h * dy) / range,
+                    )
+                } else {
+                    (1.0, 0.0)
+                };
+                slot[6] = cos_b as f32;
+                slot[7] = sin_b as f32;
+            }
         } else {
             slot.fill(0.0);
         }
@@ -368,6 +414,7 @@ mod tests {
             width: 500.0,
             height: 500.0,
             top_speed: 5.0,
+            pursuer_top_speed: 2.5,
             comm_range: 200.0,
             encoding: ObservationEncoding::Paper,
             motion_scale: [(0.0, 0.0); 2],
@@ -430,6 +477,7 @@ mod tests {
             width: 500.0,
             height: 500.0,
             top_speed: 5.0,
+            pursuer_top_speed: 2.5,
             comm_range: 100.0,
             encoding: ObservationEncoding::Paper,
             motion_scale: [(0.0, 0.0); 2],
@@ -464,6 +512,7 @@ mod tests {
             width: 500.0,
             height: 400.0,
             top_speed: 5.0,
+            pursuer_top_speed: 2.5,
             comm_range: 100.0,
             encoding: ObservationEncoding::Egocentric,
             motion_scale: [(0.0, 0.0); 2],
@@ -484,6 +533,54 @@ mod tests {
             1.0, 0.2, 1.0, 0.0, 0.0, -0.8,
             // e0 captured: absent
             0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ];
+        for (k, (a, b)) in out.iter().zip(expect.iter()).enumerate() {
+            assert!((a - b).abs() < 1e-6, "slot {k}: {a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn egocentric_intercept_adds_the_bearing_to_the_aim_point_by_hand() {
+        // p0 at (100, 100) heading +x, top speed 2.5. e0 100 m ahead, flying +y at 1.5 m/s:
+        // 100^2 + (1.5 t)^2 = (2.5 t)^2 gives t = 50, the aim (200, 175), 125 m away at
+        // cos 0.8, sin 0.6. e1 100 m to the left, flying +x at 4 m/s, faster than p0 and
+        // crossing: no interception point, so the aim is e1 itself (cos 0, sin 1).
+        let pursuers = [s(100.0, 100.0, 2.0, 0.0)];
+        let evaders = [s(200.0, 100.0, 1.5, PI / 2.0), s(100.0, 200.0, 4.0, 0.0)];
+        let d2 = vec![0.0; 1];
+        let input = ObservationInput {
+            pursuers: &pursuers,
+            evaders: &evaders,
+            evader_active: &[true, true],
+            target: &[0],
+            team: &[false],
+            pursuer_distance2: &d2,
+            directions: &directions_of(&pursuers, &evaders),
+            applied: &[(0.0, 0.0); 3],
+        };
+        let scale = ObservationScale {
+            width: 500.0,
+            height: 400.0,
+            top_speed: 5.0,
+            pursuer_top_speed: 2.5,
+            comm_range: 100.0,
+            encoding: ObservationEncoding::EgocentricIntercept,
+            motion_scale: [(1.0, 1.0); 2],
+        };
+        assert_eq!(observation_dim(ObservationEncoding::EgocentricIntercept, 2), 48);
+        let mut out = vec![9.0f32; 48];
+        write_observation(&input, &scale, 0, &mut out);
+        #[rustfmt::skip]
+        let expect: [f32; 48] = [
+            1.0, 0.0, 0.4, 0.0, 0.2, 0.8, 0.2, 0.6,
+            // no neighbours: three empty slots of 8
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            // e0: present, 100 m / 500, ahead, velocity (0, 1.5) / 5, aim bearing
+            1.0, 0.2, 1.0, 0.0, 0.0, 0.3, 0.8, 0.6,
+            // e1: present, 100 m, to the left, velocity (4, 0) / 5, aim at itself
+            1.0, 0.2, 0.0, 1.0, 0.8, 0.0, 0.0, 1.0,
         ];
         for (k, (a, b)) in out.iter().zip(expect.iter()).enumerate() {
             assert!((a - b).abs() < 1e-6, "slot {k}: {a} vs {b}");
@@ -514,6 +611,7 @@ mod tests {
             width: 500.0,
             height: 400.0,
             top_speed: 5.0,
+            pursuer_top_speed: 2.5,
             comm_range: 100.0,
             encoding: ObservationEncoding::EgocentricMotion,
             motion_scale: [(2.0, 1.0), (2.5, 0.5)],
@@ -549,6 +647,7 @@ mod tests {
             width: 500.0,
             height: 500.0,
             top_speed: 5.0,
+            pursuer_top_speed: 2.5,
             comm_range: 250.0,
             encoding: ObservationEncoding::Egocentric,
             motion_scale: [(0.0, 0.0); 2],
@@ -610,6 +709,7 @@ mod tests {
                 width: 300.0,
                 height: 300.0,
                 top_speed: 5.0,
+                pursuer_top_speed: 2.5,
                 comm_range: f64::from(range_cells) * 25.0,
                 encoding: ObservationEncoding::Egocentric,
                 motion_scale: [(0.0, 0.0); 2],
