@@ -16,8 +16,8 @@ G2="--set pursuers.count=3 --set evaders.count=1 --set field.width=400 --set fie
     done
   done
   for s in 1 2 3 4 5; do echo "runs/main/paper-2v2-m3ddpg-s$s paper-2v2 m3ddpg $s"; done
-  # g1 takes about 10 minutes a run (600 steps of 9 UAVs): two seeds; g2 and g3 five.
-  for s in 1 2; do echo "runs/main/g1-6v3-m3ddpg-s$s paper-4v2-inward m3ddpg $s $G1"; done
+  # g1 takes about 10 minutes a run (600 steps of 9 UAVs); seeds 3-5 came a session later.
+  for s in 1 2 3 4 5; do echo "runs/main/g1-6v3-m3ddpg-s$s paper-4v2-inward m3ddpg $s $G1"; done
   for s in 1 2 3 4 5; do
     echo "runs/main/g2-3v1-m3ddpg-s$s paper-4v2-inward m3ddpg $s $G2"
     echo "runs/main/g3-6v2-m3ddpg-s$s paper-4v2 m3ddpg $s $G3"
