@@ -156,7 +156,7 @@ enum Command {
     /// Clone the scripted interceptor into an actor network (DAgger) and evaluate the clone
     /// beside its teacher: does the observation let an actor of the preset's size fly as well?
     Clone {
-        /// Preset TOML file (scenario, and `[train] hidden` for the actor's widths).
+        /// Preset TOML file (scenario, and `[train] actor_hidden` or `hidden` for the actor's widths).
         #[arg(long)]
         config: PathBuf,
         /// Override one value of --config (repeatable), as `train --set`.
