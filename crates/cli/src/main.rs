@@ -187,6 +187,25 @@ enum Command {
         #[arg(long, default_value_t = 1000000)]
         eval_seed: u64,
     },
+    /// Compare a run's critics with the returns its actors measure on fresh episodes: mean
+    /// Q against mean return, RMSE, correlation, and both per 10 steps of an episode.
+    ValueCheck {
+        /// The run folder.
+        #[arg(long)]
+        run: PathBuf,
+        /// `best` or `last`; default: best when the run has one, else last.
+        #[arg(long)]
+        checkpoint: Option<String>,
+        /// Evader strategy.
+        #[arg(long, value_enum, default_value = "mix")]
+        strategy: StrategyArg,
+        /// Number of episodes.
+        #[arg(long, default_value_t = 200)]
+        episodes: u64,
+        /// Seed of the episodes.
+        #[arg(long, default_value_t = 1000000)]
+        seed: u64,
+    },
     /// Training curves (Figs. 15-16, capture rate) of one or more run folders, PNG and SVG.
     Plot {
         /// A run folder; repeat for several seeds or algorithms.
@@ -384,6 +403,7 @@ fn run(cli: Cli) -> Result<()> {
             | Command::Eval { .. }
             | Command::Report { .. }
             | Command::Clone { .. }
+            | Command::ValueCheck { .. }
     ) {
         interrupt::flag()?;
     }
@@ -486,6 +506,20 @@ fn run(cli: Cli) -> Result<()> {
                 _ => anyhow::bail!("give exactly one of --policy and --run"),
             };
             println!("{}", serde_json::to_string(&stats)?);
+            Ok(())
+        }
+        Command::ValueCheck {
+            run,
+            checkpoint,
+            strategy,
+            episodes,
+            seed,
+        } => {
+            ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
+            let which = eval::parse_checkpoint(checkpoint.as_deref(), &run)?;
+            let strategy = eval::parse_strategy(&arg_name(strategy))?;
+            let check = pursuit_learn::value_check::value_check(&run, which, strategy, episodes, seed)?;
+            println!("{}", serde_json::to_string(&check)?);
             Ok(())
         }
         Command::Clone {

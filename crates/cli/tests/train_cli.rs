@@ -370,3 +370,40 @@ fn a_cuda_device_without_cuda_support_is_refused_before_anything_is_written() {
     let out = pursuit(&["bench", "train", "--config", SMOKE, "--device", "tpu"]);
     assert!(String::from_utf8_lossy(&out.stderr).contains("expected cpu, cuda or cuda:N"));
 }
+
+#[test]
+fn value_check_prints_the_critic_against_the_returns_and_refuses_a_missing_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let run_s = run.to_str().unwrap();
+    ok(&pursuit(&[
+        "train",
+        "--config",
+        SMOKE,
+        "--algo",
+        "m3ddpg",
+        "--seed",
+        "1",
+        "--episodes",
+        "10",
+        "--out",
+        run_s,
+    ]));
+    let check = ok(&pursuit(&[
+        "value-check",
+        "--run",
+        run_s,
+        "--episodes",
+        "3",
+        "--strategy",
+        "straight",
+    ]));
+    for key in ["rows", "mean_q", "mean_return", "rmse", "correlation", "by_step"] {
+        assert!(check.get(key).is_some(), "value-check line lacks {key}: {check}");
+    }
+    assert_eq!(check["episodes"], 3);
+    let missing = dir.path().join("nothing");
+    let refused = pursuit(&["value-check", "--run", missing.to_str().unwrap()]);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("nothing"));
+}

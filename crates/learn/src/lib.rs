@@ -22,6 +22,7 @@ pub mod policy;
 pub mod pso_m3ddpg;
 pub mod replay;
 pub mod trainer;
+pub mod value_check;
 
 // The run folder's formats live in `pursuit-runs` (no ML dependency, shared with the figures);
 // re-exported here under their old paths.

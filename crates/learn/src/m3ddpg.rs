@@ -197,6 +197,11 @@ impl M3ddpg {
         })
     }
 
+    /// What the critics see of the state: `own` or `global` observations.
+    pub fn critic_input(&self) -> CriticInput {
+        self.critic_input
+    }
+
     /// Gives every actor (and its target) the weights of `actor`, which must have the actors'
     /// widths: a warm start before any update.
     pub fn start_actors_from(&mut self, actor: &Mlp) -> Result<()> {

@@ -224,3 +224,48 @@ fn a_cloned_start_flies_like_the_interceptor_before_any_update() {
         "clone {cloned:?} vs interceptor {scripted:?}"
     );
 }
+
+#[test]
+fn value_check_measures_the_discounted_returns_of_the_episodes_it_flies() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut run = smoke_config();
+    run.train.warmup_steps = 100;
+    train(run.clone(), Algorithm::M3ddpg, dir.path(), 20);
+    let check =
+        pursuit_learn::value_check::value_check(dir.path(), Which::Last, StrategyChoice::Straight, 5, 17)
+            .unwrap();
+    // The same five episodes flown here, returns summed forward from each step.
+    let (mut actors, _, _) = ActorPolicy::from_run(dir.path(), "learner", Which::Last).unwrap();
+    let mut scenario = run.scenario.clone();
+    scenario.evader_strategy.kind = StrategyChoice::Straight;
+    let mut env = PursuitEnv::new(scenario).unwrap();
+    let (gamma, scale) = (run.train.gamma, run.train.reward_scale);
+    let mut returns = Vec::new();
+    for k in 0..5 {
+        let mut obs = env.reset(derive_seed(17, k)).concat();
+        let mut rewards = Vec::new();
+        while !env.outcome().is_done() {
+            let mut a = vec![0.0f32; 2];
+            actors.act(&env, &obs, &mut a);
+            let step = env.step(&[[a[0], a[1]]]).unwrap();
+            rewards.push(step.rewards[0] as f64 * scale);
+            obs = step.observations.concat();
+        }
+        for t in 0..rewards.len() {
+            returns.push(
+                (t..rewards.len())
+                    .map(|u| gamma.powi((u - t) as i32) * rewards[u])
+                    .sum::<f64>(),
+            );
+        }
+    }
+    assert_eq!(check.rows, returns.len());
+    let mean = returns.iter().sum::<f64>() / returns.len() as f64;
+    assert!(
+        (check.mean_return - mean).abs() < 1e-6,
+        "{} vs {mean}",
+        check.mean_return
+    );
+    assert!(check.mean_q.is_finite() && (-1.0..=1.0).contains(&check.correlation));
+    assert_eq!(check.by_step.iter().map(|s| s.rows).sum::<usize>(), check.rows);
+}
