@@ -197,9 +197,32 @@ impl M3ddpg {
         })
     }
 
-    /// What the critics see of the state: `own` or `global` observations.
-    pub fn critic_input(&self) -> CriticInput {
-        self.critic_input
+    /// Q_i(s, a) of every agent's first critic for `rows` joint observations (rows x n x
+    /// obs_dim) and actions (rows x n x 2), built as the update builds the critic's input;
+    /// one value per row and agent, row-major.
+    pub fn q_values(&self, obs: &[f32], actions: &[f32], rows: usize) -> Result<Vec<f32>> {
+        let (n, od) = (self.n(), self.obs_dim);
+        let mut q = vec![0.0; rows * n];
+        for set in &self.nets {
+            let agents = &set.agents;
+            let k = rows * agents.len();
+            let (state, sd) = critic_state_rows(self.critic_input, obs, rows, n, od, agents);
+            let joint = gather_rotated(actions, rows, n, ACTION_DIM, agents);
+            let x = Tensor::cat(
+                &[
+                    &matrix(&state, k, sd, &self.device)?,
+                    &matrix(&joint, k, n * ACTION_DIM, &self.device)?,
+                ],
+                1,
+            )?;
+            let out = set.critic.forward(&x, false)?.flatten_all()?.to_vec1::<f32>()?;
+            for r in 0..rows {
+                for (a, &i) in agents.iter().enumerate() {
+                    q[r * n + i] = out[r * agents.len() + a];
+                }
+            }
+        }
+        Ok(q)
     }
 
     /// Gives every actor (and its target) the weights of `actor`, which must have the actors'
@@ -511,17 +534,30 @@ pub(crate) fn gather_rotated_into(
     }
 }
 
+/// The critic's state input for each agent in `agents` and each of `rows` joint
+/// observations (rows x n x obs_dim): its own observation, or all of them rotated so that
+/// its own comes first. Returns the rows and their width.
+fn critic_state_rows(
+    input: CriticInput,
+    joint: &[f32],
+    rows: usize,
+    n: usize,
+    obs_dim: usize,
+    agents: &[usize],
+) -> (Vec<f32>, usize) {
+    match input {
+        CriticInput::Global => (gather_rotated(joint, rows, n, obs_dim, agents), n * obs_dim),
+        CriticInput::Own => (gather_own_rows(joint, rows, n, obs_dim, agents), obs_dim),
+    }
+}
+
 /// Critic and (maybe) actor step of one network set over the rows of all its agents.
 fn update_set(set: &mut NetSet, d: &UpdateInputs<'_>, dev: &Device) -> Result<SetLosses> {
     let (n, od, b) = (d.n, d.obs_dim, d.batch.size);
     let agents = set.agents.clone();
     let rows = b * agents.len();
-    let state_rows = |joint: &[f32]| match d.critic_input {
-        CriticInput::Global => (gather_rotated(joint, b, n, od, &agents), n * od),
-        CriticInput::Own => (gather_own_rows(joint, b, n, od, &agents), od),
-    };
-    let (x, sd) = state_rows(&d.batch.state);
-    let (x_next, _) = state_rows(&d.batch.next_state);
+    let (x, sd) = critic_state_rows(d.critic_input, &d.batch.state, b, n, od, &agents);
+    let (x_next, _) = critic_state_rows(d.critic_input, &d.batch.next_state, b, n, od, &agents);
     let x = matrix(&x, rows, sd, dev)?;
     let x_next = matrix(&x_next, rows, sd, dev)?;
     let actions = gather_rotated(&d.batch.action, b, n, ACTION_DIM, &agents);

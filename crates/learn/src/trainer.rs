@@ -241,14 +241,8 @@ impl Trainer {
     /// episodes after the checkpoint are flown anew.
     pub fn resume(dir: &Path) -> Result<Self> {
         let (tensors, meta, path) = checkpoint::load(dir)?;
-        let algorithm = Algorithm::parse(&meta.algorithm).ok_or_else(|| {
-            LearnError::checkpoint(&path, format!("unknown algorithm `{}`", meta.algorithm))
-        })?;
-        let run = RunConfig::from_toml_str(&meta.config)?;
+        let (run, algorithm, learner) = learner_from_checkpoint(&tensors, &meta, &path)?;
         check_buffer_memory(&run, &transition_layout(&run.scenario))?;
-        let mut init_rng = ChaCha8Rng::seed_from_u64(0);
-        let mut learner = build_learner(&run, algorithm, &mut init_rng)?;
-        checkpoint::take_learner(&tensors, &meta, &mut learner, &path)?;
         let rng = meta
             .rng
             .restore()
@@ -681,6 +675,22 @@ pub fn build_learner(run: &RunConfig, algorithm: Algorithm, rng: &mut ChaCha8Rng
         run.scenario.n_evaders(),
     );
     M3ddpg::new(algorithm, &vec![0; n], obs_dim, &run.train, rng)
+}
+
+/// The resolved config, the algorithm and the learner (networks and optimisers) a
+/// checkpoint holds; `path` names it in errors.
+pub fn learner_from_checkpoint(
+    tensors: &TensorMap,
+    meta: &CheckpointMeta,
+    path: &Path,
+) -> Result<(RunConfig, Algorithm, M3ddpg)> {
+    let algorithm = Algorithm::parse(&meta.algorithm)
+        .ok_or_else(|| LearnError::checkpoint(path, format!("unknown algorithm `{}`", meta.algorithm)))?;
+    let run = RunConfig::from_toml_str(&meta.config)?;
+    // The networks are overwritten from the checkpoint; the stream only sizes them.
+    let mut learner = build_learner(&run, algorithm, &mut ChaCha8Rng::seed_from_u64(0))?;
+    checkpoint::take_learner(tensors, meta, &mut learner, path)?;
+    Ok((run, algorithm, learner))
 }
 
 /// The trainer runs PSO-M3DDPG's generations (`pso_m3ddpg::run_generation`) on its own

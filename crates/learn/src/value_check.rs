@@ -7,16 +7,10 @@
 //! would point at the targets (eq. 22).
 
 use crate::checkpoint::{self, Which};
-use crate::config::{Algorithm, CriticInput};
 use crate::error::{LearnError, Result};
-use crate::m3ddpg::{M3ddpg, ACTION_DIM};
-use crate::network::matrix;
-use crate::run_config::RunConfig;
-use crate::trainer::build_learner;
-use candle_core::Device;
+use crate::m3ddpg::ACTION_DIM;
+use crate::trainer::learner_from_checkpoint;
 use pursuit_sim::{derive_seed, PursuitEnv, StrategyChoice};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 use std::path::Path;
 
@@ -64,11 +58,7 @@ pub fn value_check(
     seed: u64,
 ) -> Result<ValueCheck> {
     let (tensors, meta, path) = checkpoint::load_which(dir, which)?;
-    let run = RunConfig::from_toml_str(&meta.config)?;
-    let algorithm = Algorithm::parse(&meta.algorithm)
-        .ok_or_else(|| LearnError::checkpoint(&path, format!("unknown algorithm `{}`", meta.algorithm)))?;
-    let mut learner = build_learner(&run, algorithm, &mut ChaCha8Rng::seed_from_u64(0))?;
-    checkpoint::take_learner(&tensors, &meta, &mut learner, &path)?;
+    let (run, _, learner) = learner_from_checkpoint(&tensors, &meta, &path)?;
     let mut scenario = run.scenario.clone();
     scenario.evader_strategy.kind = strategy;
     let mut env = PursuitEnv::new(scenario)?;
@@ -81,54 +71,24 @@ pub fn value_check(
     let mut pairs: Vec<(f64, f64, u32)> = Vec::new();
     for k in 0..episodes {
         env.reset_into(derive_seed(seed, k), &mut obs)?;
-        let mut q_steps: Vec<Vec<f64>> = Vec::new();
-        let mut r_steps: Vec<Vec<f64>> = Vec::new();
+        // Per step: each pursuer's Q and scaled reward.
+        let mut steps: Vec<(Vec<f32>, Vec<f64>)> = Vec::new();
         while !env.outcome().is_done() {
             learner.act(&obs, 1, &mut actions)?;
-            q_steps.push(predict(&learner, &obs, &actions, obs_dim)?);
+            let q = learner.q_values(&obs, &actions, 1)?;
             env.step_into(&actions, &mut obs, &mut rewards)
                 .map_err(|e| LearnError::Episode(e.to_string()))?;
-            r_steps.push(rewards.iter().map(|&r| r as f64 * scale).collect());
+            steps.push((q, rewards.iter().map(|&r| r as f64 * scale).collect()));
         }
         let mut to_go = vec![0.0f64; n];
-        let mut episode_pairs = Vec::with_capacity(q_steps.len() * n);
-        for (t, (q, r)) in q_steps.iter().zip(&r_steps).enumerate().rev() {
+        for (t, (q, r)) in steps.iter().enumerate().rev() {
             for i in 0..n {
                 to_go[i] = r[i] + gamma * to_go[i];
-                episode_pairs.push((q[i], to_go[i], t as u32));
+                pairs.push((q[i] as f64, to_go[i], t as u32));
             }
         }
-        pairs.extend(episode_pairs);
     }
     Ok(summarise(&pairs, episodes))
-}
-
-/// Q_i(s, a) of every pursuer's first critic for one environment's observations and actions.
-fn predict(learner: &M3ddpg, obs: &[f32], actions: &[f32], obs_dim: usize) -> Result<Vec<f64>> {
-    let n = learner.n();
-    let mut out = Vec::with_capacity(n);
-    for i in 0..n {
-        let mut input = Vec::new();
-        match learner.critic_input() {
-            CriticInput::Own => input.extend_from_slice(&obs[i * obs_dim..(i + 1) * obs_dim]),
-            CriticInput::Global => {
-                for k in 0..n {
-                    let j = (i + k) % n;
-                    input.extend_from_slice(&obs[j * obs_dim..(j + 1) * obs_dim]);
-                }
-            }
-        }
-        // The critic's action blocks are rotated so that its own pursuer comes first.
-        for k in 0..n {
-            let j = (i + k) % n;
-            input.extend_from_slice(&actions[j * ACTION_DIM..(j + 1) * ACTION_DIM]);
-        }
-        let x = matrix(&input, 1, input.len(), &Device::Cpu)?;
-        let critic = &learner.nets()[learner.net_of()[i]].critic;
-        let q = critic.forward(&x, false)?.flatten_all()?.to_vec1::<f32>()?;
-        out.push(q[0] as f64);
-    }
-    Ok(out)
 }
 
 fn summarise(pairs: &[(f64, f64, u32)], episodes: u64) -> ValueCheck {
