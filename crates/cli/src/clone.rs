@@ -29,20 +29,9 @@ pub struct CloneRequest<'a> {
 /// Runs the diagnostic, printing one JSON line per DAgger round and then one per policy and
 /// strategy.
 pub fn run(request: CloneRequest<'_>) -> Result<()> {
-    let c = &request.clone;
-    for (flag, value) in [
-        ("--rounds", c.rounds as u64),
-        ("--episodes-per-round", c.episodes_per_round),
-        ("--epochs", c.epochs as u64),
-        ("--batch-size", c.batch_size as u64),
-    ] {
-        ensure!(value >= 1, "{flag} must be at least 1, got {value}");
+    if let Some((field, value, reason)) = request.clone.invalid_field() {
+        anyhow::bail!("--{} {reason}, got {value}", field.replace('_', "-"));
     }
-    ensure!(
-        c.lr.is_finite() && c.lr > 0.0,
-        "--lr must be a positive number, got {}",
-        c.lr
-    );
     ensure!(
         request.eval_episodes >= 1,
         "--eval-episodes must be at least 1, got {}",
@@ -68,7 +57,7 @@ pub fn run(request: CloneRequest<'_>) -> Result<()> {
             "visited_mse": r.visited_mse, "fitted_mse": r.fitted_mse})
         );
     }
-    let obs_dim = pursuit_sim::PursuitEnv::new(scenario.clone())?.observation_dim();
+    let obs_dim = actor.widths()[0];
     let mut clone = ActorPolicy::new(vec![actor], scenario.n_pursuers(), obs_dim);
     for strategy in ["straight", "curve", "intelligent", "mix"] {
         let choice = StrategyChoice::parse(strategy).expect("a known strategy");

@@ -16,6 +16,7 @@ mod train;
 
 use anyhow::{ensure, Result};
 use clap::{ArgGroup, Parser, Subcommand, ValueEnum};
+use pursuit_learn::behaviour_clone::CloneConfig;
 use pursuit_learn::config::UpdateBackend;
 use std::path::PathBuf;
 
@@ -166,19 +167,19 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// DAgger rounds; the first flies the interceptor, the later ones the clone.
-        #[arg(long, default_value_t = 6)]
+        #[arg(long, default_value_t = CloneConfig::standard(0).rounds)]
         rounds: usize,
         /// Episodes flown per round.
-        #[arg(long, default_value_t = 200)]
+        #[arg(long, default_value_t = CloneConfig::standard(0).episodes_per_round)]
         episodes_per_round: u64,
         /// Passes over all data so far after each round.
-        #[arg(long, default_value_t = 8)]
+        #[arg(long, default_value_t = CloneConfig::standard(0).epochs)]
         epochs: usize,
         /// Rows per gradient step.
-        #[arg(long, default_value_t = 256)]
+        #[arg(long, default_value_t = CloneConfig::standard(0).batch_size)]
         batch_size: usize,
         /// Adam's learning rate.
-        #[arg(long, default_value_t = 1e-3)]
+        #[arg(long, default_value_t = CloneConfig::standard(0).lr)]
         lr: f64,
         /// Evaluation episodes per strategy, for the clone and for the interceptor.
         #[arg(long, default_value_t = 500)]
@@ -536,7 +537,7 @@ fn run(cli: Cli) -> Result<()> {
         } => clone::run(clone::CloneRequest {
             config: &config,
             overrides: &set,
-            clone: pursuit_learn::behaviour_clone::CloneConfig {
+            clone: CloneConfig {
                 rounds,
                 episodes_per_round,
                 epochs,

@@ -52,30 +52,27 @@ impl CloneConfig {
         }
     }
 
-    fn validate(&self) -> Result<()> {
-        let positive = [
-            ("rounds", self.rounds as f64),
-            ("episodes_per_round", self.episodes_per_round as f64),
-            ("epochs", self.epochs as f64),
-            ("batch_size", self.batch_size as f64),
+    /// The first setting out of range, as (field, value, what it must be); `None` when all
+    /// are usable. `pursuit clone` names the field as its flag, the library as `clone.FIELD`.
+    pub fn invalid_field(&self) -> Option<(&'static str, String, &'static str)> {
+        let counts = [
+            ("rounds", self.rounds as u64),
+            ("episodes_per_round", self.episodes_per_round),
+            ("epochs", self.epochs as u64),
+            ("batch_size", self.batch_size as u64),
         ];
-        for (key, value) in positive {
-            if value < 1.0 {
-                return Err(LearnError::config(
-                    &format!("clone.{key}"),
-                    value,
-                    "must be at least 1",
-                ));
-            }
+        if let Some((field, value)) = counts.into_iter().find(|&(_, v)| v < 1) {
+            return Some((field, value.to_string(), "must be at least 1"));
         }
-        if !(self.lr.is_finite() && self.lr > 0.0) {
-            return Err(LearnError::config(
-                "clone.lr",
-                self.lr,
-                "must be a positive number",
-            ));
+        (!(self.lr.is_finite() && self.lr > 0.0))
+            .then(|| ("lr", self.lr.to_string(), "must be a positive number"))
+    }
+
+    fn validate(&self) -> Result<()> {
+        match self.invalid_field() {
+            Some((field, value, reason)) => Err(LearnError::config(&format!("clone.{field}"), value, reason)),
+            None => Ok(()),
         }
-        Ok(())
     }
 }
 
