@@ -289,15 +289,20 @@ fn write_egocentric(
     out[7] = ((scale.height - me.y) * inv_l) as f32;
 
     // Another UAV in pursuer i's frame: rotate world vectors by -heading.
-    let relative = |other: &UavState, (so, co): (f64, f64), slot: &mut [f32]| {
-        let (dx, dy) = (other.x - me.x, other.y - me.y);
+    // Range and cos, sin of the bearing of the world point (x, y) in pursuer i's frame;
+    // dead ahead for a point on top of it.
+    let bearing = |x: f64, y: f64| {
+        let (dx, dy) = (x - me.x, y - me.y);
         let range = (dx * dx + dy * dy).sqrt();
         let (fwd, left) = (cos_h * dx + sin_h * dy, -sin_h * dx + cos_h * dy);
-        let (cos_b, sin_b) = if range > 0.0 {
-            (fwd / range, left / range)
+        if range > 0.0 {
+            (range, fwd / range, left / range)
         } else {
-            (1.0, 0.0)
-        };
+            (range, 1.0, 0.0)
+        }
+    };
+    let relative = |other: &UavState, (so, co): (f64, f64), slot: &mut [f32]| {
+        let (range, cos_b, sin_b) = bearing(other.x, other.y);
         let (vx, vy) = (other.v * co, other.v * so);
         slot[0] = 1.0;
         slot[1] = (range * inv_l) as f32;
@@ -341,16 +346,7 @@ fn write_egocentric(
             motion(n + j, slot);
             if extra == SlotExtra::Intercept {
                 let aim = interception_point(me, scale.pursuer_top_speed, &input.evaders[j]);
-                let (dx, dy) = (aim[0] - me.x, aim[1] - me.y);
-                let range = (dx * dx + dy * dy).sqrt();
-                let (cos_b, sin_b) = if range > 0.0 {
-                    (
-                        (cos_h * dx + sin_h * dy) / range,
-                        (-sin_h * dx + cos_h * dy) / range,
-                    )
-                } else {
-                    (1.0, 0.0)
-                };
+                let (_, cos_b, sin_b) = bearing(aim[0], aim[1]);
                 slot[6] = cos_b as f32;
                 slot[7] = sin_b as f32;
             }
