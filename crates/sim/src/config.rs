@@ -114,6 +114,10 @@ pub enum CaptureCredit {
     /// Every pursuer assigned to the captured evader: the sub-team shares the capture.
     #[serde(rename = "sub-team")]
     SubTeam,
+    /// Every pursuer, for every capture: the whole team shares each outcome, so a pursuer
+    /// gains by helping with any evader, not only its allocated one.
+    #[serde(rename = "team")]
+    Team,
 }
 
 /// Who pays r_bound when a UAV leaves the field.
@@ -315,7 +319,8 @@ pub struct RewardConfig {
     pub danger_distance: f64,
     /// d_safe (m): beyond it no danger penalty; linear in between.
     pub safe_distance: f64,
-    /// `sub-team` (every pursuer on the captured evader earns r_final) or `captor`.
+    /// `sub-team` (every pursuer on the captured evader earns r_final), `captor` or `team`
+    /// (every pursuer earns r_final for every capture).
     pub capture_credit: CaptureCredit,
     /// `team` (every pursuer pays for every exit) or `own` (own exit and own evader's exit).
     pub exit_penalty_scope: ExitPenaltyScope,

@@ -522,10 +522,14 @@ impl PursuitEnv {
                 let credited = match cfg.capture_credit {
                     CaptureCredit::Captor => dis_next * dis_next <= capture2,
                     CaptureCredit::SubTeam => true,
+                    CaptureCredit::Team => false,
                 };
                 if self.captured_now.contains(&target) && credited {
                     terms.capture = cfg.capture_bonus;
                 }
+            }
+            if cfg.capture_credit == CaptureCredit::Team {
+                terms.capture = cfg.capture_bonus * self.captured_now.len() as f64;
             }
             match cfg.exit_penalty_scope {
                 ExitPenaltyScope::Own => {

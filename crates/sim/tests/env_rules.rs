@@ -321,6 +321,44 @@ fn sub_team_credit_pays_every_pursuer_on_the_captured_evader() {
 }
 
 #[test]
+fn team_credit_pays_every_pursuer_for_every_capture() {
+    // p0 is on top of e0; e1 is far from everyone, so its own pursuers capture nothing.
+    let pursuers = [
+        uav(100.0, 100.0, 1.0, 0.0),
+        uav(400.0, 300.0, 1.0, PI / 2.0),
+        uav(350.0, 400.0, 1.0, 0.0),
+    ];
+    let evaders = [uav(110.0, 100.0, 2.0, PI / 2.0), uav(400.0, 420.0, 2.0, 0.0)];
+    let mut sub_team = placed(project_scenario(3, 2), &pursuers, &evaders);
+    let off_e0: Vec<usize> = (0..3).filter(|&i| sub_team.allocation().target[i] != 0).collect();
+    assert!(!off_e0.is_empty(), "the placement must leave a pursuer off e0");
+    let step = sub_team.step(&[COAST; 3]).unwrap();
+    assert_eq!(step.info.captured, vec![0]);
+    for &i in &off_e0 {
+        assert_eq!(
+            step.info.reward_terms[i].capture, 0.0,
+            "sub-team rule, pursuer {i}"
+        );
+    }
+    let mut cfg = project_scenario(3, 2);
+    cfg.reward.capture_credit = CaptureCredit::Team;
+    let mut team = placed(cfg.clone(), &pursuers, &evaders);
+    let step = team.step(&[COAST; 3]).unwrap();
+    assert_eq!(step.info.captured, vec![0]);
+    for i in 0..3 {
+        assert_eq!(step.info.reward_terms[i].capture, 20.0, "team rule, pursuer {i}");
+    }
+    // Two captures in one step pay everyone twice.
+    let both = [uav(355.0, 400.0, 2.0, 0.0), evaders[0]];
+    let mut team = placed(cfg, &pursuers, &both);
+    let step = team.step(&[COAST; 3]).unwrap();
+    assert_eq!(step.info.captured.len(), 2);
+    for i in 0..3 {
+        assert_eq!(step.info.reward_terms[i].capture, 40.0, "pursuer {i}");
+    }
+}
+
+#[test]
 fn team_exit_scope_charges_every_pursuer_for_every_exit() {
     // Same placement as the evader-exit test: e1 leaves; now all three pursuers pay.
     let mut env = placed(
