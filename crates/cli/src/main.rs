@@ -44,6 +44,8 @@ enum AlgoArg {
 enum PolicyArg {
     Random,
     Scripted,
+    /// The interceptor that chases the evader about to leave first (docs/training.md).
+    ScriptedExitAware,
 }
 
 /// `--strategy`.

@@ -182,6 +182,13 @@ fn eval_prints_rates_and_scripted_beats_random() {
         rate(&scripted, "capture_rate") > rate(&random, "capture_rate") + 0.2,
         "{scripted} vs {random}"
     );
+    // Against straight evaders, choosing the evader about to leave pays (0.715 against 0.63
+    // on these episodes; 0.689 against 0.622 on 500 fresh ones, docs/training.md).
+    let aware = eval("scripted-exit-aware");
+    assert!(
+        rate(&aware, "capture_rate") > rate(&scripted, "capture_rate") + 0.04,
+        "{aware} vs {scripted}"
+    );
 }
 
 #[test]

@@ -31,7 +31,7 @@ pub use dynamics::{Limits, UavState};
 pub use env::{AgentId, Outcome, PursuitEnv, Step, StepInfo};
 pub use episode::{play_episode, run_episode, EpisodeObserver, EpisodeSummary, EvalStats};
 pub use error::{ConfigError, SimError};
-pub use policy::{Policy, RandomPolicy, ScriptedInterceptor};
+pub use policy::{ExitAwareInterceptor, Policy, RandomPolicy, ScriptedInterceptor};
 pub use reward::RewardTerms;
 pub use step_pool::StepPool;
 pub use vec_env::{derive_seed, VecEnv};

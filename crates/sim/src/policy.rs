@@ -1,9 +1,12 @@
-//! Policies without learning: uniform random actions and a scripted interceptor.
+//! Policies without learning: uniform random actions and two scripted interceptors.
 //!
-//! The scripted interceptor reads the true state (it is a baseline, not an observer): each
-//! pursuer flies at full speed toward the predicted interception point of its assigned
-//! evader (lead pursuit), clamped inside the field; once its evader is captured it helps with
-//! the nearest evader still in the game; near an edge it turns back in before it leaves.
+//! The scripted interceptors read the true state (they are baselines, not observers): each
+//! pursuer flies at full speed toward the predicted interception point of its evader (lead
+//! pursuit), clamped inside the field; near an edge it turns back in before it leaves.
+//! `ScriptedInterceptor` chases its allocated evader and, once that one is captured, the
+//! nearest evader still in the game. `ExitAwareInterceptor` chases, among the evaders it can
+//! still intercept inside the field, the one that would leave the field first: one exit ends
+//! the episode, so the evader about to leave is the one worth catching.
 
 use crate::dynamics::{wrap_angle, UavState};
 use crate::env::PursuitEnv;
@@ -36,48 +39,96 @@ impl<R: Rng> Policy for RandomPolicy<R> {
     }
 }
 
-/// Lead pursuit toward the predicted interception point, within the limits.
+/// Lead pursuit of the allocated evader, within the limits.
 #[derive(Debug, Clone, Default)]
 pub struct ScriptedInterceptor;
 
 impl Policy for ScriptedInterceptor {
     fn act(&mut self, env: &PursuitEnv, _obs: &[f32], actions: &mut [f32]) {
-        let cfg = env.config();
-        let dt = cfg.episode.dt;
-        let (width, height) = (cfg.field.width, cfg.field.height);
-        let limits = env.pursuer_limits();
-        let top_speed = limits.speed[1];
         let evaders = env.evaders();
         let active = env.evader_active();
-        for (i, p) in env.pursuers().iter().enumerate() {
+        lead_pursuit(env, actions, |i, p, _| {
             let own = env.allocation().target[i];
-            let target = if active[own] {
+            if active[own] {
                 Some(own)
             } else {
                 nearest_active(p, evaders, active)
-            };
-            let aim = match target {
-                Some(j) => {
-                    let point = interception_point(p, top_speed, &evaders[j]);
-                    // Aim inside the field: an interception beyond the edge is a failure anyway.
-                    // A field narrower than two steps of flight has no such inside; aim at
-                    // its centre line then (clamp needs margin <= side - margin).
-                    let margin = (top_speed * dt).min(0.5 * width.min(height));
-                    [
-                        point[0].clamp(margin, width - margin),
-                        point[1].clamp(margin, height - margin),
-                    ]
-                }
-                None => [width * 0.5, height * 0.5],
-            };
-            let mut desired = (aim[1] - p.y).atan2(aim[0] - p.x);
-            if heading_out_soon(p, limits.a_alpha[1], dt, width, height) {
-                desired = (height * 0.5 - p.y).atan2(width * 0.5 - p.x);
             }
-            let a_alpha = wrap_angle(desired - p.heading) / dt;
-            actions[2 * i] = 1.0;
-            actions[2 * i + 1] = normalise(a_alpha, limits.a_alpha);
+        });
+    }
+}
+
+/// Lead pursuit of the evader that would leave the field first among those the pursuer can
+/// reach inside it before they leave; the allocated evader's rule when it can reach none.
+#[derive(Debug, Clone, Default)]
+pub struct ExitAwareInterceptor;
+
+impl Policy for ExitAwareInterceptor {
+    fn act(&mut self, env: &PursuitEnv, _obs: &[f32], actions: &mut [f32]) {
+        let cfg = env.config();
+        let (width, height) = (cfg.field.width, cfg.field.height);
+        let evaders = env.evaders();
+        let active = env.evader_active();
+        let field = |point: [f64; 2]| (0.0..=width).contains(&point[0]) && (0.0..=height).contains(&point[1]);
+        lead_pursuit(env, actions, |i, p, top_speed| {
+            // The time to the aim point (the interception point, or the evader itself when
+            // there is none) at top speed, against the evader's own time to the edge.
+            let reachable = evaders.iter().enumerate().filter_map(|(j, e)| {
+                let aim = interception_point(p, top_speed, e);
+                let t = (aim[0] - p.x).hypot(aim[1] - p.y) / top_speed;
+                let exit = exit_time(e, width, height);
+                (active[j] && t < exit && field(aim)).then_some((j, exit))
+            });
+            match reachable.min_by(|a, b| a.1.total_cmp(&b.1)) {
+                Some((j, _)) => Some(j),
+                None => {
+                    let own = env.allocation().target[i];
+                    if active[own] {
+                        Some(own)
+                    } else {
+                        nearest_active(p, evaders, active)
+                    }
+                }
+            }
+        });
+    }
+}
+
+/// Full speed toward the interception point of the evader `target` picks for each pursuer
+/// (`target(i, pursuer, top speed)`), or the field's centre when it picks none.
+fn lead_pursuit(
+    env: &PursuitEnv,
+    actions: &mut [f32],
+    mut target: impl FnMut(usize, &UavState, f64) -> Option<usize>,
+) {
+    let cfg = env.config();
+    let dt = cfg.episode.dt;
+    let (width, height) = (cfg.field.width, cfg.field.height);
+    let limits = env.pursuer_limits();
+    let top_speed = limits.speed[1];
+    let evaders = env.evaders();
+    for (i, p) in env.pursuers().iter().enumerate() {
+        let aim = match target(i, p, top_speed) {
+            Some(j) => {
+                let point = interception_point(p, top_speed, &evaders[j]);
+                // Aim inside the field: an interception beyond the edge is a failure anyway.
+                // A field narrower than two steps of flight has no such inside; aim at
+                // its centre line then (clamp needs margin <= side - margin).
+                let margin = (top_speed * dt).min(0.5 * width.min(height));
+                [
+                    point[0].clamp(margin, width - margin),
+                    point[1].clamp(margin, height - margin),
+                ]
+            }
+            None => [width * 0.5, height * 0.5],
+        };
+        let mut desired = (aim[1] - p.y).atan2(aim[0] - p.x);
+        if heading_out_soon(p, limits.a_alpha[1], dt, width, height) {
+            desired = (height * 0.5 - p.y).atan2(width * 0.5 - p.x);
         }
+        let a_alpha = wrap_angle(desired - p.heading) / dt;
+        actions[2 * i] = 1.0;
+        actions[2 * i + 1] = normalise(a_alpha, limits.a_alpha);
     }
 }
 
@@ -85,39 +136,59 @@ impl Policy for ScriptedInterceptor {
 /// velocity: the smallest t > 0 with |E + V_E t - P| = speed t. Without a solution (an evader
 /// faster and moving away) it aims at the evader itself.
 pub fn interception_point(p: &UavState, speed: f64, e: &UavState) -> [f64; 2] {
+    match interception_time(p, speed, e) {
+        Some(t) => point_at(e, t),
+        None => [e.x, e.y],
+    }
+}
+
+/// The smallest t > 0 with |E + V_E t - P| = speed t, if there is one.
+fn interception_time(p: &UavState, speed: f64, e: &UavState) -> Option<f64> {
     let (dx, dy) = (e.x - p.x, e.y - p.y);
     let (sin, cos) = e.heading.sin_cos();
     let (vx, vy) = (e.v * cos, e.v * sin);
     let a = vx * vx + vy * vy - speed * speed;
     let b = 2.0 * (dx * vx + dy * vy);
     let c = dx * dx + dy * dy;
-    let t = if a.abs() < 1e-12 {
-        if b < 0.0 {
-            Some(-c / b)
-        } else {
-            None
-        }
+    if a.abs() < 1e-12 {
+        return (b < 0.0).then(|| -c / b);
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    let sq = disc.sqrt();
+    let (t1, t2) = ((-b - sq) / (2.0 * a), (-b + sq) / (2.0 * a));
+    let (lo, hi) = if t1 < t2 { (t1, t2) } else { (t2, t1) };
+    if lo > 0.0 {
+        Some(lo)
+    } else if hi > 0.0 {
+        Some(hi)
     } else {
-        let disc = b * b - 4.0 * a * c;
-        if disc < 0.0 {
-            None
+        None
+    }
+}
+
+/// Where an evader holding its velocity is after `t` seconds.
+fn point_at(e: &UavState, t: f64) -> [f64; 2] {
+    let (sin, cos) = e.heading.sin_cos();
+    [e.x + e.v * cos * t, e.y + e.v * sin * t]
+}
+
+/// Seconds until an evader holding its velocity crosses the field's edge (infinite when it
+/// does not move).
+fn exit_time(e: &UavState, width: f64, height: f64) -> f64 {
+    let (sin, cos) = e.heading.sin_cos();
+    let axis = |pos: f64, vel: f64, side: f64| {
+        if vel > 0.0 {
+            (side - pos) / vel
+        } else if vel < 0.0 {
+            -pos / vel
         } else {
-            let sq = disc.sqrt();
-            let (t1, t2) = ((-b - sq) / (2.0 * a), (-b + sq) / (2.0 * a));
-            let (lo, hi) = if t1 < t2 { (t1, t2) } else { (t2, t1) };
-            if lo > 0.0 {
-                Some(lo)
-            } else if hi > 0.0 {
-                Some(hi)
-            } else {
-                None
-            }
+            f64::INFINITY
         }
     };
-    match t {
-        Some(t) => [e.x + vx * t, e.y + vy * t],
-        None => [e.x, e.y],
-    }
+    axis(e.x, e.v * cos, width).min(axis(e.y, e.v * sin, height))
 }
 
 fn nearest_active(p: &UavState, evaders: &[UavState], active: &[bool]) -> Option<usize> {
@@ -188,6 +259,19 @@ mod tests {
             heading: 0.0,
         };
         assert_eq!(interception_point(&p, 2.5, &e), [100.0, 0.0]);
+    }
+
+    #[test]
+    fn exit_time_is_the_first_edge_crossed() {
+        let e = |x, y, v, heading| UavState { x, y, v, heading };
+        assert_eq!(exit_time(&e(400.0, 250.0, 4.0, 0.0), 500.0, 500.0), 25.0);
+        assert!(
+            (exit_time(&e(100.0, 490.0, 2.0, std::f64::consts::FRAC_PI_2), 500.0, 500.0) - 5.0).abs() < 1e-9
+        );
+        // Up and to the left at 1 m/s on each axis: the left edge, 100 m away, comes first.
+        let diagonal = e(100.0, 100.0, 2f64.sqrt(), 0.75 * std::f64::consts::PI);
+        assert!((exit_time(&diagonal, 500.0, 500.0) - 100.0).abs() < 1e-9);
+        assert_eq!(exit_time(&e(100.0, 100.0, 0.0, 1.0), 500.0, 500.0), f64::INFINITY);
     }
 
     #[test]
