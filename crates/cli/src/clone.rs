@@ -1,14 +1,15 @@
-//! `pursuit clone`: issue 8's behaviour-cloning diagnostic. Clones the scripted interceptor
-//! into an actor of the preset's widths (DAgger, `pursuit_learn::behaviour_clone`), then
-//! evaluates the clone and the interceptor on the same fresh episodes, per strategy: if the
-//! clone falls short of its teacher, the observation encoding or the actor's size is what
-//! limits a learner; if it matches, the reinforcement learning is.
+//! `pursuit clone`: issue 8's behaviour-cloning diagnostic. Clones a scripted interceptor
+//! (`--teacher`) into an actor of the preset's widths (DAgger,
+//! `pursuit_learn::behaviour_clone`), then evaluates the clone and its teacher on the same
+//! fresh episodes, per strategy: if the clone falls short of its teacher, the observation
+//! encoding or the actor's size is what limits a learner; if it matches, the reinforcement
+//! learning is.
 
-use crate::{eval, scenario_file};
+use crate::{baseline, eval, scenario_file};
 use anyhow::{ensure, Result};
 use pursuit_learn::behaviour_clone::{clone_policy, CloneConfig};
 use pursuit_learn::ActorPolicy;
-use pursuit_sim::{ScriptedInterceptor, StrategyChoice};
+use pursuit_sim::StrategyChoice;
 use serde_json::json;
 use std::path::Path;
 
@@ -18,6 +19,8 @@ pub struct CloneRequest<'a> {
     pub config: &'a Path,
     /// `--set` overrides of the preset.
     pub overrides: &'a [String],
+    /// `scripted` or `scripted-exit-aware`: what is cloned.
+    pub teacher: &'a str,
     /// DAgger settings.
     pub clone: CloneConfig,
     /// Evaluation episodes per strategy.
@@ -44,10 +47,11 @@ pub fn run(request: CloneRequest<'_>) -> Result<()> {
     );
     let run = scenario_file::load_with(request.config, request.overrides)?;
     let scenario = run.scenario;
+    let mut teacher = baseline::baseline_policy(request.teacher, request.clone.seed)?;
     let (actor, rounds) = clone_policy(
         &scenario,
         run.train.actor_hidden_widths(),
-        &mut ScriptedInterceptor,
+        teacher.as_mut(),
         &request.clone,
     )?;
     for r in &rounds {
@@ -63,7 +67,7 @@ pub fn run(request: CloneRequest<'_>) -> Result<()> {
         let choice = StrategyChoice::parse(strategy).expect("a known strategy");
         for (name, policy) in [
             ("clone", &mut clone as &mut dyn pursuit_sim::Policy),
-            ("scripted", &mut ScriptedInterceptor),
+            (request.teacher, teacher.as_mut()),
         ] {
             let stats = eval::evaluate(
                 scenario.clone(),

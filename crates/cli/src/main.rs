@@ -48,6 +48,13 @@ enum PolicyArg {
     ScriptedExitAware,
 }
 
+/// `pursuit clone --teacher`: the scripted policies worth cloning.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum TeacherArg {
+    Scripted,
+    ScriptedExitAware,
+}
+
 /// `--strategy`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum StrategyArg {
@@ -168,7 +175,10 @@ enum Command {
         /// Seed of the network, the shuffling and the fitting episodes.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// DAgger rounds; the first flies the interceptor, the later ones the clone.
+        /// The policy cloned, and evaluated beside its clone.
+        #[arg(long, value_enum, default_value = "scripted")]
+        teacher: TeacherArg,
+        /// DAgger rounds; the first flies the teacher, the later ones the clone.
         #[arg(long, default_value_t = CloneConfig::standard(0).rounds)]
         rounds: usize,
         /// Episodes flown per round.
@@ -529,6 +539,7 @@ fn run(cli: Cli) -> Result<()> {
             config,
             set,
             seed,
+            teacher,
             rounds,
             episodes_per_round,
             epochs,
@@ -539,6 +550,7 @@ fn run(cli: Cli) -> Result<()> {
         } => clone::run(clone::CloneRequest {
             config: &config,
             overrides: &set,
+            teacher: &arg_name(teacher),
             clone: CloneConfig {
                 rounds,
                 episodes_per_round,

@@ -22,7 +22,7 @@ use crate::pso_m3ddpg::{self as pso, FlownEpisode, Swarm, SwarmRun};
 use crate::replay::{Batch, ReplayBuffer, TransitionLayout};
 use crate::run_config::RunConfig;
 use pursuit_runs::identity::{RunIdentity, RUN_IDENTITY};
-use pursuit_sim::{derive_seed, ScriptedInterceptor, VecEnv};
+use pursuit_sim::{derive_seed, ExitAwareInterceptor, Policy, ScriptedInterceptor, VecEnv};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -155,13 +155,18 @@ impl Trainer {
         let mut init_rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 0));
         let rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 1));
         let mut learner = build_learner(&run, algorithm, &mut init_rng)?;
-        if run.train.actor_init == ActorInit::CloneInterceptor {
+        let teacher: Option<Box<dyn Policy>> = match run.train.actor_init {
+            ActorInit::Random => None,
+            ActorInit::CloneInterceptor => Some(Box::new(ScriptedInterceptor)),
+            ActorInit::CloneExitAware => Some(Box::new(ExitAwareInterceptor)),
+        };
+        if let Some(mut teacher) = teacher {
             // Its own stream: the clone's episodes must not repeat the VecEnv's seeds.
             let cfg = CloneConfig::standard(derive_seed(seed, u64::MAX));
             let (actor, _) = clone_policy(
                 &run.scenario,
                 run.train.actor_hidden_widths(),
-                &mut ScriptedInterceptor,
+                teacher.as_mut(),
                 &cfg,
             )?;
             learner.start_actors_from(&actor)?;

@@ -105,6 +105,9 @@ pub enum ActorInit {
     /// `pursuit clone`'s defaults) before training; critics and the swarm still start random.
     #[serde(rename = "clone-interceptor")]
     CloneInterceptor,
+    /// The same with the exit-aware interceptor (`--policy scripted-exit-aware`) as teacher.
+    #[serde(rename = "clone-exit-aware")]
+    CloneExitAware,
 }
 
 impl ActorInit {
@@ -113,6 +116,7 @@ impl ActorInit {
         match self {
             ActorInit::Random => "random",
             ActorInit::CloneInterceptor => "clone-interceptor",
+            ActorInit::CloneExitAware => "clone-exit-aware",
         }
     }
 }
@@ -507,7 +511,11 @@ mod tests {
         for backend in [UpdateBackend::Native, UpdateBackend::Candle] {
             assert_eq!(serde_json::to_value(backend).unwrap(), backend.name());
         }
-        for init in [ActorInit::Random, ActorInit::CloneInterceptor] {
+        for init in [
+            ActorInit::Random,
+            ActorInit::CloneInterceptor,
+            ActorInit::CloneExitAware,
+        ] {
             assert_eq!(serde_json::to_value(init).unwrap(), init.name());
         }
     }
