@@ -4,7 +4,7 @@
 use crate::config::PsoConfig;
 use crate::config::TrainConfig;
 use crate::error::{Result, RunError};
-use pursuit_sim::ScenarioConfig;
+use pursuit_sim::{DistanceShaping, ScenarioConfig};
 
 /// A preset: scenario, training and swarm settings.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,6 +42,19 @@ impl RunConfig {
         let train = TrainConfig::from_table(take(&mut table, "train")?)?;
         let pso = PsoConfig::from_table(take(&mut table, "pso")?)?;
         let scenario = ScenarioConfig::from_toml_table(table)?;
+        let reward = &scenario.reward;
+        if reward.distance_shaping == DistanceShaping::Potential && reward.shaping_discount != train.gamma {
+            // Potential-based shaping leaves the best policy alone only under the discount
+            // the learner uses.
+            return Err(RunError::config(
+                "reward.shaping_discount",
+                reward.shaping_discount,
+                &format!(
+                    "must equal train.gamma ({}) when reward.distance_shaping = \"potential\"",
+                    train.gamma
+                ),
+            ));
+        }
         Ok(RunConfig { scenario, train, pso })
     }
 
@@ -103,6 +116,27 @@ mod tests {
         assert!(msg.contains("expected KEY=VALUE"), "{msg}");
         let msg = set(&["pursuers.count.x=1"]).unwrap_err().to_string();
         assert!(msg.contains("not a section"), "{msg}");
+    }
+
+    #[test]
+    fn potential_shaping_must_use_the_learners_discount() {
+        let text = "[reward]\ndistance_shaping = \"potential\"\n[train]\ngamma = 0.98\n";
+        let cfg = RunConfig::from_toml_str(text).unwrap();
+        assert_eq!(cfg.scenario.reward.shaping_discount, 0.98);
+        let msg = RunConfig::from_toml_str_with(text, &["train.gamma=0.99".to_string()])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("reward.shaping_discount") && msg.contains("train.gamma (0.99)"),
+            "{msg}"
+        );
+        // The difference form does not use it.
+        let text = "[reward]\nshaping_discount = 0.5\n";
+        assert!(RunConfig::from_toml_str(text).is_ok());
+        let msg = RunConfig::from_toml_str("[reward]\nshaping_discount = 1.5\n")
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("must be at most 1"), "{msg}");
     }
 
     use super::*;

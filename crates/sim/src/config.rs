@@ -120,6 +120,20 @@ pub enum CaptureCredit {
     Team,
 }
 
+/// How r_d turns the distance to the pursuer's evader into a reward.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DistanceShaping {
+    /// eq. 32: beta (dis - dis_next), the metres closed this step.
+    #[serde(rename = "difference")]
+    Difference,
+    /// Potential-based (Ng, Harada and Russell 1999): gamma_s Phi(s') - Phi(s) with
+    /// Phi = -beta dis to the pursuer's evader (0 without one and after a termination), so
+    /// the shaping adds the same constant to every policy's discounted return and leaves the
+    /// best policy that of the other terms.
+    #[serde(rename = "potential")]
+    Potential,
+}
+
 /// Who pays r_bound when a UAV leaves the field.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ExitPenaltyScope {
@@ -324,6 +338,10 @@ pub struct RewardConfig {
     pub capture_credit: CaptureCredit,
     /// `team` (every pursuer pays for every exit) or `own` (own exit and own evader's exit).
     pub exit_penalty_scope: ExitPenaltyScope,
+    /// `difference` (eq. 32) or `potential` (r_d = beta (dis - gamma_s dis_next), potential-based).
+    pub distance_shaping: DistanceShaping,
+    /// gamma_s of the potential-based r_d; keep it the learner's discount (`train.gamma`).
+    pub shaping_discount: f64,
 }
 
 impl Default for FieldConfig {
@@ -417,6 +435,8 @@ impl Default for RewardConfig {
             safe_distance: 15.0,
             capture_credit: CaptureCredit::SubTeam,
             exit_penalty_scope: ExitPenaltyScope::Team,
+            distance_shaping: DistanceShaping::Difference,
+            shaping_discount: 0.98,
         }
     }
 }
@@ -555,6 +575,14 @@ impl ScenarioConfig {
             ("reward.danger_penalty", r.danger_penalty),
         ] {
             at_most(key, value, limits::MAX_WEIGHT)?;
+        }
+        positive("reward.shaping_discount", r.shaping_discount)?;
+        if r.shaping_discount > 1.0 {
+            return Err(ConfigError::invalid(
+                "reward.shaping_discount",
+                show(r.shaping_discount),
+                "must be at most 1 (a discount)",
+            ));
         }
         non_negative("reward.danger_distance", r.danger_distance)?;
         at_most("reward.danger_distance", r.danger_distance, limits::MAX_DISTANCE)?;

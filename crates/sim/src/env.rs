@@ -11,7 +11,8 @@
 
 use crate::allocation::{allocate, allocate_among_active, Allocation};
 use crate::config::{
-    CaptureCredit, EvaderStrategy, ExitPenaltyScope, ScenarioConfig, SideConfig, StrategyChoice,
+    CaptureCredit, DistanceShaping, EvaderStrategy, ExitPenaltyScope, ScenarioConfig, SideConfig,
+    StrategyChoice,
 };
 use crate::dynamics::{step_eq2_with_direction, wrap_angle, Limits, UavState};
 use crate::error::{ConfigError, SimError};
@@ -503,6 +504,27 @@ impl PursuitEnv {
         } else {
             Outcome::Running
         };
+        if self.config.reward.distance_shaping == DistanceShaping::Potential {
+            self.add_next_potential();
+        }
+    }
+
+    /// The potential-based r_d's gamma_s Phi(s') = -gamma_s beta dis' for every pursuer whose
+    /// evader (after any re-allocation) is in the game. Phi(s') is 0 after a termination, so a
+    /// success or failure adds nothing; a truncation is not one (the learner bootstraps there).
+    fn add_next_potential(&mut self) {
+        if matches!(self.outcome, Outcome::Success | Outcome::Failure) {
+            return;
+        }
+        let cfg = &self.config.reward;
+        for (i, p) in self.pursuers.iter().enumerate() {
+            let j = self.allocation.target[i];
+            if self.evader_active[j] {
+                let e = &self.evaders[j];
+                let dis = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
+                self.terms[i].distance -= cfg.shaping_discount * cfg.distance_weight * dis;
+            }
+        }
     }
 
     /// eqs. 31-39 for every pursuer; evader activity is still the pre-capture one here.
@@ -517,7 +539,12 @@ impl PursuitEnv {
                 // Shaping terms only while the pursuer's evader is in the game (SPEC 8).
                 let e = self.evaders[target];
                 let dis_next = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
-                terms.distance = distance_term(cfg, self.distance_before[i], dis_next);
+                terms.distance = match cfg.distance_shaping {
+                    DistanceShaping::Difference => distance_term(cfg, self.distance_before[i], dis_next),
+                    // -Phi(s); gamma_s Phi(s') is added once the outcome and the allocation
+                    // after this step are known (`add_next_potential`).
+                    DistanceShaping::Potential => cfg.distance_weight * self.distance_before[i],
+                };
                 terms.alignment = alignment_term(cfg, self.pursuer_direction[i], &p, &e);
                 let credited = match cfg.capture_credit {
                     CaptureCredit::Captor => dis_next * dis_next <= capture2,

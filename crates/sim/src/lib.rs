@@ -24,8 +24,8 @@ pub mod trajectory;
 pub mod vec_env;
 
 pub use config::{
-    AllocationRule, CaptureCredit, EvaderStrategy, ExitPenaltyScope, ObservationEncoding, ScenarioConfig,
-    StrategyChoice,
+    AllocationRule, CaptureCredit, DistanceShaping, EvaderStrategy, ExitPenaltyScope, ObservationEncoding,
+    ScenarioConfig, StrategyChoice,
 };
 pub use dynamics::{Limits, UavState};
 pub use env::{AgentId, Outcome, PursuitEnv, Step, StepInfo};

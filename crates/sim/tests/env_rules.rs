@@ -6,8 +6,8 @@
 use pursuit_sim::config::StrategyChoice;
 use pursuit_sim::trajectory::TrajectoryWriter;
 use pursuit_sim::{
-    AgentId, CaptureCredit, EvaderStrategy, ExitPenaltyScope, ObservationEncoding, Outcome, PursuitEnv,
-    ScenarioConfig, SimError, UavState,
+    AgentId, CaptureCredit, DistanceShaping, EvaderStrategy, ExitPenaltyScope, ObservationEncoding, Outcome,
+    PursuitEnv, ScenarioConfig, SimError, UavState,
 };
 use std::f64::consts::PI;
 
@@ -356,6 +356,127 @@ fn team_credit_pays_every_pursuer_for_every_capture() {
     for i in 0..3 {
         assert_eq!(step.info.reward_terms[i].capture, 40.0, "pursuer {i}");
     }
+}
+
+/// The project's rules with potential-based r_d (gamma_s 0.98).
+fn potential_scenario(n: usize, m: usize) -> ScenarioConfig {
+    let mut cfg = project_scenario(n, m);
+    cfg.reward.distance_shaping = DistanceShaping::Potential;
+    cfg.validate().unwrap();
+    cfg
+}
+
+fn gap(a: &UavState, b: &UavState) -> f64 {
+    (a.x - b.x).hypot(a.y - b.y)
+}
+
+#[test]
+fn potential_shaping_pays_beta_dis_minus_gamma_dis_next() {
+    // A step inside the game: r_d = beta (dis - gamma_s dis_next), by hand 100 - 0.98 * 101.
+    let mut env = placed(
+        potential_scenario(1, 1),
+        &[uav(100.0, 100.0, 1.0, 0.0)],
+        &[uav(200.0, 100.0, 2.0, 0.0)],
+    );
+    let step = env.step(&[COAST]).unwrap();
+    assert_eq!(step.info.outcome, Outcome::Running);
+    assert!((step.info.reward_terms[0].distance - (100.0 - 0.98 * 101.0)).abs() < 1e-9);
+
+    // A failure ends the game: Phi(s') = 0 and r_d = beta dis, 100.
+    let mut env = placed(
+        potential_scenario(1, 1),
+        &[uav(100.0, 100.0, 1.0, 0.0)],
+        &[uav(200.0, 499.0, 2.0, PI / 2.0)],
+    );
+    let step = env.step(&[COAST]).unwrap();
+    assert_eq!(step.info.outcome, Outcome::Failure);
+    let before = (100.0f64).hypot(399.0);
+    assert!((step.info.reward_terms[0].distance - before).abs() < 1e-9);
+}
+
+#[test]
+fn potential_shaping_follows_the_reallocation_after_a_capture() {
+    // p0 captures e0 at once; the re-allocation sends both pursuers to e1, so p0's Phi(s')
+    // is its distance to e1, p1's unchanged target too.
+    let pursuers = [uav(100.0, 100.0, 1.0, 0.0), uav(300.0, 300.0, 1.0, 0.0)];
+    let evaders = [uav(110.0, 100.0, 2.0, PI / 2.0), uav(300.0, 400.0, 2.0, 0.0)];
+    let mut env = placed(potential_scenario(2, 2), &pursuers, &evaders);
+    let own: Vec<usize> = env.allocation().target.to_vec();
+    assert_eq!(own, vec![0, 1]);
+    let step = env.step(&[COAST, COAST]).unwrap();
+    assert_eq!(step.info.captured, vec![0]);
+    assert_eq!(env.allocation().target, &[1, 1]);
+    let (p, e) = (env.pursuers(), env.evaders());
+    let p0 = gap(&pursuers[0], &evaders[0]) - 0.98 * gap(&p[0], &e[1]);
+    let p1 = gap(&pursuers[1], &evaders[1]) - 0.98 * gap(&p[1], &e[1]);
+    assert!((step.info.reward_terms[0].distance - p0).abs() < 1e-9);
+    assert!((step.info.reward_terms[1].distance - p1).abs() < 1e-9);
+}
+
+#[test]
+fn potential_shaping_telescopes_over_whole_episodes() {
+    // sum_t gamma^t r_d,t = -Phi(s_0) + gamma^T Phi(s_T) = beta dis_0 - gamma^T beta dis_T
+    // (dis_T = 0 after a termination): the same for every policy from the same start, which
+    // is what keeps the best policy unchanged.
+    use rand::{Rng, SeedableRng};
+    let mut cfg = ScenarioConfig::paper(4, 2);
+    cfg.reward.distance_shaping = DistanceShaping::Potential;
+    cfg.reward.distance_weight = 0.7;
+    cfg.reward.shaping_discount = 0.95;
+    cfg.episode.max_steps = 60;
+    let mut env = PursuitEnv::new(cfg).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let mut outcomes = std::collections::BTreeSet::new();
+    let potential = |env: &PursuitEnv| -> Vec<f64> {
+        (0..4)
+            .map(|i| {
+                let j = env.allocation().target[i];
+                if env.evader_active()[j] {
+                    -0.7 * gap(&env.pursuers()[i], &env.evaders()[j])
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    };
+    for seed in 0..40 {
+        env.reset(seed);
+        let start = potential(&env);
+        let mut sum = [0.0f64; 4];
+        let mut discount = 1.0;
+        loop {
+            let actions: Vec<[f32; 2]> = (0..4)
+                .map(|_| [rng.random_range(-1.0..=1.0), rng.random_range(-1.0..=1.0)])
+                .collect();
+            let step = env.step(&actions).unwrap();
+            for (s, t) in sum.iter_mut().zip(&step.info.reward_terms) {
+                *s += discount * t.distance;
+            }
+            discount *= 0.95;
+            if step.info.outcome.is_done() {
+                outcomes.insert(step.info.outcome.name());
+                let end = if step.info.outcome.truncated() {
+                    potential(&env)
+                } else {
+                    vec![0.0; 4]
+                };
+                for i in 0..4 {
+                    // discount is now gamma^T.
+                    let expected = -start[i] + discount * end[i];
+                    assert!(
+                        (sum[i] - expected).abs() < 1e-6 * (1.0 + expected.abs()),
+                        "seed {seed}, pursuer {i}: {} vs {expected}",
+                        sum[i]
+                    );
+                }
+                break;
+            }
+        }
+    }
+    assert!(
+        outcomes.contains("failure") && outcomes.contains("truncated"),
+        "{outcomes:?}"
+    );
 }
 
 #[test]
