@@ -134,6 +134,18 @@ pub enum DistanceShaping {
     Potential,
 }
 
+/// Which evader r_d and r_a measure a pursuer against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ShapingTarget {
+    /// Its allocated evader (SPEC 3), as eqs. 32-33 read.
+    #[serde(rename = "allocated")]
+    Allocated,
+    /// The evader the exit-aware interceptor would chase with it this step: the reachable
+    /// evader that would leave the field first (`policy::ExitAwareInterceptor`).
+    #[serde(rename = "exit-aware")]
+    ExitAware,
+}
+
 /// Who pays r_bound when a UAV leaves the field.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ExitPenaltyScope {
@@ -342,6 +354,8 @@ pub struct RewardConfig {
     pub distance_shaping: DistanceShaping,
     /// gamma_s of the potential-based r_d; keep it the learner's discount (`train.gamma`).
     pub shaping_discount: f64,
+    /// `allocated` (eqs. 32-33) or `exit-aware`: the evader r_d and r_a are measured against.
+    pub shaping_target: ShapingTarget,
 }
 
 impl Default for FieldConfig {
@@ -437,6 +451,7 @@ impl Default for RewardConfig {
             exit_penalty_scope: ExitPenaltyScope::Team,
             distance_shaping: DistanceShaping::Difference,
             shaping_discount: 0.98,
+            shaping_target: ShapingTarget::Allocated,
         }
     }
 }
@@ -582,6 +597,13 @@ impl ScenarioConfig {
                 "reward.shaping_discount",
                 show(r.shaping_discount),
                 "must be at most 1 (a discount)",
+            ));
+        }
+        if r.shaping_target == ShapingTarget::ExitAware && r.distance_shaping == DistanceShaping::Potential {
+            return Err(ConfigError::invalid(
+                "reward.shaping_target",
+                "\"exit-aware\"".to_string(),
+                "works with reward.distance_shaping = \"difference\" only (its target changes within a step)",
             ));
         }
         non_negative("reward.danger_distance", r.danger_distance)?;

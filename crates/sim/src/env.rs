@@ -11,8 +11,8 @@
 
 use crate::allocation::{allocate, allocate_among_active, Allocation};
 use crate::config::{
-    CaptureCredit, DistanceShaping, EvaderStrategy, ExitPenaltyScope, ScenarioConfig, SideConfig,
-    StrategyChoice,
+    CaptureCredit, DistanceShaping, EvaderStrategy, ExitPenaltyScope, ScenarioConfig, ShapingTarget,
+    SideConfig, StrategyChoice,
 };
 use crate::dynamics::{step_eq2_with_direction, wrap_angle, Limits, UavState};
 use crate::error::{ConfigError, SimError};
@@ -21,6 +21,7 @@ use crate::observation::{
     heading_directions, observation_dim, pursuer_distances2, write_all_observations, ObservationInput,
     ObservationScale,
 };
+use crate::policy::exit_aware_target;
 use crate::reward::{alignment_term, danger_term, distance_term, RewardTerms};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -143,6 +144,8 @@ pub struct PursuitEnv {
     directions: Vec<(f64, f64)>,
     evader_requests: Vec<(f64, f64)>,
     distance_before: Vec<f64>,
+    /// The evader r_d and r_a measure each pursuer against this step.
+    shaping_target: Vec<usize>,
     terms: Vec<RewardTerms>,
     captured_now: Vec<usize>,
     out_now: Vec<AgentId>,
@@ -223,6 +226,7 @@ impl PursuitEnv {
             directions: vec![(0.0, 1.0); n + m],
             evader_requests: vec![(0.0, 0.0); m],
             distance_before: vec![0.0; n],
+            shaping_target: vec![0; n],
             terms: vec![RewardTerms::default(); n],
             captured_now: Vec::with_capacity(m),
             out_now: Vec::with_capacity(n + m),
@@ -414,7 +418,12 @@ impl PursuitEnv {
             }
         }
         for i in 0..n {
-            let e = &self.evaders[self.allocation.target[i]];
+            let own = self.allocation.target[i];
+            self.shaping_target[i] = match self.config.reward.shaping_target {
+                ShapingTarget::Allocated => own,
+                ShapingTarget::ExitAware => exit_aware_target(self, i).unwrap_or(own),
+            };
+            let e = &self.evaders[self.shaping_target[i]];
             let p = &self.pursuers[i];
             self.distance_before[i] = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
         }
@@ -533,11 +542,12 @@ impl PursuitEnv {
         let n = self.n();
         for i in 0..n {
             let target = self.allocation.target[i];
+            let chased = self.shaping_target[i];
             let p = self.pursuers[i];
             let mut terms = RewardTerms::default();
-            if self.evader_active[target] {
+            if self.evader_active[chased] {
                 // Shaping terms only while the pursuer's evader is in the game (SPEC 8).
-                let e = self.evaders[target];
+                let e = self.evaders[chased];
                 let dis_next = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
                 terms.distance = match cfg.distance_shaping {
                     DistanceShaping::Difference => distance_term(cfg, self.distance_before[i], dis_next),
@@ -546,8 +556,14 @@ impl PursuitEnv {
                     DistanceShaping::Potential => cfg.distance_weight * self.distance_before[i],
                 };
                 terms.alignment = alignment_term(cfg, self.pursuer_direction[i], &p, &e);
+            }
+            if self.evader_active[target] {
+                let e = self.evaders[target];
                 let credited = match cfg.capture_credit {
-                    CaptureCredit::Captor => dis_next * dis_next <= capture2,
+                    CaptureCredit::Captor => {
+                        let dis_next = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
+                        dis_next * dis_next <= capture2
+                    }
                     CaptureCredit::SubTeam => true,
                     CaptureCredit::Team => false,
                 };

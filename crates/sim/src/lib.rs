@@ -25,7 +25,7 @@ pub mod vec_env;
 
 pub use config::{
     AllocationRule, CaptureCredit, DistanceShaping, EvaderStrategy, ExitPenaltyScope, ObservationEncoding,
-    ScenarioConfig, StrategyChoice,
+    ScenarioConfig, ShapingTarget, StrategyChoice,
 };
 pub use dynamics::{Limits, UavState};
 pub use env::{AgentId, Outcome, PursuitEnv, Step, StepInfo};

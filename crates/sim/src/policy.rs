@@ -65,32 +65,40 @@ pub struct ExitAwareInterceptor;
 
 impl Policy for ExitAwareInterceptor {
     fn act(&mut self, env: &PursuitEnv, _obs: &[f32], actions: &mut [f32]) {
-        let cfg = env.config();
-        let (width, height) = (cfg.field.width, cfg.field.height);
-        let evaders = env.evaders();
-        let active = env.evader_active();
-        let field = |point: [f64; 2]| (0.0..=width).contains(&point[0]) && (0.0..=height).contains(&point[1]);
-        lead_pursuit(env, actions, |i, p, top_speed| {
-            // The time to the aim point (the interception point, or the evader itself when
-            // there is none) at top speed, against the evader's own time to the edge.
-            let reachable = evaders.iter().enumerate().filter_map(|(j, e)| {
-                let aim = interception_point(p, top_speed, e);
-                let t = (aim[0] - p.x).hypot(aim[1] - p.y) / top_speed;
-                let exit = exit_time(e, width, height);
-                (active[j] && t < exit && field(aim)).then_some((j, exit))
-            });
-            match reachable.min_by(|a, b| a.1.total_cmp(&b.1)) {
-                Some((j, _)) => Some(j),
-                None => {
-                    let own = env.allocation().target[i];
-                    if active[own] {
-                        Some(own)
-                    } else {
-                        nearest_active(p, evaders, active)
-                    }
-                }
+        lead_pursuit(env, actions, |i, _, _| exit_aware_target(env, i));
+    }
+}
+
+/// The evader `ExitAwareInterceptor` chases with pursuer `i` in `env`'s current state: among
+/// the active evaders it can reach inside the field before they would leave it flying
+/// straight, the one that would leave first; else its allocated evader while that one is in
+/// the game, else the nearest active one. None when no evader is active.
+pub(crate) fn exit_aware_target(env: &PursuitEnv, i: usize) -> Option<usize> {
+    let cfg = env.config();
+    let (width, height) = (cfg.field.width, cfg.field.height);
+    let top_speed = env.pursuer_limits().speed[1];
+    let evaders = env.evaders();
+    let active = env.evader_active();
+    let p = &env.pursuers()[i];
+    let field = |point: [f64; 2]| (0.0..=width).contains(&point[0]) && (0.0..=height).contains(&point[1]);
+    // The time to the aim point (the interception point, or the evader itself when there is
+    // none) at top speed, against the evader's own time to the edge.
+    let reachable = evaders.iter().enumerate().filter_map(|(j, e)| {
+        let aim = interception_point(p, top_speed, e);
+        let t = (aim[0] - p.x).hypot(aim[1] - p.y) / top_speed;
+        let exit = exit_time(e, width, height);
+        (active[j] && t < exit && field(aim)).then_some((j, exit))
+    });
+    match reachable.min_by(|a, b| a.1.total_cmp(&b.1)) {
+        Some((j, _)) => Some(j),
+        None => {
+            let own = env.allocation().target[i];
+            if active[own] {
+                Some(own)
+            } else {
+                nearest_active(p, evaders, active)
             }
-        });
+        }
     }
 }
 

@@ -7,7 +7,7 @@ use pursuit_sim::config::StrategyChoice;
 use pursuit_sim::trajectory::TrajectoryWriter;
 use pursuit_sim::{
     AgentId, CaptureCredit, DistanceShaping, EvaderStrategy, ExitPenaltyScope, ObservationEncoding, Outcome,
-    PursuitEnv, ScenarioConfig, SimError, UavState,
+    PursuitEnv, ScenarioConfig, ShapingTarget, SimError, UavState,
 };
 use std::f64::consts::PI;
 
@@ -477,6 +477,51 @@ fn potential_shaping_telescopes_over_whole_episodes() {
         outcomes.contains("failure") && outcomes.contains("truncated"),
         "{outcomes:?}"
     );
+}
+
+#[test]
+fn exit_aware_shaping_measures_against_the_evader_about_to_leave() {
+    // p0 heads east between e1 below it, allocated to it and flying up (it leaves the top
+    // edge in 175 s), and e0 above it flying down (it leaves the bottom edge in 150 s), both
+    // within its reach: the exit-aware target is e0.
+    let pursuers = [uav(250.0, 200.0, 2.5, 0.0), uav(50.0, 450.0, 2.5, 0.0)];
+    let evaders = [
+        uav(250.0, 300.0, 2.0, -PI / 2.0),
+        uav(250.0, 150.0, 2.0, PI / 2.0),
+    ];
+    for rule in [ShapingTarget::Allocated, ShapingTarget::ExitAware] {
+        let mut cfg = project_scenario(2, 2);
+        cfg.reward.shaping_target = rule;
+        cfg.validate().unwrap();
+        let mut env = placed(cfg, &pursuers, &evaders);
+        let own: Vec<usize> = env.allocation().target.to_vec();
+        assert_eq!(own[0], 1, "the placement must tell the two rules apart");
+        let step = env.step(&[COAST, COAST]).unwrap();
+        let closed =
+            |i: usize, j: usize| gap(&pursuers[i], &evaders[j]) - gap(&env.pursuers()[i], &env.evaders()[j]);
+        match rule {
+            ShapingTarget::Allocated => {
+                for (i, &j) in own.iter().enumerate() {
+                    assert!(
+                        (step.info.reward_terms[i].distance - closed(i, j)).abs() < 1e-9,
+                        "pursuer {i}"
+                    );
+                }
+            }
+            ShapingTarget::ExitAware => {
+                assert!((step.info.reward_terms[0].distance - closed(0, 0)).abs() < 1e-9);
+                assert!(
+                    (closed(0, 0) - closed(0, 1)).abs() > 0.01,
+                    "the two evaders must differ"
+                );
+            }
+        }
+    }
+    let mut cfg = project_scenario(2, 2);
+    cfg.reward.shaping_target = ShapingTarget::ExitAware;
+    cfg.reward.distance_shaping = DistanceShaping::Potential;
+    let msg = cfg.validate().unwrap_err().to_string();
+    assert!(msg.contains("reward.shaping_target"), "{msg}");
 }
 
 #[test]
