@@ -417,12 +417,16 @@ impl PursuitEnv {
                 };
             }
         }
+        match self.config.reward.shaping_target {
+            ShapingTarget::Allocated => self.shaping_target.copy_from_slice(&self.allocation.target),
+            ShapingTarget::ExitAware => {
+                for i in 0..n {
+                    let own = self.allocation.target[i];
+                    self.shaping_target[i] = exit_aware_target(self, i).unwrap_or(own);
+                }
+            }
+        }
         for i in 0..n {
-            let own = self.allocation.target[i];
-            self.shaping_target[i] = match self.config.reward.shaping_target {
-                ShapingTarget::Allocated => own,
-                ShapingTarget::ExitAware => exit_aware_target(self, i).unwrap_or(own),
-            };
             let e = &self.evaders[self.shaping_target[i]];
             let p = &self.pursuers[i];
             self.distance_before[i] = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
@@ -557,17 +561,17 @@ impl PursuitEnv {
                 };
                 terms.alignment = alignment_term(cfg, self.pursuer_direction[i], &p, &e);
             }
-            if self.evader_active[target] {
-                let e = self.evaders[target];
+            if self.evader_active[target] && self.captured_now.contains(&target) {
                 let credited = match cfg.capture_credit {
                     CaptureCredit::Captor => {
+                        let e = self.evaders[target];
                         let dis_next = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
                         dis_next * dis_next <= capture2
                     }
                     CaptureCredit::SubTeam => true,
                     CaptureCredit::Team => false,
                 };
-                if self.captured_now.contains(&target) && credited {
+                if credited {
                     terms.capture = cfg.capture_bonus;
                 }
             }
