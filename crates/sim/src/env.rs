@@ -429,7 +429,7 @@ impl PursuitEnv {
         for i in 0..n {
             let e = &self.evaders[self.shaping_target[i]];
             let p = &self.pursuers[i];
-            self.distance_before[i] = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
+            self.distance_before[i] = distance(p, e);
         }
 
         // eq. 2 for every active UAV; captured evaders stay frozen. Headings are kept wrapped
@@ -534,7 +534,7 @@ impl PursuitEnv {
             let j = self.allocation.target[i];
             if self.evader_active[j] {
                 let e = &self.evaders[j];
-                let dis = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
+                let dis = distance(p, e);
                 self.terms[i].distance -= cfg.shaping_discount * cfg.distance_weight * dis;
             }
         }
@@ -552,7 +552,7 @@ impl PursuitEnv {
             if self.evader_active[chased] {
                 // Shaping terms only while the pursuer's evader is in the game (SPEC 8).
                 let e = self.evaders[chased];
-                let dis_next = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
+                let dis_next = distance(&p, &e);
                 terms.distance = match cfg.distance_shaping {
                     DistanceShaping::Difference => distance_term(cfg, self.distance_before[i], dis_next),
                     // -Phi(s); gamma_s Phi(s') is added once the outcome and the allocation
@@ -565,7 +565,7 @@ impl PursuitEnv {
                 let credited = match cfg.capture_credit {
                     CaptureCredit::Captor => {
                         let e = self.evaders[target];
-                        let dis_next = ((e.x - p.x).powi(2) + (e.y - p.y).powi(2)).sqrt();
+                        let dis_next = distance(&p, &e);
                         dis_next * dis_next <= capture2
                     }
                     CaptureCredit::SubTeam => true,
@@ -812,6 +812,11 @@ impl PursuitEnv {
         self.outcome = Outcome::Running;
         Ok(())
     }
+}
+
+/// Euclidean distance between two UAVs.
+fn distance(a: &UavState, b: &UavState) -> f64 {
+    ((b.x - a.x).powi(2) + (b.y - a.y).powi(2)).sqrt()
 }
 
 fn check_length(what: &'static str, expected: usize, got: usize) -> Result<(), SimError> {

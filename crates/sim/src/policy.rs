@@ -45,16 +45,18 @@ pub struct ScriptedInterceptor;
 
 impl Policy for ScriptedInterceptor {
     fn act(&mut self, env: &PursuitEnv, _obs: &[f32], actions: &mut [f32]) {
-        let evaders = env.evaders();
-        let active = env.evader_active();
-        lead_pursuit(env, actions, |i, p, _| {
-            let own = env.allocation().target[i];
-            if active[own] {
-                Some(own)
-            } else {
-                nearest_active(p, evaders, active)
-            }
-        });
+        lead_pursuit(env, actions, |i| allocated_target(env, i));
+    }
+}
+
+/// Pursuer `i`'s allocated evader while it is in the game, else the nearest active one;
+/// None when no evader is active.
+fn allocated_target(env: &PursuitEnv, i: usize) -> Option<usize> {
+    let own = env.allocation().target[i];
+    if env.evader_active()[own] {
+        Some(own)
+    } else {
+        nearest_active(&env.pursuers()[i], env.evaders(), env.evader_active())
     }
 }
 
@@ -65,7 +67,7 @@ pub struct ExitAwareInterceptor;
 
 impl Policy for ExitAwareInterceptor {
     fn act(&mut self, env: &PursuitEnv, _obs: &[f32], actions: &mut [f32]) {
-        lead_pursuit(env, actions, |i, _, _| exit_aware_target(env, i));
+        lead_pursuit(env, actions, |i| exit_aware_target(env, i));
     }
 }
 
@@ -91,24 +93,13 @@ pub(crate) fn exit_aware_target(env: &PursuitEnv, i: usize) -> Option<usize> {
     });
     match reachable.min_by(|a, b| a.1.total_cmp(&b.1)) {
         Some((j, _)) => Some(j),
-        None => {
-            let own = env.allocation().target[i];
-            if active[own] {
-                Some(own)
-            } else {
-                nearest_active(p, evaders, active)
-            }
-        }
+        None => allocated_target(env, i),
     }
 }
 
-/// Full speed toward the interception point of the evader `target` picks for each pursuer
-/// (`target(i, pursuer, top speed)`), or the field's centre when it picks none.
-fn lead_pursuit(
-    env: &PursuitEnv,
-    actions: &mut [f32],
-    mut target: impl FnMut(usize, &UavState, f64) -> Option<usize>,
-) {
+/// Full speed toward the interception point of the evader `target(i)` picks for pursuer i,
+/// or the field's centre when it picks none.
+fn lead_pursuit(env: &PursuitEnv, actions: &mut [f32], mut target: impl FnMut(usize) -> Option<usize>) {
     let cfg = env.config();
     let dt = cfg.episode.dt;
     let (width, height) = (cfg.field.width, cfg.field.height);
@@ -116,7 +107,7 @@ fn lead_pursuit(
     let top_speed = limits.speed[1];
     let evaders = env.evaders();
     for (i, p) in env.pursuers().iter().enumerate() {
-        let aim = match target(i, p, top_speed) {
+        let aim = match target(i) {
             Some(j) => {
                 let point = interception_point(p, top_speed, &evaders[j]);
                 // Aim inside the field: an interception beyond the edge is a failure anyway.
@@ -145,7 +136,10 @@ fn lead_pursuit(
 /// faster and moving away) it aims at the evader itself.
 pub fn interception_point(p: &UavState, speed: f64, e: &UavState) -> [f64; 2] {
     match interception_time(p, speed, e) {
-        Some(t) => point_at(e, t),
+        Some(t) => {
+            let (sin, cos) = e.heading.sin_cos();
+            [e.x + e.v * cos * t, e.y + e.v * sin * t]
+        }
         None => [e.x, e.y],
     }
 }
@@ -175,12 +169,6 @@ fn interception_time(p: &UavState, speed: f64, e: &UavState) -> Option<f64> {
     } else {
         None
     }
-}
-
-/// Where an evader holding its velocity is after `t` seconds.
-fn point_at(e: &UavState, t: f64) -> [f64; 2] {
-    let (sin, cos) = e.heading.sin_cos();
-    [e.x + e.v * cos * t, e.y + e.v * sin * t]
 }
 
 /// Seconds until an evader holding its velocity crosses the field's edge (infinite when it
