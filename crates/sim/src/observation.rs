@@ -376,6 +376,13 @@ mod tests {
         UavState { x, y, v, heading }
     }
 
+    /// Every number of an observation within 1e-6 of the hand-computed one.
+    fn assert_slots(out: &[f32], expect: &[f32]) {
+        for (k, (a, b)) in out.iter().zip(expect.iter()).enumerate() {
+            assert!((a - b).abs() < 1e-6, "slot {k}: {a} vs {b}");
+        }
+    }
+
     fn directions_of(pursuers: &[UavState], evaders: &[UavState]) -> Vec<(f64, f64)> {
         let mut out = vec![(0.0, 0.0); pursuers.len() + evaders.len()];
         heading_directions(pursuers, evaders, &mut out);
@@ -447,9 +454,7 @@ mod tests {
             0.8,
             (1.0 / PI) as f32,
         ];
-        for (k, (a, b)) in out.iter().zip(expect.iter()).enumerate() {
-            assert!((a - b).abs() < 1e-6, "slot {k}: {a} vs {b}");
-        }
+        assert_slots(&out, &expect);
     }
 
     #[test]
@@ -530,9 +535,7 @@ mod tests {
             // e0 captured: absent
             0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
         ];
-        for (k, (a, b)) in out.iter().zip(expect.iter()).enumerate() {
-            assert!((a - b).abs() < 1e-6, "slot {k}: {a} vs {b}");
-        }
+        assert_slots(&out, &expect);
     }
 
     #[test]
@@ -578,9 +581,7 @@ mod tests {
             // e1: present, 100 m, to the left, velocity (4, 0) / 5, aim at itself
             1.0, 0.2, 0.0, 1.0, 0.8, 0.0, 0.0, 1.0,
         ];
-        for (k, (a, b)) in out.iter().zip(expect.iter()).enumerate() {
-            assert!((a - b).abs() < 1e-6, "slot {k}: {a} vs {b}");
-        }
+        assert_slots(&out, &expect);
     }
 
     #[test]
@@ -627,9 +628,7 @@ mod tests {
             // e0 captured: absent, its motion too
             0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
         ];
-        for (k, (a, b)) in out.iter().zip(expect.iter()).enumerate() {
-            assert!((a - b).abs() < 1e-6, "slot {k}: {a} vs {b}");
-        }
+        assert_slots(&out, &expect);
     }
 
     #[test]
