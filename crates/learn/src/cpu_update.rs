@@ -7,6 +7,7 @@
 //! y    = R + d min_k Q'_k(x', a'*),  a'* = a' - alpha g/|g|, g = dQ'_1/da'   (eqs. 22, 27-28)
 //! L_Q  = mean (Q(x, a) - y)^2, for Q and its twin                           (eq. 22)
 //! L_mu = -mean Q(x, a^*) + l2 mean u^2, a^* = (mu, a_others - alpha g/|g|)  (eq. 26)
+//!        + s mean (mu(o) - mu(o'))^2                          (CAPS, when s > 0)
 //! theta' <- tau theta + (1 - tau) theta'                                    (eq. 24)
 //! ```
 //!
@@ -60,6 +61,7 @@ struct Chunk {
     alpha: Vec<f32>,
     y: Vec<f32>,
     own: Vec<f32>,
+    own_next: Vec<f32>,
     mu: Vec<f32>,
     d_out: Vec<f32>,
     d_input: Vec<f32>,
@@ -74,6 +76,7 @@ struct Chunk {
     q_sum: f64,
     q_pi_sum: f64,
     pre_sq_sum: f64,
+    smooth_sum: f64,
 }
 
 /// Reads a set's networks out of candle, at the start of an update.
@@ -247,6 +250,8 @@ pub(crate) fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInput
     if d.update_actor {
         let params = &work.params;
         let l2_scale = (d.action_l2 * 2.0 / (total_rows * ACTION_DIM as f64)) as f32;
+        let smooth = d.action_smoothness > 0.0;
+        let smooth_scale = (d.action_smoothness * 2.0 / (total_rows * ACTION_DIM as f64)) as f32;
         // Actor: ascend Q through a_i, the others' actions perturbed by MAAL along the just
         // updated critic (eq. 26).
         work.chunks.par_iter_mut().enumerate().for_each(|(c, ch)| {
@@ -254,10 +259,29 @@ pub(crate) fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInput
             let cb = CHUNK_TRANSITIONS.min(b - t0);
             let rows = cb * na;
             gather_own_rows_into(&d.batch.state[t0 * n * od..], cb, n, od, &agents, &mut ch.own);
-            ch.actor_tape.input_mut(rows, od).copy_from_slice(&ch.own);
+            if smooth {
+                // mu(o') rides in the same pass, as rows after mu(o)'s.
+                gather_own_rows_into(
+                    &d.batch.next_state[t0 * n * od..],
+                    cb,
+                    n,
+                    od,
+                    &agents,
+                    &mut ch.own_next,
+                );
+                let input = ch.actor_tape.input_mut(2 * rows, od);
+                input[..rows * od].copy_from_slice(&ch.own);
+                input[rows * od..].copy_from_slice(&ch.own_next);
+            } else {
+                ch.actor_tape.input_mut(rows, od).copy_from_slice(&ch.own);
+            }
             actor_shape.forward(&params.actor, &mut ch.actor_tape);
             ch.mu.clear();
-            ch.mu.extend(ch.actor_tape.output().iter().map(|u| u.tanh()));
+            ch.mu.extend(
+                ch.actor_tape.output()[..rows * ACTION_DIM]
+                    .iter()
+                    .map(|u| u.tanh()),
+            );
             for r in 0..rows {
                 let at = r * joint_width;
                 ch.actions[at..at + ACTION_DIM].copy_from_slice(&ch.mu[r * ACTION_DIM..(r + 1) * ACTION_DIM]);
@@ -305,6 +329,19 @@ pub(crate) fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInput
                     ch.d_out.push(d_mu * (1.0 - mu * mu) + l2_scale * u);
                 }
             }
+            // + s 2 (mu - mu') / (rows 2), through tanh at both ends.
+            ch.smooth_sum = 0.0;
+            if smooth {
+                let at = rows * ACTION_DIM;
+                for j in 0..at {
+                    let mu = ch.mu[j];
+                    let mu_next = ch.actor_tape.output()[at + j].tanh();
+                    let diff = mu - mu_next;
+                    ch.smooth_sum += (diff as f64).powi(2);
+                    ch.d_out[j] += smooth_scale * diff * (1.0 - mu * mu);
+                    ch.d_out.push(-smooth_scale * diff * (1.0 - mu_next * mu_next));
+                }
+            }
             ch.grad_actor.resize(actor_shape.parameter_count(), 0.0);
             actor_shape.backward(
                 &params.actor,
@@ -316,7 +353,9 @@ pub(crate) fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInput
         });
         let q_pi = work.chunks.iter().map(|c| c.q_pi_sum).sum::<f64>() / total_rows;
         let pre_sq = work.chunks.iter().map(|c| c.pre_sq_sum).sum::<f64>() / (total_rows * ACTION_DIM as f64);
-        actor_loss = -q_pi + d.action_l2 * pre_sq;
+        let smooth_mean =
+            work.chunks.iter().map(|c| c.smooth_sum).sum::<f64>() / (total_rows * ACTION_DIM as f64);
+        actor_loss = -q_pi + d.action_l2 * pre_sq + d.action_smoothness * smooth_mean;
         sum_chunks(&work.chunks, |c| &c.grad_actor, &mut work.grads);
         set.actor_opt
             .step_flat(&mut work.params.actor, &work.grads, d.max_grad_norm);

@@ -95,6 +95,7 @@ pub struct M3ddpg {
     tau: f64,
     max_grad_norm: Option<f64>,
     action_l2: f64,
+    action_smoothness: f64,
     policy_delay: u64,
     target_noise_std: f64,
     target_noise_clip: f64,
@@ -187,6 +188,7 @@ impl M3ddpg {
             tau: cfg.tau,
             max_grad_norm: (cfg.max_grad_norm > 0.0).then_some(cfg.max_grad_norm),
             action_l2: cfg.action_l2,
+            action_smoothness: cfg.action_smoothness,
             policy_delay: cfg.policy_delay.max(1),
             target_noise_std: cfg.target_noise_std,
             target_noise_clip: cfg.target_noise_clip,
@@ -388,6 +390,7 @@ impl M3ddpg {
             alpha: &self.alpha,
             max_grad_norm: self.max_grad_norm,
             action_l2: self.action_l2,
+            action_smoothness: self.action_smoothness,
             tau: self.tau,
             update_actor,
         };
@@ -432,6 +435,8 @@ pub(crate) struct UpdateInputs<'a> {
     pub max_grad_norm: Option<f64>,
     /// The actor's penalty on u^2.
     pub action_l2: f64,
+    /// The actor's temporal smoothness weight on (mu(o) - mu(o'))^2.
+    pub action_smoothness: f64,
     /// Soft update rate.
     pub tau: f64,
     /// Whether this update moves the actor.
@@ -630,7 +635,17 @@ fn update_set(set: &mut NetSet, d: &UpdateInputs<'_>, dev: &Device) -> Result<Se
         let q_pi = set.critic.forward(&Tensor::cat(&[&x, &joint], 1)?, false)?;
         // The penalty acts on the pre-tanh value: it keeps the actor out of tanh's flat tails,
         // where a penalty on mu itself would have no gradient left.
-        let actor_loss = (q_pi.mean_all()?.neg()? + pre.sqr()?.mean_all()?.affine(d.action_l2, 0.0)?)?;
+        let mut actor_loss = (q_pi.mean_all()?.neg()? + pre.sqr()?.mean_all()?.affine(d.action_l2, 0.0)?)?;
+        if d.action_smoothness > 0.0 {
+            // Both ends carry the actor's gradient (CAPS's temporal term).
+            let own_next = gather_own_rows(&d.batch.next_state, b, n, od, &agents);
+            let mu_next = set
+                .actor
+                .forward_linear(&matrix(&own_next, rows, od, dev)?, true)?
+                .tanh()?;
+            let smooth = (&mu - &mu_next)?.sqr()?.mean_all()?;
+            actor_loss = (actor_loss + smooth.affine(d.action_smoothness, 0.0)?)?;
+        }
         let grads = actor_loss.backward()?;
         set.actor_opt.step(&set.actor, &grads, d.max_grad_norm)?;
         set.target_actor.soft_update_from(&set.actor, d.tau)?;

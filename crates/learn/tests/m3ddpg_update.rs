@@ -301,3 +301,44 @@ fn same_seed_same_learner_after_updates() {
     };
     assert_eq!(run(), run());
 }
+
+#[test]
+fn smoothness_penalty_pulls_mu_of_next_observations_together() {
+    // train.action_smoothness adds s mean (mu(o) - mu(o'))^2 to the actor's loss: with a
+    // strong weight the actor's outputs on each stored (o, o') pair move together, against
+    // a critic whose reward pays for a state-dependent action.
+    let gap = |smoothness: f64| {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let buffer = filled_buffer(&mut rng);
+        let cfg = TrainConfig {
+            actor_lr: 1e-3,
+            critic_lr: 1e-3,
+            batch_size: 64,
+            action_smoothness: smoothness,
+            ..TrainConfig::default()
+        };
+        let mut learner = M3ddpg::new(Algorithm::M3ddpg, &[0; N], OBS, &cfg, &mut rng).unwrap();
+        for _ in 0..400 {
+            let batch = buffer.sample(64, &mut rng);
+            learner.update(&batch, &mut rng).unwrap();
+        }
+        let batch = buffer.sample(256, &mut rng);
+        let (mut now, mut next) = (vec![0.0; 256 * N * ACTION_DIM], vec![0.0; 256 * N * ACTION_DIM]);
+        learner.act(&batch.state, 256, &mut now).unwrap();
+        learner.act(&batch.next_state, 256, &mut next).unwrap();
+        now.iter()
+            .zip(&next)
+            .map(|(a, b)| ((a - b) as f64).powi(2))
+            .sum::<f64>()
+            / now.len() as f64
+    };
+    let (free, smooth) = (gap(0.0), gap(10.0));
+    assert!(
+        free > 1e-3,
+        "without the penalty the actor varies: {free} (with: {smooth})"
+    );
+    assert!(
+        smooth < 0.05 * free,
+        "mean (mu(o) - mu(o'))^2: {free} without, {smooth} with"
+    );
+}

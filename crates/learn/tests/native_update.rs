@@ -146,3 +146,21 @@ fn single_pursuer_matches_candle() {
         r.scenario.evaders.count = 1;
     });
 }
+
+#[test]
+fn smoothness_penalty_matches_candle() {
+    // A weight large enough that the term moves the actor as much as Q does.
+    compare("smoothness 1.0", Algorithm::M3ddpg, |r| {
+        r.train.action_smoothness = 1.0;
+        r.train.policy_delay = 1;
+    });
+    compare(
+        "smoothness, separate networks, odd batch",
+        Algorithm::M3ddpg,
+        |r| {
+            r.train.action_smoothness = 0.3;
+            r.train.share_networks = false;
+            r.train.batch_size = 100;
+        },
+    );
+}

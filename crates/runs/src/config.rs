@@ -162,6 +162,10 @@ pub struct TrainConfig {
     /// Weight of the actor's penalty on its pre-tanh output, mean(u^2) (keeps tanh out of
     /// saturation, where the actor's gradient vanishes).
     pub action_l2: f64,
+    /// Weight of a temporal smoothness penalty on the actor, mean (mu(o) - mu(o'))^2 over
+    /// the minibatch's observation pairs (CAPS, Mysore et al., ICRA 2021), against a
+    /// steering command that flips between full left and full right; 0 disables it.
+    pub action_smoothness: f64,
     /// MAAL step size alpha for other agents of the same side (M3DDPG only).
     pub maal_alpha_teammate: f64,
     /// MAAL step size alpha for agents of the other side (M3DDPG only).
@@ -220,6 +224,7 @@ impl Default for TrainConfig {
             noise_decay_episodes: 2000,
             max_grad_norm: 0.5,
             action_l2: 1e-3,
+            action_smoothness: 0.0,
             maal_alpha_teammate: 0.01,
             maal_alpha_opponent: 0.1,
             checkpoint_every: 500,
@@ -376,6 +381,13 @@ impl TrainConfig {
         in_range("train.noise_std_end", self.noise_std_end, 0.0, 10.0, false)?;
         in_range("train.max_grad_norm", self.max_grad_norm, 0.0, f64::MAX, false)?;
         in_range("train.action_l2", self.action_l2, 0.0, f64::MAX, false)?;
+        in_range(
+            "train.action_smoothness",
+            self.action_smoothness,
+            0.0,
+            f64::MAX,
+            false,
+        )?;
         in_range("train.target_noise_std", self.target_noise_std, 0.0, 10.0, false)?;
         in_range(
             "train.target_noise_clip",

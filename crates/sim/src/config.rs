@@ -74,6 +74,12 @@ pub enum ObservationEncoding {
     /// the evader holding its velocity: the scripted interceptor's aim, as a feature.
     #[serde(rename = "egocentric-intercept")]
     EgocentricIntercept,
+    /// `egocentric` plus, for every evader slot, how soon the evader would leave the field
+    /// flying straight (as the distance a pursuer at top speed covers meanwhile) and its
+    /// distance to the nearest wall: what a pursuer needs to see that an evader is about to
+    /// escape or be pushed out.
+    #[serde(rename = "egocentric-exit")]
+    EgocentricExit,
 }
 
 impl ObservationEncoding {
@@ -84,6 +90,7 @@ impl ObservationEncoding {
             ObservationEncoding::Egocentric => "egocentric",
             ObservationEncoding::EgocentricMotion => "egocentric-motion",
             ObservationEncoding::EgocentricIntercept => "egocentric-intercept",
+            ObservationEncoding::EgocentricExit => "egocentric-exit",
         }
     }
 }
@@ -93,7 +100,7 @@ impl ObservationEncoding {
 #[serde(deny_unknown_fields, default)]
 pub struct ObservationConfig {
     /// `egocentric` (default, measured in docs/training.md), `egocentric-motion`,
-    /// `egocentric-intercept` or `paper`.
+    /// `egocentric-intercept`, `egocentric-exit` or `paper`.
     pub encoding: ObservationEncoding,
 }
 

@@ -31,10 +31,16 @@
 //! straight at its top speed meets the evader holding its velocity (the scripted
 //! interceptor's aim, `policy::interception_point`; the evader itself when no such point
 //! exists); 0, 0 for a neighbour and for an empty slot. 8 + 24 + 16 = 48 for 4-vs-2.
+//!
+//! `egocentric-exit` is `egocentric` with two more numbers in every slot: for an evader,
+//! min(t_exit v_top,P / L, 2), t_exit the time until it crosses the field's edge holding its
+//! velocity and v_top,P the pursuers' top speed (how far a pursuer gets before the evader is
+//! out), and its distance to the nearest wall / L; 0, 0 for a neighbour and for an empty
+//! slot. 8 + 24 + 16 = 48 for 4-vs-2.
 
 use crate::config::ObservationEncoding;
 use crate::dynamics::{wrap_angle, UavState};
-use crate::policy::interception_point;
+use crate::policy::{exit_time, interception_point};
 use std::f64::consts::PI;
 
 /// Other pursuers seen by each pursuer (SPEC 5).
@@ -49,6 +55,9 @@ pub const EGO_OWN_FEATURES: usize = 8;
 pub const EGO_AGENT_FEATURES: usize = 6;
 /// Numbers per neighbour or evader block of the egocentric-motion encoding.
 pub const EGO_MOTION_AGENT_FEATURES: usize = 8;
+/// egocentric-exit's cap on an evader's exit reach (in L): one that does not move, or
+/// crosses the whole field, reads as "not soon".
+const EXIT_REACH_CAP: f64 = 2.0;
 
 /// Length of one pursuer's observation with m evaders.
 pub fn observation_dim(encoding: ObservationEncoding, m: usize) -> usize {
@@ -65,9 +74,9 @@ fn block_sizes(encoding: ObservationEncoding) -> (usize, usize) {
     match encoding {
         ObservationEncoding::Paper => (OWN_FEATURES, AGENT_FEATURES),
         ObservationEncoding::Egocentric => (EGO_OWN_FEATURES, EGO_AGENT_FEATURES),
-        ObservationEncoding::EgocentricMotion | ObservationEncoding::EgocentricIntercept => {
-            (EGO_OWN_FEATURES, EGO_MOTION_AGENT_FEATURES)
-        }
+        ObservationEncoding::EgocentricMotion
+        | ObservationEncoding::EgocentricIntercept
+        | ObservationEncoding::EgocentricExit => (EGO_OWN_FEATURES, EGO_MOTION_AGENT_FEATURES),
     }
 }
 
@@ -148,6 +157,7 @@ pub(crate) fn write_observation(
         ObservationEncoding::EgocentricIntercept => {
             write_egocentric(input, scale, i, out, SlotExtra::Intercept)
         }
+        ObservationEncoding::EgocentricExit => write_egocentric(input, scale, i, out, SlotExtra::Exit),
     }
 }
 
@@ -258,6 +268,8 @@ enum SlotExtra {
     Motion,
     /// cos, sin of the bearing to the interception point (`egocentric-intercept`, 8).
     Intercept,
+    /// The evader's straight-line exit time and nearest-wall distance (`egocentric-exit`, 8).
+    Exit,
 }
 
 /// The egocentric encoding: the six numbers of `egocentric` per neighbour or evader slot,
@@ -330,7 +342,7 @@ fn write_egocentric(
         } else {
             relative(&input.pursuers[j], input.directions[j], slot);
             motion(j, slot);
-            if extra == SlotExtra::Intercept {
+            if matches!(extra, SlotExtra::Intercept | SlotExtra::Exit) {
                 slot[6] = 0.0;
                 slot[7] = 0.0;
             }
@@ -349,6 +361,14 @@ fn write_egocentric(
                 let (_, cos_b, sin_b) = bearing(aim[0], aim[1]);
                 slot[6] = cos_b as f32;
                 slot[7] = sin_b as f32;
+            }
+            if extra == SlotExtra::Exit {
+                let e = &input.evaders[j];
+                let (w, h) = (scale.width, scale.height);
+                let reach = exit_time(e, w, h) * scale.pursuer_top_speed * inv_l;
+                let wall = e.x.min(w - e.x).min(e.y).min(h - e.y).max(0.0);
+                slot[6] = reach.clamp(0.0, EXIT_REACH_CAP) as f32;
+                slot[7] = (wall * inv_l) as f32;
             }
         } else {
             slot.fill(0.0);
@@ -580,6 +600,61 @@ mod tests {
             1.0, 0.2, 1.0, 0.0, 0.0, 0.3, 0.8, 0.6,
             // e1: present, 100 m, to the left, velocity (4, 0) / 5, aim at itself
             1.0, 0.2, 0.0, 1.0, 0.8, 0.0, 0.0, 1.0,
+        ];
+        assert_slots(&out, &expect);
+    }
+
+    #[test]
+    fn egocentric_exit_adds_exit_reach_and_wall_distance_by_hand() {
+        // A 500 x 400 field, L = 500, pursuers' top speed 2.5. e0 at (200, 100) flying +y at
+        // 1.5 m/s leaves through y = 400 in 200 s: reach 200 * 2.5 / 500 = 1, nearest wall
+        // 100 m (y = 0). e1 at (450, 300) flying +x at 4 m/s leaves in 12.5 s: reach 0.0625,
+        // wall 50 m (x = 500). e2 hovers at (250, 200): never leaves, reach capped at 2, wall
+        // 200 m. The neighbour p1 (50 m ahead, flying back at 1 m/s) gets 0, 0.
+        let pursuers = [s(100.0, 100.0, 2.0, 0.0), s(150.0, 100.0, 1.0, PI)];
+        let evaders = [
+            s(200.0, 100.0, 1.5, PI / 2.0),
+            s(450.0, 300.0, 4.0, 0.0),
+            s(250.0, 200.0, 0.0, 0.0),
+        ];
+        let d2 = vec![0.0, 2500.0, 2500.0, 0.0];
+        let input = ObservationInput {
+            pursuers: &pursuers,
+            evaders: &evaders,
+            evader_active: &[true, true, true],
+            target: &[0, 0],
+            team: &[true, true],
+            pursuer_distance2: &d2,
+            directions: &directions_of(&pursuers, &evaders),
+            applied: &[(0.0, 0.0); 5],
+        };
+        let scale = ObservationScale {
+            width: 500.0,
+            height: 400.0,
+            top_speed: 5.0,
+            pursuer_top_speed: 2.5,
+            comm_range: 100.0,
+            encoding: ObservationEncoding::EgocentricExit,
+            motion_scale: [(1.0, 1.0); 2],
+        };
+        assert_eq!(observation_dim(ObservationEncoding::EgocentricExit, 3), 56);
+        let mut out = vec![9.0f32; 56];
+        write_observation(&input, &scale, 0, &mut out);
+        let r1 = (350.0f64 * 350.0 + 200.0 * 200.0).sqrt();
+        let r2 = (150.0f64 * 150.0 + 100.0 * 100.0).sqrt();
+        #[rustfmt::skip]
+        let expect: [f32; 56] = [
+            1.0, 0.0, 0.4, 1.0, 0.2, 0.8, 0.2, 0.6,
+            // p1: present, 50 m ahead, flying back at 1 m/s; no exit numbers for a neighbour
+            1.0, 0.1, 1.0, 0.0, -0.2, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            // e0 (own): 100 m ahead, velocity (0, 1.5) / 5, reach 1, wall 100 / 500
+            1.0, 0.2, 1.0, 0.0, 0.0, 0.3, 1.0, 0.2,
+            // e1: at (350, 200) from p0, velocity (4, 0) / 5, reach 0.0625, wall 50 / 500
+            1.0, (r1 / 500.0) as f32, (350.0 / r1) as f32, (200.0 / r1) as f32, 0.8, 0.0, 0.0625, 0.1,
+            // e2: at (150, 100), still, reach capped at 2, wall 200 / 500
+            1.0, (r2 / 500.0) as f32, (150.0 / r2) as f32, (100.0 / r2) as f32, 0.0, 0.0, 2.0, 0.4,
         ];
         assert_slots(&out, &expect);
     }

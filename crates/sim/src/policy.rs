@@ -173,7 +173,7 @@ fn interception_time(p: &UavState, speed: f64, e: &UavState) -> Option<f64> {
 
 /// Seconds until an evader holding its velocity crosses the field's edge (infinite when it
 /// does not move).
-fn exit_time(e: &UavState, width: f64, height: f64) -> f64 {
+pub(crate) fn exit_time(e: &UavState, width: f64, height: f64) -> f64 {
     let (sin, cos) = e.heading.sin_cos();
     let axis = |pos: f64, vel: f64, side: f64| {
         if vel > 0.0 {
