@@ -26,9 +26,16 @@ pub struct EnvBench {
 }
 
 /// Steps `envs` environments `steps` times on `threads` threads: on a `StepPool`, or with
-/// `rayon` on a rayon pool.
-pub fn env(config: &Path, envs: usize, steps: u64, threads: usize, rayon: bool) -> Result<EnvBench> {
-    let file = scenario_file::load(config)?;
+/// `rayon` on a rayon pool. `overrides` are `--set KEY=VALUE` on the config.
+pub fn env(
+    config: &Path,
+    overrides: &[String],
+    envs: usize,
+    steps: u64,
+    threads: usize,
+    rayon: bool,
+) -> Result<EnvBench> {
+    let file = scenario_file::load_with(config, overrides)?;
     env_of(&file.scenario, envs, steps, threads, rayon)
 }
 
@@ -88,8 +95,14 @@ pub struct ScalingLine {
 
 /// The per-agent rate for each `NvM` of `sizes` on the preset's field and settings, with
 /// about 4096 / n environments and about 2M agent-steps of work each.
-pub fn env_scaling(config: &Path, sizes: &str, threads: usize, rayon: bool) -> Result<Vec<ScalingLine>> {
-    let file = scenario_file::load(config)?;
+pub fn env_scaling(
+    config: &Path,
+    overrides: &[String],
+    sizes: &str,
+    threads: usize,
+    rayon: bool,
+) -> Result<Vec<ScalingLine>> {
+    let file = scenario_file::load_with(config, overrides)?;
     let mut lines: Vec<ScalingLine> = Vec::new();
     for size in sizes.split(',').map(str::trim) {
         let (n, m) = size

@@ -311,6 +311,10 @@ enum BenchCommand {
         /// between steps) or `rayon` (`VecEnv::step` on a rayon pool).
         #[arg(long, value_enum, default_value = "pool")]
         stepper: StepperArg,
+        /// Override one scenario value, e.g. `--set observation.evader_slots=2` (repeatable;
+        /// validated like the file; with --scaling, applied before each size's counts).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Milliseconds per full learner update (every agent's critic and actor) on a filled buffer.
     Train {
@@ -572,6 +576,7 @@ fn run(cli: Cli) -> Result<()> {
                     scaling,
                     sizes,
                     stepper,
+                    set,
                 },
         } => {
             ensure!(envs >= 1, "--envs must be at least 1, got {envs}");
@@ -583,12 +588,13 @@ fn run(cli: Cli) -> Result<()> {
                 "--threads must be in 1..={MAX_THREADS}, got {threads}"
             );
             if scaling {
-                for line in bench::env_scaling(&config, &sizes, threads, stepper == StepperArg::Rayon)? {
+                for line in bench::env_scaling(&config, &set, &sizes, threads, stepper == StepperArg::Rayon)?
+                {
                     println!("{}", serde_json::to_string(&line)?);
                 }
                 return Ok(());
             }
-            let result = bench::env(&config, envs, steps, threads, stepper == StepperArg::Rayon)?;
+            let result = bench::env(&config, &set, envs, steps, threads, stepper == StepperArg::Rayon)?;
             println!("{}", serde_json::to_string(&result)?);
             Ok(())
         }

@@ -51,8 +51,7 @@ pub fn ms_per_update(
     device: &candle_core::Device,
 ) -> Result<f64> {
     let n = scenario.n_pursuers();
-    let obs_dim =
-        pursuit_sim::observation::observation_dim(scenario.observation.encoding, scenario.n_evaders());
+    let obs_dim = scenario.observation_dim();
     let layout = crate::trainer::transition_layout(scenario);
     let fill = train.buffer_capacity.min(20_000).max(train.batch_size);
     let mut buffer = ReplayBuffer::new(layout, fill);

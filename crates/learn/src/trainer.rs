@@ -115,8 +115,7 @@ fn check_buffer_memory(run: &RunConfig, layout: &TransitionLayout) -> Result<()>
 /// The replay row layout of a scenario: global state, joint action, per-agent rewards.
 pub fn transition_layout(scenario: &pursuit_sim::ScenarioConfig) -> TransitionLayout {
     let n = scenario.n_pursuers();
-    let obs_dim =
-        pursuit_sim::observation::observation_dim(scenario.observation.encoding, scenario.n_evaders());
+    let obs_dim = scenario.observation_dim();
     TransitionLayout {
         state: n * obs_dim,
         action: n * ACTION_DIM,
@@ -675,10 +674,7 @@ fn better_eval(a: Option<[f64; 2]>, b: Option<[f64; 2]>) -> Option<[f64; 2]> {
 /// A learner for the run's pursuers (all on one side) with the run's network sizes.
 pub fn build_learner(run: &RunConfig, algorithm: Algorithm, rng: &mut ChaCha8Rng) -> Result<M3ddpg> {
     let n = run.scenario.n_pursuers();
-    let obs_dim = pursuit_sim::observation::observation_dim(
-        run.scenario.observation.encoding,
-        run.scenario.n_evaders(),
-    );
+    let obs_dim = run.scenario.observation_dim();
     M3ddpg::new(algorithm, &vec![0; n], obs_dim, &run.train, rng)
 }
 

@@ -52,10 +52,7 @@ fn compare(name: &str, algorithm: Algorithm, edit: impl Fn(&mut RunConfig)) {
     let mut run = preset();
     edit(&mut run);
     let n = run.scenario.n_pursuers();
-    let obs_dim = pursuit_sim::observation::observation_dim(
-        run.scenario.observation.encoding,
-        run.scenario.n_evaders(),
-    );
+    let obs_dim = run.scenario.observation_dim();
     let mut buffer = ReplayBuffer::new(transition_layout(&run.scenario), 3000);
     fill_with_random_play(&mut buffer, &run.scenario, &run.train, 3000, 7).unwrap();
     let learner = |backend| {

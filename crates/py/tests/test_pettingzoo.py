@@ -25,6 +25,14 @@ def test_parallel_api_on_an_unshipped_scenario():
     parallel_api_test(env, num_cycles=1000)
 
 
+def test_parallel_api_with_a_fixed_number_of_evader_slots():
+    # observation.evader_slots = 2: the own evader and the nearest other, 8 + 18 + 12 numbers
+    # (egocentric) whatever the number of evaders.
+    env = pursuit.parallel_env(pursuers_count=8, evaders_count=6, observation_evader_slots=2)
+    assert env.observation_space("pursuer_0").shape == (38,)
+    parallel_api_test(env, num_cycles=500)
+
+
 def test_parallel_seed(paper_4v2):
     parallel_seed_test(lambda: pursuit.parallel_env(config=paper_4v2), num_cycles=500)
 

@@ -102,12 +102,18 @@ pub struct ObservationConfig {
     /// `egocentric` (default, measured in docs/training.md), `egocentric-motion`,
     /// `egocentric-intercept`, `egocentric-exit` or `paper`.
     pub encoding: ObservationEncoding,
+    /// Evader slots: 0 (default), one for every evader, own evader first, then index order
+    /// (SPEC 5); K in 1..=16, the own evader and the K - 1 nearest other active evaders,
+    /// nearest first, zero-filled when fewer are left. A fixed K keeps the observation's
+    /// size and cost per pursuer the same for any m.
+    pub evader_slots: usize,
 }
 
 impl Default for ObservationConfig {
     fn default() -> Self {
         ObservationConfig {
             encoding: ObservationEncoding::Egocentric,
+            evader_slots: 0,
         }
     }
 }
@@ -516,6 +522,19 @@ impl ScenarioConfig {
         self.evaders.count
     }
 
+    /// Evader slots in one pursuer's observation: m, or `observation.evader_slots` when set.
+    pub fn evader_slot_count(&self) -> usize {
+        match self.observation.evader_slots {
+            0 => self.evaders.count,
+            k => k,
+        }
+    }
+
+    /// Length of one pursuer's observation (SPEC 5) under this config.
+    pub fn observation_dim(&self) -> usize {
+        crate::observation::observation_dim(self.observation.encoding, self.evader_slot_count())
+    }
+
     /// Checks every value; the first problem found is returned with its key and value.
     pub fn validate(&self) -> Result<(), ConfigError> {
         positive("field.width", self.field.width)?;
@@ -526,6 +545,13 @@ impl ScenarioConfig {
         at_most("episode.dt", self.episode.dt, limits::MAX_DT)?;
         if self.episode.max_steps == 0 {
             return Err(ConfigError::invalid("episode.max_steps", 0, "must be at least 1"));
+        }
+        if self.observation.evader_slots > crate::observation::MAX_EVADER_SLOTS {
+            return Err(ConfigError::invalid(
+                "observation.evader_slots",
+                self.observation.evader_slots,
+                "must be 0 (every evader) or 1 to 16",
+            ));
         }
         at_most(
             "episode.max_steps",

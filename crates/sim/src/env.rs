@@ -18,8 +18,7 @@ use crate::dynamics::{step_eq2_with_direction, wrap_angle, Limits, UavState};
 use crate::error::{ConfigError, SimError};
 use crate::evader::{evader_accelerations, EvaderContext, EvaderPlan};
 use crate::observation::{
-    heading_directions, observation_dim, pursuer_distances2, write_all_observations, ObservationInput,
-    ObservationScale,
+    heading_directions, pursuer_distances2, write_all_observations, ObservationInput, ObservationScale,
 };
 use crate::policy::exit_aware_target;
 use crate::reward::{alignment_term, danger_term, distance_term, RewardTerms};
@@ -193,6 +192,7 @@ impl PursuitEnv {
             pursuer_top_speed: config.pursuers.speed_range[1],
             comm_range: config.sensing.comm_range,
             encoding: config.observation.encoding,
+            evader_slots: config.observation.evader_slots,
             motion_scale: [&config.pursuers, &config.evaders].map(|side| {
                 let inverse = |range: [f64; 2]| {
                     let top = range[0].abs().max(range[1].abs());
@@ -255,7 +255,7 @@ impl PursuitEnv {
 
     /// Length of each pursuer's observation.
     pub fn observation_dim(&self) -> usize {
-        observation_dim(self.config.observation.encoding, self.m())
+        self.config.observation_dim()
     }
 
     /// Length of each pursuer's action: (a_v, a_alpha), normalised.

@@ -55,19 +55,24 @@ pub const EGO_OWN_FEATURES: usize = 8;
 pub const EGO_AGENT_FEATURES: usize = 6;
 /// Numbers per neighbour or evader block of the egocentric-motion encoding.
 pub const EGO_MOTION_AGENT_FEATURES: usize = 8;
+/// The most evader slots `observation.evader_slots` may ask for.
+pub const MAX_EVADER_SLOTS: usize = 16;
 /// egocentric-exit's cap on an evader's exit reach (in L): one that does not move, or
 /// crosses the whole field, reads as "not soon".
 const EXIT_REACH_CAP: f64 = 2.0;
 
-/// Length of one pursuer's observation with m evaders.
-pub fn observation_dim(encoding: ObservationEncoding, m: usize) -> usize {
+/// Length of one pursuer's observation with `slots` evader slots (m, or
+/// `observation.evader_slots` when that is set: [`ScenarioConfig::evader_slot_count`]).
+///
+/// [`ScenarioConfig::evader_slot_count`]: crate::ScenarioConfig::evader_slot_count
+pub fn observation_dim(encoding: ObservationEncoding, slots: usize) -> usize {
     let (own, agent) = block_sizes(encoding);
-    own + NEIGHBOURS * agent + m * agent
+    own + NEIGHBOURS * agent + slots * agent
 }
 
 /// Length of the global state: all n pursuers' observations, concatenated in pursuer order.
-pub fn global_state_dim(encoding: ObservationEncoding, n: usize, m: usize) -> usize {
-    n * observation_dim(encoding, m)
+pub fn global_state_dim(encoding: ObservationEncoding, n: usize, slots: usize) -> usize {
+    n * observation_dim(encoding, slots)
 }
 
 fn block_sizes(encoding: ObservationEncoding) -> (usize, usize) {
@@ -95,6 +100,8 @@ pub(crate) struct ObservationScale {
     pub comm_range: f64,
     /// Which encoding to write.
     pub encoding: ObservationEncoding,
+    /// 0: a slot for every evader; K: the own evader and the K - 1 nearest others.
+    pub evader_slots: usize,
     /// 1 / the largest |heading rate| and 1 / the largest |a_v| of the pursuers, then of the
     /// evaders (egocentric-motion; 0 for a side that cannot turn or accelerate).
     pub motion_scale: [(f64, f64); 2],
@@ -213,10 +220,73 @@ fn nearest_neighbours(
     [j0, j1, j2]
 }
 
-/// Evader indices in observation order: pursuer i's own evader first, then the others.
-fn evader_order<'a>(input: &'a ObservationInput<'_>, i: usize) -> impl Iterator<Item = usize> + 'a {
-    let own_target = input.target[i];
-    std::iter::once(own_target).chain((0..input.evaders.len()).filter(move |&j| j != own_target))
+/// Which evader fills each evader slot of pursuer i's observation.
+enum EvaderOrder {
+    /// Every evader (SPEC 5): the own one first, then the others in index order.
+    Every { own: usize },
+    /// `observation.evader_slots = K`: see [`nearest_evader_order`].
+    Nearest([usize; MAX_EVADER_SLOTS]),
+}
+
+impl EvaderOrder {
+    #[inline(always)]
+    fn of(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize) -> Self {
+        match scale.evader_slots {
+            0 => EvaderOrder::Every { own: input.target[i] },
+            k => EvaderOrder::Nearest(nearest_evader_order(input, i, k)),
+        }
+    }
+
+    /// The evader in slot `k`, `usize::MAX` for an empty one.
+    #[inline(always)]
+    fn at(&self, k: usize) -> usize {
+        match self {
+            // Slot 0 is the own evader; slot k > 0 the (k - 1)-th of the others.
+            EvaderOrder::Every { own } => match k {
+                0 => *own,
+                k if k - 1 < *own => k - 1,
+                k => k,
+            },
+            EvaderOrder::Nearest(order) => order[k],
+        }
+    }
+}
+
+/// `observation.evader_slots = K`: pursuer i's own evader, then the K - 1 nearest other
+/// active evaders, nearest first (equal distances in index order); `usize::MAX` marks an
+/// empty slot. Kept sorted by insertion, like the neighbours. Out of line, so that the
+/// every-evader path's code stays as tight as it was.
+#[inline(never)]
+fn nearest_evader_order(input: &ObservationInput<'_>, i: usize, k: usize) -> [usize; MAX_EVADER_SLOTS] {
+    let me = &input.pursuers[i];
+    let own = input.target[i];
+    let mut order = [usize::MAX; MAX_EVADER_SLOTS];
+    let mut dist = [f64::INFINITY; MAX_EVADER_SLOTS];
+    order[0] = own;
+    // order[1..=others] holds the nearest so far, ascending; `filled` of them are set.
+    let others = k - 1;
+    let mut filled = 0;
+    for (j, e) in input.evaders.iter().enumerate() {
+        if others == 0 {
+            break;
+        }
+        if j == own || !input.evader_active[j] {
+            continue;
+        }
+        let d = (e.x - me.x).powi(2) + (e.y - me.y).powi(2);
+        if filled == others && d >= dist[others] {
+            continue;
+        }
+        // The slot to fill: the next empty one, or the worst, which drops out.
+        let mut at = if filled < others { filled + 1 } else { others };
+        while at > 1 && d < dist[at - 1] {
+            (order[at], dist[at]) = (order[at - 1], dist[at - 1]);
+            at -= 1;
+        }
+        (order[at], dist[at]) = (j, d);
+        filled = (filled + 1).min(others);
+    }
+    order
 }
 
 fn write_paper(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize, out: &mut [f32]) {
@@ -243,11 +313,10 @@ fn write_paper(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize,
     }
 
     let evader_block = &mut out[OWN_FEATURES + NEIGHBOURS * AGENT_FEATURES..];
-    for (slot, j) in evader_block
-        .chunks_exact_mut(AGENT_FEATURES)
-        .zip(evader_order(input, i))
-    {
-        if !input.evader_active[j] {
+    let order = EvaderOrder::of(input, scale, i);
+    for (k, slot) in evader_block.chunks_exact_mut(AGENT_FEATURES).enumerate() {
+        let j = order.at(k);
+        if j == usize::MAX || !input.evader_active[j] {
             slot.fill(0.0);
             continue;
         }
@@ -274,6 +343,7 @@ enum SlotExtra {
 
 /// The egocentric encoding: the six numbers of `egocentric` per neighbour or evader slot,
 /// then the two of `extra`, if any.
+#[inline(always)]
 fn write_egocentric(
     input: &ObservationInput<'_>,
     scale: &ObservationScale,
@@ -349,11 +419,10 @@ fn write_egocentric(
         }
     }
     let evader_block = &mut out[start + NEIGHBOURS * slot_width..];
-    for (slot, j) in evader_block
-        .chunks_exact_mut(slot_width)
-        .zip(evader_order(input, i))
-    {
-        if input.evader_active[j] {
+    let order = EvaderOrder::of(input, scale, i);
+    for (k, slot) in evader_block.chunks_exact_mut(slot_width).enumerate() {
+        let j = order.at(k);
+        if j != usize::MAX && input.evader_active[j] {
             relative(&input.evaders[j], input.directions[n + j], slot);
             motion(n + j, slot);
             if extra == SlotExtra::Intercept {
@@ -382,7 +451,12 @@ pub(crate) fn write_all_observations(
     scale: &ObservationScale,
     out: &mut [f32],
 ) {
-    let dim = observation_dim(scale.encoding, input.evaders.len());
+    let slots = if scale.evader_slots == 0 {
+        input.evaders.len()
+    } else {
+        scale.evader_slots
+    };
+    let dim = observation_dim(scale.encoding, slots);
     for (i, chunk) in out.chunks_exact_mut(dim).enumerate().take(input.pursuers.len()) {
         write_observation(input, scale, i, chunk);
     }
@@ -441,6 +515,7 @@ mod tests {
             comm_range: 200.0,
             encoding: ObservationEncoding::Paper,
             motion_scale: [(0.0, 0.0); 2],
+            evader_slots: 0,
         };
         assert_eq!(observation_dim(ObservationEncoding::Paper, 2), 25);
         let mut out = [9.0f32; 25];
@@ -502,6 +577,7 @@ mod tests {
             comm_range: 100.0,
             encoding: ObservationEncoding::Paper,
             motion_scale: [(0.0, 0.0); 2],
+            evader_slots: 0,
         };
         let mut out = vec![7.0f32; observation_dim(ObservationEncoding::Paper, 2)];
         write_observation(&input, &scale, 0, &mut out);
@@ -537,6 +613,7 @@ mod tests {
             comm_range: 100.0,
             encoding: ObservationEncoding::Egocentric,
             motion_scale: [(0.0, 0.0); 2],
+            evader_slots: 0,
         };
         assert_eq!(observation_dim(ObservationEncoding::Egocentric, 2), 38);
         let mut out = vec![9.0f32; 38];
@@ -585,6 +662,7 @@ mod tests {
             comm_range: 100.0,
             encoding: ObservationEncoding::EgocentricIntercept,
             motion_scale: [(1.0, 1.0); 2],
+            evader_slots: 0,
         };
         assert_eq!(observation_dim(ObservationEncoding::EgocentricIntercept, 2), 48);
         let mut out = vec![9.0f32; 48];
@@ -636,6 +714,7 @@ mod tests {
             comm_range: 100.0,
             encoding: ObservationEncoding::EgocentricExit,
             motion_scale: [(1.0, 1.0); 2],
+            evader_slots: 0,
         };
         assert_eq!(observation_dim(ObservationEncoding::EgocentricExit, 3), 56);
         let mut out = vec![9.0f32; 56];
@@ -687,6 +766,7 @@ mod tests {
             comm_range: 100.0,
             encoding: ObservationEncoding::EgocentricMotion,
             motion_scale: [(2.0, 1.0), (2.5, 0.5)],
+            evader_slots: 0,
         };
         assert_eq!(observation_dim(ObservationEncoding::EgocentricMotion, 2), 48);
         let mut out = vec![9.0f32; 48];
@@ -721,6 +801,7 @@ mod tests {
             comm_range: 250.0,
             encoding: ObservationEncoding::Egocentric,
             motion_scale: [(0.0, 0.0); 2],
+            evader_slots: 0,
         };
         let obs_of = |p: &[UavState], e: &[UavState]| {
             let mut d2 = vec![0.0; 4];
@@ -783,6 +864,7 @@ mod tests {
                 comm_range: f64::from(range_cells) * 25.0,
                 encoding: ObservationEncoding::Egocentric,
                 motion_scale: [(0.0, 0.0); 2],
+                evader_slots: 0,
             };
             for i in 0..n {
                 let range2 = scale.comm_range * scale.comm_range;
@@ -796,6 +878,76 @@ mod tests {
                     *w = j;
                 }
                 proptest::prop_assert_eq!(nearest_neighbours(&input, &scale, i), want, "pursuer {}", i);
+            }
+        }
+
+        /// `evader_slots = K`: the own evader, then what sorting the other active evaders by
+        /// (distance, index) picks, then empty slots; and each slot holds exactly the numbers
+        /// the every-evader layout writes for that evader (zeros when empty).
+        #[test]
+        fn nearest_evader_slots_match_a_sort(
+            cells in proptest::collection::vec((0u8..8, 0u8..8, proptest::bool::weighted(0.8)), 1..20),
+            own in 0usize..20,
+            k in 1usize..=MAX_EVADER_SLOTS,
+            encoding in proptest::sample::select(vec![ObservationEncoding::Paper, ObservationEncoding::Egocentric]),
+        ) {
+            let evaders: Vec<UavState> = cells
+                .iter()
+                .map(|&(x, y, _)| s(f64::from(x) * 40.0, f64::from(y) * 40.0, 3.0, 0.5))
+                .collect();
+            let active: Vec<bool> = cells.iter().map(|c| c.2).collect();
+            let m = evaders.len();
+            let own = own % m;
+            let pursuers = [s(130.0, 170.0, 2.0, 1.0)];
+            let input = ObservationInput {
+                pursuers: &pursuers,
+                evaders: &evaders,
+                evader_active: &active,
+                target: &[own],
+                team: &[false],
+                pursuer_distance2: &[0.0],
+                directions: &directions_of(&pursuers, &evaders),
+                applied: &vec![(0.0, 0.0); 1 + m],
+            };
+            let mut expect: Vec<(f64, usize)> = (0..m)
+                .filter(|&j| j != own && active[j])
+                .map(|j| ((evaders[j].x - 130.0).powi(2) + (evaders[j].y - 170.0).powi(2), j))
+                .collect();
+            expect.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let mut want = vec![own];
+            want.extend(expect.iter().take(k - 1).map(|e| e.1));
+            want.resize(k, usize::MAX);
+            let order = nearest_evader_order(&input, 0, k);
+            proptest::prop_assert_eq!(&order[..k], &want[..]);
+
+            let mut scale = ObservationScale {
+                width: 320.0,
+                height: 320.0,
+                top_speed: 5.0,
+                pursuer_top_speed: 2.5,
+                comm_range: 100.0,
+                encoding,
+                motion_scale: [(0.0, 0.0); 2],
+                evader_slots: 0,
+            };
+            let (own_width, width) = block_sizes(encoding);
+            let head = own_width + NEIGHBOURS * width;
+            let mut all = vec![9.0f32; observation_dim(encoding, m)];
+            write_observation(&input, &scale, 0, &mut all);
+            scale.evader_slots = k;
+            let mut near = vec![9.0f32; observation_dim(encoding, k)];
+            write_observation(&input, &scale, 0, &mut near);
+            proptest::prop_assert_eq!(&near[..head], &all[..head]);
+            // The every-evader layout: own first, then the others in index order.
+            let position = |j: usize| if j == own { 0 } else if j < own { j + 1 } else { j };
+            for (slot, &j) in want.iter().enumerate() {
+                let got = &near[head + slot * width..head + (slot + 1) * width];
+                if j == usize::MAX {
+                    proptest::prop_assert!(got.iter().all(|&v| v == 0.0), "slot {} empty", slot);
+                } else {
+                    let at = head + position(j) * width;
+                    proptest::prop_assert_eq!(got, &all[at..at + width], "slot {} (evader {})", slot, j);
+                }
             }
         }
     }

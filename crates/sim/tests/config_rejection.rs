@@ -67,6 +67,11 @@ fn invalid_values_are_named_with_their_value() {
         (with_key("episode", "dt", "-0.5"), "episode.dt", "-0.5"),
         (with_key("episode", "dt", "nan"), "episode.dt", "NaN"),
         (with_key("episode", "max_steps", "0"), "episode.max_steps", "0"),
+        (
+            with_key("observation", "evader_slots", "17"),
+            "observation.evader_slots",
+            "17",
+        ),
         (with_key("field", "width", "0.0"), "field.width", "0"),
         (with_key("field", "height", "-1.0"), "field.height", "-1"),
         (with_key("pursuers", "count", "1"), "pursuers.count", "1"),

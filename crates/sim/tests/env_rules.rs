@@ -642,3 +642,23 @@ fn the_reset_rule_keeps_the_allocation_after_a_capture() {
     assert!(!env.reallocated_now());
     assert_eq!(env.allocation().target, before);
 }
+
+#[test]
+fn evader_slots_fix_the_observation_size_for_any_m() {
+    // observation.evader_slots = 2: the own evader and the nearest other, so 8 + 18 + 12 = 38
+    // numbers per pursuer (egocentric) whatever m is, and a step writes that many.
+    for m in [1, 2, 5, 9] {
+        let mut cfg = ScenarioConfig::paper(9, m);
+        cfg.observation.evader_slots = 2;
+        let mut env = PursuitEnv::new(cfg).unwrap();
+        assert_eq!(env.observation_dim(), 38, "m = {m}");
+        let obs = env.reset(3);
+        assert!(obs.iter().all(|o| o.len() == 38));
+        let step = env.step(&[[1.0, 0.0]; 9]).unwrap();
+        assert!(step.observations.iter().all(|o| o.len() == 38));
+        if m == 1 {
+            // One evader: the second slot stays empty.
+            assert!(obs.iter().all(|o| o[32..38].iter().all(|&v| v == 0.0)));
+        }
+    }
+}
