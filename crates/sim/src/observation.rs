@@ -37,6 +37,9 @@
 //! velocity and v_top,P the pursuers' top speed (how far a pursuer gets before the evader is
 //! out), and its distance to the nearest wall / L; 0, 0 for a neighbour and for an empty
 //! slot. 8 + 24 + 16 = 48 for 4-vs-2.
+//!
+//! `observation.evader_slots = K` (any encoding) replaces the m evader slots with K: the
+//! own evader, then the K - 1 nearest other active evaders, nearest first, zero-filled.
 
 use crate::config::ObservationEncoding;
 use crate::dynamics::{wrap_angle, UavState};
@@ -266,10 +269,7 @@ fn nearest_evader_order(input: &ObservationInput<'_>, i: usize, k: usize) -> [us
     // order[1..=others] holds the nearest so far, ascending; `filled` of them are set.
     let others = k - 1;
     let mut filled = 0;
-    for (j, e) in input.evaders.iter().enumerate() {
-        if others == 0 {
-            break;
-        }
+    for (j, e) in input.evaders.iter().enumerate().filter(|_| others > 0) {
         if j == own || !input.evader_active[j] {
             continue;
         }
