@@ -477,6 +477,21 @@ mod tests {
         }
     }
 
+    /// A 500 x 400 field (L = 500), top speeds 5 (either side) and 2.5 (pursuers), comm
+    /// range 100 m: the scales of the two hand-built tests of the widened slots.
+    fn scale_500x400(encoding: ObservationEncoding) -> ObservationScale {
+        ObservationScale {
+            width: 500.0,
+            height: 400.0,
+            top_speed: 5.0,
+            pursuer_top_speed: 2.5,
+            comm_range: 100.0,
+            encoding,
+            motion_scale: [(1.0, 1.0); 2],
+            evader_slots: 0,
+        }
+    }
+
     fn directions_of(pursuers: &[UavState], evaders: &[UavState]) -> Vec<(f64, f64)> {
         let mut out = vec![(0.0, 0.0); pursuers.len() + evaders.len()];
         heading_directions(pursuers, evaders, &mut out);
@@ -654,16 +669,7 @@ mod tests {
             directions: &directions_of(&pursuers, &evaders),
             applied: &[(0.0, 0.0); 3],
         };
-        let scale = ObservationScale {
-            width: 500.0,
-            height: 400.0,
-            top_speed: 5.0,
-            pursuer_top_speed: 2.5,
-            comm_range: 100.0,
-            encoding: ObservationEncoding::EgocentricIntercept,
-            motion_scale: [(1.0, 1.0); 2],
-            evader_slots: 0,
-        };
+        let scale = scale_500x400(ObservationEncoding::EgocentricIntercept);
         assert_eq!(observation_dim(ObservationEncoding::EgocentricIntercept, 2), 48);
         let mut out = vec![9.0f32; 48];
         write_observation(&input, &scale, 0, &mut out);
@@ -706,16 +712,7 @@ mod tests {
             directions: &directions_of(&pursuers, &evaders),
             applied: &[(0.0, 0.0); 5],
         };
-        let scale = ObservationScale {
-            width: 500.0,
-            height: 400.0,
-            top_speed: 5.0,
-            pursuer_top_speed: 2.5,
-            comm_range: 100.0,
-            encoding: ObservationEncoding::EgocentricExit,
-            motion_scale: [(1.0, 1.0); 2],
-            evader_slots: 0,
-        };
+        let scale = scale_500x400(ObservationEncoding::EgocentricExit);
         assert_eq!(observation_dim(ObservationEncoding::EgocentricExit, 3), 56);
         let mut out = vec![9.0f32; 56];
         write_observation(&input, &scale, 0, &mut out);
