@@ -524,10 +524,7 @@ impl ScenarioConfig {
 
     /// Evader slots in one pursuer's observation: m, or `observation.evader_slots` when set.
     pub fn evader_slot_count(&self) -> usize {
-        match self.observation.evader_slots {
-            0 => self.evaders.count,
-            k => k,
-        }
+        crate::observation::evader_slot_count(self.observation.evader_slots, self.evaders.count)
     }
 
     /// Length of one pursuer's observation (SPEC 5) under this config.
@@ -550,7 +547,10 @@ impl ScenarioConfig {
             return Err(ConfigError::invalid(
                 "observation.evader_slots",
                 self.observation.evader_slots,
-                "must be 0 (every evader) or 1 to 16",
+                &format!(
+                    "must be 0 (every evader) or 1 to {}",
+                    crate::observation::MAX_EVADER_SLOTS
+                ),
             ));
         }
         at_most(

@@ -64,6 +64,15 @@ pub const MAX_EVADER_SLOTS: usize = 16;
 /// crosses the whole field, reads as "not soon".
 const EXIT_REACH_CAP: f64 = 2.0;
 
+/// Evader slots in one pursuer's observation: `evader_slots` (`observation.evader_slots`)
+/// when set, else one for each of the m evaders.
+pub fn evader_slot_count(evader_slots: usize, m: usize) -> usize {
+    match evader_slots {
+        0 => m,
+        k => k,
+    }
+}
+
 /// Length of one pursuer's observation with `slots` evader slots (m, or
 /// `observation.evader_slots` when that is set: [`ScenarioConfig::evader_slot_count`]).
 ///
@@ -451,11 +460,7 @@ pub(crate) fn write_all_observations(
     scale: &ObservationScale,
     out: &mut [f32],
 ) {
-    let slots = if scale.evader_slots == 0 {
-        input.evaders.len()
-    } else {
-        scale.evader_slots
-    };
+    let slots = evader_slot_count(scale.evader_slots, input.evaders.len());
     let dim = observation_dim(scale.encoding, slots);
     for (i, chunk) in out.chunks_exact_mut(dim).enumerate().take(input.pursuers.len()) {
         write_observation(input, scale, i, chunk);
