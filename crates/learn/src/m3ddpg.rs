@@ -465,6 +465,15 @@ pub fn act_with(
     device: &Device,
 ) -> Result<()> {
     let n = net_of.len();
+    // A wrong `rows` or buffer is the caller's mistake: say so instead of slicing past the end.
+    for (what, expected, got) in [
+        ("observations (rows x n x obs_dim)", rows * n * obs_dim, obs.len()),
+        ("actions (rows x n x 2)", rows * n * ACTION_DIM, actions.len()),
+    ] {
+        if expected != got {
+            return Err(pursuit_sim::SimError::Length { what, expected, got }.into());
+        }
+    }
     for (s, actor) in actors.iter().enumerate() {
         let agents: Vec<usize> = (0..n).filter(|&i| net_of[i] == s).collect();
         let input = gather_own_rows(obs, rows, n, obs_dim, &agents);

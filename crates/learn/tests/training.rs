@@ -69,6 +69,14 @@ fn checkpoint_round_trip_gives_identical_actions() {
         loaded.act(&env, &obs, &mut got);
         assert_eq!(expected, got);
     }
+    // Two joint rows claimed for one row's observations: an error naming the buffer, no panic.
+    let obs = env.reset(0).concat();
+    let err = trainer
+        .learner()
+        .act(&obs, 2, &mut [0.0; 4])
+        .unwrap_err()
+        .to_string();
+    assert_eq!(err, "observations (rows x n x obs_dim) has 32 items, expected 64");
 }
 
 #[test]
