@@ -67,10 +67,6 @@ impl MlpShape {
             let x = &before[k][..rows * fan_in];
             let out = &mut after[0];
             out.resize(rows * fan_out, 0.0);
-            let bias = &params[b_at..b_at + fan_out];
-            for row in out.chunks_exact_mut(fan_out) {
-                row.copy_from_slice(bias);
-            }
             matmul(
                 rows,
                 fan_out,
@@ -78,11 +74,22 @@ impl MlpShape {
                 out,
                 View::rows(x, fan_in),
                 View::rows(&params[w_at..b_at], fan_out),
-                true,
+                false,
             );
-            if k + 1 < self.layers() {
-                for v in out.iter_mut() {
-                    *v = v.max(0.0);
+            // The bias joins in the pass that applies ReLU, not as a copy into every row
+            // before the product: gemm adds its sum to what it finds in the output, so
+            // bias + sum there and sum + bias here are the same float.
+            let bias = &params[b_at..b_at + fan_out];
+            let relu = k + 1 < self.layers();
+            for row in out.chunks_exact_mut(fan_out) {
+                if relu {
+                    for (v, &b) in row.iter_mut().zip(bias) {
+                        *v = (*v + b).max(0.0);
+                    }
+                } else {
+                    for (v, &b) in row.iter_mut().zip(bias) {
+                        *v += b;
+                    }
                 }
             }
         }
