@@ -26,19 +26,12 @@ for sets in "${settings[@]}"; do
       --episodes "$episodes" --seed 1000000 $sets --trajectories "$tmp/t.jsonl" > "$tmp/e.json"
     python3 - "$tmp/e.json" "$tmp/t.jsonl" "$policy" "$sets" <<'PY'
 import json, sys
+sys.path.insert(0, "scripts")
+from episode_returns import returns
 stats = json.load(open(sys.argv[1]))
-returns, ret = [], 0.0
-for line in open(sys.argv[2]):
-    row = json.loads(line)
-    if row["kind"] == "header":
-        ret = 0.0
-    elif row["kind"] == "step" and row.get("rewards"):
-        ret += sum(row["rewards"].values())
-    elif row["kind"] == "end":
-        returns.append(ret)
 print(json.dumps({"policy": sys.argv[3], "rewards": sys.argv[4] or "preset",
                   "capture_rate": stats["capture_rate"],
-                  "mean_return": round(sum(returns) / len(returns), 1)}))
+                  "mean_return": returns(sys.argv[2], 1.0)["mean_return"]}))
 PY
   done
 done
