@@ -3,8 +3,9 @@
 //! and of the trained actor's actions. The digests were recorded with the default build on an
 //! AMD EPYC (Zen 3), where the same build also replayed the committed 3000-round results
 //! (made on an earlier machine with another CPU) exactly; any change to the update's
-//! arithmetic, the order of random draws or the env changes them. A change meant to leave the numbers alone must pass this
-//! test unchanged; one that changes them on purpose records new digests and says so.
+//! arithmetic, the order of random draws or the env changes them. A change meant to leave
+//! the numbers alone must pass this test unchanged; one that changes them on purpose records
+//! new digests and says so.
 
 use pursuit_learn::{Algorithm, RunConfig, Trainer};
 use pursuit_sim::PursuitEnv;
