@@ -15,7 +15,7 @@ check_only=false
 repeats=${1:-3}
 [ -x .venv/bin/python ] || scripts/python-env.sh
 if [ -z "${BIN:-}" ]; then cargo build --release --locked --quiet -p pursuit-cli; fi
-bin=${BIN:-./target/release/pursuit}
+bin=${BIN:-${CARGO_TARGET_DIR:-target}/release/pursuit}
 ref=crates/sim/bench/numpy_env.py
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 repeats=${1:-3}
 cargo build --release --locked --quiet -p pursuit-cli
-bin=./target/release/pursuit
+bin=${CARGO_TARGET_DIR:-target}/release/pursuit
 cfg=configs/paper-4v2.toml
 out=$(mktemp)
 for _ in $(seq "$repeats"); do

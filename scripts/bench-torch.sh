@@ -18,7 +18,7 @@ evaders=$(grep -A2 '^\[evaders\]' "$preset" | sed -n 's/^count *= *\([0-9]*\).*/
 batch=$(sed -n 's/^batch_size *= *\([0-9]*\).*/\1/p' "$preset")
 out=$(mktemp)
 for _ in $(seq "$repeats"); do
-  ./target/release/pursuit bench train --config "$preset" --updates 300 --threads 1 --backend both >> "$out"
+  "${CARGO_TARGET_DIR:-target}/release/pursuit" bench train --config "$preset" --updates 300 --threads 1 --backend both >> "$out"
   .venv-torch/bin/python crates/learn/bench/torch_update.py --pursuers "$pursuers" --evaders "$evaders" \
     --batch "$batch" --updates 300 >> "$out"
 done

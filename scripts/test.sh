@@ -6,5 +6,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo test --workspace ${CARGO_FLAGS:-}
 scripts/python-env.sh
-# The Python parity tests compare against the binary `cargo test` just built.
-PURSUIT_BIN="$PWD/target/debug/pursuit" .venv/bin/python -m pytest -q crates/py/tests "$@"
+# The Python parity tests compare against the binary `cargo test` just built, in cargo's
+# target directory (CARGO_TARGET_DIR when set, relative paths taken from here as cargo does).
+target_dir=${CARGO_TARGET_DIR:-target}
+[[ $target_dir = /* ]] || target_dir="$PWD/$target_dir"
+PURSUIT_BIN="$target_dir/debug/pursuit" .venv/bin/python -m pytest -q crates/py/tests "$@"

@@ -152,7 +152,7 @@ pub struct TrainBench {
 /// backend, the backends of a shape timed back to back.
 pub fn train(
     config: &Path,
-    algo: &str,
+    algorithm: Algorithm,
     updates: usize,
     threads: usize,
     all_shapes: bool,
@@ -160,8 +160,6 @@ pub fn train(
     device: &pursuit_learn::device::Device,
 ) -> Result<Vec<TrainBench>> {
     let file = scenario_file::load(config)?;
-    let algorithm = Algorithm::parse(algo)
-        .with_context(|| format!("unknown algorithm `{algo}`: expected maddpg, m3ddpg or pso-m3ddpg"))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

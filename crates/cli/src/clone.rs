@@ -5,11 +5,11 @@
 //! encoding or the actor's size is what limits a learner; if it matches, the reinforcement
 //! learning is.
 
-use crate::{baseline, eval, scenario_file};
+use crate::{eval, scenario_file};
 use anyhow::{ensure, Result};
 use pursuit_learn::behaviour_clone::{clone_policy, CloneConfig};
 use pursuit_learn::ActorPolicy;
-use pursuit_sim::StrategyChoice;
+use pursuit_sim::{Baseline, EvalPlan, StrategyChoice};
 use serde_json::json;
 use std::path::Path;
 
@@ -19,8 +19,8 @@ pub struct CloneRequest<'a> {
     pub config: &'a Path,
     /// `--set` overrides of the preset.
     pub overrides: &'a [String],
-    /// `scripted` or `scripted-exit-aware`: what is cloned.
-    pub teacher: &'a str,
+    /// The scripted policy cloned.
+    pub teacher: Baseline,
     /// DAgger settings.
     pub clone: CloneConfig,
     /// Evaluation episodes per strategy.
@@ -47,7 +47,7 @@ pub fn run(request: CloneRequest<'_>) -> Result<()> {
     );
     let run = scenario_file::load_with(request.config, request.overrides)?;
     let scenario = run.scenario;
-    let mut teacher = baseline::baseline_policy(request.teacher, request.clone.seed)?;
+    let mut teacher = request.teacher.policy(request.clone.seed);
     let (actor, rounds) = clone_policy(
         &scenario,
         run.train.actor_hidden_widths(),
@@ -63,20 +63,13 @@ pub fn run(request: CloneRequest<'_>) -> Result<()> {
     }
     let obs_dim = actor.widths()[0];
     let mut clone = ActorPolicy::new(vec![actor], scenario.n_pursuers(), obs_dim);
-    for strategy in ["straight", "curve", "intelligent", "mix"] {
-        let choice = StrategyChoice::parse(strategy).expect("a known strategy");
+    let plan = EvalPlan::new(request.eval_episodes, request.eval_seed).with_gamma(run.train.gamma);
+    for strategy in StrategyChoice::ALL {
         for (name, policy) in [
             ("clone", &mut clone as &mut dyn pursuit_sim::Policy),
-            (request.teacher, teacher.as_mut()),
+            (request.teacher.name(), teacher.as_mut()),
         ] {
-            let stats = eval::evaluate(
-                scenario.clone(),
-                policy,
-                choice,
-                request.eval_episodes,
-                request.eval_seed,
-                None,
-            )?;
+            let stats = eval::evaluate_into(&scenario, strategy, policy, plan, None)?;
             println!("{}", json!({"kind": "eval", "policy": name, "stats": stats}));
         }
     }

@@ -1,140 +1,174 @@
-//! `pursuit eval`: rates of a policy against one evader strategy (or the mix).
+//! `pursuit eval`: a policy (a baseline, or a run's trained pursuers) against one evader
+//! strategy or all four, through the toolkit's one evaluation (`pursuit_sim::evaluate`); one
+//! JSON line per strategy, optionally also into a file (`RUN/eval.jsonl`).
 
-use crate::{baseline::baseline_policy, output_file::AtomicFile, scenario_file};
-use anyhow::{Context, Result};
+use crate::{output_file::AtomicFile, scenario_file};
+use anyhow::{bail, Context, Result};
 use pursuit_learn::checkpoint::Which;
-use pursuit_learn::ActorPolicy;
+use pursuit_learn::eval_file::write_eval_file;
+use pursuit_learn::{Member, RunPolicy};
+use pursuit_sim::trajectory::TrajectoryWriter;
 use pursuit_sim::{
-    derive_seed, run_episode, trajectory::TrajectoryWriter, EvalStats, Policy, PursuitEnv, ScenarioConfig,
-    StrategyChoice,
+    evaluate, Baseline, EpisodeObserver, EpisodeSummary, EvalPlan, EvalStats, Policy, PursuitEnv,
+    ScenarioConfig, StrategyChoice,
 };
+use std::io::{self, Write};
 use std::path::Path;
 
-/// Parses `--strategy`.
-pub fn parse_strategy(name: &str) -> Result<StrategyChoice> {
-    StrategyChoice::parse(name)
-        .with_context(|| format!("unknown strategy `{name}`: expected straight, curve, intelligent or mix"))
+/// Who flies the pursuers.
+pub enum Pursuers<'a> {
+    /// A baseline on a config file with `--set` overrides.
+    Baseline {
+        /// The config file.
+        config: &'a Path,
+        /// `--set KEY=VALUE` overrides.
+        overrides: &'a [String],
+        /// The policy.
+        baseline: Baseline,
+    },
+    /// A run's trained actors, on the run's own scenario or on `config`.
+    Run {
+        /// The run folder.
+        dir: &'a Path,
+        /// Whose actors.
+        member: Member,
+        /// Which checkpoint (`None`: the best when there is one).
+        which: Option<Which>,
+        /// Another scenario with the run's team sizes.
+        config: Option<&'a Path>,
+    },
 }
 
-/// Evaluates `policy` on `scenario` with every evader flying `strategy`.
-pub fn evaluate(
-    mut scenario: ScenarioConfig,
-    policy: &mut dyn Policy,
-    strategy: StrategyChoice,
-    episodes: u64,
-    seed: u64,
-    trajectories: Option<&Path>,
-) -> Result<EvalStats> {
-    scenario.evader_strategy.kind = strategy;
-    scenario.validate()?;
-    let m = scenario.n_evaders();
-    let mut env = PursuitEnv::new(scenario)?;
-    let mut summaries = Vec::with_capacity(episodes as usize);
-    let mut output = trajectories.map(AtomicFile::create).transpose()?;
-    let mut writer = output.as_mut().map(|o| TrajectoryWriter::new(o.writer()));
-    for k in 0..episodes {
-        crate::interrupt::check("evaluation")?;
-        summaries.push(run_episode(
-            &mut env,
+/// What `eval` plays and writes besides its lines.
+pub struct EvalRequest<'a> {
+    /// The strategies, one line each.
+    pub strategies: &'a [StrategyChoice],
+    /// Episodes per strategy.
+    pub episodes: u64,
+    /// The evaluation's seed (the same episodes for every policy).
+    pub seed: u64,
+    /// Discount of `mean_discounted_return` (default: the config's `train.gamma`).
+    pub gamma: Option<f64>,
+    /// A trajectory file (one strategy only).
+    pub trajectories: Option<&'a Path>,
+    /// A file that gets every line, replaced whole.
+    pub out: Option<&'a Path>,
+}
+
+/// Runs `pursuit eval`: the statistics per strategy, in order.
+pub fn run(pursuers: Pursuers<'_>, request: &EvalRequest<'_>) -> Result<Vec<EvalStats>> {
+    if request.trajectories.is_some() && request.strategies.len() > 1 {
+        bail!("--trajectories takes one strategy; it cannot be combined with --strategy all");
+    }
+    // A baseline starts afresh for every strategy, so that `--strategy all` gives the lines
+    // of one `eval` per strategy (the random policy's stream starts at the same point).
+    let (scenario, gamma, baseline, mut trained) = match pursuers {
+        Pursuers::Baseline {
+            config,
+            overrides,
+            baseline,
+        } => {
+            let file = scenario_file::load_with(config, overrides)?;
+            (file.scenario, file.train.gamma, Some(baseline), None)
+        }
+        Pursuers::Run {
+            dir,
+            member,
+            which,
+            config,
+        } => {
+            let trained = RunPolicy::load(dir, member, which)
+                .with_context(|| format!("cannot load the run in {}", dir.display()))?;
+            let other = config.map(scenario_file::load).transpose()?;
+            let name = config.map(|p| p.display().to_string()).unwrap_or_default();
+            let scenario = trained.scenario(other.as_ref().map(|f| (&f.scenario, name.as_str())))?;
+            (scenario, trained.run.train.gamma, None, Some(trained.policy))
+        }
+    };
+    let plan = EvalPlan::new(request.episodes, request.seed).with_gamma(request.gamma.unwrap_or(gamma));
+    let mut rows = Vec::with_capacity(request.strategies.len());
+    for &strategy in request.strategies {
+        let mut fresh: Box<dyn Policy>;
+        let policy: &mut dyn Policy = match (&mut trained, baseline) {
+            (Some(actors), _) => actors,
+            (None, Some(baseline)) => {
+                fresh = baseline.policy(request.seed);
+                fresh.as_mut()
+            }
+            (None, None) => unreachable!("a baseline or a run"),
+        };
+        rows.push(evaluate_into(
+            &scenario,
+            strategy,
             policy,
-            derive_seed(seed, k),
-            k,
-            writer.as_mut(),
+            plan,
+            request.trajectories,
         )?);
     }
-    if let Some(w) = writer {
+    if let Some(out) = request.out {
+        write_eval_file(out, &rows)?;
+    }
+    Ok(rows)
+}
+
+/// `pursuit_sim::evaluate`, stopping at Ctrl-C between episodes and, with `trajectories`,
+/// writing every episode there (atomically: an interrupted evaluation leaves no file).
+pub fn evaluate_into(
+    scenario: &ScenarioConfig,
+    strategy: StrategyChoice,
+    policy: &mut dyn Policy,
+    plan: EvalPlan,
+    trajectories: Option<&Path>,
+) -> Result<EvalStats> {
+    let mut output = trajectories.map(AtomicFile::create).transpose()?;
+    let mut watch = Watch {
+        writer: output.as_mut().map(|o| TrajectoryWriter::new(o.writer())),
+    };
+    let stats = evaluate(scenario, strategy, policy, plan, &mut watch)?;
+    if let Some(w) = watch.writer {
         w.finish()?;
     }
     if let Some(o) = output {
         o.commit()?;
     }
-    Ok(EvalStats::from_summaries(&summaries, m, strategy.name()))
+    Ok(stats)
 }
 
-/// The `eval --policy` path: a baseline on a config file with `--set` overrides.
-#[allow(clippy::too_many_arguments)]
-pub fn run_baseline(
-    config: &Path,
-    overrides: &[String],
-    policy: &str,
-    strategy: &str,
-    episodes: u64,
-    seed: u64,
-    trajectories: Option<&Path>,
-) -> Result<EvalStats> {
-    let strategy = parse_strategy(strategy)?;
-    let file = scenario_file::load_with(config, overrides)?;
-    let mut policy = baseline_policy(policy, seed)?;
-    evaluate(
-        file.scenario,
-        policy.as_mut(),
-        strategy,
-        episodes,
-        seed,
-        trajectories,
-    )
+/// Watches an evaluation for the command line: Ctrl-C between episodes, and the trajectory
+/// file when there is one.
+struct Watch<W: Write> {
+    writer: Option<TrajectoryWriter<W>>,
 }
 
-/// Parses `--checkpoint`: `best`, `last`, or (absent) the best when the run has one.
-pub fn parse_checkpoint(name: Option<&str>, dir: &Path) -> Result<Which> {
-    match name {
-        None if pursuit_learn::checkpoint::has_best(dir) => Ok(Which::Best),
-        None | Some("last") => Ok(Which::Last),
-        Some("best") => Ok(Which::Best),
-        Some(other) => anyhow::bail!("unknown --checkpoint `{other}`: expected best or last"),
-    }
-}
-
-/// The `eval --run` path: the deterministic actors of a trained run (its best or last
-/// checkpoint), on the run's own scenario or on `config` (which must have the same numbers of
-/// pursuers and evaders).
-#[allow(clippy::too_many_arguments)]
-pub fn run_trained(
-    dir: &Path,
-    member: Option<&str>,
-    checkpoint: Option<&str>,
-    config: Option<&Path>,
-    strategy: &str,
-    episodes: u64,
-    seed: u64,
-    trajectories: Option<&Path>,
-) -> Result<EvalStats> {
-    let strategy = parse_strategy(strategy)?;
-    let prefix = match member {
-        None => "learner".to_string(),
-        Some("best") => "swarm.best".to_string(),
-        Some(other) => anyhow::bail!("unknown --member `{other}`: expected best"),
-    };
-    // The swarm lives in the last checkpoint only.
-    let which = if member.is_some() {
-        Which::Last
-    } else {
-        parse_checkpoint(checkpoint, dir)?
-    };
-    let (mut policy, run, meta) = ActorPolicy::from_run(dir, &prefix, which)
-        .with_context(|| format!("cannot load the run in {}", dir.display()))?;
-    if member.is_some() && !meta.algorithm.starts_with("pso") {
-        anyhow::bail!(
-            "--member needs a PSO-M3DDPG run; {} is a {} run",
-            dir.display(),
-            meta.algorithm
-        );
-    }
-    let scenario = match config {
-        Some(path) => {
-            let file = scenario_file::load(path)?;
-            let (n, m) = (file.scenario.n_pursuers(), file.scenario.n_evaders());
-            if n != run.scenario.n_pursuers() || m != run.scenario.n_evaders() {
-                anyhow::bail!(
-                    "{} has {n} pursuers and {m} evaders; the run was trained with {} and {}",
-                    path.display(),
-                    run.scenario.n_pursuers(),
-                    run.scenario.n_evaders()
-                );
-            }
-            file.scenario
+impl<W: Write> EpisodeObserver for Watch<W> {
+    fn reset(&mut self, env: &PursuitEnv, episode: u64) -> io::Result<()> {
+        if crate::interrupt::requested() {
+            return Err(io::Error::new(
+                io::ErrorKind::Interrupted,
+                "interrupted by Ctrl-C during evaluation",
+            ));
         }
-        None => run.scenario,
-    };
-    evaluate(scenario, &mut policy, strategy, episodes, seed, trajectories)
+        self.writer
+            .as_mut()
+            .map_or(Ok(()), |w| EpisodeObserver::reset(w, env, episode))
+    }
+
+    fn step(
+        &mut self,
+        env: &PursuitEnv,
+        obs: &[f32],
+        actions: &[f32],
+        rewards: &[f32],
+        next: &[f32],
+    ) -> io::Result<()> {
+        self.writer.as_mut().map_or(Ok(()), |w| {
+            EpisodeObserver::step(w, env, obs, actions, rewards, next)
+        })
+    }
+
+    fn end(&mut self, episode: u64, summary: &EpisodeSummary) -> io::Result<()> {
+        self.writer
+            .as_mut()
+            .map_or(Ok(()), |w| EpisodeObserver::end(w, episode, summary))
+    }
 }

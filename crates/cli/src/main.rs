@@ -1,7 +1,8 @@
-//! The `pursuit` command: rollouts, training, evaluation and benchmarks of the multi-UAV
-//! pursuit-evasion game (SPEC.md). Parsing lives here; validated settings live in the crates.
+//! The `pursuit` command: rollouts, training, evaluation, reports and benchmarks of the
+//! multi-UAV pursuit-evasion game (docs/model.md). `args.rs` defines the command line; this
+//! file hands its typed values to the crates, which hold the logic.
 
-mod baseline;
+mod args;
 mod bench;
 mod clone;
 mod eval;
@@ -15,355 +16,11 @@ mod scenario_file;
 mod train;
 
 use anyhow::{ensure, Result};
-use clap::{ArgGroup, Parser, Subcommand, ValueEnum};
+use args::{BackendArg, BenchCommand, Cli, Command, StepperArg};
+use clap::Parser;
 use pursuit_learn::behaviour_clone::CloneConfig;
 use pursuit_learn::config::UpdateBackend;
-use std::path::PathBuf;
-
-#[derive(Parser)]
-#[command(
-    name = "pursuit",
-    version,
-    about = "Multi-UAV pursuit-evasion: simulate, evaluate, benchmark"
-)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-/// `--algo`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum AlgoArg {
-    Maddpg,
-    M3ddpg,
-    PsoM3ddpg,
-}
-
-/// `--policy`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum PolicyArg {
-    Random,
-    Scripted,
-    /// The interceptor that chases the evader about to leave first (docs/training.md).
-    ScriptedExitAware,
-}
-
-/// `pursuit clone --teacher`: the scripted policies worth cloning.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum TeacherArg {
-    Scripted,
-    ScriptedExitAware,
-}
-
-/// `--strategy`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-enum StrategyArg {
-    Straight,
-    Curve,
-    Intelligent,
-    Mix,
-}
-
-/// The name clap parsed, which the library's own parsers take.
-fn arg_name(value: impl ValueEnum) -> String {
-    value
-        .to_possible_value()
-        .expect("no variant is skipped")
-        .get_name()
-        .to_string()
-}
-
-#[derive(Subcommand)]
-enum Command {
-    /// Play episodes with a baseline policy and write them as JSON Lines trajectories.
-    Rollout {
-        /// Scenario TOML file (e.g. configs/paper-4v2.toml).
-        #[arg(long)]
-        config: PathBuf,
-        /// Baseline policy.
-        #[arg(long, value_enum, default_value = "scripted")]
-        policy: PolicyArg,
-        /// Seed of the whole rollout; episode k uses a seed derived from it.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Number of episodes.
-        #[arg(long, default_value_t = 1)]
-        episodes: u64,
-        /// Output .jsonl file.
-        #[arg(long)]
-        out: PathBuf,
-    },
-    /// Train pursuers (MADDPG, M3DDPG or PSO-M3DDPG) into a run folder, or resume a stopped run.
-    #[command(group(ArgGroup::new("start").required(true).args(["config", "resume"])))]
-    Train {
-        /// Preset TOML file (scenario plus [train]).
-        #[arg(long, requires_all = ["algo", "out"], conflicts_with = "resume")]
-        config: Option<PathBuf>,
-        /// The learner.
-        #[arg(long, value_enum)]
-        algo: Option<AlgoArg>,
-        /// Run seed: networks, exploration and episodes all derive from it (default 0). With
-        /// --resume it must match the run's own, if given.
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Total training episodes (default: the preset's train.episodes).
-        #[arg(long)]
-        episodes: Option<u64>,
-        /// Run folder to create.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Continue the run in this folder from its last checkpoint.
-        #[arg(long)]
-        resume: Option<PathBuf>,
-        /// With --resume: start a folder that has no checkpoint yet (a run killed before its
-        /// first) again from episode 0, with its own config, algorithm and seed.
-        #[arg(long, requires = "resume")]
-        restart: bool,
-        /// Override one preset value, e.g. `--set train.actor_lr=0.001 --set pursuers.count=6`
-        /// (repeatable; validated like the file; recorded in the run's config.toml).
-        #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
-        set: Vec<String>,
-        /// Where the learner's networks live: `cpu`, or `cuda` / `cuda:N` in a build with
-        /// `--features cuda` (then the update runs on candle's CUDA backend).
-        #[arg(long, default_value = "cpu")]
-        device: String,
-    },
-    /// Evaluate a policy against one evader strategy and print one JSON line of rates.
-    #[command(group(ArgGroup::new("who").required(true).args(["policy", "run"])))]
-    Eval {
-        /// Scenario TOML file (required with --policy; with --run it replaces the run's own).
-        #[arg(long)]
-        config: Option<PathBuf>,
-        /// Baseline policy.
-        #[arg(long, value_enum, requires = "config")]
-        policy: Option<PolicyArg>,
-        /// A run folder: evaluate its trained actors (no exploration noise).
-        #[arg(long)]
-        run: Option<PathBuf>,
-        /// With a PSO-M3DDPG run, `best` evaluates the swarm's best member instead of the learner.
-        #[arg(long, requires = "run")]
-        member: Option<String>,
-        /// With --run: `best` (the best periodic evaluation, `checkpoint/best`) or `last`;
-        /// default: best when the run has one, else last.
-        #[arg(long, requires = "run")]
-        checkpoint: Option<String>,
-        /// Evader strategy.
-        #[arg(long, value_enum, default_value = "mix")]
-        strategy: StrategyArg,
-        /// Number of episodes.
-        #[arg(long, default_value_t = 200)]
-        episodes: u64,
-        /// Seed of the evaluation.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Also write the episodes as trajectories to this file.
-        #[arg(long)]
-        trajectories: Option<PathBuf>,
-        /// With --policy: override one value of --config (repeatable), as `train --set`.
-        #[arg(long = "set", value_name = "KEY=VALUE", requires = "policy")]
-        set: Vec<String>,
-    },
-    /// Clone the scripted interceptor into an actor network (DAgger) and evaluate the clone
-    /// beside its teacher: does the observation let an actor of the preset's size fly as well?
-    Clone {
-        /// Preset TOML file (scenario, and `[train] actor_hidden` or `hidden` for the actor's widths).
-        #[arg(long)]
-        config: PathBuf,
-        /// Override one value of --config (repeatable), as `train --set`.
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-        /// Seed of the network, the shuffling and the fitting episodes.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// The policy cloned, and evaluated beside its clone.
-        #[arg(long, value_enum, default_value = "scripted")]
-        teacher: TeacherArg,
-        /// DAgger rounds; the first flies the teacher, the later ones the clone.
-        #[arg(long, default_value_t = CloneConfig::standard(0).rounds)]
-        rounds: usize,
-        /// Episodes flown per round.
-        #[arg(long, default_value_t = CloneConfig::standard(0).episodes_per_round)]
-        episodes_per_round: u64,
-        /// Passes over all data so far after each round.
-        #[arg(long, default_value_t = CloneConfig::standard(0).epochs)]
-        epochs: usize,
-        /// Rows per gradient step.
-        #[arg(long, default_value_t = CloneConfig::standard(0).batch_size)]
-        batch_size: usize,
-        /// Adam's learning rate.
-        #[arg(long, default_value_t = CloneConfig::standard(0).lr)]
-        lr: f64,
-        /// Evaluation episodes per strategy, for the clone and for the interceptor.
-        #[arg(long, default_value_t = 500)]
-        eval_episodes: u64,
-        /// Seed of the evaluation episodes.
-        #[arg(long, default_value_t = 1000000)]
-        eval_seed: u64,
-    },
-    /// Compare a run's critics with the returns its actors measure on fresh episodes: mean
-    /// Q against mean return, RMSE, correlation, and both per 10 steps of an episode.
-    ValueCheck {
-        /// The run folder.
-        #[arg(long)]
-        run: PathBuf,
-        /// `best` or `last`; default: best when the run has one, else last.
-        #[arg(long)]
-        checkpoint: Option<String>,
-        /// Evader strategy.
-        #[arg(long, value_enum, default_value = "mix")]
-        strategy: StrategyArg,
-        /// Number of episodes.
-        #[arg(long, default_value_t = 200)]
-        episodes: u64,
-        /// Seed of the episodes.
-        #[arg(long, default_value_t = 1000000)]
-        seed: u64,
-    },
-    /// Training curves (Figs. 15-16, capture rate) of one or more run folders, PNG and SVG.
-    Plot {
-        /// A run folder; repeat for several seeds or algorithms.
-        #[arg(long, required = true)]
-        run: Vec<PathBuf>,
-        /// Folder for the figures.
-        #[arg(long)]
-        out: PathBuf,
-    },
-    /// Trajectory pictures (Figs. 17-22) of a rollout or eval trajectory file, PNG and SVG.
-    Render {
-        /// A JSON Lines trajectory file (`rollout --out`, `eval --trajectories`).
-        #[arg(long)]
-        trajectories: PathBuf,
-        /// Only this episode (default: every episode in the file).
-        #[arg(long)]
-        episode: Option<u64>,
-        /// Folder for the pictures.
-        #[arg(long)]
-        out: PathBuf,
-    },
-    /// One self-contained HTML report: figures, evaluation table, configs, animated replays.
-    Report {
-        /// A run folder; repeat for several seeds or algorithms.
-        #[arg(long, required = true)]
-        run: Vec<PathBuf>,
-        /// The HTML file to write (figures also go to FILE.figures/).
-        #[arg(long)]
-        out: PathBuf,
-        /// Evaluation episodes per run and strategy.
-        #[arg(long, default_value_t = 100)]
-        episodes: u64,
-        /// Evaluation seed.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// A line under the title (e.g. the budget and the command that made the runs).
-        #[arg(long, default_value = "")]
-        note: String,
-    },
-    /// The paper's experiment: MADDPG, M3DDPG and PSO-M3DDPG for K seeds, evaluation,
-    /// trajectory pictures and the report, from one command.
-    Reproduce {
-        /// `paper-2v2`, `paper-4v2` (or their `-inward` variants).
-        #[arg(long)]
-        preset: String,
-        /// Seeds per algorithm (1..=K).
-        #[arg(long, default_value_t = 3)]
-        seeds: u64,
-        /// Training rounds per run (default: the preset's 3000).
-        #[arg(long)]
-        rounds: Option<u64>,
-        /// Evaluation episodes per run and strategy.
-        #[arg(long, default_value_t = 200)]
-        episodes: u64,
-        /// Output folder.
-        #[arg(long)]
-        out: PathBuf,
-    },
-    /// Benchmarks.
-    Bench {
-        #[command(subcommand)]
-        what: BenchCommand,
-    },
-}
-
-#[derive(Subcommand)]
-enum BenchCommand {
-    /// Env-steps per second of a batched VecEnv under fixed random actions.
-    Env {
-        /// Scenario TOML file.
-        #[arg(long)]
-        config: PathBuf,
-        /// Batch size B.
-        #[arg(long, default_value_t = 1024)]
-        envs: usize,
-        /// Steps of the whole batch.
-        #[arg(long, default_value_t = 1000)]
-        steps: u64,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Instead: one line per team size (4v2 ... 128v64 on the preset's field and
-        /// settings), with about 4096 / n envs each, and the per-agent rate against the first.
-        #[arg(long)]
-        scaling: bool,
-        /// With --scaling: the sizes, e.g. `4v2,16v8,64v32`.
-        #[arg(long, requires = "scaling", default_value = "4v2,8v4,16v8,32v16,64v32,128v64")]
-        sizes: String,
-        /// What steps the batch: `pool` (`VecEnv::step_on` a `StepPool`, whose threads spin
-        /// between steps) or `rayon` (`VecEnv::step` on a rayon pool).
-        #[arg(long, value_enum, default_value = "pool")]
-        stepper: StepperArg,
-        /// Override one scenario value, e.g. `--set observation.evader_slots=2` (repeatable;
-        /// validated like the file; with --scaling, applied before each size's counts).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-    },
-    /// Milliseconds per full learner update (every agent's critic and actor) on a filled buffer.
-    Train {
-        /// Preset TOML file (its [train] gives the batch size and network widths).
-        #[arg(long)]
-        config: PathBuf,
-        /// The learner (pso-m3ddpg's learner update is M3DDPG's).
-        #[arg(long, value_enum, default_value = "m3ddpg")]
-        algo: AlgoArg,
-        /// Timed updates.
-        #[arg(long, default_value_t = 200)]
-        updates: usize,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// One line per update shape instead: shared or separate networks, times the
-        /// critic's `own` or `global` input (the preset's own first).
-        #[arg(long)]
-        all_shapes: bool,
-        /// Which update code to time: `native` (hand-written, the CPU default), `candle`
-        /// (the autograd reference) or `both`, timed one after the other per shape.
-        #[arg(long, value_enum, default_value = "native")]
-        backend: BackendArg,
-        /// `cpu`, or `cuda` / `cuda:N` in a build with `--features cuda` (the candle
-        /// backend then runs there; `native` is CPU-only).
-        #[arg(long, default_value = "cpu")]
-        device: String,
-    },
-}
-
-/// `bench env --stepper`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum StepperArg {
-    /// A `StepPool`.
-    Pool,
-    /// rayon.
-    Rayon,
-}
-
-/// `bench train --backend`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum BackendArg {
-    /// The hand-written CPU update.
-    Native,
-    /// candle's graph.
-    Candle,
-    /// Both, side by side.
-    Both,
-}
+use pursuit_learn::Member;
 
 fn all_cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
@@ -431,7 +88,8 @@ fn run(cli: Cli) -> Result<()> {
             seed,
             episodes,
             out,
-        } => rollout::run(&config, &arg_name(policy), seed, episodes, &out),
+            set,
+        } => rollout::run(&config, &set, policy.into(), seed, episodes, &out),
         Command::Train {
             config,
             algo,
@@ -447,12 +105,12 @@ fn run(cli: Cli) -> Result<()> {
                 (_, Some(dir)) => train::TrainRequest::Resume {
                     dir,
                     restart,
-                    algo: algo.map(arg_name),
+                    algo: algo.map(Into::into),
                     seed,
                 },
                 (Some(config), None) => train::TrainRequest::Fresh {
                     config,
-                    algo: arg_name(algo.expect("clap requires --algo with --config")),
+                    algo: algo.expect("clap requires --algo with --config").into(),
                     seed: seed.unwrap_or(0),
                     out: out.expect("clap requires --out with --config"),
                     overrides: set,
@@ -497,32 +155,36 @@ fn run(cli: Cli) -> Result<()> {
             episodes,
             seed,
             trajectories,
+            out,
+            gamma,
             set,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
-            let stats = match (policy, run) {
-                (Some(policy), None) => eval::run_baseline(
-                    config.as_deref().expect("clap requires --config with --policy"),
-                    &set,
-                    &arg_name(policy),
-                    &arg_name(strategy),
-                    episodes,
-                    seed,
-                    trajectories.as_deref(),
-                )?,
-                (None, Some(run)) => eval::run_trained(
-                    &run,
-                    member.as_deref(),
-                    checkpoint.as_deref(),
-                    config.as_deref(),
-                    &arg_name(strategy),
-                    episodes,
-                    seed,
-                    trajectories.as_deref(),
-                )?,
+            let pursuers = match (policy, &run) {
+                (Some(policy), None) => eval::Pursuers::Baseline {
+                    config: config.as_deref().expect("clap requires --config with --policy"),
+                    overrides: &set,
+                    baseline: policy.into(),
+                },
+                (None, Some(dir)) => eval::Pursuers::Run {
+                    dir,
+                    member: member.map_or(Member::Learner, Into::into),
+                    which: checkpoint.map(Into::into),
+                    config: config.as_deref(),
+                },
                 _ => anyhow::bail!("give exactly one of --policy and --run"),
             };
-            println!("{}", serde_json::to_string(&stats)?);
+            let request = eval::EvalRequest {
+                strategies: &strategy.strategies(),
+                episodes,
+                seed,
+                gamma,
+                trajectories: trajectories.as_deref(),
+                out: out.as_deref(),
+            };
+            for stats in eval::run(pursuers, &request)? {
+                println!("{}", serde_json::to_string(&stats)?);
+            }
             Ok(())
         }
         Command::ValueCheck {
@@ -533,9 +195,13 @@ fn run(cli: Cli) -> Result<()> {
             seed,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
-            let which = eval::parse_checkpoint(checkpoint.as_deref(), &run)?;
-            let strategy = eval::parse_strategy(&arg_name(strategy))?;
-            let check = pursuit_learn::value_check::value_check(&run, which, strategy, episodes, seed)?;
+            let which = match checkpoint {
+                Some(which) => which.into(),
+                None if pursuit_learn::checkpoint::has_best(&run) => pursuit_learn::checkpoint::Which::Best,
+                None => pursuit_learn::checkpoint::Which::Last,
+            };
+            let check =
+                pursuit_learn::value_check::value_check(&run, which, strategy.into(), episodes, seed)?;
             println!("{}", serde_json::to_string(&check)?);
             Ok(())
         }
@@ -554,7 +220,7 @@ fn run(cli: Cli) -> Result<()> {
         } => clone::run(clone::CloneRequest {
             config: &config,
             overrides: &set,
-            teacher: &arg_name(teacher),
+            teacher: teacher.into(),
             clone: CloneConfig {
                 rounds,
                 episodes_per_round,
@@ -628,7 +294,7 @@ fn run(cli: Cli) -> Result<()> {
             );
             for line in bench::train(
                 &config,
-                &arg_name(algo),
+                algo.into(),
                 updates,
                 threads,
                 all_shapes,

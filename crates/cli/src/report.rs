@@ -2,28 +2,21 @@
 //! table (every run and the scripted and random baselines against each evader strategy), the
 //! configs and animated replays. Anything unreadable is listed in the report, not fatal.
 
-use crate::{baseline::baseline_policy, eval::evaluate, output_file::AtomicFile};
+use crate::{eval::evaluate_into, output_file::AtomicFile};
 use anyhow::{Context, Result};
-use pursuit_learn::ActorPolicy;
+use pursuit_learn::{ActorPolicy, Member, RunPolicy};
 use pursuit_sim::trajectory::Record;
-use pursuit_sim::{EvalStats, ScenarioConfig, StrategyChoice};
+use pursuit_sim::{Baseline, EvalPlan, EvalStats, Outcome, ScenarioConfig, StrategyChoice};
 use pursuit_viz::report::{render_html, EvalRow, Report};
 use pursuit_viz::series::RunLog;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-const STRATEGIES: [StrategyChoice; 4] = [
-    StrategyChoice::Straight,
-    StrategyChoice::Curve,
-    StrategyChoice::Intelligent,
-    StrategyChoice::Mix,
-];
-
 fn row(group: &str, policy: &str, stats: &EvalStats) -> EvalRow {
     EvalRow {
         group: group.to_string(),
         policy: policy.to_string(),
-        strategy: stats.strategy.clone(),
+        strategy: stats.strategy.name().to_string(),
         success_rate: stats.success_rate,
         capture_rate: stats.capture_rate,
         failure_rate: stats.failure_rate,
@@ -38,7 +31,7 @@ const REPLAY_POOL: u64 = 40;
 /// failure whose length is the median of the failures' lengths), each as its own JSON Lines
 /// text with a label; an episode kind that did not occur is left out.
 pub fn informative_episodes(text: &str) -> Vec<(String, String)> {
-    let mut episodes: Vec<(String, usize, String)> = Vec::new();
+    let mut episodes: Vec<(Outcome, usize, String)> = Vec::new();
     let mut current = String::new();
     let mut steps = 0usize;
     for line in text.lines() {
@@ -55,10 +48,11 @@ pub fn informative_episodes(text: &str) -> Vec<(String, String)> {
         }
     }
     let mut picked = Vec::new();
-    if let Some(ep) = episodes.iter().find(|e| e.0 == "success") {
+    if let Some(ep) = episodes.iter().find(|e| e.0 == Outcome::Success) {
         picked.push((format!("a success ({} steps)", ep.1 - 1), ep.2.clone()));
     }
-    let mut failures: Vec<&(String, usize, String)> = episodes.iter().filter(|e| e.0 == "failure").collect();
+    let mut failures: Vec<&(Outcome, usize, String)> =
+        episodes.iter().filter(|e| e.0 == Outcome::Failure).collect();
     failures.sort_by_key(|e| e.1);
     if let Some(ep) = failures.get(failures.len() / 2) {
         picked.push((format!("a typical failure ({} steps)", ep.1 - 1), ep.2.clone()));
@@ -74,7 +68,7 @@ pub fn run(runs: &[PathBuf], out: &Path, episodes: u64, seed: u64, subtitle: &st
         ..Report::default()
     };
     let mut logs = Vec::new();
-    let mut trained: Vec<(String, String, ActorPolicy, ScenarioConfig)> = Vec::new();
+    let mut trained: Vec<(String, String, ActorPolicy, ScenarioConfig, f64)> = Vec::new();
     for dir in runs {
         match std::fs::read_to_string(dir.join("config.toml")) {
             Ok(text) => report.configs.push((dir.display().to_string(), text)),
@@ -88,13 +82,21 @@ pub fn run(runs: &[PathBuf], out: &Path, episodes: u64, seed: u64, subtitle: &st
                 .missing
                 .push(format!("training curves of {}: {e}", dir.display())),
         }
-        match ActorPolicy::from_run_best_or_last(dir) {
-            Ok((policy, config, meta, _)) => {
+        match RunPolicy::load(dir, Member::Learner, None) {
+            Ok(RunPolicy {
+                policy, run, meta, ..
+            }) => {
                 let folder = dir
                     .file_name()
                     .map_or_else(|| dir.display().to_string(), |f| f.to_string_lossy().into_owned());
                 let name = format!("{} (seed {}, run {folder})", meta.algorithm, meta.seed);
-                trained.push((meta.algorithm.clone(), name, policy, config.scenario));
+                trained.push((
+                    meta.algorithm.clone(),
+                    name,
+                    policy,
+                    run.scenario,
+                    run.train.gamma,
+                ));
             }
             Err(e) => report
                 .missing
@@ -113,27 +115,29 @@ pub fn run(runs: &[PathBuf], out: &Path, episodes: u64, seed: u64, subtitle: &st
             report.figures.push((caption, svg));
         }
     }
-    for (group, name, policy, scenario) in trained.iter_mut() {
-        for strategy in STRATEGIES {
-            let stats = evaluate(scenario.clone(), policy, strategy, episodes, seed, None)?;
+    for (group, name, policy, scenario, gamma) in trained.iter_mut() {
+        let plan = EvalPlan::new(episodes, seed).with_gamma(*gamma);
+        for strategy in StrategyChoice::ALL {
+            let stats = evaluate_into(scenario, strategy, policy, plan, None)?;
             report.eval.push(row(group, name, &stats));
         }
     }
-    let baseline_scenario = trained.first().map(|t| t.3.clone());
-    if let Some(scenario) = &baseline_scenario {
-        for name in ["scripted", "random"] {
-            let mut policy = baseline_policy(name, seed)?;
-            for strategy in STRATEGIES {
-                let stats = evaluate(scenario.clone(), policy.as_mut(), strategy, episodes, seed, None)?;
-                report.eval.push(row(name, name, &stats));
+    if let Some((_, _, _, scenario, gamma)) = trained.first() {
+        let plan = EvalPlan::new(episodes, seed).with_gamma(*gamma);
+        for baseline in [Baseline::Scripted, Baseline::Random] {
+            let mut policy = baseline.policy(seed);
+            for strategy in StrategyChoice::ALL {
+                let stats = evaluate_into(scenario, strategy, policy.as_mut(), plan, None)?;
+                report.eval.push(row(baseline.name(), baseline.name(), &stats));
             }
         }
     }
-    if let Some((_, name, policy, scenario)) = trained.first_mut() {
+    if let Some((_, name, policy, scenario, gamma)) = trained.first_mut() {
         std::fs::create_dir_all(&figure_dir)?;
-        for strategy in STRATEGIES {
+        let plan = EvalPlan::new(REPLAY_POOL, seed).with_gamma(*gamma);
+        for strategy in StrategyChoice::ALL {
             let path = figure_dir.join(format!("replay-{}.jsonl", strategy.name()));
-            evaluate(scenario.clone(), policy, strategy, REPLAY_POOL, seed, Some(&path))?;
+            evaluate_into(scenario, strategy, policy, plan, Some(&path))?;
             let text = std::fs::read_to_string(&path)?;
             for (what, episode) in informative_episodes(&text) {
                 report

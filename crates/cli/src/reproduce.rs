@@ -3,11 +3,11 @@
 //! trajectory of the first PSO-M3DDPG run against each evader strategy, and writes the
 //! report (which evaluates every run and the scripted and random baselines).
 
-use crate::{eval::evaluate, report};
+use crate::{eval::evaluate_into, report};
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use pursuit_learn::{ActorPolicy, Algorithm, RunConfig, Trainer};
-use pursuit_sim::StrategyChoice;
+use pursuit_learn::{Algorithm, Member, RunConfig, RunPolicy, Trainer};
+use pursuit_sim::{EvalPlan, StrategyChoice};
 use pursuit_viz::render::{read_trajectories, render_episode};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -26,12 +26,6 @@ fn preset_text(name: &str) -> Result<&'static str> {
 }
 
 const ALGORITHMS: [Algorithm; 3] = [Algorithm::Maddpg, Algorithm::M3ddpg, Algorithm::PsoM3ddpg];
-const STRATEGIES: [StrategyChoice; 4] = [
-    StrategyChoice::Straight,
-    StrategyChoice::Curve,
-    StrategyChoice::Intelligent,
-    StrategyChoice::Mix,
-];
 
 /// Runs the whole experiment into `out`: `runs/ALGO-sSEED/`, `trajectories/`, `report.html`.
 pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &Path) -> Result<()> {
@@ -90,17 +84,17 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
         .find(|j| j.0 == Algorithm::PsoM3ddpg)
         .expect("a PSO-M3DDPG run")
         .2;
-    let (mut policy, run_config, _, _) = ActorPolicy::from_run_best_or_last(pso_run)?;
+    let mut trained = RunPolicy::load(pso_run, Member::Learner, None)?;
+    let plan = EvalPlan::new(1, 0).with_gamma(trained.run.train.gamma);
     let traj_dir = out.join("trajectories");
     std::fs::create_dir_all(&traj_dir)?;
-    for strategy in STRATEGIES {
+    for strategy in StrategyChoice::ALL {
         let file = traj_dir.join(format!("pso-m3ddpg-{}.jsonl", strategy.name()));
-        evaluate(
-            run_config.scenario.clone(),
-            &mut policy,
+        evaluate_into(
+            &trained.run.scenario,
             strategy,
-            1,
-            0,
+            &mut trained.policy,
+            plan,
             Some(&file),
         )?;
         let episodes = read_trajectories(&file)?;

@@ -20,8 +20,8 @@ pub enum TrainRequest {
     Fresh {
         /// Preset file.
         config: PathBuf,
-        /// `maddpg`, `m3ddpg`.
-        algo: String,
+        /// The learner.
+        algo: Algorithm,
         /// Run seed.
         seed: u64,
         /// Run folder.
@@ -36,7 +36,7 @@ pub enum TrainRequest {
         /// Start a folder without a checkpoint again from episode 0.
         restart: bool,
         /// `--algo`, which must match the run's own.
-        algo: Option<String>,
+        algo: Option<Algorithm>,
         /// `--seed`, which must match the run's own.
         seed: Option<u64>,
     },
@@ -66,11 +66,7 @@ pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result
             overrides,
         } => {
             let run = scenario_file::load_with(&config, &overrides)?;
-            let algorithm = match Algorithm::parse(&algo) {
-                Some(a) => a,
-                None => bail!("unknown algorithm `{algo}`: expected maddpg, m3ddpg or pso-m3ddpg"),
-            };
-            (Trainer::new(run, algorithm, seed, &out)?, out)
+            (Trainer::new(run, algo, seed, &out)?, out)
         }
         TrainRequest::Resume {
             dir,
@@ -89,7 +85,7 @@ pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result
                     })
             });
             if let Some(identity) = &identity {
-                if let Some(algo) = algo.filter(|a| *a != identity.algorithm) {
+                if let Some(algo) = algo.map(Algorithm::name).filter(|a| *a != identity.algorithm) {
                     bail!(
                         "--algo {algo} conflicts with the run in {}, which trains {}; drop --algo to resume it",
                         dir.display(),

@@ -408,3 +408,139 @@ fn clone_flies_close_to_its_teacher_and_refuses_its_own_seeds() {
         );
     }
 }
+
+#[test]
+fn rollout_applies_set_overrides_and_refuses_bad_ones_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t.jsonl");
+    let out_s = out.to_str().unwrap();
+    ok(&pursuit(&[
+        "rollout",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--set",
+        "pursuers.count=6",
+        "--set",
+        "field.width=700",
+        "--episodes",
+        "1",
+        "--out",
+        out_s,
+    ]));
+    let header = &lines(&out)[0];
+    assert_eq!(header["pursuers"].as_array().unwrap().len(), 6);
+    assert_eq!(header["width"], 700.0);
+    let kept = std::fs::read_to_string(&out).unwrap();
+    let bad = pursuit(&[
+        "rollout",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--set",
+        "pursuers.count=1",
+        "--out",
+        out_s,
+    ]);
+    assert!(!bad.status.success());
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        stderr.contains("`pursuers.count` = 1") && stderr.contains("--set"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), kept);
+}
+
+#[test]
+fn eval_all_prints_and_writes_one_line_per_strategy_with_the_returns_of_its_episodes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("eval.jsonl");
+    let base = [
+        "eval",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--policy",
+        "scripted",
+        "--episodes",
+        "6",
+    ];
+    let printed = ok(&pursuit(
+        &[
+            &base[..],
+            &["--strategy", "all", "--seed", "4", "--out", out.to_str().unwrap()],
+        ]
+        .concat(),
+    ));
+    let printed: Vec<Value> = printed
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let names: Vec<&str> = printed.iter().map(|r| r["strategy"].as_str().unwrap()).collect();
+    assert_eq!(names, ["straight", "curve", "intelligent", "mix"]);
+    assert_eq!(lines(&out), printed, "the file holds exactly the printed lines");
+
+    // The same curve episodes, one strategy at a time, with their trajectories: the line's
+    // returns are the trajectory file's rewards summed (and discounted by the preset's 0.98).
+    let traj = dir.path().join("t.jsonl");
+    let one = ok(&pursuit(
+        &[
+            &base[..],
+            &[
+                "--strategy",
+                "curve",
+                "--seed",
+                "4",
+                "--trajectories",
+                traj.to_str().unwrap(),
+            ],
+        ]
+        .concat(),
+    ));
+    let one: Value = serde_json::from_str(one.trim()).unwrap();
+    assert_eq!(one, printed[1]);
+    let (mut plain, mut discounted, mut steps, mut t, mut episodes) = (0.0, 0.0, 0.0, 0, 0);
+    for record in lines(&traj) {
+        match record["kind"].as_str().unwrap() {
+            "header" => t = 0,
+            "step" if record.get("rewards").is_some_and(|r| !r.is_null()) => {
+                let r: f64 = record["rewards"]
+                    .as_object()
+                    .unwrap()
+                    .values()
+                    .map(|v| v.as_f64().unwrap())
+                    .sum();
+                plain += r;
+                discounted += 0.98f64.powi(t) * r;
+                t += 1;
+            }
+            "end" => {
+                steps += record["steps"].as_f64().unwrap();
+                episodes += 1;
+            }
+            _ => {}
+        }
+    }
+    let k = episodes as f64;
+    assert_eq!(episodes, 6);
+    assert_eq!(one["gamma"], 0.98);
+    assert_eq!(one["mean_steps"].as_f64().unwrap(), steps / k);
+    // The file's rewards are f32, the line sums the env's f64 terms.
+    for (key, want) in [
+        ("mean_return", plain / k),
+        ("mean_discounted_return", discounted / k),
+    ] {
+        let got = one[key].as_f64().unwrap();
+        assert!(
+            (got - want).abs() < 1e-3 * want.abs().max(1.0),
+            "{key}: {got} against {want}"
+        );
+    }
+
+    let both = pursuit(
+        &[
+            &base[..],
+            &["--strategy", "all", "--trajectories", traj.to_str().unwrap()],
+        ]
+        .concat(),
+    );
+    assert!(!both.status.success());
+    assert!(String::from_utf8_lossy(&both.stderr).contains("--strategy all"));
+}

@@ -41,7 +41,7 @@ def main():
     torch.manual_seed(0)
 
     n, b = args.pursuers, args.batch
-    # The egocentric observation (SPEC 5): 8 own numbers, 6 per slot, 3 team-mate slots.
+    # The egocentric observation (docs/model.md §5): 8 own numbers, 6 per slot, 3 team-mate slots.
     obs_dim = 8 + 6 * (3 + args.evaders)
     hidden = [int(h) for h in args.hidden.split(",")]
     joint = 2 * n

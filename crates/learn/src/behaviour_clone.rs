@@ -122,12 +122,12 @@ pub fn clone_policy(
         for k in 0..cfg.episodes_per_round {
             env.reset_into(derive_seed(round_seed, k), &mut obs)?;
             while !env.outcome().is_done() {
-                teacher.act(&env, &obs, &mut teacher_actions);
+                teacher.act(&env.view(), &obs, &mut teacher_actions);
                 obs_rows.extend_from_slice(&obs);
                 labels.extend_from_slice(&teacher_actions);
                 let flown = match student.as_mut() {
                     Some(s) => {
-                        s.act(&env, &obs, &mut clone_actions);
+                        s.act(&env.view(), &obs, &mut clone_actions);
                         visited_error += squared_error(&clone_actions, &teacher_actions);
                         &clone_actions
                     }

@@ -42,6 +42,10 @@ pub enum LearnError {
     Episode(String),
     /// A run folder's config or log (`pursuit-runs`).
     Run(pursuit_runs::RunError),
+    /// An evaluation stopped (`pursuit_sim::evaluate`).
+    Evaluation(pursuit_sim::EvalError),
+    /// A trained policy does not fit the scenario it was asked to fly.
+    Mismatch(String),
     /// A `--device` that cannot be used.
     Device {
         /// The name as given.
@@ -93,6 +97,8 @@ impl fmt::Display for LearnError {
             LearnError::Scenario(e) => write!(f, "{e}"),
             LearnError::Episode(e) => write!(f, "episode stopped: {e}"),
             LearnError::Run(e) => write!(f, "{e}"),
+            LearnError::Evaluation(e) => write!(f, "{e}"),
+            LearnError::Mismatch(why) => write!(f, "{why}"),
             LearnError::Device { name, reason } => write!(f, "--device {name}: {reason}"),
         }
     }
@@ -125,6 +131,12 @@ impl From<pursuit_sim::SimError> for LearnError {
 impl From<pursuit_runs::RunError> for LearnError {
     fn from(e: pursuit_runs::RunError) -> Self {
         LearnError::Run(e)
+    }
+}
+
+impl From<pursuit_sim::EvalError> for LearnError {
+    fn from(e: pursuit_sim::EvalError) -> Self {
+        LearnError::Evaluation(e)
     }
 }
 

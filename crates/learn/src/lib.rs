@@ -1,4 +1,4 @@
-//! `pursuit-learn`: MADDPG and M3DDPG (SPEC 7) for the pursuers of `pursuit-sim`, on candle
+//! `pursuit-learn`: MADDPG and M3DDPG (docs/model.md §7) for the pursuers of `pursuit-sim`, on candle
 //! (CPU). Data flows config -> environment -> learner -> run folder: the trainer collects
 //! transitions from a `VecEnv` into a replay buffer, updates the learner, and writes logs and
 //! checkpoints; evaluation loads the actors back.
@@ -21,6 +21,9 @@ pub mod nstep;
 pub mod policy;
 pub mod pso_m3ddpg;
 pub mod replay;
+pub mod run_policy;
+pub mod swarm;
+mod train_loop;
 pub mod trainer;
 pub mod value_check;
 
@@ -30,6 +33,7 @@ pub use config::{Algorithm, PsoConfig, TrainConfig};
 pub use error::{LearnError, Result};
 pub use m3ddpg::{M3ddpg, UpdateStats};
 pub use policy::ActorPolicy;
-pub use pursuit_runs::{config, identity, logging, run_config};
+pub use pursuit_runs::{config, eval_file, identity, logging, run_config};
 pub use run_config::RunConfig;
+pub use run_policy::{Member, RunPolicy};
 pub use trainer::{TrainSummary, Trainer};

@@ -1,4 +1,4 @@
-//! M3DDPG (Li et al., AAAI 2019) with the MAAL approximation, SPEC 7, eqs. 20-28. MADDPG is
+//! M3DDPG (Li et al., AAAI 2019) with the MAAL approximation, docs/model.md §7, eqs. 20-28. MADDPG is
 //! the same learner with every MAAL step size set to 0 (see `maddpg.rs`).
 //!
 //! Per agent i and minibatch (x, a, R, x', d), with R the (n-step) return and

@@ -1,4 +1,4 @@
-//! MADDPG (Lowe et al., NeurIPS 2017; SPEC 7, eqs. 20-24): decentralised actors, centralised
+//! MADDPG (Lowe et al., NeurIPS 2017; docs/model.md §7, eqs. 20-24): decentralised actors, centralised
 //! critics, target networks and a replay buffer. In code it is the M3DDPG learner of
 //! `m3ddpg.rs` with every MAAL step size alpha = 0, so both share one tested update.
 

@@ -1,5 +1,5 @@
 //! Fully connected networks on candle: the actor o_i -> tanh-bounded (a_v, a_alpha) and the
-//! centralised critic (global state, all actions) -> Q_i (SPEC 7). Four layers by default
+//! centralised critic (global state, all actions) -> Q_i (docs/model.md §7). Four layers by default
 //! (input, two hidden of 64, output). Parameters are candle `Var`s, initialised from a
 //! seeded ChaCha8 stream so that a run is reproducible from its seed.
 

@@ -7,7 +7,7 @@ use crate::m3ddpg::act_with;
 use crate::network::{Mlp, OutputActivation};
 use crate::run_config::RunConfig;
 use candle_core::Device;
-use pursuit_sim::{Policy, PursuitEnv};
+use pursuit_sim::{Policy, StateView};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
@@ -92,7 +92,7 @@ impl ActorPolicy {
 }
 
 impl Policy for ActorPolicy {
-    fn act(&mut self, _env: &PursuitEnv, obs: &[f32], actions: &mut [f32]) {
+    fn act(&mut self, _state: &StateView<'_>, obs: &[f32], actions: &mut [f32]) {
         act_with(
             &self.actors,
             &self.net_of,

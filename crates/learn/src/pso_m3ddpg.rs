@@ -1,4 +1,4 @@
-//! PSO-M3DDPG, the paper's contribution (SPEC 7, Steps 1-9): a particle swarm over a
+//! PSO-M3DDPG, the paper's contribution (docs/model.md §7, Steps 1-9): a particle swarm over a
 //! population of K policies that flies episodes for the replay buffer of an M3DDPG learner,
 //! whose actors in turn join the swarm. A policy is the learner's set of distinct actors
 //! (one shared by all pursuers by default), flattened into one vector theta.
@@ -20,404 +20,36 @@
 //! 5. the learner's actors replace the worst non-elite member (Step 7); the next generation's
 //!    ranking tells whether that copy ended among the elites (logged).
 
-use crate::checkpoint::{put_network, CheckpointMeta, TensorMap};
 use crate::config::Algorithm;
-use crate::config::PsoConfig;
-use crate::error::{LearnError, Result};
-use crate::logging::{EpisodeRow, GenerationLog, GenerationRow};
-use crate::m3ddpg::M3ddpg;
-use crate::network::{Mlp, OutputActivation};
-use crate::noise::standard_normal;
-use crate::policy::ActorPolicy;
-use candle_core::{Device, Tensor};
-use pursuit_sim::{play_episode, EpisodeObserver, PursuitEnv, ScenarioConfig};
-use rand::{Rng, RngCore, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
-use std::path::Path;
+use crate::error::Result;
+use crate::logging::{EpisodeRow, GenerationRow};
+use crate::swarm::{fly_members, learner_theta};
+use crate::trainer::Trainer;
+use pursuit_sim::EvalStats;
+use rand::RngCore;
 use std::time::Instant;
 
-/// One particle: a policy's flat parameters (all n actors, concatenated in agent order).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Member {
-    /// theta.
-    pub position: Vec<f32>,
-    /// v.
-    pub velocity: Vec<f32>,
-    /// The best theta this member has flown.
-    pub best_position: Vec<f32>,
-    /// Its fitness (negative infinity before the first episode).
-    pub best_fitness: f64,
-    /// The generation in which it was set (it expires `best_max_age` generations later).
-    pub best_generation: u64,
-    /// Fitness of the last episode flown.
-    pub fitness: f64,
-}
+/// The algorithm name of PSO-M3DDPG runs.
+pub const NAME: &str = "pso-m3ddpg";
 
-/// The population, its bests and the last generation's ranking.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Swarm {
-    /// The K members.
-    pub members: Vec<Member>,
-    /// The swarm's best theta.
-    pub best_position: Vec<f32>,
-    /// Its fitness.
-    pub best_fitness: f64,
-    /// Which member flew it.
-    pub best_member: usize,
-}
+/// The learner inside PSO-M3DDPG is always M3DDPG.
+pub const LEARNER: Algorithm = Algorithm::M3ddpg;
 
-/// The random draws of one PSO step, separated out so that the step can be checked by hand.
-pub struct PsoDraws<'a> {
-    /// r1 per parameter.
-    pub r1: &'a [f32],
-    /// r2 per parameter.
-    pub r2: &'a [f32],
-    /// Standard normal noise per parameter (scaled by the mutation size).
-    pub noise: &'a [f32],
-}
-
-/// The PSO move of one member (Step 4) with given draws; `scale` is the parameters'
-/// standard deviation, which sizes the velocity clamp and the mutation.
-pub fn pso_step(member: &mut Member, global_best: &[f32], cfg: &PsoConfig, scale: f32, draws: &PsoDraws<'_>) {
-    let (w, c1, c2) = (cfg.inertia as f32, cfg.cognitive as f32, cfg.social as f32);
-    let clamp = cfg.velocity_clamp as f32 * scale;
-    let mutation = cfg.mutation_std as f32 * scale;
-    #[allow(clippy::needless_range_loop)] // five parallel arrays read at one index
-    for k in 0..member.position.len() {
-        let x = member.position[k];
-        let v = w * member.velocity[k]
-            + c1 * draws.r1[k] * (member.best_position[k] - x)
-            + c2 * draws.r2[k] * (global_best[k] - x);
-        let v = v.clamp(-clamp, clamp);
-        member.velocity[k] = v;
-        member.position[k] = x + v + mutation * draws.noise[k];
-    }
-}
-
-/// Standard deviation of a parameter vector (the scale of PSO moves).
-pub fn parameter_scale(theta: &[f32]) -> f32 {
-    let n = theta.len().max(1) as f64;
-    let mean = theta.iter().map(|&x| x as f64).sum::<f64>() / n;
-    let var = theta.iter().map(|&x| (x as f64 - mean).powi(2)).sum::<f64>() / n;
-    (var.sqrt() as f32).max(1e-6)
-}
-
-impl Swarm {
-    /// K members, each a freshly initialised set of actors drawn from `rng`, at rest.
-    pub fn new(k: usize, actor_widths: &[usize], agents: usize, rng: &mut ChaCha8Rng) -> Result<Self> {
-        let mut members = Vec::with_capacity(k);
-        for _ in 0..k {
-            let mut position = Vec::new();
-            for _ in 0..agents {
-                position
-                    .extend(Mlp::new(actor_widths, OutputActivation::Tanh, rng, &Device::Cpu)?.flatten()?);
-            }
-            members.push(Member {
-                velocity: vec![0.0; position.len()],
-                best_position: position.clone(),
-                best_fitness: f64::NEG_INFINITY,
-                best_generation: 0,
-                fitness: f64::NEG_INFINITY,
-                position,
-            });
-        }
-        let best_position = members[0].position.clone();
-        Ok(Swarm {
-            members,
-            best_position,
-            best_fitness: f64::NEG_INFINITY,
-            best_member: 0,
-        })
-    }
-
-    /// Records each member's fitness in `generation`, updating the personal bests (a better
-    /// fitness, or an expired best, replaces it) and the global best, the best unexpired
-    /// personal best (Steps 2-3).
-    pub fn record_fitness(&mut self, fitness: &[f64], generation: u64, max_age: u64) {
-        for (member, &f) in self.members.iter_mut().zip(fitness) {
-            member.fitness = f;
-            let expired = generation.saturating_sub(member.best_generation) >= max_age;
-            if f > member.best_fitness || expired {
-                member.best_fitness = f;
-                member.best_position.clone_from(&member.position);
-                member.best_generation = generation;
-            }
-        }
-        let (k, best) = self
-            .members
-            .iter()
-            .enumerate()
-            .fold((0, f64::NEG_INFINITY), |(bk, bf), (k, m)| {
-                if m.best_fitness > bf {
-                    (k, m.best_fitness)
-                } else {
-                    (bk, bf)
-                }
-            });
-        self.best_fitness = best;
-        self.best_member = k;
-        self.best_position.clone_from(&self.members[k].best_position);
-    }
-
-    /// Member indices by fitness, best first (ties by index, so the order is deterministic).
-    pub fn ranking(&self) -> Vec<usize> {
-        let mut order: Vec<usize> = (0..self.members.len()).collect();
-        order.sort_by(|&a, &b| {
-            self.members[b]
-                .fitness
-                .total_cmp(&self.members[a].fitness)
-                .then(a.cmp(&b))
-        });
-        order
-    }
-
-    /// Number of elites for `cfg` (at least 1 and at most K - 1, so that one member can take
-    /// the learner's actors).
-    pub fn elite_count(&self, cfg: &PsoConfig) -> usize {
-        let k = self.members.len();
-        ((cfg.elite_fraction * k as f64).round() as usize).clamp(1, k - 1)
-    }
-
-    /// Step 3-4: elites unchanged, every other member takes a PSO step with fresh draws.
-    /// Returns the elites (best first) and the mean velocity norm after the step.
-    pub fn advance(&mut self, cfg: &PsoConfig, rng: &mut ChaCha8Rng) -> (Vec<usize>, f64) {
-        let ranking = self.ranking();
-        let elites = ranking[..self.elite_count(cfg)].to_vec();
-        let len = self.best_position.len();
-        let (mut r1, mut r2, mut noise) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
-        for &k in &ranking[elites.len()..] {
-            for i in 0..len {
-                r1[i] = rng.random::<f32>();
-                r2[i] = rng.random::<f32>();
-                noise[i] = standard_normal(rng) as f32;
-            }
-            let scale = parameter_scale(&self.members[k].position);
-            let draws = PsoDraws {
-                r1: &r1,
-                r2: &r2,
-                noise: &noise,
-            };
-            let best = self.best_position.clone();
-            pso_step(&mut self.members[k], &best, cfg, scale, &draws);
-        }
-        let velocity_norm = self
-            .members
-            .iter()
-            .map(|m| m.velocity.iter().map(|&v| (v as f64).powi(2)).sum::<f64>().sqrt())
-            .sum::<f64>()
-            / self.members.len() as f64;
-        (elites, velocity_norm)
-    }
-
-    /// Step 6: `theta` (the learner's actors) replaces the worst member that is not an elite;
-    /// its velocity is reset and its personal best is its new position. Returns that member.
-    pub fn copy_in(&mut self, theta: Vec<f32>, elites: &[usize]) -> usize {
-        let worst = self
-            .ranking()
-            .into_iter()
-            .rev()
-            .find(|k| !elites.contains(k))
-            .expect("at least one non-elite member");
-        let member = &mut self.members[worst];
-        member.velocity.fill(0.0);
-        member.best_position.clone_from(&theta);
-        member.best_fitness = f64::NEG_INFINITY;
-        member.best_generation = 0;
-        member.fitness = f64::NEG_INFINITY;
-        member.position = theta;
-        worst
-    }
-}
-
-/// The actors of a flat policy vector (`nets` actors of `widths`).
-pub fn actors_from(theta: &[f32], widths: &[usize], nets: usize) -> Result<Vec<Mlp>> {
-    let mut rng = ChaCha8Rng::seed_from_u64(0);
-    let mut actors = Vec::with_capacity(nets);
-    let mut offset = 0;
-    for _ in 0..nets {
-        let actor = Mlp::new(widths, OutputActivation::Tanh, &mut rng, &Device::Cpu)?;
-        let count = actor.parameter_count();
-        actor.unflatten(&theta[offset..offset + count])?;
-        offset += count;
-        actors.push(actor);
-    }
-    Ok(actors)
-}
-
-/// The learner's distinct actors as one flat policy vector.
-pub fn learner_theta(learner: &M3ddpg) -> Result<Vec<f32>> {
-    let mut theta = Vec::new();
-    for actor in learner.actors() {
-        theta.extend(actor.flatten()?);
-    }
-    Ok(theta)
-}
-
-/// One episode flown by a fixed policy: its transitions (joint rows) and its summary.
-pub struct FlownEpisode {
-    /// Global states, n x obs_dim per step.
-    pub states: Vec<f32>,
-    /// Joint actions, n x 2 per step.
-    pub actions: Vec<f32>,
-    /// Rewards, n per step.
-    pub rewards: Vec<f32>,
-    /// Next global states.
-    pub next_states: Vec<f32>,
-    /// Steps flown.
-    pub steps: usize,
-    /// Whether the last step terminated (else truncated).
-    pub terminated: bool,
-    /// Per-pursuer returns.
-    pub returns: Vec<f64>,
-    /// Evaders captured.
-    pub captures: u32,
-    /// `success`, `failure` or `truncated`.
-    pub outcome: &'static str,
-}
-
-/// Keeps every transition of an episode and the per-pursuer returns.
-impl EpisodeObserver for FlownEpisode {
-    fn step(
-        &mut self,
-        _env: &PursuitEnv,
-        obs: &[f32],
-        actions: &[f32],
-        rewards: &[f32],
-        next: &[f32],
-    ) -> std::io::Result<()> {
-        self.states.extend_from_slice(obs);
-        self.actions.extend_from_slice(actions);
-        self.rewards.extend_from_slice(rewards);
-        self.next_states.extend_from_slice(next);
-        for (r, &x) in self.returns.iter_mut().zip(rewards) {
-            *r += x as f64;
-        }
-        Ok(())
-    }
-}
-
-/// Flies episode `seed` with deterministic `actors` (no noise) and keeps every transition.
-pub fn fly_episode(scenario: &ScenarioConfig, actors: Vec<Mlp>, seed: u64) -> Result<FlownEpisode> {
-    let mut env = PursuitEnv::new(scenario.clone())?;
-    let mut policy = ActorPolicy::new(actors, env.n(), env.observation_dim());
-    let mut flown = FlownEpisode {
-        states: Vec::new(),
-        actions: Vec::new(),
-        rewards: Vec::new(),
-        next_states: Vec::new(),
-        steps: 0,
-        terminated: false,
-        returns: vec![0.0; env.n()],
-        captures: 0,
-        outcome: "running",
-    };
-    let summary = play_episode(&mut env, &mut policy, seed, 0, &mut flown)
-        .map_err(|e| LearnError::Episode(e.to_string()))?;
-    flown.steps = summary.steps as usize;
-    flown.terminated = summary.outcome.terminated();
-    flown.captures = summary.captures as u32;
-    flown.outcome = summary.outcome.name();
-    Ok(flown)
-}
-
-/// Flies every member on every one of `seeds`, in parallel; result `[member][seed]`.
-pub fn fly_members(
-    scenario: &ScenarioConfig,
-    members: &[Member],
-    widths: &[usize],
-    nets: usize,
-    seeds: &[u64],
-) -> Result<Vec<Vec<FlownEpisode>>> {
-    let jobs: Vec<(usize, u64)> = (0..members.len())
-        .flat_map(|m| seeds.iter().map(move |&s| (m, s)))
-        .collect();
-    let mut flown: Vec<FlownEpisode> = jobs
-        .par_iter()
-        .map(|&(m, seed)| fly_episode(scenario, actors_from(&members[m].position, widths, nets)?, seed))
-        .collect::<Result<_>>()?;
-    let mut out = Vec::with_capacity(members.len());
-    for _ in 0..members.len() {
-        let rest = flown.split_off(seeds.len());
-        out.push(std::mem::replace(&mut flown, rest));
-    }
-    Ok(out)
-}
-
-/// A PSO-M3DDPG run's swarm and its bookkeeping, checkpointed with the learner.
-pub struct SwarmRun {
-    /// The swarm.
-    pub swarm: Swarm,
-    /// Widths of one actor.
-    pub actor_widths: Vec<usize>,
-    /// Distinct actors per policy (1 with shared networks).
-    pub nets: usize,
-    /// Generations finished.
-    pub generation: u64,
-    /// `generations.jsonl`.
-    pub log: GenerationLog,
-    /// The member holding the learner's latest copy.
-    pub learner_member: Option<usize>,
-    /// Generations in which that copy ended among the elites.
-    pub learner_elite_hits: u64,
-    /// Generations in which there was a copy to rank.
-    pub learner_elite_checks: u64,
-}
-
-/// What a generation needs from the training loop that runs it: the trainer implements it,
-/// so that this file holds the whole generation while knowing nothing of the trainer.
-pub trait GenerationHost {
-    /// The `[pso]` settings.
-    fn pso(&self) -> &PsoConfig;
-    /// The battlefield.
-    fn scenario(&self) -> &ScenarioConfig;
-    /// The swarm and its bookkeeping, with the run's random stream beside it.
-    fn swarm_and_rng(&mut self) -> (&mut SwarmRun, &mut ChaCha8Rng);
-    /// Episodes finished so far.
-    fn episodes_done(&self) -> u64;
-    /// Env steps collected so far.
-    fn env_steps(&self) -> u64;
-    /// The M3DDPG learner.
-    fn learner(&self) -> &M3ddpg;
-    /// Puts a member's episode into the replay buffer.
-    fn store_flown(&mut self, episode: &FlownEpisode);
-    /// Logs one finished episode and counts it as a round.
-    fn log_episode(
-        &mut self,
-        returns: &[f64],
-        captures: u32,
-        outcome: &str,
-        source: &str,
-        start: Instant,
-    ) -> Result<EpisodeRow>;
-    /// Adds `steps` env steps of update credit and takes the updates it buys.
-    fn train_for(&mut self, steps: u64) -> Result<()>;
-    /// Flies `count` of the learner's own noisy episodes (training as they go); their returns.
-    fn collect_learner_episodes(
-        &mut self,
-        count: u64,
-        target: u64,
-        start: Instant,
-        on_episode: &mut dyn FnMut(&EpisodeRow),
-    ) -> Result<Vec<f64>>;
-    /// Checkpoints and evaluates when due.
-    fn after_episodes(&mut self, target: u64, start: Instant) -> Result<()>;
-}
-
-/// One generation of PSO-M3DDPG (SPEC 7, Steps 2-7) on `t`'s learner, buffer and logs.
+/// One generation of PSO-M3DDPG (docs/model.md §7, Steps 2-7) on the trainer's learner,
+/// buffer, logs and random stream; the trainer holds the swarm.
 pub fn run_generation(
-    t: &mut impl GenerationHost,
+    t: &mut Trainer,
     target: u64,
     start: Instant,
     on_episode: &mut dyn FnMut(&EpisodeRow),
 ) -> Result<()> {
-    let pso = t.pso().clone();
-    let scenario = t.scenario().clone();
-    let left = (target - t.episodes_done()) as usize;
-    let (s, rng) = t.swarm_and_rng();
+    let pso = t.run.pso.clone();
+    let scenario = t.run.scenario.clone();
+    let left = (target - t.episodes_done) as usize;
+    let s = t.swarm.as_mut().expect("a PSO-M3DDPG run has a swarm");
     let k = s.swarm.members.len();
     // Step 2: common seeds, so that members are ranked on the same episodes.
-    let seeds: Vec<u64> = (0..pso.fitness_episodes).map(|_| rng.next_u64()).collect();
+    let seeds: Vec<u64> = (0..pso.fitness_episodes).map(|_| t.rng.next_u64()).collect();
     let flying = k.min(left.div_ceil(pso.fitness_episodes));
     let flown = fly_members(
         &scenario,
@@ -429,33 +61,30 @@ pub fn run_generation(
     let mut fitness = Vec::with_capacity(flying);
     let mut steps = 0u64;
     for (m, episodes) in flown.iter().enumerate() {
-        let mut total = 0.0;
         for episode in episodes {
             t.store_flown(episode);
-            steps += episode.steps as u64;
-            total += episode.returns.iter().sum::<f64>();
-            if t.episodes_done() < target {
-                let row = t.log_episode(
-                    &episode.returns,
-                    episode.captures,
-                    episode.outcome,
-                    &format!("member-{m}"),
-                    start,
-                )?;
+            steps += episode.summary.steps as u64;
+            if t.episodes_done < target {
+                let source = format!("member-{m}");
+                let (captures, outcome) = (episode.summary.captures as u32, episode.summary.outcome);
+                let row = t.log_episode(&episode.returns, captures, outcome, &source, start)?;
                 on_episode(&row);
             }
         }
-        fitness.push(total / episodes.len() as f64);
+        // Fitness: the member's mean global return, summed up by the toolkit's evaluation.
+        let summaries: Vec<_> = episodes.iter().map(|e| e.summary).collect();
+        let kind = scenario.evader_strategy.kind;
+        fitness.push(EvalStats::from_summaries(&summaries, scenario.n_evaders(), kind, 1.0).mean_return);
     }
     if flying < k {
         // The run ends inside this generation: no PSO step for members that did not fly.
         t.train_for(steps)?;
         return t.after_episodes(target, start);
     }
-    let (s, rng) = t.swarm_and_rng();
+    let s = t.swarm.as_mut().expect("a PSO-M3DDPG run has a swarm");
     s.swarm.record_fitness(&fitness, s.generation, pso.best_max_age);
     // Steps 3-4: elites kept, the others move.
-    let (elites, velocity_norm) = s.swarm.advance(&pso, rng);
+    let (elites, velocity_norm) = s.swarm.advance(&pso, &mut t.rng);
     let learner_member = s.learner_member;
     let learner_elite = learner_member.map(|m| elites.contains(&m));
     if let Some(hit) = learner_elite {
@@ -467,12 +96,12 @@ pub fn run_generation(
     // Steps 5-6: the learner's own noisy episodes, training as it goes, plus the update
     // credit of the members' env steps.
     t.train_for(steps)?;
-    let wanted = pso.learner_episodes.min((target - t.episodes_done()) as usize);
+    let wanted = pso.learner_episodes.min((target - t.episodes_done) as usize);
     let learner_returns = t.collect_learner_episodes(wanted as u64, target, start, on_episode)?;
     // Step 7: the learner's actors replace the worst non-elite member.
-    let theta = learner_theta(t.learner())?;
-    let (episodes, env_steps) = (t.episodes_done(), t.env_steps());
-    let (s, _) = t.swarm_and_rng();
+    let theta = learner_theta(&t.learner)?;
+    let (episodes, env_steps) = (t.episodes_done, t.env_steps);
+    let s = t.swarm.as_mut().expect("a PSO-M3DDPG run has a swarm");
     let replaced = s.swarm.copy_in(theta, &elites);
     s.learner_member = Some(replaced);
     let finite = |v: f64| v.is_finite().then_some(v);
@@ -497,89 +126,4 @@ pub fn run_generation(
     s.log.append(&row)?;
     s.generation += 1;
     t.after_episodes(target, start)
-}
-
-/// The algorithm name of PSO-M3DDPG runs.
-pub const NAME: &str = "pso-m3ddpg";
-
-/// The learner inside PSO-M3DDPG is always M3DDPG.
-pub const LEARNER: Algorithm = Algorithm::M3ddpg;
-
-// Checkpointing the swarm: stored beside the learner in the run's checkpoint.
-
-/// Adds the swarm (every member's position, velocity and personal best, the global best, and
-/// the global best as actors under `swarm.best.net{s}.actor` for `eval --member best`);
-/// returns the scalars for `meta.extra`. `nets` is the number of actors in a theta.
-pub fn put_swarm(
-    map: &mut TensorMap,
-    swarm: &Swarm,
-    widths: &[usize],
-    nets: usize,
-    generation: u64,
-) -> Result<serde_json::Value> {
-    let vector = |v: &[f32]| Tensor::from_slice(v, v.len(), &Device::Cpu);
-    for (k, m) in swarm.members.iter().enumerate() {
-        map.insert(format!("swarm.member{k}.position"), vector(&m.position)?);
-        map.insert(format!("swarm.member{k}.velocity"), vector(&m.velocity)?);
-        map.insert(
-            format!("swarm.member{k}.best_position"),
-            vector(&m.best_position)?,
-        );
-    }
-    map.insert("swarm.best_position".into(), vector(&swarm.best_position)?);
-    for (s, actor) in actors_from(&swarm.best_position, widths, nets)?
-        .iter()
-        .enumerate()
-    {
-        put_network(map, &format!("swarm.best.net{s}.actor"), actor)?;
-    }
-    let finite = |v: f64| {
-        if v.is_finite() {
-            serde_json::json!(v)
-        } else {
-            serde_json::Value::Null
-        }
-    };
-    Ok(serde_json::json!({
-        "generation": generation,
-        "members": swarm.members.len(),
-        "fitness": swarm.members.iter().map(|m| finite(m.fitness)).collect::<Vec<_>>(),
-        "best_fitness": swarm.members.iter().map(|m| finite(m.best_fitness)).collect::<Vec<_>>(),
-        "best_generation": swarm.members.iter().map(|m| m.best_generation).collect::<Vec<_>>(),
-        "global_best_fitness": finite(swarm.best_fitness),
-        "global_best_member": swarm.best_member,
-    }))
-}
-
-/// Restores the swarm written by [`put_swarm`].
-pub fn take_swarm(map: &TensorMap, meta: &CheckpointMeta, path: &Path) -> Result<Swarm> {
-    let extra = &meta.extra;
-    let bad = |what: &str| LearnError::checkpoint(path, format!("swarm metadata lacks {what}"));
-    let count = extra["members"].as_u64().ok_or_else(|| bad("members"))? as usize;
-    let number = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NEG_INFINITY);
-    let vector = |key: String| -> Result<Vec<f32>> {
-        let t = map
-            .get(&key)
-            .ok_or_else(|| LearnError::checkpoint(path, format!("tensor `{key}` is missing")))?;
-        Ok(t.flatten_all()?.to_vec1::<f32>()?)
-    };
-    let mut members = Vec::with_capacity(count);
-    for k in 0..count {
-        members.push(Member {
-            position: vector(format!("swarm.member{k}.position"))?,
-            velocity: vector(format!("swarm.member{k}.velocity"))?,
-            best_position: vector(format!("swarm.member{k}.best_position"))?,
-            fitness: number(&extra["fitness"][k]),
-            best_fitness: number(&extra["best_fitness"][k]),
-            best_generation: extra["best_generation"][k].as_u64().unwrap_or(0),
-        });
-    }
-    Ok(Swarm {
-        members,
-        best_position: vector("swarm.best_position".into())?,
-        best_fitness: number(&extra["global_best_fitness"]),
-        best_member: extra["global_best_member"]
-            .as_u64()
-            .ok_or_else(|| bad("global_best_member"))? as usize,
-    })
 }

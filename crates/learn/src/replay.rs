@@ -2,7 +2,7 @@
 //!
 //! A row holds one joint transition: the global state (all pursuers' observations), every
 //! pursuer's action, every pursuer's (possibly n-step, `nstep.rs`) return, the next global
-//! state, the `terminated` and `truncated` flags kept apart (SPEC 1: bootstrap through
+//! state, the `terminated` and `truncated` flags kept apart (docs/model.md §1: bootstrap through
 //! truncation, not termination) and the bootstrap factor d = gamma^k (0 after a termination)
 //! that the critic target multiplies Q' by.
 

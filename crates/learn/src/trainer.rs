@@ -1,4 +1,4 @@
-//! The training loop of all three algorithms (SPEC 7). MADDPG and M3DDPG collect from a
+//! The training loop of all three algorithms (docs/model.md §7). MADDPG and M3DDPG collect from a
 //! `VecEnv` with Gaussian exploration noise (linear decay) after a warm-up of random steps;
 //! PSO-M3DDPG runs generations (`pso_m3ddpg.rs`): its members' episodes and the learner's own
 //! noisy ones. Either way every episode is a training round, transitions go into the replay
@@ -18,16 +18,18 @@ use crate::logging::{EpisodeLog, EpisodeRow, EvalLog, EvalRow, GenerationLog};
 use crate::m3ddpg::{M3ddpg, ACTION_DIM};
 use crate::noise::standard_normal;
 use crate::nstep::NStepAccumulator;
-use crate::pso_m3ddpg::{self as pso, FlownEpisode, Swarm, SwarmRun};
+use crate::policy::ActorPolicy;
 use crate::replay::{Batch, ReplayBuffer, TransitionLayout};
 use crate::run_config::RunConfig;
+use crate::swarm::{self, FlownEpisode, Swarm, SwarmRun};
 use pursuit_runs::identity::{RunIdentity, RUN_IDENTITY};
-use pursuit_sim::{derive_seed, ExitAwareInterceptor, Policy, ScriptedInterceptor, VecEnv};
+use pursuit_sim::{
+    derive_seed, evaluate_parallel, EvalPlan, ExitAwareInterceptor, Outcome, Policy, ScriptedInterceptor,
+    VecEnv,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// How a `run` call ended.
@@ -79,7 +81,7 @@ pub struct Trainer {
     best_eval: Option<[f64; 2]>,
     eval_log: EvalLog,
     pub(crate) env_steps: u64,
-    wall_before: f64,
+    pub(crate) wall_before: f64,
     log: EpisodeLog,
     returns: Vec<f64>,
     episode_captures: Vec<u32>,
@@ -265,7 +267,7 @@ impl Trainer {
         let swarm = match algorithm {
             Algorithm::PsoM3ddpg => {
                 let widths = learner.actor_of(0).widths();
-                let swarm = pso::take_swarm(&tensors, &meta, &path)?;
+                let swarm = swarm::take_swarm(&tensors, &meta, &path)?;
                 let extra = &meta.extra;
                 let generation = extra["generation"].as_u64().unwrap_or(0);
                 Some(SwarmRun {
@@ -368,38 +370,10 @@ impl Trainer {
         self.episodes_done
     }
 
-    /// Trains until `target` episodes are finished or `stop` is raised, calling
-    /// `on_episode` after each logged episode; writes a checkpoint at the end either way.
-    pub fn run(
-        &mut self,
-        target: u64,
-        stop: &AtomicBool,
-        on_episode: &mut dyn FnMut(&EpisodeRow),
-    ) -> Result<TrainSummary> {
-        let start = Instant::now();
-        let steps_before = self.env_steps;
-        while self.episodes_done < target && !stop.load(Ordering::Relaxed) {
-            if self.swarm.is_some() {
-                pso::run_generation(self, target, start, on_episode)?;
-            } else {
-                self.vector_step(target, start, on_episode, true, &mut Vec::new())?;
-            }
-        }
-        self.save_checkpoint(start)?;
-        let elapsed = start.elapsed().as_secs_f64();
-        Ok(TrainSummary {
-            episodes: self.episodes_done,
-            env_steps: self.env_steps,
-            wall_s: self.wall_before + elapsed,
-            env_steps_per_s: (self.env_steps - steps_before) as f64 / elapsed.max(1e-9),
-            interrupted: self.episodes_done < target,
-        })
-    }
-
     /// One step of every environment with the learner's actors plus exploration noise (MADDPG
     /// and M3DDPG, and the learner's own episodes in PSO-M3DDPG). Global returns of finished
     /// episodes are pushed onto `finished`; with `checkpoints` a due checkpoint is written.
-    fn vector_step(
+    pub(crate) fn vector_step(
         &mut self,
         target: u64,
         start: Instant,
@@ -440,7 +414,7 @@ impl Trainer {
             if self.episodes_done < target {
                 let returns = self.returns[b * n..(b + 1) * n].to_vec();
                 finished.push(returns.iter().sum());
-                let outcome = self.vec_env.outcomes()[b].name();
+                let outcome = self.vec_env.outcomes()[b];
                 let row = self.log_episode(&returns, self.episode_captures[b], outcome, "learner", start)?;
                 on_episode(&row);
                 if checkpoints {
@@ -475,8 +449,10 @@ impl Trainer {
     pub(crate) fn store_flown(&mut self, episode: &FlownEpisode) {
         let n = self.learner.n();
         let per_obs = n * self.learner.obs_dim();
-        for t in 0..episode.steps {
-            let last = t + 1 == episode.steps;
+        let steps = episode.summary.steps as usize;
+        let terminated = episode.summary.outcome.terminated();
+        for t in 0..steps {
+            let last = t + 1 == steps;
             self.flown_nstep.push(
                 &mut self.buffer,
                 0,
@@ -484,11 +460,11 @@ impl Trainer {
                 &episode.actions[t * n * ACTION_DIM..(t + 1) * n * ACTION_DIM],
                 &episode.rewards[t * n..(t + 1) * n],
                 &episode.next_states[t * per_obs..(t + 1) * per_obs],
-                last && episode.terminated,
-                last && !episode.terminated,
+                last && terminated,
+                last && !terminated,
             );
         }
-        self.env_steps += episode.steps as u64;
+        self.env_steps += steps as u64;
     }
 
     /// After logging episodes: a due checkpoint, then a due periodic evaluation.
@@ -512,16 +488,15 @@ impl Trainer {
         self.evaluated_at = self.episodes_done;
         let actors = self.learner.actors();
         let scenario = &self.run.scenario;
-        let flown: Vec<FlownEpisode> = (0..train.eval_episodes)
-            .into_par_iter()
-            .map(|k| pso::fly_episode(scenario, actors.clone(), derive_seed(PERIODIC_EVAL_SEED, k)))
-            .collect::<Result<_>>()?;
-        let episodes = flown.len() as f64;
-        let m = scenario.n_evaders() as f64;
-        let capture_rate = flown.iter().map(|e| e.captures as f64 / m).sum::<f64>() / episodes;
-        let success_rate = flown.iter().filter(|e| e.outcome == "success").count() as f64 / episodes;
-        let mean_return = flown.iter().map(|e| e.returns.iter().sum::<f64>()).sum::<f64>() / episodes;
-        let score = [capture_rate, mean_return];
+        let (n, obs_dim) = (scenario.n_pursuers(), scenario.observation_dim());
+        let plan = EvalPlan::new(train.eval_episodes, PERIODIC_EVAL_SEED).with_gamma(train.gamma);
+        let stats = evaluate_parallel(
+            scenario,
+            scenario.evader_strategy.kind,
+            || ActorPolicy::new(actors.clone(), n, obs_dim),
+            plan,
+        )?;
+        let score = [stats.capture_rate, stats.mean_return];
         let best = better_eval(self.best_eval, Some(score)) != self.best_eval;
         if best {
             self.best_eval = Some(score);
@@ -531,10 +506,10 @@ impl Trainer {
         self.eval_log.append(&EvalRow {
             episode: self.episodes_done,
             env_steps: self.env_steps,
-            episodes: flown.len() as u64,
-            capture_rate,
-            success_rate,
-            mean_return,
+            episodes: stats.episodes as u64,
+            capture_rate: stats.capture_rate,
+            success_rate: stats.success_rate,
+            mean_return: stats.mean_return,
             best,
         })?;
         Ok(())
@@ -570,7 +545,7 @@ impl Trainer {
         &mut self,
         returns: &[f64],
         captures: u32,
-        outcome: &str,
+        outcome: Outcome,
         source: &str,
         start: Instant,
     ) -> Result<EpisodeRow> {
@@ -585,7 +560,7 @@ impl Trainer {
             mean_reward: global / n as f64,
             global_reward: global,
             captures,
-            outcome: outcome.to_string(),
+            outcome,
             weight_mean,
             weight_var,
             critic_loss: mean(l.critic, l.critic_count),
@@ -612,7 +587,7 @@ impl Trainer {
         Ok(())
     }
 
-    fn save_checkpoint(&mut self, start: Instant) -> Result<()> {
+    pub(crate) fn save_checkpoint(&mut self, start: Instant) -> Result<()> {
         self.checkpointed_at = self.episodes_done;
         // The rows up to this checkpoint reach the disk before it does.
         self.log.sync()?;
@@ -631,7 +606,7 @@ impl Trainer {
         let extra = match &self.swarm {
             Some(s) => {
                 let mut extra =
-                    pso::put_swarm(&mut tensors, &s.swarm, &s.actor_widths, s.nets, s.generation)?;
+                    swarm::put_swarm(&mut tensors, &s.swarm, &s.actor_widths, s.nets, s.generation)?;
                 extra["learner_member"] = serde_json::json!(s.learner_member);
                 extra["learner_elite_hits"] = serde_json::json!(s.learner_elite_hits);
                 extra["learner_elite_checks"] = serde_json::json!(s.learner_elite_checks);
@@ -692,68 +667,6 @@ pub fn learner_from_checkpoint(
     let mut learner = build_learner(&run, algorithm, &mut ChaCha8Rng::seed_from_u64(0))?;
     checkpoint::take_learner(tensors, meta, &mut learner, path)?;
     Ok((run, algorithm, learner))
-}
-
-/// The trainer runs PSO-M3DDPG's generations (`pso_m3ddpg::run_generation`) on its own
-/// learner, buffer, logs and random stream.
-impl pso::GenerationHost for Trainer {
-    fn pso(&self) -> &crate::config::PsoConfig {
-        &self.run.pso
-    }
-
-    fn scenario(&self) -> &pursuit_sim::ScenarioConfig {
-        &self.run.scenario
-    }
-
-    fn swarm_and_rng(&mut self) -> (&mut SwarmRun, &mut ChaCha8Rng) {
-        let swarm = self.swarm.as_mut().expect("a PSO-M3DDPG run has a swarm");
-        (swarm, &mut self.rng)
-    }
-
-    fn episodes_done(&self) -> u64 {
-        self.episodes_done
-    }
-
-    fn env_steps(&self) -> u64 {
-        self.env_steps
-    }
-
-    fn learner(&self) -> &M3ddpg {
-        &self.learner
-    }
-
-    fn store_flown(&mut self, episode: &FlownEpisode) {
-        Trainer::store_flown(self, episode)
-    }
-
-    fn log_episode(
-        &mut self,
-        returns: &[f64],
-        captures: u32,
-        outcome: &str,
-        source: &str,
-        start: Instant,
-    ) -> Result<EpisodeRow> {
-        Trainer::log_episode(self, returns, captures, outcome, source, start)
-    }
-
-    fn train_for(&mut self, steps: u64) -> Result<()> {
-        Trainer::train_for(self, steps)
-    }
-
-    fn collect_learner_episodes(
-        &mut self,
-        count: u64,
-        target: u64,
-        start: Instant,
-        on_episode: &mut dyn FnMut(&EpisodeRow),
-    ) -> Result<Vec<f64>> {
-        Trainer::collect_learner_episodes(self, count, target, start, on_episode)
-    }
-
-    fn after_episodes(&mut self, target: u64, start: Instant) -> Result<()> {
-        Trainer::after_episodes(self, target, start)
-    }
 }
 
 #[cfg(test)]

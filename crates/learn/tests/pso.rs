@@ -3,7 +3,7 @@
 //! one or two threads and across a resume.
 
 use pursuit_learn::config::PsoConfig;
-use pursuit_learn::pso_m3ddpg::{actors_from, learner_theta, pso_step, Member, PsoDraws, Swarm};
+use pursuit_learn::swarm::{actors_from, learner_theta, pso_step, Member, PsoDraws, Swarm};
 use pursuit_learn::{Algorithm, RunConfig, Trainer};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -95,8 +95,7 @@ fn members_fly_common_seeds() {
         swarm.members[0].clone(),
         swarm.members[1].clone(),
     ];
-    let flown =
-        pursuit_learn::pso_m3ddpg::fly_members(&run.scenario, &members, &widths, 1, &[11, 12]).unwrap();
+    let flown = pursuit_learn::swarm::fly_members(&run.scenario, &members, &widths, 1, &[11, 12]).unwrap();
     assert_eq!(flown.len(), 3);
     assert!(flown.iter().all(|episodes| episodes.len() == 2));
     for (a, b) in flown[0].iter().zip(&flown[1]) {
@@ -237,7 +236,7 @@ fn generations_log_and_resume_continue_the_swarm_exactly() {
         row["learner_return"].is_f64(),
         "the learner flew its own episodes"
     );
-    // Per generation: four member episodes, then the learner's two (SPEC 7, step 5).
+    // Per generation: four member episodes, then the learner's two (docs/model.md §7, step 5).
     let episodes = std::fs::read_to_string(dir.path().join("episodes.jsonl")).unwrap();
     let sources: Vec<String> = episodes
         .lines()

@@ -3,7 +3,9 @@
 
 use pursuit_learn::checkpoint::{self, Which};
 use pursuit_learn::{ActorPolicy, Algorithm, RunConfig, Trainer};
-use pursuit_sim::{derive_seed, run_episode, EvalStats, Policy, PursuitEnv, RandomPolicy, StrategyChoice};
+use pursuit_sim::{
+    derive_seed, evaluate, EvalPlan, EvalStats, Policy, PursuitEnv, RandomPolicy, StrategyChoice,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
@@ -15,14 +17,9 @@ fn smoke_config() -> RunConfig {
     RunConfig::from_toml_str(&text).unwrap()
 }
 
-fn evaluate(run: &RunConfig, policy: &mut dyn Policy, episodes: u64) -> EvalStats {
-    let mut scenario = run.scenario.clone();
-    scenario.evader_strategy.kind = StrategyChoice::Straight;
-    let mut env = PursuitEnv::new(scenario).unwrap();
-    let summaries: Vec<_> = (0..episodes)
-        .map(|k| run_episode::<std::io::Sink>(&mut env, policy, derive_seed(99, k), k, None).unwrap())
-        .collect();
-    EvalStats::from_summaries(&summaries, 1, "straight")
+fn straight(run: &RunConfig, policy: &mut dyn Policy, episodes: u64) -> EvalStats {
+    let plan = EvalPlan::new(episodes, 99);
+    evaluate(&run.scenario, StrategyChoice::Straight, policy, plan, &mut ()).unwrap()
 }
 
 fn train(run: RunConfig, algorithm: Algorithm, dir: &Path, episodes: u64) -> Trainer {
@@ -40,8 +37,8 @@ fn m3ddpg_learns_an_easy_chase() {
     train(run.clone(), Algorithm::M3ddpg, dir.path(), run.train.episodes);
     let (mut learned, _, meta) = ActorPolicy::from_run(dir.path(), "learner", Which::Last).unwrap();
     assert_eq!(meta.episode, 300);
-    let trained = evaluate(&run, &mut learned, 100);
-    let random = evaluate(&run, &mut RandomPolicy::new(ChaCha8Rng::seed_from_u64(0)), 100);
+    let trained = straight(&run, &mut learned, 100);
+    let random = straight(&run, &mut RandomPolicy::new(ChaCha8Rng::seed_from_u64(0)), 100);
     assert!(
         random.capture_rate < 0.35,
         "the task should not be easy by chance: {random:?}"
@@ -66,7 +63,7 @@ fn checkpoint_round_trip_gives_identical_actions() {
         let mut expected = vec![0.0; 2];
         trainer.learner().act(&obs, 1, &mut expected).unwrap();
         let mut got = vec![0.0; 2];
-        loaded.act(&env, &obs, &mut got);
+        loaded.act(&env.view(), &obs, &mut got);
         assert_eq!(expected, got);
     }
     // Two joint rows claimed for one row's observations: an error naming the buffer, no panic.
@@ -191,15 +188,10 @@ fn periodic_evaluation_keeps_the_best_checkpoint() {
     let (_, meta, _) = checkpoint::load_which(dir.path(), Which::Best).unwrap();
     assert_eq!(meta.episode, best_row.episode);
     let (mut best, _, _) = ActorPolicy::from_run(dir.path(), "learner", Which::Best).unwrap();
-    let mut env = PursuitEnv::new(run.scenario.clone()).unwrap();
-    let mut captured = 0usize;
-    for k in 0..8 {
-        let seed = derive_seed(pursuit_learn::trainer::PERIODIC_EVAL_SEED, k);
-        captured += run_episode::<std::io::Sink>(&mut env, &mut best, seed, k, None)
-            .unwrap()
-            .captures as usize;
-    }
-    assert!((captured as f64 / 8.0 - best_row.capture_rate).abs() < 1e-12);
+    let plan = EvalPlan::new(8, pursuit_learn::trainer::PERIODIC_EVAL_SEED);
+    let kind = run.scenario.evader_strategy.kind;
+    let again = evaluate(&run.scenario, kind, &mut best, plan, &mut ()).unwrap();
+    assert_eq!(again.capture_rate, best_row.capture_rate);
     // Every later evaluation marked best is no worse than the ones before it.
     let mut top = (f64::NEG_INFINITY, f64::NEG_INFINITY);
     for e in &evals {
@@ -220,9 +212,9 @@ fn a_cloned_start_flies_like_the_interceptor_before_any_update() {
     assert_eq!(trainer.learner().updates(), 0);
     let obs_dim = trainer.learner().obs_dim();
     let mut cloned = ActorPolicy::new(trainer.learner().actors(), 1, obs_dim);
-    let cloned = evaluate(&run, &mut cloned, 100);
-    let scripted = evaluate(&run, &mut pursuit_sim::ScriptedInterceptor, 100);
-    let random = evaluate(&run, &mut RandomPolicy::new(ChaCha8Rng::seed_from_u64(0)), 100);
+    let cloned = straight(&run, &mut cloned, 100);
+    let scripted = straight(&run, &mut pursuit_sim::ScriptedInterceptor, 100);
+    let random = straight(&run, &mut RandomPolicy::new(ChaCha8Rng::seed_from_u64(0)), 100);
     assert!(
         scripted.capture_rate > random.capture_rate + 0.3,
         "{scripted:?} {random:?}"
@@ -254,7 +246,7 @@ fn value_check_measures_the_discounted_returns_of_the_episodes_it_flies() {
         let mut rewards = Vec::new();
         while !env.outcome().is_done() {
             let mut a = vec![0.0f32; 2];
-            actors.act(&env, &obs, &mut a);
+            actors.act(&env.view(), &obs, &mut a);
             let step = env.step(&[[a[0], a[1]]]).unwrap();
             rewards.push(step.rewards[0] as f64 * scale);
             obs = step.observations.concat();

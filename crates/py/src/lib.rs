@@ -4,6 +4,7 @@
 
 mod env;
 mod errors;
+mod evaluation;
 mod frame;
 mod scenario;
 mod vector;
@@ -42,6 +43,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vector::VectorEnv>()?;
     m.add_function(wrap_pyfunction!(derive_seed, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_keys, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluation::evaluate, m)?)?;
     m.add("ConfigError", m.py().get_type::<errors::ConfigError>())?;
     m.add("ActionError", m.py().get_type::<errors::ActionError>())?;
     m.add("EpisodeOverError", m.py().get_type::<errors::EpisodeOverError>())?;

@@ -23,16 +23,18 @@ def paper_4v2() -> str:
 
 @pytest.fixture(scope="session")
 def pursuit_bin() -> str:
-    """The `pursuit` binary: $PURSUIT_BIN, else target/{release,debug}/pursuit, else built."""
+    """The `pursuit` binary: $PURSUIT_BIN, else {$CARGO_TARGET_DIR or target}/{release,debug}/pursuit,
+    else built."""
     explicit = os.environ.get("PURSUIT_BIN")
     if explicit:
         return explicit
+    target = REPO / os.environ.get("CARGO_TARGET_DIR", "target")
     for profile in ("release", "debug"):
-        candidate = REPO / "target" / profile / "pursuit"
+        candidate = target / profile / "pursuit"
         if candidate.exists():
             return str(candidate)
     cargo = shutil.which("cargo")
     if cargo is None:
         pytest.fail("no pursuit binary: set PURSUIT_BIN or build it with `cargo build --bin pursuit`")
     subprocess.run([cargo, "build", "-q", "--bin", "pursuit"], cwd=REPO, check=True)
-    return str(REPO / "target" / "debug" / "pursuit")
+    return str(target / "debug" / "pursuit")

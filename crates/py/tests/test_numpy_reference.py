@@ -1,5 +1,5 @@
 """The Rust battlefield against an independent numpy route: crates/sim/bench/numpy_env.py,
-written from SPEC sections 1-6, replays trajectories that `pursuit eval --trajectories`
+written from docs/model.md sections 1-6, replays trajectories that `pursuit eval --trajectories`
 writes and must agree on every step (eq. 2, the evaders' manoeuvres, rewards, captures,
 exits, the reset allocation and every re-allocation)."""
 

@@ -27,7 +27,7 @@ pub enum Algorithm {
     /// M3DDPG with MAAL (eqs. 25-28).
     #[serde(rename = "m3ddpg")]
     M3ddpg,
-    /// PSO-M3DDPG: a particle swarm of policies feeding an M3DDPG learner (SPEC 7).
+    /// PSO-M3DDPG: a particle swarm of policies feeding an M3DDPG learner (docs/model.md §7).
     #[serde(rename = "pso-m3ddpg")]
     PsoM3ddpg,
 }
@@ -419,9 +419,9 @@ impl TrainConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PsoConfig {
-    /// Population size K (SPEC 7: about 10; the default 5 measured better, docs/pso.md).
+    /// Population size K (not in the paper, docs/model.md §8; 5 measured better than 10, docs/pso.md).
     pub population: usize,
-    /// Fraction of elites phi kept unchanged each generation (SPEC 7: about 20 %).
+    /// Fraction of elites phi kept unchanged each generation (not in the paper, docs/model.md §8: 20 %).
     pub elite_fraction: f64,
     /// Inertia weight w (Clerc and Kennedy, 2002: 0.729).
     pub inertia: f64,
@@ -437,7 +437,7 @@ pub struct PsoConfig {
     /// seeds; fitness is the mean global return).
     pub fitness_episodes: usize,
     /// Episodes the learner flies per generation with its actors plus exploration noise
-    /// (SPEC 7, step 5); they enter the buffer and count as training rounds.
+    /// (docs/model.md §7, step 5); they enter the buffer and count as training rounds.
     pub learner_episodes: usize,
     /// A personal best older than this many generations is forgotten (replaced by the
     /// member's current position and fitness), and with it any global best it held.

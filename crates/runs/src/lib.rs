@@ -11,6 +11,7 @@
 
 pub mod config;
 pub mod error;
+pub mod eval_file;
 pub mod identity;
 pub mod logging;
 pub mod run_config;

@@ -10,6 +10,7 @@
 //! * NaN and infinities are written as the strings `"NaN"`, `"inf"`, `"-inf"` and read back.
 
 use crate::error::{Result, RunError};
+use pursuit_sim::Outcome;
 use serde::{Deserialize, Serialize};
 use std::fs::{File, OpenOptions};
 use std::io::Write;
@@ -175,7 +176,7 @@ pub struct EpisodeRow {
     /// Evaders captured in the episode.
     pub captures: u32,
     /// `success`, `failure` or `truncated`.
-    pub outcome: String,
+    pub outcome: Outcome,
     /// Mean over all weights and biases of pursuer 0's actor (Fig. 15).
     #[serde(with = "number")]
     pub weight_mean: f64,
@@ -212,7 +213,7 @@ impl EpisodeRow {
             self.mean_reward,
             self.global_reward,
             self.captures,
-            self.outcome,
+            self.outcome.name(),
             self.weight_mean,
             self.weight_var,
             opt(self.critic_loss),
@@ -329,7 +330,7 @@ pub struct GenerationRow {
     /// Worst fitness of this generation's members.
     #[serde(with = "number")]
     pub fitness_worst: f64,
-    /// Mean global return of the learner's own noisy episodes in this generation (SPEC 7,
+    /// Mean global return of the learner's own noisy episodes in this generation (docs/model.md §7,
     /// step 5); null when it flew none.
     #[serde(default, with = "number::option")]
     pub learner_return: Option<f64>,
@@ -459,7 +460,7 @@ mod tests {
             mean_reward,
             global_reward: 4.0 * mean_reward,
             captures: 1,
-            outcome: "failure".into(),
+            outcome: Outcome::Failure,
             weight_mean: 0.0,
             weight_var: 1.0,
             critic_loss,

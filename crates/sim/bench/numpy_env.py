@@ -1,9 +1,9 @@
 """A numpy batched reference of the battlefield: the speed yardstick of `scripts/bench-numpy.sh`.
 
 B environments advance together with whole-array operations, the way a numpy user would
-write this game from SPEC sections 1-6: eq. 2 for every UAV, the three evader manoeuvres,
-captures and exits, the six reward terms, the egocentric observation (SPEC 5), auto-reset
-with the Apollonius allocation (SPEC 3, solved by enumerating the feasible assignments, so
+write this game from docs/model.md sections 1-6: eq. 2 for every UAV, the three evader manoeuvres,
+captures and exits, the six reward terms, the egocentric observation (docs/model.md §5), auto-reset
+with the Apollonius allocation (docs/model.md §3, solved by enumerating the feasible assignments, so
 small teams only) and re-allocation after a capture. It is not part of the package and
 nothing imports it; it exists so that "N times faster than numpy" is measured against the
 same work, and `check` makes sure it is the same game:
@@ -101,7 +101,7 @@ def eq2(x, y, v, h, a_v, a_alpha, side, dt):
 
 
 def advantage(sc, px, py, pv, ex, ey, ev):
-    """X_ij (..., n, m) of eq. 4 or its rotation-invariant variant (SPEC 8)."""
+    """X_ij (..., n, m) of eq. 4 or its rotation-invariant variant (docs/model.md §8)."""
     px, py, pv = px[..., :, None], py[..., :, None], pv[..., :, None]
     ex, ey, ev = ex[..., None, :], ey[..., None, :], ev[..., None, :]
     k = ev / np.maximum(pv, MIN_DENOMINATOR)
@@ -141,7 +141,7 @@ def team_flags(target, m):
 
 
 def evader_requests(sc, rng, strategy, ex, ey, ev, eh, start_x, start_y, base, px, py):
-    """(a_v, a_alpha) requested by every evader (SPEC 4, eqs. 9-19), shape (B, m), and
+    """(a_v, a_alpha) requested by every evader (docs/model.md §4, eqs. 9-19), shape (B, m), and
     where that request is not a random draw (curving, or fleeing detected pursuers)."""
     _, av, _ = limits(sc.sides["evaders"])
     dt = sc.dt
@@ -289,13 +289,13 @@ class BatchedEnv:
         return self.obs, self.reward, ended
 
     def observe(self, rows=slice(None)):
-        """The egocentric observation (SPEC 5) of every pursuer of envs `rows`."""
+        """The egocentric observation (docs/model.md §5) of every pursuer of envs `rows`."""
         st = [a[rows] for a in (self.px, self.py, self.pv, self.ph, self.ex, self.ey, self.ev, self.eh, self.active, self.target)]
         return observation(self.sc, *st)
 
 
 def observation(sc, px, py, pv, ph, ex, ey, ev, eh, active, target):
-    """(B, n, 8 + 6 (3 + m)) egocentric observations (SPEC 5) from the state arrays."""
+    """(B, n, 8 + 6 (3 + m)) egocentric observations (docs/model.md §5) from the state arrays."""
     n, m, rows = sc.n, sc.m, px.shape[0]
     inv_l, inv_v = 1.0 / max(sc.width, sc.height), 1.0 / sc.top_speed
     o = np.zeros((rows, n, 8 + 6 * (NEIGHBOURS + m)), np.float32)

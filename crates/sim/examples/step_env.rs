@@ -31,7 +31,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         env.reset_into(seed, &mut obs)?;
         let mut team_return = 0.0;
         loop {
-            policy.act(&env, &obs, &mut actions);
+            policy.act(&env.view(), &obs, &mut actions);
             let outcome = env.step_into(&actions, &mut next, &mut rewards)?;
             team_return += rewards.iter().sum::<f32>();
             std::mem::swap(&mut obs, &mut next);

@@ -1,4 +1,4 @@
-//! Task allocation (SPEC 3, eqs. 4-8): Apollonius circles, the advantage matrix and the exact
+//! Task allocation (docs/model.md §3, eqs. 4-8): Apollonius circles, the advantage matrix and the exact
 //! optimal assignment under "each pursuer one evader, each evader at least one", at reset
 //! over every evader and, after a capture, over the evaders still in the game.
 
@@ -16,11 +16,11 @@ pub struct ApolloniusCircle {
 }
 
 /// Smallest |1 - k^2| (and pursuer speed) used, so that k = 1 or a standing pursuer gives a
-/// huge but finite circle instead of a division by zero (SPEC 8).
+/// huge but finite circle instead of a division by zero (docs/model.md §8).
 const MIN_DENOMINATOR: f64 = 1e-9;
 
 /// The Apollonius circle for pursuer position `p` with speed `v_p` and evader `e` with `v_e`.
-/// Works for k < 1 and k > 1 (SPEC 8: |1 - k^2| in the radius).
+/// Works for k < 1 and k > 1 (docs/model.md §8: |1 - k^2| in the radius).
 pub fn apollonius_circle(p: [f64; 2], v_p: f64, e: [f64; 2], v_e: f64) -> ApolloniusCircle {
     let k = v_e / v_p.max(MIN_DENOMINATOR);
     let mut denom = 1.0 - k * k;
@@ -46,7 +46,7 @@ pub fn advantage(rule: AllocationRule, p: [f64; 2], c: &ApolloniusCircle) -> f64
     match rule {
         // eq. 4: X = C_x - R, the left-most x of the circle.
         AllocationRule::PaperEq4 => c.centre[0] - c.radius,
-        // Rotation-invariant variant (SPEC 8): minus the distance from the pursuer to the
+        // Rotation-invariant variant (docs/model.md §8): minus the distance from the pursuer to the
         // farthest point of the circle, i.e. the worst case it must fly to meet the evader.
         AllocationRule::RotationInvariant => {
             let d = ((c.centre[0] - p[0]).powi(2) + (c.centre[1] - p[1]).powi(2)).sqrt();
@@ -124,7 +124,7 @@ fn advantage_matrix(
     advantage
 }
 
-/// The allocation among the evaders with `active[j]` set only (SPEC 3: re-run after a
+/// The allocation among the evaders with `active[j]` set only (docs/model.md §3: re-run after a
 /// capture). The advantage matrix still covers every evader, so indices keep their meaning;
 /// captured evaders get no pursuer. Needs at least one active evader and n >= active count.
 pub fn allocate_among_active(

@@ -1,7 +1,7 @@
-//! The scenario configuration: one TOML file describes a battlefield (SPEC 1-6, Table 1).
+//! The scenario configuration: one TOML file describes a battlefield (docs/model.md §1-6, Table 1).
 //!
 //! Every value the paper gives comes from Table 1; every value it leaves out has a default
-//! chosen in `docs/defaults.md` (SPEC 8). Unknown keys and invalid values are rejected with
+//! chosen in `docs/defaults.md` (docs/model.md §8). Unknown keys and invalid values are rejected with
 //! an error naming the key and the value.
 
 use crate::error::ConfigError;
@@ -35,7 +35,7 @@ pub mod limits {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ScenarioConfig {
-    /// The rectangle [0, W] x [0, H] (SPEC 1).
+    /// The rectangle [0, W] x [0, H] (docs/model.md §1).
     pub field: FieldConfig,
     /// Time step and step limit.
     pub episode: EpisodeConfig,
@@ -45,17 +45,20 @@ pub struct ScenarioConfig {
     pub evaders: SideConfig,
     /// Capture, detection, communication and team radii.
     pub sensing: SensingConfig,
-    /// Which manoeuvre the evaders fly (SPEC 4).
+    /// Which manoeuvre the evaders fly (docs/model.md §4).
     pub evader_strategy: EvaderStrategyConfig,
-    /// Task allocation at reset and after captures (SPEC 3).
+    /// Task allocation at reset and after captures (docs/model.md §3).
     pub allocation: AllocationConfig,
-    /// Reward weights and distances (SPEC 6, eqs. 31-39).
+    /// Reward weights and distances (docs/model.md §6, eqs. 31-39).
     pub reward: RewardConfig,
-    /// How observations are encoded (SPEC 5).
+    /// How observations are encoded (docs/model.md §5).
     pub observation: ObservationConfig,
 }
 
-/// Observation encoding (SPEC 5); both carry the same information (observation.rs).
+/// The most evader slots `observation.evader_slots` may ask for.
+pub const MAX_EVADER_SLOTS: usize = 16;
+
+/// Observation encoding (docs/model.md §5); both carry the same information (observation.rs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ObservationEncoding {
     /// Fig. 10's world-frame layout: positions, speeds, angles / pi.
@@ -65,21 +68,6 @@ pub enum ObservationEncoding {
     /// distances, presence flags.
     #[serde(rename = "egocentric")]
     Egocentric,
-    /// `egocentric` plus, for every slot, the other UAV's turn rate and speed change over
-    /// the last step: what two consecutive sightings tell a memoryless policy.
-    #[serde(rename = "egocentric-motion")]
-    EgocentricMotion,
-    /// `egocentric` plus, for every evader slot, cos and sin of the bearing (relative to the
-    /// heading) to the point where the pursuer, flying straight at its top speed, would meet
-    /// the evader holding its velocity: the scripted interceptor's aim, as a feature.
-    #[serde(rename = "egocentric-intercept")]
-    EgocentricIntercept,
-    /// `egocentric` plus, for every evader slot, how soon the evader would leave the field
-    /// flying straight (as the distance a pursuer at top speed covers meanwhile) and its
-    /// distance to the nearest wall: what a pursuer needs to see that an evader is about to
-    /// escape or be pushed out.
-    #[serde(rename = "egocentric-exit")]
-    EgocentricExit,
 }
 
 impl ObservationEncoding {
@@ -88,9 +76,6 @@ impl ObservationEncoding {
         match self {
             ObservationEncoding::Paper => "paper",
             ObservationEncoding::Egocentric => "egocentric",
-            ObservationEncoding::EgocentricMotion => "egocentric-motion",
-            ObservationEncoding::EgocentricIntercept => "egocentric-intercept",
-            ObservationEncoding::EgocentricExit => "egocentric-exit",
         }
     }
 }
@@ -99,11 +84,10 @@ impl ObservationEncoding {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ObservationConfig {
-    /// `egocentric` (default, measured in docs/training.md), `egocentric-motion`,
-    /// `egocentric-intercept`, `egocentric-exit` or `paper`.
+    /// `egocentric` (default, measured in docs/results.md) or `paper`.
     pub encoding: ObservationEncoding,
     /// Evader slots: 0 (default), one for every evader, own evader first, then index order
-    /// (SPEC 5); K in 1..=16, the own evader and the K - 1 nearest other active evaders,
+    /// (docs/model.md §5); K in 1..=16, the own evader and the K - 1 nearest other active evaders,
     /// nearest first, zero-filled when fewer are left. A fixed K keeps the observation's
     /// size and cost per pursuer the same for any m.
     pub evader_slots: usize,
@@ -150,7 +134,7 @@ pub enum DistanceShaping {
 /// Which evader r_d and r_a measure a pursuer against.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ShapingTarget {
-    /// Its allocated evader (SPEC 3), as eqs. 32-33 read.
+    /// Its allocated evader (docs/model.md §3), as eqs. 32-33 read.
     #[serde(rename = "allocated")]
     Allocated,
     /// The evader the exit-aware interceptor would chase with it this step: the reachable
@@ -223,7 +207,7 @@ pub struct SensingConfig {
     pub team_radius: f64,
 }
 
-/// One evader manoeuvre (SPEC 4).
+/// One evader manoeuvre (docs/model.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum EvaderStrategy {
@@ -268,6 +252,14 @@ pub enum StrategyChoice {
 }
 
 impl StrategyChoice {
+    /// Every choice, in the order tables list them (`--strategy all`).
+    pub const ALL: [StrategyChoice; 4] = [
+        StrategyChoice::Straight,
+        StrategyChoice::Curve,
+        StrategyChoice::Intelligent,
+        StrategyChoice::Mix,
+    ];
+
     /// Parses `straight|curve|intelligent|mix`.
     pub fn parse(name: &str) -> Option<Self> {
         match name {
@@ -304,7 +296,7 @@ pub struct EvaderStrategyConfig {
     pub curve_m: f64,
 }
 
-/// Advantage rule used by the allocation (SPEC 3, SPEC 8).
+/// Advantage rule used by the allocation (docs/model.md §3, docs/model.md §8).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum AllocationRule {
     /// Eq. 4 as printed: X = C_x - R, the circle's left-most x.
@@ -331,7 +323,7 @@ impl AllocationRule {
 pub struct AllocationConfig {
     /// `paper-eq4` or `rotation-invariant`.
     pub rule: AllocationRule,
-    /// Run the allocation again among the active evaders after every capture (SPEC 3); false
+    /// Run the allocation again among the active evaders after every capture (docs/model.md §3); false
     /// keeps the reset allocation for the whole episode (the earlier rule, for comparison).
     pub reallocate_after_capture: bool,
 }
@@ -522,16 +514,6 @@ impl ScenarioConfig {
         self.evaders.count
     }
 
-    /// Evader slots in one pursuer's observation: m, or `observation.evader_slots` when set.
-    pub fn evader_slot_count(&self) -> usize {
-        crate::observation::evader_slot_count(self.observation.evader_slots, self.evaders.count)
-    }
-
-    /// Length of one pursuer's observation (SPEC 5) under this config.
-    pub fn observation_dim(&self) -> usize {
-        crate::observation::observation_dim(self.observation.encoding, self.evader_slot_count())
-    }
-
     /// Checks every value; the first problem found is returned with its key and value.
     pub fn validate(&self) -> Result<(), ConfigError> {
         positive("field.width", self.field.width)?;
@@ -543,14 +525,11 @@ impl ScenarioConfig {
         if self.episode.max_steps == 0 {
             return Err(ConfigError::invalid("episode.max_steps", 0, "must be at least 1"));
         }
-        if self.observation.evader_slots > crate::observation::MAX_EVADER_SLOTS {
+        if self.observation.evader_slots > MAX_EVADER_SLOTS {
             return Err(ConfigError::invalid(
                 "observation.evader_slots",
                 self.observation.evader_slots,
-                &format!(
-                    "must be 0 (every evader) or 1 to {}",
-                    crate::observation::MAX_EVADER_SLOTS
-                ),
+                &format!("must be 0 (every evader) or 1 to {}", MAX_EVADER_SLOTS),
             ));
         }
         at_most(

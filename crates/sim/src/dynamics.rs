@@ -36,7 +36,7 @@ impl Limits {
         }
     }
 
-    /// Maps a policy output in [-1, 1]^2 to accelerations inside the limits (SPEC 2).
+    /// Maps a policy output in [-1, 1]^2 to accelerations inside the limits (docs/model.md §2).
     /// Values outside [-1, 1] are clipped.
     pub fn scale_normalised(&self, u_v: f64, u_alpha: f64) -> (f64, f64) {
         (lerp_unit(self.a_v, u_v), lerp_unit(self.a_alpha, u_alpha))

@@ -1,13 +1,13 @@
 //! The environment API, in the spirit of PettingZoo's ParallelEnv: `reset(seed)` and
 //! `step(actions)` over the n pursuers, with the evaders driven by their manoeuvres.
 //!
-//! One step (SPEC 1-6): evaders choose accelerations from the pre-step state; every active
+//! One step (docs/model.md §1-6): evaders choose accelerations from the pre-step state; every active
 //! UAV moves by eq. 2; evaders within the capture radius of any pursuer are captured (they
 //! leave the game and freeze); then any still-active UAV outside the closed rectangle
 //! [0, W] x [0, H] fails the mission. Failure outranks success in the same step. Rewards
 //! follow eqs. 31-39 with every term recorded. After a capture the allocation is run again
-//! among the evaders still in the game (SPEC 3), unless the config keeps the reset one. The game is a team game: termination and
-//! truncation are shared by all pursuers.
+//! among the evaders still in the game (docs/model.md §3), unless the config keeps the reset one. The game is
+//! a team game: termination and truncation are shared by all pursuers.
 
 use crate::allocation::{allocate, allocate_among_active, Allocation};
 use crate::config::{
@@ -20,14 +20,16 @@ use crate::evader::{evader_accelerations, EvaderContext, EvaderPlan};
 use crate::observation::{
     heading_directions, pursuer_distances2, write_all_observations, ObservationInput, ObservationScale,
 };
-use crate::policy::exit_aware_target;
 use crate::reward::{alignment_term, danger_term, distance_term, RewardTerms};
+use crate::state::StateView;
+use crate::targets::exit_aware_target;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 
-/// How an episode stands after a step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// How an episode stands after a step; written lowercase in trajectory files and logs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Outcome {
     /// Still going.
     Running,
@@ -189,21 +191,9 @@ impl PursuitEnv {
             width: config.field.width,
             height: config.field.height,
             top_speed: config.pursuers.speed_range[1].max(config.evaders.speed_range[1]),
-            pursuer_top_speed: config.pursuers.speed_range[1],
             comm_range: config.sensing.comm_range,
             encoding: config.observation.encoding,
             evader_slots: config.observation.evader_slots,
-            motion_scale: [&config.pursuers, &config.evaders].map(|side| {
-                let inverse = |range: [f64; 2]| {
-                    let top = range[0].abs().max(range[1].abs());
-                    if top > 0.0 {
-                        1.0 / top
-                    } else {
-                        0.0
-                    }
-                };
-                (inverse(side.a_alpha_range), inverse(side.a_v_range))
-            }),
         };
         let mut env = PursuitEnv {
             pursuer_limits: Limits::of_side(&config.pursuers),
@@ -400,7 +390,7 @@ impl PursuitEnv {
         let (n, m) = (self.n(), self.m());
         let dt = self.config.episode.dt;
 
-        // Evaders decide from the pre-step state (SPEC 4).
+        // Evaders decide from the pre-step state (docs/model.md §4).
         {
             let ctx = EvaderContext {
                 pursuers: &self.pursuers,
@@ -422,7 +412,8 @@ impl PursuitEnv {
             ShapingTarget::ExitAware => {
                 for i in 0..n {
                     let own = self.allocation.target[i];
-                    self.shaping_target[i] = exit_aware_target(self, i).unwrap_or(own);
+                    let target = exit_aware_target(&self.view(), i).unwrap_or(own);
+                    self.shaping_target[i] = target;
                 }
             }
         }
@@ -497,7 +488,7 @@ impl PursuitEnv {
             && self.out_now.is_empty()
             && self.evader_active.iter().any(|&a| a)
         {
-            // SPEC 3: the sub-team whose evader is gone joins the hunt for another.
+            // docs/model.md §3: the sub-team whose evader is gone joins the hunt for another.
             let pursuers: Vec<_> = self.pursuers.iter().map(|p| ([p.x, p.y], p.v)).collect();
             let evaders: Vec<_> = self.evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
             self.allocation = allocate_among_active(
@@ -550,7 +541,7 @@ impl PursuitEnv {
             let p = self.pursuers[i];
             let mut terms = RewardTerms::default();
             if self.evader_active[chased] {
-                // Shaping terms only while the pursuer's evader is in the game (SPEC 8).
+                // Shaping terms only while the pursuer's evader is in the game (docs/model.md §8).
                 let e = self.evaders[chased];
                 let dis_next = distance(&p, &e);
                 terms.distance = match cfg.distance_shaping {
@@ -610,7 +601,7 @@ impl PursuitEnv {
             self.terms[i] = terms;
         }
 
-        // r_team (SPEC 8): once per sub-team of two or more, at the first step when all its
+        // r_team (docs/model.md §8): once per sub-team of two or more, at the first step when all its
         // members are within the team radius of their still-active evader.
         let team2 = self.config.sensing.team_radius.powi(2);
         for j in 0..self.m() {
@@ -669,9 +660,22 @@ impl PursuitEnv {
             team: &self.allocation.team,
             pursuer_distance2: &self.pursuer_distance2,
             directions: &self.directions,
-            applied: &self.applied,
         };
         write_all_observations(&input, &self.scale, obs);
+    }
+
+    /// A read-only view of the current state, what scripted policies act on.
+    pub fn view(&self) -> StateView<'_> {
+        StateView {
+            config: &self.config,
+            t: self.t,
+            pursuers: &self.pursuers,
+            evaders: &self.evaders,
+            evader_active: &self.evader_active,
+            allocation: &self.allocation,
+            pursuer_limits: &self.pursuer_limits,
+            evader_limits: &self.evader_limits,
+        }
     }
 
     /// Seed of the current episode.

@@ -1,10 +1,9 @@
-//! Running whole episodes with a policy, optionally writing them as trajectories, and the
-//! evaluation statistics over many episodes (the rows of `pursuit eval`).
+//! Running whole episodes with a policy, shown step by step to an observer (a trajectory
+//! file, a replay buffer); `evaluation.rs` sums many of them up.
 
 use crate::env::{Outcome, PursuitEnv};
 use crate::policy::Policy;
 use crate::trajectory::TrajectoryWriter;
-use serde::Serialize;
 use std::io::{self, Write};
 
 /// What one episode came to.
@@ -20,6 +19,8 @@ pub struct EpisodeSummary {
     pub collisions: usize,
     /// Sum over pursuers and steps of r_i (the global return).
     pub global_return: f64,
+    /// The global return with step t's rewards weighted by gamma^t (t = 0 first).
+    pub discounted_return: f64,
 }
 
 /// Watches an episode as it is played (trajectory files, replay-buffer transitions).
@@ -67,12 +68,15 @@ impl<W: Write> EpisodeObserver for TrajectoryWriter<W> {
     }
 }
 
-/// Plays episode `seed` to its end with `policy`, showing every step to `observer`.
+/// Plays episode `seed` to its end with `policy`, showing every step to `observer`; returns
+/// discounted by `gamma`. An action the env refuses comes back as an `InvalidData` error
+/// wrapping the `SimError`.
 pub fn play_episode(
     env: &mut PursuitEnv,
     policy: &mut dyn Policy,
     seed: u64,
     episode: u64,
+    gamma: f64,
     observer: &mut dyn EpisodeObserver,
 ) -> io::Result<EpisodeSummary> {
     let n = env.n();
@@ -88,78 +92,24 @@ pub fn play_episode(
         captures: 0,
         collisions: 0,
         global_return: 0.0,
+        discounted_return: 0.0,
     };
+    let mut weight = 1.0;
     while !summary.outcome.is_done() {
-        policy.act(env, &obs, &mut actions);
+        policy.act(&env.view(), &obs, &mut actions);
         summary.outcome = env
             .step_into(&actions, &mut next, &mut rewards)
-            .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e.to_string()))?;
+            .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))?;
         summary.steps += 1;
         summary.captures += env.captured_now().len();
         summary.collisions += env.collisions_now();
-        summary.global_return += env.reward_terms().iter().map(|t| t.total()).sum::<f64>();
+        let reward = env.reward_terms().iter().map(|t| t.total()).sum::<f64>();
+        summary.global_return += reward;
+        summary.discounted_return += weight * reward;
+        weight *= gamma;
         observer.step(env, &obs, &actions, &rewards, &next)?;
         std::mem::swap(&mut obs, &mut next);
     }
     observer.end(episode, &summary)?;
     Ok(summary)
-}
-
-/// Plays episode `seed` to its end with `policy`; with a writer, records it as `episode`.
-pub fn run_episode<W: Write>(
-    env: &mut PursuitEnv,
-    policy: &mut dyn Policy,
-    seed: u64,
-    episode: u64,
-    writer: Option<&mut TrajectoryWriter<W>>,
-) -> io::Result<EpisodeSummary> {
-    match writer {
-        Some(w) => play_episode(env, policy, seed, episode, w),
-        None => play_episode(env, policy, seed, episode, &mut ()),
-    }
-}
-
-/// Rates over a set of evaluation episodes (the `pursuit eval` line).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct EvalStats {
-    /// Episodes played.
-    pub episodes: usize,
-    /// The evader strategy evaluated against.
-    pub strategy: String,
-    /// Fraction of evaders captured.
-    pub capture_rate: f64,
-    /// Fraction of episodes with every evader captured.
-    pub success_rate: f64,
-    /// Fraction of episodes ended by a UAV leaving the field.
-    pub failure_rate: f64,
-    /// Fraction of episodes truncated at the step limit.
-    pub truncated_rate: f64,
-    /// Mean steps of the successful episodes (null when none succeeded).
-    pub mean_steps_to_success: Option<f64>,
-    /// Mean pursuer collisions (pairs coming within the danger distance) per episode.
-    pub collisions_per_episode: f64,
-}
-
-impl EvalStats {
-    /// Statistics of `summaries`, each with `m` evaders, against `strategy`.
-    pub fn from_summaries(summaries: &[EpisodeSummary], m: usize, strategy: &str) -> Self {
-        let k = summaries.len().max(1) as f64;
-        let count = |o: Outcome| summaries.iter().filter(|s| s.outcome == o).count() as f64;
-        let successes: Vec<f64> = summaries
-            .iter()
-            .filter(|s| s.outcome == Outcome::Success)
-            .map(|s| s.steps as f64)
-            .collect();
-        EvalStats {
-            episodes: summaries.len(),
-            strategy: strategy.to_string(),
-            capture_rate: summaries.iter().map(|s| s.captures).sum::<usize>() as f64 / (k * m as f64),
-            success_rate: count(Outcome::Success) / k,
-            failure_rate: count(Outcome::Failure) / k,
-            truncated_rate: count(Outcome::Truncated) / k,
-            mean_steps_to_success: (!successes.is_empty())
-                .then(|| successes.iter().sum::<f64>() / successes.len() as f64),
-            collisions_per_episode: summaries.iter().map(|s| s.collisions).sum::<usize>() as f64 / k,
-        }
-    }
 }

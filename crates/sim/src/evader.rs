@@ -1,4 +1,4 @@
-//! The evaders' manoeuvres (SPEC 4, eqs. 9-19): straight, curve and intelligent.
+//! The evaders' manoeuvres (docs/model.md §4, eqs. 9-19): straight, curve and intelligent.
 //!
 //! Each returns the requested accelerations (a_v, a_alpha); the environment clips them to
 //! the evaders' limits and applies eq. 2, so evaders obey the same rules as pursuers.
@@ -58,7 +58,7 @@ pub fn evader_accelerations<R: Rng>(
     }
 }
 
-/// eqs. 9-10: heading kept (a_alpha = 0), a_v drawn uniformly in the a_v range (SPEC 8
+/// eqs. 9-10: heading kept (a_alpha = 0), a_v drawn uniformly in the a_v range (docs/model.md §8
 /// corrects the printed [-pi/6, -pi/6]).
 fn straight<R: Rng>(limits: &Limits, rng: &mut R) -> (f64, f64) {
     let [lo, hi] = limits.a_v;
@@ -81,7 +81,7 @@ fn curve(plan: &EvaderPlan, state: &UavState, ctx: &EvaderContext<'_>) -> (f64, 
 }
 
 /// eqs. 16-19: with pursuers inside the detection radius, steer to the heading perpendicular
-/// (+pi/2) to the line from their centroid (their mean, SPEC 8) to the evader, at full
+/// (+pi/2) to the line from their centroid (their mean, docs/model.md §8) to the evader, at full
 /// acceleration (a_v >= 0). `None` when no pursuer is detected.
 fn intelligent(state: &UavState, ctx: &EvaderContext<'_>) -> Option<(f64, f64)> {
     let r2 = ctx.detection_radius * ctx.detection_radius;

@@ -1,5 +1,5 @@
 //! `pursuit-sim`: the battlefield of the multi-UAV pursuit-evasion game of Zhang et al. (2024),
-//! restated in SPEC.md sections 1-6 and 8.
+//! stated in docs/model.md sections 1-6 and 8.
 //!
 //! Data flows config -> environment: a [`ScenarioConfig`] (TOML) builds a [`PursuitEnv`]
 //! (one episode at a time, PettingZoo-style) or a [`VecEnv`] (B environments in one call);
@@ -15,11 +15,16 @@ pub mod env;
 pub mod episode;
 pub mod error;
 pub(crate) mod evader;
+pub mod evaluation;
+pub mod geometry;
 pub mod observation;
 pub mod overrides;
 pub mod policy;
 pub mod reward;
+pub mod seed;
+pub mod state;
 pub mod step_pool;
+pub mod targets;
 pub mod trajectory;
 pub mod vec_env;
 
@@ -29,9 +34,12 @@ pub use config::{
 };
 pub use dynamics::{Limits, UavState};
 pub use env::{AgentId, Outcome, PursuitEnv, Step, StepInfo};
-pub use episode::{play_episode, run_episode, EpisodeObserver, EpisodeSummary, EvalStats};
+pub use episode::{play_episode, EpisodeObserver, EpisodeSummary};
 pub use error::{ConfigError, SimError};
-pub use policy::{ExitAwareInterceptor, Policy, RandomPolicy, ScriptedInterceptor};
+pub use evaluation::{episode_seed, evaluate, evaluate_parallel, EvalError, EvalPlan, EvalStats};
+pub use policy::{Baseline, ExitAwareInterceptor, Policy, RandomPolicy, ScriptedInterceptor};
 pub use reward::RewardTerms;
+pub use seed::derive_seed;
+pub use state::StateView;
 pub use step_pool::StepPool;
-pub use vec_env::{derive_seed, VecEnv};
+pub use vec_env::VecEnv;

@@ -1,4 +1,4 @@
-//! Pursuer observations (SPEC 5, Fig. 10) and the centralised critic's global state, in two
+//! Pursuer observations (docs/model.md §5, Fig. 10) and the centralised critic's global state, in two
 //! selectable encodings of the same information (`[observation] encoding`).
 //!
 //! `paper` (the layout of Fig. 10, world frame), all scaled to about [-1, 1]:
@@ -9,7 +9,7 @@
 //! | neighbours | 3 x 4 | the three nearest other pursuers within `comm_range`, nearest first: (dx / W, dy / H, dv / v_top, wrap(dheading) / pi) relative to pursuer i; zero when fewer are in range |
 //! | evaders | m x 4 | its own evader first, then the others in index order: (dx / W, dy / H, v / v_top, wrap(heading) / pi), dx, dy relative to pursuer i; zero for a captured evader |
 //!
-//! `egocentric` (the default, SPEC 5; in pursuer i's own frame, x ahead, y to its left),
+//! `egocentric` (the default, docs/model.md §5; in pursuer i's own frame, x ahead, y to its left),
 //! L = max(W, H):
 //!
 //! | slot | numbers | content |
@@ -21,32 +21,22 @@
 //! v_top is the larger of the two sides' top speeds. For 4-vs-2: 5 + 12 + 8 = 25 (paper) and
 //! 8 + 18 + 12 = 38 (egocentric).
 //!
-//! `egocentric-motion` is `egocentric` with two more numbers in every neighbour and evader
-//! slot: the UAV's heading rate over the last step / the largest heading rate of its side,
-//! and its speed change / (the largest |a_v| of its side); both 0 at reset and for an empty
-//! slot. 8 + 24 + 16 = 48 for 4-vs-2.
+//! Three wider encodings (the other UAVs' last turn rate and speed change; the bearing to
+//! the interceptor's aim point; an evader's exit reach) were measured and did not learn
+//! better, so they were removed (docs/experiments.md).
 //!
-//! `egocentric-intercept` is `egocentric` with two more numbers in every slot: for an evader,
-//! cos and sin of the bearing, relative to the heading, of the point where pursuer i flying
-//! straight at its top speed meets the evader holding its velocity (the scripted
-//! interceptor's aim, `policy::interception_point`; the evader itself when no such point
-//! exists); 0, 0 for a neighbour and for an empty slot. 8 + 24 + 16 = 48 for 4-vs-2.
-//!
-//! `egocentric-exit` is `egocentric` with two more numbers in every slot: for an evader,
-//! min(t_exit v_top,P / L, 2), t_exit the time until it crosses the field's edge holding its
-//! velocity and v_top,P the pursuers' top speed (how far a pursuer gets before the evader is
-//! out), and its distance to the nearest wall / L; 0, 0 for a neighbour and for an empty
-//! slot. 8 + 24 + 16 = 48 for 4-vs-2.
+//! This module owns the observation's size ([`observation_dim`],
+//! [`ScenarioConfig::observation_dim`]).
 //!
 //! `observation.evader_slots = K` (any encoding) replaces the m evader slots with K: the
 //! own evader, then the K - 1 nearest other active evaders, nearest first, zero-filled.
 
-use crate::config::ObservationEncoding;
+pub use crate::config::MAX_EVADER_SLOTS;
+use crate::config::{ObservationEncoding, ScenarioConfig};
 use crate::dynamics::{wrap_angle, UavState};
-use crate::policy::{exit_time, interception_point};
 use std::f64::consts::PI;
 
-/// Other pursuers seen by each pursuer (SPEC 5).
+/// Other pursuers seen by each pursuer (docs/model.md §5).
 pub const NEIGHBOURS: usize = 3;
 /// Numbers per own-state block of the paper layout.
 pub const OWN_FEATURES: usize = 5;
@@ -56,13 +46,6 @@ pub const AGENT_FEATURES: usize = 4;
 pub const EGO_OWN_FEATURES: usize = 8;
 /// Numbers per neighbour or evader block of the egocentric encoding.
 pub const EGO_AGENT_FEATURES: usize = 6;
-/// Numbers per neighbour or evader block of the egocentric-motion encoding.
-pub const EGO_MOTION_AGENT_FEATURES: usize = 8;
-/// The most evader slots `observation.evader_slots` may ask for.
-pub const MAX_EVADER_SLOTS: usize = 16;
-/// egocentric-exit's cap on an evader's exit reach (in L): one that does not move, or
-/// crosses the whole field, reads as "not soon".
-const EXIT_REACH_CAP: f64 = 2.0;
 
 /// Evader slots in one pursuer's observation: `evader_slots` (`observation.evader_slots`)
 /// when set, else one for each of the m evaders.
@@ -82,6 +65,18 @@ pub fn observation_dim(encoding: ObservationEncoding, slots: usize) -> usize {
     own + NEIGHBOURS * agent + slots * agent
 }
 
+impl ScenarioConfig {
+    /// Evader slots in one pursuer's observation: m, or `observation.evader_slots` when set.
+    pub fn evader_slot_count(&self) -> usize {
+        evader_slot_count(self.observation.evader_slots, self.evaders.count)
+    }
+
+    /// Length of one pursuer's observation (docs/model.md §5) under this config.
+    pub fn observation_dim(&self) -> usize {
+        observation_dim(self.observation.encoding, self.evader_slot_count())
+    }
+}
+
 /// Length of the global state: all n pursuers' observations, concatenated in pursuer order.
 pub fn global_state_dim(encoding: ObservationEncoding, n: usize, slots: usize) -> usize {
     n * observation_dim(encoding, slots)
@@ -91,9 +86,6 @@ fn block_sizes(encoding: ObservationEncoding) -> (usize, usize) {
     match encoding {
         ObservationEncoding::Paper => (OWN_FEATURES, AGENT_FEATURES),
         ObservationEncoding::Egocentric => (EGO_OWN_FEATURES, EGO_AGENT_FEATURES),
-        ObservationEncoding::EgocentricMotion
-        | ObservationEncoding::EgocentricIntercept
-        | ObservationEncoding::EgocentricExit => (EGO_OWN_FEATURES, EGO_MOTION_AGENT_FEATURES),
     }
 }
 
@@ -106,17 +98,12 @@ pub(crate) struct ObservationScale {
     pub height: f64,
     /// Largest speed of either side.
     pub top_speed: f64,
-    /// The pursuers' top speed (egocentric-intercept's aim point).
-    pub pursuer_top_speed: f64,
     /// Communication range between pursuers.
     pub comm_range: f64,
     /// Which encoding to write.
     pub encoding: ObservationEncoding,
     /// 0: a slot for every evader; K: the own evader and the K - 1 nearest others.
     pub evader_slots: usize,
-    /// 1 / the largest |heading rate| and 1 / the largest |a_v| of the pursuers, then of the
-    /// evaders (egocentric-motion; 0 for a side that cannot turn or accelerate).
-    pub motion_scale: [(f64, f64); 2],
 }
 
 /// What an observation is built from.
@@ -135,8 +122,6 @@ pub(crate) struct ObservationInput<'a> {
     pub pursuer_distance2: &'a [f64],
     /// (sin, cos) of every UAV's heading, pursuers then evaders (see [`heading_directions`]).
     pub directions: &'a [(f64, f64)],
-    /// (a_v, a_alpha) each UAV applied in the last step, pursuers then evaders (0 at reset).
-    pub applied: &'a [(f64, f64)],
 }
 
 /// Fills `out` (n + m) with (sin, cos) of each pursuer's then each evader's heading: computed
@@ -171,12 +156,7 @@ pub(crate) fn write_observation(
 ) {
     match scale.encoding {
         ObservationEncoding::Paper => write_paper(input, scale, i, out),
-        ObservationEncoding::Egocentric => write_egocentric(input, scale, i, out, SlotExtra::None),
-        ObservationEncoding::EgocentricMotion => write_egocentric(input, scale, i, out, SlotExtra::Motion),
-        ObservationEncoding::EgocentricIntercept => {
-            write_egocentric(input, scale, i, out, SlotExtra::Intercept)
-        }
-        ObservationEncoding::EgocentricExit => write_egocentric(input, scale, i, out, SlotExtra::Exit),
+        ObservationEncoding::Egocentric => write_egocentric(input, scale, i, out),
     }
 }
 
@@ -234,7 +214,7 @@ fn nearest_neighbours(
 
 /// Which evader fills each evader slot of pursuer i's observation.
 enum EvaderOrder {
-    /// Every evader (SPEC 5): the own one first, then the others in index order.
+    /// Every evader (docs/model.md §5): the own one first, then the others in index order.
     Every { own: usize },
     /// `observation.evader_slots = K`: see [`nearest_evader_order`].
     Nearest([usize; MAX_EVADER_SLOTS]),
@@ -337,34 +317,10 @@ fn write_paper(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize,
     }
 }
 
-/// What an egocentric slot holds after its six numbers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum SlotExtra {
-    /// Nothing (`egocentric`, 6 per slot).
-    None,
-    /// The UAV's last heading rate and speed change (`egocentric-motion`, 8).
-    Motion,
-    /// cos, sin of the bearing to the interception point (`egocentric-intercept`, 8).
-    Intercept,
-    /// The evader's straight-line exit time and nearest-wall distance (`egocentric-exit`, 8).
-    Exit,
-}
-
-/// The egocentric encoding: the six numbers of `egocentric` per neighbour or evader slot,
-/// then the two of `extra`, if any.
+/// The egocentric encoding: six numbers per neighbour or evader slot.
 #[inline(always)]
-fn write_egocentric(
-    input: &ObservationInput<'_>,
-    scale: &ObservationScale,
-    i: usize,
-    out: &mut [f32],
-    extra: SlotExtra,
-) {
-    let slot_width = if extra == SlotExtra::None {
-        EGO_AGENT_FEATURES
-    } else {
-        EGO_MOTION_AGENT_FEATURES
-    };
+fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize, out: &mut [f32]) {
+    let slot_width = EGO_AGENT_FEATURES;
     let me = &input.pursuers[i];
     let inv_l = 1.0 / scale.width.max(scale.height);
     let inv_v = 1.0 / scale.top_speed;
@@ -402,15 +358,6 @@ fn write_egocentric(
         slot[4] = ((cos_h * vx + sin_h * vy) * inv_v) as f32;
         slot[5] = ((-sin_h * vx + cos_h * vy) * inv_v) as f32;
     };
-    // egocentric-motion: UAV `uav` (pursuers, then evaders) applied (a_v, a_alpha) last step.
-    let motion = |uav: usize, slot: &mut [f32]| {
-        if extra == SlotExtra::Motion {
-            let (a_v, a_alpha) = input.applied[uav];
-            let (inv_rate, inv_accel) = scale.motion_scale[usize::from(uav >= n)];
-            slot[6] = (a_alpha * inv_rate) as f32;
-            slot[7] = (a_v * inv_accel) as f32;
-        }
-    };
 
     let nearest = nearest_neighbours(input, scale, i);
     let start = EGO_OWN_FEATURES;
@@ -420,11 +367,6 @@ fn write_egocentric(
             slot.fill(0.0);
         } else {
             relative(&input.pursuers[j], input.directions[j], slot);
-            motion(j, slot);
-            if matches!(extra, SlotExtra::Intercept | SlotExtra::Exit) {
-                slot[6] = 0.0;
-                slot[7] = 0.0;
-            }
         }
     }
     let evader_block = &mut out[start + NEIGHBOURS * slot_width..];
@@ -433,21 +375,6 @@ fn write_egocentric(
         let j = order.at(k);
         if j != usize::MAX && input.evader_active[j] {
             relative(&input.evaders[j], input.directions[n + j], slot);
-            motion(n + j, slot);
-            if extra == SlotExtra::Intercept {
-                let aim = interception_point(me, scale.pursuer_top_speed, &input.evaders[j]);
-                let (_, cos_b, sin_b) = bearing(aim[0], aim[1]);
-                slot[6] = cos_b as f32;
-                slot[7] = sin_b as f32;
-            }
-            if extra == SlotExtra::Exit {
-                let e = &input.evaders[j];
-                let (w, h) = (scale.width, scale.height);
-                let reach = exit_time(e, w, h) * scale.pursuer_top_speed * inv_l;
-                let wall = e.x.min(w - e.x).min(e.y).min(h - e.y).max(0.0);
-                slot[6] = reach.clamp(0.0, EXIT_REACH_CAP) as f32;
-                slot[7] = (wall * inv_l) as f32;
-            }
         } else {
             slot.fill(0.0);
         }
@@ -482,21 +409,6 @@ mod tests {
         }
     }
 
-    /// A 500 x 400 field (L = 500), top speeds 5 (either side) and 2.5 (pursuers), comm
-    /// range 100 m: the scales of the two hand-built tests of the widened slots.
-    fn scale_500x400(encoding: ObservationEncoding) -> ObservationScale {
-        ObservationScale {
-            width: 500.0,
-            height: 400.0,
-            top_speed: 5.0,
-            pursuer_top_speed: 2.5,
-            comm_range: 100.0,
-            encoding,
-            motion_scale: [(1.0, 1.0); 2],
-            evader_slots: 0,
-        }
-    }
-
     fn directions_of(pursuers: &[UavState], evaders: &[UavState]) -> Vec<(f64, f64)> {
         let mut out = vec![(0.0, 0.0); pursuers.len() + evaders.len()];
         heading_directions(pursuers, evaders, &mut out);
@@ -525,16 +437,13 @@ mod tests {
             team: &team,
             pursuer_distance2: &d2,
             directions: &directions_of(&pursuers, &evaders),
-            applied: &vec![(0.0, 0.0); pursuers.len() + evaders.len()],
         };
         let scale = ObservationScale {
             width: 500.0,
             height: 500.0,
             top_speed: 5.0,
-            pursuer_top_speed: 2.5,
             comm_range: 200.0,
             encoding: ObservationEncoding::Paper,
-            motion_scale: [(0.0, 0.0); 2],
             evader_slots: 0,
         };
         assert_eq!(observation_dim(ObservationEncoding::Paper, 2), 25);
@@ -587,16 +496,13 @@ mod tests {
             team: &[false, false],
             pursuer_distance2: &d2,
             directions: &directions_of(&pursuers, &evaders),
-            applied: &vec![(0.0, 0.0); pursuers.len() + evaders.len()],
         };
         let scale = ObservationScale {
             width: 500.0,
             height: 500.0,
             top_speed: 5.0,
-            pursuer_top_speed: 2.5,
             comm_range: 100.0,
             encoding: ObservationEncoding::Paper,
-            motion_scale: [(0.0, 0.0); 2],
             evader_slots: 0,
         };
         let mut out = vec![7.0f32; observation_dim(ObservationEncoding::Paper, 2)];
@@ -623,16 +529,13 @@ mod tests {
             team: &[true, true],
             pursuer_distance2: &d2,
             directions: &directions_of(&pursuers, &evaders),
-            applied: &vec![(0.0, 0.0); pursuers.len() + evaders.len()],
         };
         let scale = ObservationScale {
             width: 500.0,
             height: 400.0,
             top_speed: 5.0,
-            pursuer_top_speed: 2.5,
             comm_range: 100.0,
             encoding: ObservationEncoding::Egocentric,
-            motion_scale: [(0.0, 0.0); 2],
             evader_slots: 0,
         };
         assert_eq!(observation_dim(ObservationEncoding::Egocentric, 2), 38);
@@ -656,139 +559,6 @@ mod tests {
     }
 
     #[test]
-    fn egocentric_intercept_adds_the_bearing_to_the_aim_point_by_hand() {
-        // p0 at (100, 100) heading +x, top speed 2.5. e0 100 m ahead, flying +y at 1.5 m/s:
-        // 100^2 + (1.5 t)^2 = (2.5 t)^2 gives t = 50, the aim (200, 175), 125 m away at
-        // cos 0.8, sin 0.6. e1 100 m to the left, flying +x at 4 m/s, faster than p0 and
-        // crossing: no interception point, so the aim is e1 itself (cos 0, sin 1).
-        let pursuers = [s(100.0, 100.0, 2.0, 0.0)];
-        let evaders = [s(200.0, 100.0, 1.5, PI / 2.0), s(100.0, 200.0, 4.0, 0.0)];
-        let d2 = vec![0.0; 1];
-        let input = ObservationInput {
-            pursuers: &pursuers,
-            evaders: &evaders,
-            evader_active: &[true, true],
-            target: &[0],
-            team: &[false],
-            pursuer_distance2: &d2,
-            directions: &directions_of(&pursuers, &evaders),
-            applied: &[(0.0, 0.0); 3],
-        };
-        let scale = scale_500x400(ObservationEncoding::EgocentricIntercept);
-        assert_eq!(observation_dim(ObservationEncoding::EgocentricIntercept, 2), 48);
-        let mut out = vec![9.0f32; 48];
-        write_observation(&input, &scale, 0, &mut out);
-        #[rustfmt::skip]
-        let expect: [f32; 48] = [
-            1.0, 0.0, 0.4, 0.0, 0.2, 0.8, 0.2, 0.6,
-            // no neighbours: three empty slots of 8
-            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-            // e0: present, 100 m / 500, ahead, velocity (0, 1.5) / 5, aim bearing
-            1.0, 0.2, 1.0, 0.0, 0.0, 0.3, 0.8, 0.6,
-            // e1: present, 100 m, to the left, velocity (4, 0) / 5, aim at itself
-            1.0, 0.2, 0.0, 1.0, 0.8, 0.0, 0.0, 1.0,
-        ];
-        assert_slots(&out, &expect);
-    }
-
-    #[test]
-    fn egocentric_exit_adds_exit_reach_and_wall_distance_by_hand() {
-        // A 500 x 400 field, L = 500, pursuers' top speed 2.5. e0 at (200, 100) flying +y at
-        // 1.5 m/s leaves through y = 400 in 200 s: reach 200 * 2.5 / 500 = 1, nearest wall
-        // 100 m (y = 0). e1 at (450, 300) flying +x at 4 m/s leaves in 12.5 s: reach 0.0625,
-        // wall 50 m (x = 500). e2 hovers at (250, 200): never leaves, reach capped at 2, wall
-        // 200 m. The neighbour p1 (50 m ahead, flying back at 1 m/s) gets 0, 0.
-        let pursuers = [s(100.0, 100.0, 2.0, 0.0), s(150.0, 100.0, 1.0, PI)];
-        let evaders = [
-            s(200.0, 100.0, 1.5, PI / 2.0),
-            s(450.0, 300.0, 4.0, 0.0),
-            s(250.0, 200.0, 0.0, 0.0),
-        ];
-        let d2 = vec![0.0, 2500.0, 2500.0, 0.0];
-        let input = ObservationInput {
-            pursuers: &pursuers,
-            evaders: &evaders,
-            evader_active: &[true, true, true],
-            target: &[0, 0],
-            team: &[true, true],
-            pursuer_distance2: &d2,
-            directions: &directions_of(&pursuers, &evaders),
-            applied: &[(0.0, 0.0); 5],
-        };
-        let scale = scale_500x400(ObservationEncoding::EgocentricExit);
-        assert_eq!(observation_dim(ObservationEncoding::EgocentricExit, 3), 56);
-        let mut out = vec![9.0f32; 56];
-        write_observation(&input, &scale, 0, &mut out);
-        let r1 = (350.0f64 * 350.0 + 200.0 * 200.0).sqrt();
-        let r2 = (150.0f64 * 150.0 + 100.0 * 100.0).sqrt();
-        #[rustfmt::skip]
-        let expect: [f32; 56] = [
-            1.0, 0.0, 0.4, 1.0, 0.2, 0.8, 0.2, 0.6,
-            // p1: present, 50 m ahead, flying back at 1 m/s; no exit numbers for a neighbour
-            1.0, 0.1, 1.0, 0.0, -0.2, 0.0, 0.0, 0.0,
-            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-            // e0 (own): 100 m ahead, velocity (0, 1.5) / 5, reach 1, wall 100 / 500
-            1.0, 0.2, 1.0, 0.0, 0.0, 0.3, 1.0, 0.2,
-            // e1: at (350, 200) from p0, velocity (4, 0) / 5, reach 0.0625, wall 50 / 500
-            1.0, (r1 / 500.0) as f32, (350.0 / r1) as f32, (200.0 / r1) as f32, 0.8, 0.0, 0.0625, 0.1,
-            // e2: at (150, 100), still, reach capped at 2, wall 200 / 500
-            1.0, (r2 / 500.0) as f32, (150.0 / r2) as f32, (100.0 / r2) as f32, 0.0, 0.0, 2.0, 0.4,
-        ];
-        assert_slots(&out, &expect);
-    }
-
-    #[test]
-    fn egocentric_motion_adds_turn_rate_and_speed_change_by_hand() {
-        // The scene of `egocentric_features_by_hand`, with last-step accelerations.
-        let pursuers = [s(100.0, 100.0, 2.0, PI / 2.0), s(130.0, 100.0, 1.0, PI)];
-        let evaders = [s(300.0, 300.0, 3.0, 0.0), s(100.0, 200.0, 4.0, 0.0)];
-        let mut d2 = vec![0.0; 4];
-        pursuer_distances2(&pursuers, &mut d2);
-        // p0, p1, e0, e1: (a_v, a_alpha).
-        let applied = [(1.0, 0.5), (-0.5, -0.25), (1.0, 0.1), (0.5, -0.2)];
-        let input = ObservationInput {
-            pursuers: &pursuers,
-            evaders: &evaders,
-            evader_active: &[false, true],
-            target: &[1, 1],
-            team: &[true, true],
-            pursuer_distance2: &d2,
-            directions: &directions_of(&pursuers, &evaders),
-            applied: &applied,
-        };
-        // Pursuers turn at most 0.5 rad/s and accelerate 1 m/s^2; evaders 0.4 and 2.
-        let scale = ObservationScale {
-            width: 500.0,
-            height: 400.0,
-            top_speed: 5.0,
-            pursuer_top_speed: 2.5,
-            comm_range: 100.0,
-            encoding: ObservationEncoding::EgocentricMotion,
-            motion_scale: [(2.0, 1.0), (2.5, 0.5)],
-            evader_slots: 0,
-        };
-        assert_eq!(observation_dim(ObservationEncoding::EgocentricMotion, 2), 48);
-        let mut out = vec![9.0f32; 48];
-        write_observation(&input, &scale, 0, &mut out);
-        #[rustfmt::skip]
-        let expect: [f32; 48] = [
-            0.0, 1.0, 0.4, 1.0, 0.2, 0.8, 0.2, 0.6,
-            // p1: the egocentric six, then turn rate -0.25 / 0.5 and speed change -0.5 / 1
-            1.0, 0.06, 0.0, -1.0, 0.0, 0.2, -0.5, -0.5,
-            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-            // e1: -0.2 / 0.4 and 0.5 / 2
-            1.0, 0.2, 1.0, 0.0, 0.0, -0.8, -0.5, 0.25,
-            // e0 captured: absent, its motion too
-            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
-        ];
-        assert_slots(&out, &expect);
-    }
-
-    #[test]
     fn egocentric_encoding_does_not_depend_on_the_world_rotation() {
         // Rotating the whole scene by 90 degrees about the centre of a square field leaves
         // every relative feature unchanged (the wall distances permute, which is tested above).
@@ -799,10 +569,8 @@ mod tests {
             width: 500.0,
             height: 500.0,
             top_speed: 5.0,
-            pursuer_top_speed: 2.5,
             comm_range: 250.0,
             encoding: ObservationEncoding::Egocentric,
-            motion_scale: [(0.0, 0.0); 2],
             evader_slots: 0,
         };
         let obs_of = |p: &[UavState], e: &[UavState]| {
@@ -816,7 +584,6 @@ mod tests {
                 team: &[false, false],
                 pursuer_distance2: &d2,
                 directions: &directions_of(p, e),
-                applied: &vec![(0.0, 0.0); p.len() + e.len()],
             };
             let mut out = vec![0.0f32; 38];
             write_observation(&input, &scale, 0, &mut out);
@@ -856,16 +623,13 @@ mod tests {
                 team: &team,
                 pursuer_distance2: &d2,
                 directions: &directions_of(&pursuers, &evaders),
-                applied: &vec![(0.0, 0.0); pursuers.len() + evaders.len()],
             };
             let scale = ObservationScale {
                 width: 300.0,
                 height: 300.0,
                 top_speed: 5.0,
-                pursuer_top_speed: 2.5,
                 comm_range: f64::from(range_cells) * 25.0,
                 encoding: ObservationEncoding::Egocentric,
-                motion_scale: [(0.0, 0.0); 2],
                 evader_slots: 0,
             };
             for i in 0..n {
@@ -909,7 +673,6 @@ mod tests {
                 team: &[false],
                 pursuer_distance2: &[0.0],
                 directions: &directions_of(&pursuers, &evaders),
-                applied: &vec![(0.0, 0.0); 1 + m],
             };
             let mut expect: Vec<(f64, usize)> = (0..m)
                 .filter(|&j| j != own && active[j])
@@ -926,10 +689,8 @@ mod tests {
                 width: 320.0,
                 height: 320.0,
                 top_speed: 5.0,
-                pursuer_top_speed: 2.5,
                 comm_range: 100.0,
                 encoding,
-                motion_scale: [(0.0, 0.0); 2],
                 evader_slots: 0,
             };
             let (own_width, width) = block_sizes(encoding);

@@ -1,4 +1,4 @@
-//! Pursuer rewards (SPEC 6, eqs. 31-39), every term kept apart so the step info can report it.
+//! Pursuer rewards (docs/model.md §6, eqs. 31-39), every term kept apart so the step info can report it.
 
 use crate::config::RewardConfig;
 use crate::dynamics::UavState;
@@ -52,7 +52,7 @@ pub(crate) fn alignment_term(
 }
 
 /// r_danger (eqs. 38-39) from the distance to the nearest other pursuer: the full penalty
-/// within d_danger, falling linearly to 0 at d_safe, 0 beyond (SPEC 8: a penalty, not the
+/// within d_danger, falling linearly to 0 at d_safe, 0 beyond (docs/model.md §8: a penalty, not the
 /// printed bonus).
 pub(crate) fn danger_term(cfg: &RewardConfig, nearest: f64) -> f64 {
     if nearest <= cfg.danger_distance {

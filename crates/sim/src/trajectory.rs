@@ -127,7 +127,7 @@ pub struct StepRecord {
     /// UAVs that left the field at this step.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub out_of_bounds: Option<Vec<String>>,
-    /// Present on a step after which the allocation was run again (SPEC 3).
+    /// Present on a step after which the allocation was run again (docs/model.md §3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub allocation: Option<Vec<AllocationEntry>>,
 }
@@ -149,7 +149,7 @@ pub struct EndRecord {
     /// Episode index within the file.
     pub episode: u64,
     /// `success`, `failure` or `truncated`.
-    pub outcome: String,
+    pub outcome: Outcome,
     /// Steps taken.
     pub steps: u32,
 }
@@ -262,7 +262,7 @@ impl<W: Write> TrajectoryWriter<W> {
     pub fn end(&mut self, episode: u64, outcome: Outcome, steps: u32) -> io::Result<()> {
         self.line(&Record::End(EndRecord {
             episode,
-            outcome: outcome.name().to_string(),
+            outcome,
             steps,
         }))
     }

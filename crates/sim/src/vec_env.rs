@@ -7,6 +7,9 @@ use crate::config::ScenarioConfig;
 use crate::env::{Outcome, PursuitEnv};
 use crate::error::ConfigError;
 use crate::error::SimError;
+use crate::policy::Policy;
+use crate::seed::derive_seed;
+use crate::state::StateView;
 use crate::step_pool::StepPool;
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -163,6 +166,33 @@ impl VecEnv {
     /// Environment b (for its state, allocation and events).
     pub fn env(&self, b: usize) -> &PursuitEnv {
         &self.slots[b].env
+    }
+
+    /// A read-only view of environment b's state, what scripted policies act on.
+    pub fn view(&self, b: usize) -> StateView<'_> {
+        self.slots[b].env.view()
+    }
+
+    /// Fills `actions` (B x n x 2) with `policy`'s actions for every environment, from its
+    /// state and its current observations, environment by environment.
+    pub fn act_with(&self, policy: &mut dyn Policy, actions: &mut [f32]) -> Result<(), SimError> {
+        let per_env = self.n * 2;
+        if actions.len() != self.slots.len() * per_env {
+            return Err(SimError::Length {
+                what: "actions (batch x n x 2)",
+                expected: self.slots.len() * per_env,
+                got: actions.len(),
+            });
+        }
+        let per_obs = self.n * self.obs_dim;
+        for (b, chunk) in actions.chunks_exact_mut(per_env).enumerate() {
+            policy.act(
+                &self.view(b),
+                &self.observations[b * per_obs..(b + 1) * per_obs],
+                chunk,
+            );
+        }
+        Ok(())
     }
 
     /// Steps all B environments with `actions` (B x n x 2 normalised numbers), resetting
@@ -374,13 +404,4 @@ impl Slot {
             env.write_observations(out.obs);
         }
     }
-}
-
-/// A seed for item `index` of a family seeded by `seed` (episode k of an evaluation, slot b
-/// of a batch): the splitmix64 finaliser decorrelates neighbouring pairs.
-pub fn derive_seed(seed: u64, index: u64) -> u64 {
-    let mut z = seed ^ index.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
 }

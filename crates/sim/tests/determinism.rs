@@ -18,7 +18,7 @@ fn episode_bits(cfg: &ScenarioConfig, seed: u64, policy_seed: u64) -> Vec<u32> {
     env.reset_into(seed, &mut obs).unwrap();
     let mut bits: Vec<u32> = obs.iter().map(|x| x.to_bits()).collect();
     loop {
-        policy.act(&env, &obs, &mut actions);
+        policy.act(&env.view(), &obs, &mut actions);
         let outcome = env.step_into(&actions, &mut obs, &mut rewards).unwrap();
         bits.extend(obs.iter().chain(&rewards).map(|x| x.to_bits()));
         if outcome.is_done() {

@@ -21,7 +21,7 @@ fn placed(pursuers: &[UavState], evaders: &[UavState]) -> PursuitEnv {
 
 fn actions(policy: &mut dyn Policy, env: &PursuitEnv) -> Vec<f32> {
     let mut out = vec![0.0; 2 * env.pursuers().len()];
-    policy.act(env, &[], &mut out);
+    policy.act(&env.view(), &[], &mut out);
     out
 }
 
@@ -68,4 +68,58 @@ fn exit_aware_falls_back_to_the_allocation_when_nothing_is_reachable() {
         actions(&mut ExitAwareInterceptor, &env),
         actions(&mut ScriptedInterceptor, &env)
     );
+}
+
+/// A scripted policy reads only a state view, so it drives a `VecEnv` as it drives single
+/// environments: each env of the batch follows, step for step, a `PursuitEnv` that starts
+/// from the same episode seed and flies the same policy on its own.
+#[test]
+fn scripted_policies_drive_a_vec_env_as_they_drive_single_envs() {
+    use pursuit_sim::VecEnv;
+    let cfg = ScenarioConfig::paper(4, 2);
+    for policy in [
+        &mut ScriptedInterceptor as &mut dyn Policy,
+        &mut ExitAwareInterceptor,
+    ] {
+        let batch = 3;
+        let mut vec = VecEnv::new(&cfg, batch, 11).unwrap();
+        let mut singles: Vec<PursuitEnv> = (0..batch)
+            .map(|b| {
+                let mut env = PursuitEnv::new(cfg.clone()).unwrap();
+                env.reset(vec.env(b).seed());
+                env
+            })
+            .collect();
+        let mut done = vec![false; batch];
+        let mut actions = vec![0.0; batch * 4 * 2];
+        let (mut obs, mut rewards, mut own) = (vec![0.0; 4 * 38], vec![0.0; 4], vec![0.0; 8]);
+        let mut steps = 0;
+        while !done.iter().all(|&d| d) {
+            vec.act_with(policy, &mut actions).unwrap();
+            vec.step(&actions).unwrap();
+            steps += 1;
+            for (b, env) in singles.iter_mut().enumerate() {
+                if done[b] {
+                    continue;
+                }
+                policy.act(&env.view(), &[], &mut own);
+                assert_eq!(own, actions[b * 8..(b + 1) * 8], "env {b}, step {steps}: actions");
+                let outcome = env.step_into(&own, &mut obs, &mut rewards).unwrap();
+                assert_eq!(
+                    rewards,
+                    vec.rewards()[b * 4..(b + 1) * 4],
+                    "env {b}, step {steps}"
+                );
+                done[b] = outcome.is_done();
+                if done[b] {
+                    assert_eq!(vec.outcomes()[b], outcome);
+                }
+            }
+        }
+        assert!(steps > 10, "episodes of more than a few steps were compared");
+    }
+    let mut vec = VecEnv::new(&cfg, 2, 0).unwrap();
+    let err = vec.act_with(&mut ScriptedInterceptor, &mut [0.0; 3]).unwrap_err();
+    assert!(err.to_string().contains("expected 16"), "{err}");
+    vec.step(&[0.0; 16]).unwrap();
 }

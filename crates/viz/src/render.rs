@@ -9,6 +9,7 @@ use plotters::prelude::*;
 use pursuit_runs::logging::read_jsonl_numbered;
 use pursuit_runs::RunError;
 use pursuit_sim::trajectory::Record;
+use pursuit_sim::Outcome;
 use std::path::{Path, PathBuf};
 
 /// One episode read back from a trajectory file.
@@ -31,8 +32,9 @@ pub struct EpisodeTrace {
     pub captures: Vec<(String, (f64, f64))>,
     /// (agent id, where it left the field).
     pub exits: Vec<(String, (f64, f64))>,
-    /// `success`, `failure` or `truncated`.
-    pub outcome: String,
+    /// How it ended; `None` for an episode the file has no end line for (a writer killed
+    /// mid-episode).
+    pub outcome: Option<Outcome>,
 }
 
 /// Reads every episode of a trajectory file, through the format's own types
@@ -70,7 +72,7 @@ pub fn read_trajectories(path: &Path) -> Result<Vec<EpisodeTrace>> {
                     paths,
                     captures: Vec::new(),
                     exits: Vec::new(),
-                    outcome: "unfinished".to_string(),
+                    outcome: None,
                 });
             }
             Record::Step(step) => {
@@ -101,7 +103,7 @@ pub fn read_trajectories(path: &Path) -> Result<Vec<EpisodeTrace>> {
                 let mut ep = current
                     .take()
                     .ok_or_else(|| input(path, format!("line {line}: end before any header")))?;
-                ep.outcome = end.outcome;
+                ep.outcome = Some(end.outcome);
                 episodes.push(ep);
             }
         }
@@ -156,7 +158,8 @@ fn draw_episode<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (w, h) = ep.field;
     let hunts: Vec<String> = ep.targets.iter().map(|(p, e)| format!("{p}->{e}")).collect();
-    let title = format!("episode {} ({}): {}", ep.episode, ep.outcome, hunts.join(", "));
+    let outcome = ep.outcome.map_or("unfinished", Outcome::name);
+    let title = format!("episode {} ({outcome}): {}", ep.episode, hunts.join(", "));
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FAMILY, 16))
         .margin(12)

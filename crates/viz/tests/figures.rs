@@ -80,7 +80,7 @@ fn a_torn_trajectory_tail_is_read_past_and_a_damaged_line_is_an_error_naming_it(
     // What a kill mid-line leaves: the episode so far, unfinished.
     let episodes = read_trajectories(&file).unwrap();
     assert_eq!(episodes.len(), 1);
-    assert_eq!(episodes[0].outcome, "unfinished");
+    assert_eq!(episodes[0].outcome, None);
     assert_eq!(episodes[0].paths[0].1.len(), 5);
     let text = std::fs::read_to_string(&file).unwrap();
     let damaged: Vec<String> = text

@@ -1,5 +1,5 @@
 """The PettingZoo ``ParallelEnv``: agents ``pursuer_0`` ... ``pursuer_{n-1}``; the evaders
-are part of the environment and fly their manoeuvres (SPEC 4).
+are part of the environment and fly their manoeuvres (docs/model.md §4).
 
 The game is a team game: a capture of every evader (success) or any UAV leaving the field
 (failure) terminates every pursuer at once, the step limit truncates every pursuer at once,

@@ -1,13 +1,10 @@
 #!/usr/bin/env bash
 # Writes the job lists of docs/training.md's experiments: runs/main/jobs.txt (the bars:
 # preset defaults, 3000 rounds) and runs/ablation/jobs.txt (1000 rounds, one change off at a
-# time). Run them with scripts/run_jobs.py FILE, two at a time on two cores.
+# time). Run them with experiments/run_jobs.py FILE, two at a time on two cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mkdir -p runs/main runs/ablation
-G1="--set pursuers.count=6 --set evaders.count=3 --set field.width=700 --set field.height=700 --set episode.dt=0.5 --set episode.max_steps=600 --set sensing.capture_radius=25"
-G3="--set pursuers.count=6 --set field.width=600 --set field.height=600 --set episode.dt=1.5 --set episode.max_steps=200 --set sensing.capture_radius=35"
-G2="--set pursuers.count=3 --set evaders.count=1 --set field.width=400 --set field.height=400 --set episode.dt=2.0 --set episode.max_steps=150 --set sensing.capture_radius=40"
 {
   for s in 1 2 3 4 5; do
     for p in paper-4v2 paper-4v2-inward; do
@@ -17,10 +14,10 @@ G2="--set pursuers.count=3 --set evaders.count=1 --set field.width=400 --set fie
   done
   for s in 1 2 3 4 5; do echo "runs/main/paper-2v2-m3ddpg-s$s paper-2v2 m3ddpg $s"; done
   # g1 takes about 10 minutes a run (600 steps of 9 UAVs); seeds 3-5 came a session later.
-  for s in 1 2 3 4 5; do echo "runs/main/g1-6v3-m3ddpg-s$s paper-4v2-inward m3ddpg $s $G1"; done
+  for s in 1 2 3 4 5; do echo "runs/main/g1-6v3-m3ddpg-s$s unseen/g1-6v3 m3ddpg $s"; done
   for s in 1 2 3 4 5; do
-    echo "runs/main/g2-3v1-m3ddpg-s$s paper-4v2-inward m3ddpg $s $G2"
-    echo "runs/main/g3-6v2-m3ddpg-s$s paper-4v2 m3ddpg $s $G3"
+    echo "runs/main/g2-3v1-m3ddpg-s$s unseen/g2-3v1 m3ddpg $s"
+    echo "runs/main/g3-6v2-m3ddpg-s$s unseen/g3-6v2 m3ddpg $s"
   done
 } > runs/main/jobs.txt
 E="--set train.episodes=1000"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Trains one run and evaluates it on fresh episodes: 500 per evader strategy, evaluation
 # seed 1000000 (never used in training or by the periodic evaluation).
-#   scripts/train-eval.sh OUT PRESET ALGO SEED [CORE] [--set KEY=VALUE ...]
+#   experiments/train-eval.sh OUT PRESET ALGO SEED [CORE] [--set KEY=VALUE ...]
 # CORE pins the run to one core with taskset (one thread); results go to OUT/eval.jsonl.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,12 +9,10 @@ out=$1 preset=$2 algo=$3 seed=$4
 shift 4
 pin=()
 if [ $# -gt 0 ] && [[ $1 != --* ]]; then pin=(taskset -c "$1"); shift; fi
-bin=./target/release/pursuit
+bin=${CARGO_TARGET_DIR:-target}/release/pursuit
 EPISODES=${EPISODES:-500}
 if ! [ -f "$out/eval.jsonl" ]; then
   [ -d "$out/checkpoint" ] || { rm -rf "$out"; "${pin[@]}" $bin train --config "configs/$preset.toml" --algo "$algo" --seed "$seed" --out "$out" "$@" > "$out.train.json"; }
-  for s in straight curve intelligent mix; do
-    "${pin[@]}" $bin eval --run "$out" --episodes "$EPISODES" --strategy "$s" --seed 1000000
-  done > "$out/eval.jsonl.partial"
-  mv "$out/eval.jsonl.partial" "$out/eval.jsonl"
+  "${pin[@]}" $bin eval --run "$out" --episodes "$EPISODES" --strategy all --seed 1000000 \
+    --out "$out/eval.jsonl" > /dev/null
 fi

@@ -7,7 +7,7 @@ cargo build --release --quiet
 for preset in paper-2v2 paper-4v2 paper-2v2-inward paper-4v2-inward; do
   for strategy in straight curve intelligent mix; do
     for policy in scripted random; do
-      ./target/release/pursuit eval --config "configs/$preset.toml" --policy "$policy" \
+      "${CARGO_TARGET_DIR:-target}/release/pursuit" eval --config "configs/$preset.toml" --policy "$policy" \
         --strategy "$strategy" --episodes 200 --seed 0 |
         python3 -c "import json, sys
 d = json.load(sys.stdin); m = d['mean_steps_to_success']

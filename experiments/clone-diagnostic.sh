@@ -4,7 +4,7 @@
 # observation, three clone seeds each, evaluated beside the interceptor on 500 fresh
 # episodes per strategy (seed 1000000). One JSON line per clone into OUT (default
 # runs/clone/diagnostic.jsonl), then a table.
-#   scripts/clone-diagnostic.sh [OUT] [PRESET ...]
+#   experiments/clone-diagnostic.sh [OUT] [PRESET ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-runs/clone/diagnostic.jsonl}
@@ -17,7 +17,7 @@ for preset in "${presets[@]}"; do
   for encoding in egocentric paper; do
     for hidden in "[64,64]" "[128,128]"; do
       for seed in 1 2 3; do
-        target/release/pursuit clone --config "configs/$preset.toml" --seed "$seed" \
+        "${CARGO_TARGET_DIR:-target}/release/pursuit" clone --config "configs/$preset.toml" --seed "$seed" \
           --set "observation.encoding=$encoding" --set "train.hidden=$hidden" |
           python3 -c "
 import json, sys

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """PSO-M3DDPG against M3DDPG at equal rounds and at equal env steps.
 
-    scripts/pso_vs_m3ddpg.py RUNS_DIR PRESET [PRESET ...]
+    experiments/pso_vs_m3ddpg.py RUNS_DIR PRESET [PRESET ...]
 
 Equal rounds: the final evaluation (eval.jsonl, mix, 500 fresh episodes) of RUNS_DIR/PRESET-ALGO-sS
 after the preset's 3000 rounds. Equal env steps: for a budget N, the smallest final env-step

@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
-"""The ablation table of docs/training.md from runs/ablation (scripts/run_jobs.py
+"""The ablation table of docs/training.md from runs/ablation (experiments/run_jobs.py
 runs/ablation/jobs.txt): per preset and variant, mean ± 95 % interval over seeds of the mix
 capture and success rates on 500 fresh episodes, the difference to `all` (every change on),
 and the fraction of the random-to-scripted gap closed.
 
-    scripts/ablation_table.py RUNS_DIR BASELINES_JSONL
+    experiments/ablation_table.py RUNS_DIR BASELINES_JSONL
 """
 import collections
 import json

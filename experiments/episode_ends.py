@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """How episodes end, from trajectory files written by `pursuit eval --trajectories FILE`.
 
-    scripts/episode_ends.py FILE [FILE ...]
+    experiments/episode_ends.py FILE [FILE ...]
 
 For each file, one JSON line: episodes, successes, truncations, failures split by who left
 the field on the last step (an evader, a pursuer, or both), the mean episode length and the

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """How the pursuers steer, from trajectory files written by `pursuit eval --trajectories FILE`.
 
-    scripts/turning.py FILE [FILE ...]
+    experiments/turning.py FILE [FILE ...]
 
 For each file, one JSON line: the pursuer steps counted, the mean absolute heading change per
 step in degrees, and the share of steps that reverse a turn of more than 0.3 rad (17 degrees)

@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # Random and scripted baselines on the episodes the learning tables use: 500 per evader
 # strategy, evaluation seed 1000000. One JSON line per (preset, policy, strategy) to stdout.
-#   scripts/baselines.sh PRESET [PRESET ...]
+#   experiments/baselines.sh PRESET [PRESET ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 EPISODES=${EPISODES:-500}
 for preset in "$@"; do
   for policy in random scripted; do
     for s in straight curve intelligent mix; do
-      ./target/release/pursuit eval --config "configs/$preset.toml" --policy "$policy" \
+      "${CARGO_TARGET_DIR:-target}/release/pursuit" eval --config "configs/$preset.toml" --policy "$policy" \
         --episodes "$EPISODES" --strategy "$s" --seed 1000000 |
         python3 -c "import json,sys; d=json.load(sys.stdin); d['preset']='$preset'; d['policy']='$policy'; print(json.dumps(d))"
     done

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
-# Regenerates the committed reports from the runs of runs/main (scripts/run_jobs.py
+# Regenerates the committed reports from the runs of runs/main (experiments/run_jobs.py
 # runs/main/jobs.txt): every run of a preset, evaluated on 100 episodes per strategy with
 # evaluation seed 1000000, plus the capture-rate figure the README shows.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bin=${BIN:-./target/release/pursuit}
+bin=${BIN:-${CARGO_TARGET_DIR:-target}/release/pursuit}
 for preset in paper-4v2 paper-4v2-inward paper-2v2; do
   runs=()
   for d in runs/main/"$preset"-m3ddpg-s* runs/main/"$preset"-pso-m3ddpg-s*; do
@@ -12,6 +12,6 @@ for preset in paper-4v2 paper-4v2-inward paper-2v2; do
   done
   seeds=$(printf '%s\n' "${runs[@]}" | grep -o 's[0-9]*$' | sort -u | tr -d s | paste -sd, -)
   $bin report "${runs[@]}" --out "docs/results/$preset-report.html" --episodes 100 --seed 1000000 \
-    --note "3000 rounds per run (preset defaults), seeds $seeds, 100 evaluation episodes per strategy (seed 1000000); built by scripts/reports.sh"
+    --note "3000 rounds per run (preset defaults), seeds $seeds, 100 evaluation episodes per strategy (seed 1000000); built by experiments/reports.sh"
   cp "docs/results/$preset-report.figures/capture_rate_vs_rounds.png" "docs/results/$preset-capture-rate.png"
 done

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Aggregates evaluated runs into markdown tables.
 
-    scripts/learning_tables.py RUNS_DIR BASELINES_JSONL [--strategies mix,straight,...]
+    experiments/learning_tables.py RUNS_DIR BASELINES_JSONL [--strategies mix,straight,...]
 
-Runs are folders RUNS_DIR/NAME-sSEED holding eval.jsonl (scripts/train-eval.sh); they are
+Runs are folders RUNS_DIR/NAME-sSEED holding eval.jsonl (experiments/train-eval.sh); they are
 grouped by NAME. Each row: the number of seeds, mean and 95 % interval (Student's t) of the
 capture and success rates, the mean training wall time, and the fraction of the gap between
 the random and the scripted baseline that the mean capture rate closes. NAME's preset is

@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Runs training-and-evaluation jobs, one per core, each pinned with taskset (one thread).
 
-    scripts/run_jobs.py JOBS_FILE [--workers N]
+    experiments/run_jobs.py JOBS_FILE [--workers N]
 
 Each non-empty, non-comment line of JOBS_FILE is
     OUT PRESET ALGO SEED [--set KEY=VALUE ...]
-and runs scripts/train-eval.sh (finished runs, those with OUT/eval.jsonl, are skipped).
+and runs experiments/train-eval.sh (finished runs, those with OUT/eval.jsonl, are skipped).
 """
 import argparse
 import os

@@ -1,0 +1,455 @@
+//! The `pursuit` command line: every subcommand and flag, as clap parses them, and the typed
+//! library values they stand for. `main.rs` dispatches them.
+
+use clap::{ArgGroup, Parser, Subcommand, ValueEnum};
+use pursuit_learn::behaviour_clone::CloneConfig;
+use pursuit_learn::checkpoint::Which;
+use pursuit_learn::config::Algorithm;
+use pursuit_learn::Member;
+use pursuit_sim::{Baseline, StrategyChoice};
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    name = "pursuit",
+    version,
+    about = "Multi-UAV pursuit-evasion: simulate, evaluate, benchmark"
+)]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// `--algo`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum AlgoArg {
+    Maddpg,
+    M3ddpg,
+    PsoM3ddpg,
+}
+
+/// `--policy`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PolicyArg {
+    Random,
+    Scripted,
+    /// The interceptor that chases the evader about to leave first (docs/training.md).
+    ScriptedExitAware,
+}
+
+/// `pursuit clone --teacher`: the scripted policies worth cloning.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TeacherArg {
+    Scripted,
+    ScriptedExitAware,
+}
+
+/// `--strategy`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum StrategyArg {
+    Straight,
+    Curve,
+    Intelligent,
+    Mix,
+}
+
+/// `--strategy` of `eval`: one strategy, or all four one after the other.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum StrategySetArg {
+    Straight,
+    Curve,
+    Intelligent,
+    Mix,
+    /// straight, curve, intelligent and mix: one line each.
+    All,
+}
+
+/// `--member`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MemberArg {
+    /// The swarm's global best member of a PSO-M3DDPG run.
+    Best,
+}
+
+/// `--checkpoint`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum CheckpointArg {
+    /// The best periodic evaluation (`checkpoint/best`).
+    Best,
+    /// The last checkpoint written.
+    Last,
+}
+
+impl From<AlgoArg> for Algorithm {
+    fn from(a: AlgoArg) -> Self {
+        match a {
+            AlgoArg::Maddpg => Algorithm::Maddpg,
+            AlgoArg::M3ddpg => Algorithm::M3ddpg,
+            AlgoArg::PsoM3ddpg => Algorithm::PsoM3ddpg,
+        }
+    }
+}
+
+impl From<PolicyArg> for Baseline {
+    fn from(p: PolicyArg) -> Self {
+        match p {
+            PolicyArg::Random => Baseline::Random,
+            PolicyArg::Scripted => Baseline::Scripted,
+            PolicyArg::ScriptedExitAware => Baseline::ScriptedExitAware,
+        }
+    }
+}
+
+impl From<TeacherArg> for Baseline {
+    fn from(t: TeacherArg) -> Self {
+        match t {
+            TeacherArg::Scripted => Baseline::Scripted,
+            TeacherArg::ScriptedExitAware => Baseline::ScriptedExitAware,
+        }
+    }
+}
+
+impl From<StrategyArg> for StrategyChoice {
+    fn from(s: StrategyArg) -> Self {
+        match s {
+            StrategyArg::Straight => StrategyChoice::Straight,
+            StrategyArg::Curve => StrategyChoice::Curve,
+            StrategyArg::Intelligent => StrategyChoice::Intelligent,
+            StrategyArg::Mix => StrategyChoice::Mix,
+        }
+    }
+}
+
+impl StrategySetArg {
+    /// The strategies it names.
+    pub fn strategies(self) -> Vec<StrategyChoice> {
+        match self {
+            StrategySetArg::Straight => vec![StrategyChoice::Straight],
+            StrategySetArg::Curve => vec![StrategyChoice::Curve],
+            StrategySetArg::Intelligent => vec![StrategyChoice::Intelligent],
+            StrategySetArg::Mix => vec![StrategyChoice::Mix],
+            StrategySetArg::All => StrategyChoice::ALL.to_vec(),
+        }
+    }
+}
+
+impl From<MemberArg> for Member {
+    fn from(m: MemberArg) -> Self {
+        match m {
+            MemberArg::Best => Member::SwarmBest,
+        }
+    }
+}
+
+impl From<CheckpointArg> for Which {
+    fn from(c: CheckpointArg) -> Self {
+        match c {
+            CheckpointArg::Best => Which::Best,
+            CheckpointArg::Last => Which::Last,
+        }
+    }
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Play episodes with a baseline policy and write them as JSON Lines trajectories.
+    Rollout {
+        /// Scenario TOML file (e.g. configs/paper-4v2.toml).
+        #[arg(long)]
+        config: PathBuf,
+        /// Baseline policy.
+        #[arg(long, value_enum, default_value = "scripted")]
+        policy: PolicyArg,
+        /// Seed of the whole rollout; episode k uses a seed derived from it.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Number of episodes.
+        #[arg(long, default_value_t = 1)]
+        episodes: u64,
+        /// Output .jsonl file.
+        #[arg(long)]
+        out: PathBuf,
+        /// Override one value of --config (repeatable), as `train --set`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Train pursuers (MADDPG, M3DDPG or PSO-M3DDPG) into a run folder, or resume a stopped run.
+    #[command(group(ArgGroup::new("start").required(true).args(["config", "resume"])))]
+    Train {
+        /// Preset TOML file (scenario plus [train]).
+        #[arg(long, requires_all = ["algo", "out"], conflicts_with = "resume")]
+        config: Option<PathBuf>,
+        /// The learner.
+        #[arg(long, value_enum)]
+        algo: Option<AlgoArg>,
+        /// Run seed: networks, exploration and episodes all derive from it (default 0). With
+        /// --resume it must match the run's own, if given.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Total training episodes (default: the preset's train.episodes).
+        #[arg(long)]
+        episodes: Option<u64>,
+        /// Run folder to create.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Continue the run in this folder from its last checkpoint.
+        #[arg(long)]
+        resume: Option<PathBuf>,
+        /// With --resume: start a folder that has no checkpoint yet (a run killed before its
+        /// first) again from episode 0, with its own config, algorithm and seed.
+        #[arg(long, requires = "resume")]
+        restart: bool,
+        /// Override one preset value, e.g. `--set train.actor_lr=0.001 --set pursuers.count=6`
+        /// (repeatable; validated like the file; recorded in the run's config.toml).
+        #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "resume")]
+        set: Vec<String>,
+        /// Where the learner's networks live: `cpu`, or `cuda` / `cuda:N` in a build with
+        /// `--features cuda` (then the update runs on candle's CUDA backend).
+        #[arg(long, default_value = "cpu")]
+        device: String,
+    },
+    /// Evaluate a policy against one evader strategy and print one JSON line of rates.
+    #[command(group(ArgGroup::new("who").required(true).args(["policy", "run"])))]
+    Eval {
+        /// Scenario TOML file (required with --policy; with --run it replaces the run's own).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Baseline policy.
+        #[arg(long, value_enum, requires = "config")]
+        policy: Option<PolicyArg>,
+        /// A run folder: evaluate its trained actors (no exploration noise).
+        #[arg(long)]
+        run: Option<PathBuf>,
+        /// With a PSO-M3DDPG run, `best` evaluates the swarm's best member instead of the learner.
+        #[arg(long, value_enum, requires = "run")]
+        member: Option<MemberArg>,
+        /// With --run: `best` (the best periodic evaluation, `checkpoint/best`) or `last`;
+        /// default: best when the run has one, else last.
+        #[arg(long, value_enum, requires = "run")]
+        checkpoint: Option<CheckpointArg>,
+        /// Evader strategy; `all` evaluates straight, curve, intelligent and mix, one line each.
+        #[arg(long, value_enum, default_value = "mix")]
+        strategy: StrategySetArg,
+        /// Number of episodes.
+        #[arg(long, default_value_t = 200)]
+        episodes: u64,
+        /// Seed of the evaluation.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Also write the episodes as trajectories to this file (one strategy only).
+        #[arg(long)]
+        trajectories: Option<PathBuf>,
+        /// Also write the lines to this file, replacing it whole (e.g. `RUN/eval.jsonl`, the
+        /// file the results tables read).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Discount of the line's `mean_discounted_return` (default: the run's or the
+        /// config's `train.gamma`).
+        #[arg(long)]
+        gamma: Option<f64>,
+        /// With --policy: override one value of --config (repeatable), as `train --set`.
+        #[arg(long = "set", value_name = "KEY=VALUE", requires = "policy")]
+        set: Vec<String>,
+    },
+    /// Clone the scripted interceptor into an actor network (DAgger) and evaluate the clone
+    /// beside its teacher: does the observation let an actor of the preset's size fly as well?
+    Clone {
+        /// Preset TOML file (scenario, and `[train] actor_hidden` or `hidden` for the actor's widths).
+        #[arg(long)]
+        config: PathBuf,
+        /// Override one value of --config (repeatable), as `train --set`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Seed of the network, the shuffling and the fitting episodes.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The policy cloned, and evaluated beside its clone.
+        #[arg(long, value_enum, default_value = "scripted")]
+        teacher: TeacherArg,
+        /// DAgger rounds; the first flies the teacher, the later ones the clone.
+        #[arg(long, default_value_t = CloneConfig::standard(0).rounds)]
+        rounds: usize,
+        /// Episodes flown per round.
+        #[arg(long, default_value_t = CloneConfig::standard(0).episodes_per_round)]
+        episodes_per_round: u64,
+        /// Passes over all data so far after each round.
+        #[arg(long, default_value_t = CloneConfig::standard(0).epochs)]
+        epochs: usize,
+        /// Rows per gradient step.
+        #[arg(long, default_value_t = CloneConfig::standard(0).batch_size)]
+        batch_size: usize,
+        /// Adam's learning rate.
+        #[arg(long, default_value_t = CloneConfig::standard(0).lr)]
+        lr: f64,
+        /// Evaluation episodes per strategy, for the clone and for the interceptor.
+        #[arg(long, default_value_t = 500)]
+        eval_episodes: u64,
+        /// Seed of the evaluation episodes.
+        #[arg(long, default_value_t = 1000000)]
+        eval_seed: u64,
+    },
+    /// Compare a run's critics with the returns its actors measure on fresh episodes: mean
+    /// Q against mean return, RMSE, correlation, and both per 10 steps of an episode.
+    ValueCheck {
+        /// The run folder.
+        #[arg(long)]
+        run: PathBuf,
+        /// `best` or `last`; default: best when the run has one, else last.
+        #[arg(long, value_enum)]
+        checkpoint: Option<CheckpointArg>,
+        /// Evader strategy.
+        #[arg(long, value_enum, default_value = "mix")]
+        strategy: StrategyArg,
+        /// Number of episodes.
+        #[arg(long, default_value_t = 200)]
+        episodes: u64,
+        /// Seed of the episodes.
+        #[arg(long, default_value_t = 1000000)]
+        seed: u64,
+    },
+    /// Training curves (Figs. 15-16, capture rate) of one or more run folders, PNG and SVG.
+    Plot {
+        /// A run folder; repeat for several seeds or algorithms.
+        #[arg(long, required = true)]
+        run: Vec<PathBuf>,
+        /// Folder for the figures.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Trajectory pictures (Figs. 17-22) of a rollout or eval trajectory file, PNG and SVG.
+    Render {
+        /// A JSON Lines trajectory file (`rollout --out`, `eval --trajectories`).
+        #[arg(long)]
+        trajectories: PathBuf,
+        /// Only this episode (default: every episode in the file).
+        #[arg(long)]
+        episode: Option<u64>,
+        /// Folder for the pictures.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// One self-contained HTML report: figures, evaluation table, configs, animated replays.
+    Report {
+        /// A run folder; repeat for several seeds or algorithms.
+        #[arg(long, required = true)]
+        run: Vec<PathBuf>,
+        /// The HTML file to write (figures also go to FILE.figures/).
+        #[arg(long)]
+        out: PathBuf,
+        /// Evaluation episodes per run and strategy.
+        #[arg(long, default_value_t = 100)]
+        episodes: u64,
+        /// Evaluation seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// A line under the title (e.g. the budget and the command that made the runs).
+        #[arg(long, default_value = "")]
+        note: String,
+    },
+    /// The paper's experiment: MADDPG, M3DDPG and PSO-M3DDPG for K seeds, evaluation,
+    /// trajectory pictures and the report, from one command.
+    Reproduce {
+        /// `paper-2v2`, `paper-4v2` (or their `-inward` variants).
+        #[arg(long)]
+        preset: String,
+        /// Seeds per algorithm (1..=K).
+        #[arg(long, default_value_t = 3)]
+        seeds: u64,
+        /// Training rounds per run (default: the preset's 3000).
+        #[arg(long)]
+        rounds: Option<u64>,
+        /// Evaluation episodes per run and strategy.
+        #[arg(long, default_value_t = 200)]
+        episodes: u64,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Benchmarks.
+    Bench {
+        #[command(subcommand)]
+        what: BenchCommand,
+    },
+}
+
+#[derive(Subcommand)]
+pub enum BenchCommand {
+    /// Env-steps per second of a batched VecEnv under fixed random actions.
+    Env {
+        /// Scenario TOML file.
+        #[arg(long)]
+        config: PathBuf,
+        /// Batch size B.
+        #[arg(long, default_value_t = 1024)]
+        envs: usize,
+        /// Steps of the whole batch.
+        #[arg(long, default_value_t = 1000)]
+        steps: u64,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Instead: one line per team size (4v2 ... 128v64 on the preset's field and
+        /// settings), with about 4096 / n envs each, and the per-agent rate against the first.
+        #[arg(long)]
+        scaling: bool,
+        /// With --scaling: the sizes, e.g. `4v2,16v8,64v32`.
+        #[arg(long, requires = "scaling", default_value = "4v2,8v4,16v8,32v16,64v32,128v64")]
+        sizes: String,
+        /// What steps the batch: `pool` (`VecEnv::step_on` a `StepPool`, whose threads spin
+        /// between steps) or `rayon` (`VecEnv::step` on a rayon pool).
+        #[arg(long, value_enum, default_value = "pool")]
+        stepper: StepperArg,
+        /// Override one scenario value, e.g. `--set observation.evader_slots=2` (repeatable;
+        /// validated like the file; with --scaling, applied before each size's counts).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Milliseconds per full learner update (every agent's critic and actor) on a filled buffer.
+    Train {
+        /// Preset TOML file (its [train] gives the batch size and network widths).
+        #[arg(long)]
+        config: PathBuf,
+        /// The learner (pso-m3ddpg's learner update is M3DDPG's).
+        #[arg(long, value_enum, default_value = "m3ddpg")]
+        algo: AlgoArg,
+        /// Timed updates.
+        #[arg(long, default_value_t = 200)]
+        updates: usize,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// One line per update shape instead: shared or separate networks, times the
+        /// critic's `own` or `global` input (the preset's own first).
+        #[arg(long)]
+        all_shapes: bool,
+        /// Which update code to time: `native` (hand-written, the CPU default), `candle`
+        /// (the autograd reference) or `both`, timed one after the other per shape.
+        #[arg(long, value_enum, default_value = "native")]
+        backend: BackendArg,
+        /// `cpu`, or `cuda` / `cuda:N` in a build with `--features cuda` (the candle
+        /// backend then runs there; `native` is CPU-only).
+        #[arg(long, default_value = "cpu")]
+        device: String,
+    },
+}
+
+/// `bench env --stepper`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StepperArg {
+    /// A `StepPool`.
+    Pool,
+    /// rayon.
+    Rayon,
+}
+
+/// `bench train --backend`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendArg {
+    /// The hand-written CPU update.
+    Native,
+    /// candle's graph.
+    Candle,
+    /// Both, side by side.
+    Both,
+}

@@ -1,0 +1,88 @@
+//! A run folder's trained pursuers as a policy for the toolkit's one evaluation
+//! (`pursuit_sim::evaluate`): which actors (the learner's, or a PSO-M3DDPG swarm's best
+//! member), from which checkpoint (the best periodic evaluation, or the last), and on which
+//! scenario (the run's own, or another with the same team sizes).
+
+use crate::checkpoint::{self, CheckpointMeta, Which};
+use crate::config::Algorithm;
+use crate::error::{LearnError, Result};
+use crate::policy::ActorPolicy;
+use crate::run_config::RunConfig;
+use pursuit_sim::ScenarioConfig;
+use std::path::Path;
+
+/// Whose actors a run's policy flies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Member {
+    /// The learner's (every algorithm).
+    Learner,
+    /// The swarm's global best member (PSO-M3DDPG runs; kept in the last checkpoint only).
+    SwarmBest,
+}
+
+/// The trained pursuers of one run folder.
+pub struct RunPolicy {
+    /// The deterministic actors.
+    pub policy: ActorPolicy,
+    /// The run's resolved config.
+    pub run: RunConfig,
+    /// The checkpoint's metadata.
+    pub meta: CheckpointMeta,
+    /// The checkpoint read.
+    pub which: Which,
+}
+
+impl RunPolicy {
+    /// Loads `member`'s actors from the run in `dir`; `which` picks the checkpoint, `None`
+    /// the best when the run has one, else the last. A swarm member needs a PSO-M3DDPG run
+    /// and reads its last checkpoint.
+    pub fn load(dir: &Path, member: Member, which: Option<Which>) -> Result<Self> {
+        let which = match (member, which) {
+            (Member::SwarmBest, _) => Which::Last,
+            (Member::Learner, Some(which)) => which,
+            (Member::Learner, None) if checkpoint::has_best(dir) => Which::Best,
+            (Member::Learner, None) => Which::Last,
+        };
+        let prefix = match member {
+            Member::Learner => "learner",
+            Member::SwarmBest => "swarm.best",
+        };
+        let (policy, run, meta) = ActorPolicy::from_run(dir, prefix, which)?;
+        if member == Member::SwarmBest && Algorithm::parse(&meta.algorithm) != Some(Algorithm::PsoM3ddpg) {
+            return Err(LearnError::checkpoint(
+                dir,
+                format!(
+                    "the swarm's best member needs a PSO-M3DDPG run; this is a {} run",
+                    meta.algorithm
+                ),
+            ));
+        }
+        Ok(RunPolicy {
+            policy,
+            run,
+            meta,
+            which,
+        })
+    }
+
+    /// The scenario to evaluate on: the run's own, or `other` when it has the run's numbers
+    /// of pursuers and evaders (the actors' input and output sizes depend on them); `name`
+    /// says what `other` is in the error.
+    pub fn scenario(&self, other: Option<(&ScenarioConfig, &str)>) -> Result<ScenarioConfig> {
+        let own = &self.run.scenario;
+        match other {
+            None => Ok(own.clone()),
+            Some((scenario, name)) => {
+                let (n, m) = (scenario.n_pursuers(), scenario.n_evaders());
+                if (n, m) != (own.n_pursuers(), own.n_evaders()) {
+                    return Err(LearnError::Mismatch(format!(
+                        "{name} has {n} pursuers and {m} evaders; the run was trained with {} and {}",
+                        own.n_pursuers(),
+                        own.n_evaders()
+                    )));
+                }
+                Ok(scenario.clone())
+            }
+        }
+    }
+}

@@ -1,0 +1,92 @@
+//! `eval.jsonl`: a run's evaluation on fresh episodes, one `EvalStats` line per evader
+//! strategy (`pursuit eval --run DIR --strategy all --out DIR/eval.jsonl`), which the results
+//! tables read. Written whole and atomically: a reader sees the old file or the new one.
+
+use crate::error::{Result, RunError};
+use crate::logging::read_jsonl;
+use pursuit_sim::EvalStats;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The file's name inside a run folder.
+pub const EVAL_FILE: &str = "eval.jsonl";
+
+/// Writes `rows` to `path`, one JSON line each, through a temporary sibling renamed into
+/// place, so that an interrupted write leaves any earlier file as it was.
+pub fn write_eval_file(path: &Path, rows: &[EvalStats]) -> Result<()> {
+    let mut name = path
+        .file_name()
+        .ok_or_else(|| RunError::Folder {
+            path: path.to_path_buf(),
+            reason: "an evaluation file needs a file name".into(),
+        })?
+        .to_os_string();
+    name.push(".partial");
+    let temp: PathBuf = path.with_file_name(name);
+    let mut text = String::new();
+    for row in rows {
+        text.push_str(&serde_json::to_string(row).expect("EvalStats serialises"));
+        text.push('\n');
+    }
+    let write = || -> std::io::Result<()> {
+        let mut file = std::fs::File::create(&temp)?;
+        file.write_all(text.as_bytes())?;
+        file.sync_all()
+    };
+    write().map_err(|e| {
+        let _ = std::fs::remove_file(&temp);
+        RunError::io(&temp, e)
+    })?;
+    std::fs::rename(&temp, path).map_err(|e| RunError::io(path, e))
+}
+
+/// Reads an evaluation file back.
+pub fn read_eval_file(path: &Path) -> Result<Vec<EvalStats>> {
+    read_jsonl(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use pursuit_sim::StrategyChoice;
+
+    fn stats(strategy: StrategyChoice, capture_rate: f64) -> EvalStats {
+        EvalStats {
+            episodes: 10,
+            strategy,
+            capture_rate,
+            success_rate: 0.1,
+            failure_rate: 0.8,
+            truncated_rate: 0.1,
+            mean_steps_to_success: None,
+            collisions_per_episode: 0.0,
+            mean_steps: 120.5,
+            mean_return: -3.25,
+            mean_discounted_return: -1.5,
+            gamma: 0.98,
+        }
+    }
+
+    #[test]
+    fn rows_round_trip_and_a_rewrite_replaces_the_file_whole() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(EVAL_FILE);
+        let rows = vec![
+            stats(StrategyChoice::Straight, 0.25),
+            stats(StrategyChoice::Mix, 1.0 / 3.0),
+        ];
+        write_eval_file(&path, &rows).unwrap();
+        assert_eq!(read_eval_file(&path).unwrap(), rows);
+        write_eval_file(&path, &rows[1..]).unwrap();
+        assert_eq!(read_eval_file(&path).unwrap(), rows[1..]);
+        assert!(!dir.path().join("eval.jsonl.partial").exists());
+    }
+
+    #[test]
+    fn a_write_into_a_missing_folder_names_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("nowhere").join(EVAL_FILE);
+        let err = write_eval_file(&path, &[]).unwrap_err().to_string();
+        assert!(err.contains("eval.jsonl.partial"), "{err}");
+    }
+}
