@@ -2,7 +2,7 @@
 //! row-major buffers, one gemm call per layer and direction, bias and ReLU applied in the
 //! same pass over the output, and every buffer kept from one call to the next.
 //!
-//! It exists for the M3DDPG update (`cpu_update.rs`). For 64-wide layers candle's graph spends
+//! It exists for the M3DDPG update (`native_update.rs`). For 64-wide layers candle's graph spends
 //! more time allocating a buffer per operation and walking the graph than multiplying, and
 //! its backward pass cannot skip the weight gradients that MAAL and the actor's objective do
 //! not need. The parameters are laid out as `Mlp::flatten` lays them (layer by layer, weight

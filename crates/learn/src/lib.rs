@@ -6,15 +6,17 @@
 #![deny(missing_docs)]
 
 pub mod adam;
+pub mod backend;
 pub mod behaviour_clone;
 pub mod bench;
+pub mod candle_update;
 pub mod checkpoint;
 pub mod cpu_mlp;
-pub mod cpu_update;
 pub mod device;
 pub mod error;
 pub mod m3ddpg;
 pub mod maddpg;
+pub mod native_update;
 pub mod network;
 pub mod noise;
 pub mod nstep;

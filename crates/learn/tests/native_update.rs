@@ -1,4 +1,4 @@
-//! The native update (`cpu_update.rs`) against candle's graph (`m3ddpg.rs`): from the same
+//! The native update (`native_update.rs`) against candle's graph (`candle_update.rs`): from the same
 //! networks, on the same minibatches and noise draws, both paths must leave every network
 //! (actors, critics, twins, targets) and every loss equal to float rounding, for each
 //! learner shape the options give.

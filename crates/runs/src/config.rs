@@ -77,7 +77,7 @@ impl CriticInput {
 /// Which code computes the learner's update on the CPU (the numbers agree to float rounding).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum UpdateBackend {
-    /// Hand-written f32 networks with reused buffers (`cpu_update.rs`): the fast path.
+    /// Hand-written f32 networks with reused buffers (`native_update.rs`): the fast path.
     #[serde(rename = "native")]
     Native,
     /// candle's autograd graph, the reference (and the only path on a CUDA device).

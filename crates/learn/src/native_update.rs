@@ -1,7 +1,8 @@
-//! The update of `m3ddpg.rs` for one network set, written out on `cpu_mlp`'s networks
-//! (`train.update_backend = "native"`, the CPU default). Same equations, same order, same
-//! random draws; the numbers agree with the candle path to float rounding
-//! (`tests/native_update.rs` checks it):
+//! The M3DDPG update written out on `cpu_mlp`'s hand-written networks, one of the two
+//! implementations of `backend.rs`'s [`SetUpdate`] (`train.update_backend = "native"`, the
+//! CPU default; `candle_update.rs` is the other). Same equations, same order, same random
+//! draws; the numbers agree with the candle path to float rounding (`tests/native_update.rs`
+//! checks it):
 //!
 //! ```text
 //! y    = R + d min_k Q'_k(x', a'*),  a'* = a' - alpha g/|g|, g = dQ'_1/da'   (eqs. 22, 27-28)
@@ -18,22 +19,22 @@
 //! start of an update and written back at its end, so checkpoints, PSO and acting see no
 //! difference.
 
+use crate::backend::{
+    gather_own_rows_into, gather_rotated_into, maal_perturbation_into, NetSet, SetUpdate, UpdateInputs,
+    ACTION_DIM,
+};
 use crate::config::CriticInput;
 use crate::cpu_mlp::{MlpShape, Tape};
 use crate::error::Result;
-use crate::m3ddpg::{
-    gather_own_rows_into, gather_rotated_into, maal_perturbation_into, NetSet, SetLosses, UpdateInputs,
-    ACTION_DIM,
-};
 use crate::network::Mlp;
 use rayon::prelude::*;
 
 /// Joint transitions per chunk (4 pursuers: 256 network rows).
 const CHUNK_TRANSITIONS: usize = 64;
 
-/// The buffers of one network set's native update, kept between updates.
+/// One network set's native update: its buffers, kept between updates.
 #[derive(Debug, Clone, Default)]
-pub struct Workspace {
+pub(crate) struct NativeSet {
     chunks: Vec<Chunk>,
     params: Params,
     grads: Vec<f32>,
@@ -79,8 +80,50 @@ struct Chunk {
     smooth_sum: f64,
 }
 
+impl SetUpdate for NativeSet {
+    fn target_actions(
+        &mut self,
+        set: &NetSet,
+        next_state: &[f32],
+        rows: usize,
+        n: usize,
+        next_actions: &mut [f32],
+    ) -> Result<()> {
+        // The first step of an update: read the parameters out of the candle networks.
+        load_params(set, self)?;
+        target_actions(set, self, next_state, rows, n, next_actions);
+        Ok(())
+    }
+
+    fn critics(&mut self, set: &mut NetSet, d: &UpdateInputs<'_>) -> Result<(f64, f64)> {
+        Ok(critics(set, self, d))
+    }
+
+    fn actor(&mut self, set: &mut NetSet, d: &UpdateInputs<'_>) -> Result<f64> {
+        Ok(actor(set, self, d))
+    }
+
+    fn targets(&mut self, set: &mut NetSet, tau: f64, actor_moved: bool) -> Result<()> {
+        let p = &mut self.params;
+        if actor_moved {
+            soft_update(&mut p.target_actor, &p.actor, tau);
+            set.actor.unflatten(&p.actor)?;
+            set.target_actor.unflatten(&p.target_actor)?;
+        }
+        soft_update(&mut p.target_critic, &p.critic, tau);
+        set.critic.unflatten(&p.critic)?;
+        set.target_critic.unflatten(&p.target_critic)?;
+        if let (Some(c2), Some(t2)) = (&set.critic2, &set.target_critic2) {
+            soft_update(&mut p.target_critic2, &p.critic2, tau);
+            c2.unflatten(&p.critic2)?;
+            t2.unflatten(&p.target_critic2)?;
+        }
+        Ok(())
+    }
+}
+
 /// Reads a set's networks out of candle, at the start of an update.
-pub fn load_params(set: &NetSet, work: &mut Workspace) -> Result<()> {
+fn load_params(set: &NetSet, work: &mut NativeSet) -> Result<()> {
     let p = &mut work.params;
     p.actor = set.actor.flatten()?;
     p.critic = set.critic.flatten()?;
@@ -95,9 +138,9 @@ pub fn load_params(set: &NetSet, work: &mut Workspace) -> Result<()> {
 
 /// a'_j = mu'(o'_j) for this set's agents (eq. 23), written into `next_actions`
 /// (rows x n x 2), chunk by chunk in parallel; `load_params` first.
-pub fn target_actions(
+fn target_actions(
     set: &NetSet,
-    work: &mut Workspace,
+    work: &mut NativeSet,
     next_state: &[f32],
     rows: usize,
     n: usize,
@@ -139,14 +182,13 @@ fn shape_of(net: &Mlp) -> MlpShape {
     MlpShape::new(&net.widths())
 }
 
-/// Critic and (maybe) actor step of one network set, its candle networks updated in place;
-/// `load_params` first.
-pub(crate) fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInputs<'_>) -> Result<SetLosses> {
+/// The critics' step of one network set (eqs. 22, 27-28) on the parameters `load_params`
+/// read; returns the first critic's mean loss and mean Q.
+fn critics(set: &mut NetSet, work: &mut NativeSet, d: &UpdateInputs<'_>) -> (f64, f64) {
     let (n, od, b) = (d.n, d.obs_dim, d.batch.size);
     let agents = set.agents.clone();
     let na = agents.len();
     let total_rows = (b * na) as f64;
-    let actor_shape = shape_of(&set.actor);
     let critic_shape = shape_of(&set.critic);
     let twin = set.critic2.is_some();
     let state_width = match d.critic_input {
@@ -245,9 +287,25 @@ pub(crate) fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInput
         sum_chunks(&work.chunks, |c| &c.grad_critic2, &mut work.grads);
         opt.step_flat(&mut work.params.critic2, &work.grads, d.max_grad_norm);
     }
+    (critic_loss, q_mean)
+}
 
-    let mut actor_loss = 0.0;
-    if d.update_actor {
+/// The actor's step of one network set (eq. 26), after `critics` on the same minibatch (it
+/// reuses the chunks' state rows and joint actions); returns L_mu.
+fn actor(set: &mut NetSet, work: &mut NativeSet, d: &UpdateInputs<'_>) -> f64 {
+    let (n, od, b) = (d.n, d.obs_dim, d.batch.size);
+    let agents = set.agents.clone();
+    let na = agents.len();
+    let total_rows = (b * na) as f64;
+    let actor_shape = shape_of(&set.actor);
+    let critic_shape = shape_of(&set.critic);
+    let state_width = match d.critic_input {
+        CriticInput::Global => n * od,
+        CriticInput::Own => od,
+    };
+    let joint_width = n * ACTION_DIM;
+    let maal = d.alpha.iter().flatten().any(|&a| a != 0.0);
+    {
         let params = &work.params;
         let l2_scale = (d.action_l2 * 2.0 / (total_rows * ACTION_DIM as f64)) as f32;
         let smooth = d.action_smoothness > 0.0;
@@ -355,30 +413,12 @@ pub(crate) fn update_set(set: &mut NetSet, work: &mut Workspace, d: &UpdateInput
         let pre_sq = work.chunks.iter().map(|c| c.pre_sq_sum).sum::<f64>() / (total_rows * ACTION_DIM as f64);
         let smooth_mean =
             work.chunks.iter().map(|c| c.smooth_sum).sum::<f64>() / (total_rows * ACTION_DIM as f64);
-        actor_loss = -q_pi + d.action_l2 * pre_sq + d.action_smoothness * smooth_mean;
+        let actor_loss = -q_pi + d.action_l2 * pre_sq + d.action_smoothness * smooth_mean;
         sum_chunks(&work.chunks, |c| &c.grad_actor, &mut work.grads);
         set.actor_opt
             .step_flat(&mut work.params.actor, &work.grads, d.max_grad_norm);
-        soft_update(&mut work.params.target_actor, &work.params.actor, d.tau);
-        set.actor.unflatten(&work.params.actor)?;
-        set.target_actor.unflatten(&work.params.target_actor)?;
+        actor_loss
     }
-
-    // eq. 24.
-    let p = &mut work.params;
-    soft_update(&mut p.target_critic, &p.critic, d.tau);
-    set.critic.unflatten(&p.critic)?;
-    set.target_critic.unflatten(&p.target_critic)?;
-    if let (Some(c2), Some(t2)) = (&set.critic2, &set.target_critic2) {
-        soft_update(&mut p.target_critic2, &p.critic2, d.tau);
-        c2.unflatten(&p.critic2)?;
-        t2.unflatten(&p.target_critic2)?;
-    }
-    Ok(SetLosses {
-        critic: critic_loss,
-        actor: actor_loss,
-        q_mean,
-    })
 }
 
 /// Which of the two critics a step trains.
