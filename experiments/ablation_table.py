@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The ablation table of docs/training.md from runs/ablation (experiments/run_jobs.py
+"""The ablation table of docs/results.md from runs/ablation (experiments/run_jobs.py
 runs/ablation/jobs.txt): per preset and variant, mean ± 95 % interval over seeds of the mix
 capture and success rates on 500 fresh episodes, the difference to `all` (every change on),
 and the fraction of the random-to-scripted gap closed.
@@ -27,7 +27,7 @@ WHAT = {
     "no_td3": "one critic, no target smoothing, no actor delay",
     "one_step": "1-step instead of 3-step returns",
     "unscaled_reward": "reward_scale 1 instead of 0.1",
-    "none": "all of the above off at once (the learner before issue 8, last checkpoint)",
+    "none": "all of the above off at once (the learner before the learning work, last checkpoint)",
 }
 
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 8's behaviour-cloning diagnostic: the scripted interceptor cloned (DAgger,
+# The behaviour-cloning diagnostic: the scripted interceptor cloned (DAgger,
 # `pursuit clone`) into actors of 64-64 and 128-128 units from the egocentric and the paper's
 # observation, three clone seeds each, evaluated beside the interceptor on 500 fresh
 # episodes per strategy (seed 1000000). One JSON line per clone into OUT (default

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Writes the job lists of docs/training.md's experiments: runs/main/jobs.txt (the bars:
+# Writes the job lists of docs/results.md's experiments: runs/main/jobs.txt (the bars:
 # preset defaults, 3000 rounds) and runs/ablation/jobs.txt (1000 rounds, one change off at a
 # time). Run them with experiments/run_jobs.py FILE, two at a time on two cores.
 set -euo pipefail

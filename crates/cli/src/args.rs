@@ -34,7 +34,7 @@ pub enum AlgoArg {
 pub enum PolicyArg {
     Random,
     Scripted,
-    /// The interceptor that chases the evader about to leave first (docs/training.md).
+    /// The interceptor that chases the evader about to leave first (docs/experiments.md).
     ScriptedExitAware,
 }
 

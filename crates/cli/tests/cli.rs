@@ -183,7 +183,7 @@ fn eval_prints_rates_and_scripted_beats_random() {
         "{scripted} vs {random}"
     );
     // Against straight evaders, choosing the evader about to leave pays (0.715 against 0.63
-    // on these episodes; 0.689 against 0.622 on 500 fresh ones, docs/training.md).
+    // on these episodes; 0.689 against 0.622 on 500 fresh ones, docs/experiments.md).
     let aware = eval("scripted-exit-aware");
     assert!(
         rate(&aware, "capture_rate") > rate(&scripted, "capture_rate") + 0.04,

@@ -107,6 +107,19 @@ fn report_replay_advances_in_a_real_browser() {
     let moved = (attr(&at0, "marker-0-p0", "cx"), attr(&at0, "marker-0-p0", "cy"))
         != (attr(&at3, "marker-0-p0", "cx"), attr(&at3, "marker-0-p0", "cy"));
     assert!(moved, "pursuer marker did not move between step 0 and step 3");
+    // The capture radius ring follows the pursuer, the trail grows, the legend is there.
+    assert_eq!(attr(&at3, "ring-0-p0", "cx"), attr(&at3, "marker-0-p0", "cx"));
+    assert_eq!(attr(&at3, "aim-0-p0", "x1"), attr(&at3, "marker-0-p0", "cx"));
+    let points = |dom: &str| attr(dom, "trail-0-p0", "points").split(' ').count();
+    assert_eq!(
+        (points(&at0), points(&at3)),
+        (1, 4),
+        "one trail point per step so far"
+    );
+    assert!(
+        at3.contains("capture radius") && at3.contains("evader"),
+        "no legend"
+    );
 }
 
 #[test]

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The default learner's update (docs/training.md, "The update") written in PyTorch, timed
+"""The default learner's update (docs/experiments.md, "The update") written in PyTorch, timed
 on one thread, so that `scripts/bench-torch.sh` can set it beside `pursuit bench train`.
 
     torch_update.py [--pursuers 4] [--evaders 2] [--batch 128] [--updates 300] [--hidden 64,64]

@@ -1,7 +1,7 @@
 //! Gaussian draws for exploration noise, target smoothing and PSO mutation.
 //!
 //! Box-Muller on the run's ChaCha8 stream. It is kept rather than `rand_distr`'s Ziggurat
-//! because every measured result in docs/training.md was produced with exactly this stream
+//! because every measured result in docs/results.md was produced with exactly this stream
 //! of draws: switching would leave each run still reproducible from its seed, but every
 //! documented number would change.
 

@@ -1,6 +1,8 @@
 // Animated replay of trajectory episodes (the rollout JSON Lines format), inline in the
-// report: play, pause, speed, scrub, step counter, captures highlighted. A location hash
-// such as #step=25 opens every replay at that step (used by the headless-browser test).
+// report: play, pause, speed, scrub, step counter, captures highlighted, and a legend.
+// Pursuers are circles with their capture radius drawn around them and a dashed line to the
+// evader they are allocated to; evaders are squares; every UAV leaves a trail. A location
+// hash such as #step=25 opens every replay at that step (used by the headless-browser test).
 (function () {
   "use strict";
   var SVG = "http://www.w3.org/2000/svg";
@@ -35,12 +37,39 @@
     el("rect", { x: pad, y: pad, width: size, height: size, fill: "none", stroke: "#000" }, svg);
     var ids = ep.steps[0].agents.map(function (a) { return a.id; });
     var pColors = ["#1f77b4", "#17becf", "#4144b5", "#64a0e6"], eColors = ["#d62728", "#ff7f0e", "#bc2878", "#e66e5a"];
-    var trails = {}, markers = {}, pi = 0, ei = 0;
-    ids.forEach(function (id) {
-      var c = id[0] === "p" ? pColors[pi++ % 4] : eColors[ei++ % 4];
-      trails[id] = el("polyline", { fill: "none", stroke: c, "stroke-width": 1.5, id: "trail-" + index + "-" + id }, svg);
-      markers[id] = el("circle", { r: 5, fill: c, id: "marker-" + index + "-" + id, "class": "marker" }, svg);
+    var trails = {}, markers = {}, rings = {}, aims = {}, colors = {}, pi = 0, ei = 0;
+    var radius = (ep.header.capture_radius / W) * size;
+    // Who hunts whom: the header's allocation, replaced on the steps that re-allocate.
+    var targetAt = [], target = {};
+    (ep.header.pursuers || []).forEach(function (p) { target[p.id] = p.target; });
+    ep.steps.forEach(function (step, k) {
+      (step.allocation || []).forEach(function (a) { target[a.id] = a.target; });
+      targetAt[k] = Object.assign({}, target);
     });
+    ids.forEach(function (id) {
+      var pursuer = id[0] === "p", c = pursuer ? pColors[pi++ % 4] : eColors[ei++ % 4];
+      colors[id] = c;
+      if (pursuer) {
+        aims[id] = el("line", { stroke: c, "stroke-width": 1, "stroke-dasharray": "4 3", opacity: 0.7, id: "aim-" + index + "-" + id }, svg);
+        rings[id] = el("circle", { r: radius.toFixed(1), fill: "none", stroke: c, "stroke-width": 1, opacity: 0.45, id: "ring-" + index + "-" + id }, svg);
+      }
+      trails[id] = el("polyline", { fill: "none", stroke: c, "stroke-width": 2, opacity: 0.8, id: "trail-" + index + "-" + id }, svg);
+    });
+    ids.forEach(function (id) {
+      markers[id] = id[0] === "p"
+        ? el("circle", { r: 5, fill: colors[id], id: "marker-" + index + "-" + id, "class": "marker" }, svg)
+        : el("rect", { width: 10, height: 10, fill: colors[id], id: "marker-" + index + "-" + id, "class": "marker" }, svg);
+    });
+    var legend = document.createElement("div");
+    legend.className = "replay-legend";
+    legend.innerHTML = '<svg width="460" height="22">' +
+      '<circle cx="8" cy="11" r="5" fill="#1f77b4"/><text x="18" y="15">pursuer</text>' +
+      '<circle cx="88" cy="11" r="9" fill="none" stroke="#1f77b4" opacity="0.6"/><text x="102" y="15">capture radius (' + ep.header.capture_radius + ' m)</text>' +
+      '<line x1="250" y1="11" x2="272" y2="11" stroke="#1f77b4" stroke-dasharray="4 3"/><text x="277" y="15">its target</text>' +
+      '<rect x="350" y="6" width="10" height="10" fill="#d62728"/><text x="365" y="15">evader</text>' +
+      '<line x1="412" y1="11" x2="430" y2="11" stroke="#d62728" stroke-width="2"/><text x="434" y="15">trail</text>' +
+      '</svg><div>black outline: captured; solid lines: where each UAV has flown so far</div>';
+    box.querySelector(".replay-canvas").appendChild(legend);
     var counter = box.querySelector(".step-counter"), scrub = box.querySelector(".scrub");
     var play = box.querySelector(".play"), speed = box.querySelector(".speed"), note = box.querySelector(".events");
     scrub.max = ep.steps.length - 1;
@@ -55,8 +84,22 @@
         }
         trails[id].setAttribute("points", pts.join(" "));
         var now = step.agents.filter(function (x) { return x.id === id; })[0];
-        markers[id].setAttribute("cx", sx(now.x).toFixed(1));
-        markers[id].setAttribute("cy", sy(now.y).toFixed(1));
+        var cx = sx(now.x).toFixed(1), cy = sy(now.y).toFixed(1);
+        if (id[0] === "p") {
+          markers[id].setAttribute("cx", cx);
+          markers[id].setAttribute("cy", cy);
+          rings[id].setAttribute("cx", cx);
+          rings[id].setAttribute("cy", cy);
+          var goal = step.agents.filter(function (x) { return x.id === targetAt[t][id]; })[0];
+          var show = goal && goal.active;
+          aims[id].setAttribute("x1", cx);
+          aims[id].setAttribute("y1", cy);
+          aims[id].setAttribute("x2", show ? sx(goal.x).toFixed(1) : cx);
+          aims[id].setAttribute("y2", show ? sy(goal.y).toFixed(1) : cy);
+        } else {
+          markers[id].setAttribute("x", (sx(now.x) - 5).toFixed(1));
+          markers[id].setAttribute("y", (sy(now.y) - 5).toFixed(1));
+        }
         markers[id].setAttribute("class", now.active ? "marker" : "marker captured");
       });
       counter.textContent = "step " + step.t + " / " + ep.steps[ep.steps.length - 1].t;

@@ -138,6 +138,17 @@ fn integer_label(x: &f64) -> String {
     format!("{:.0}", x)
 }
 
+/// A value axis tick: as few decimals as it needs (0.25, 40, -1.5), never "40.0".
+pub(crate) fn tick_label(v: &f64) -> String {
+    let text = format!("{:.3}", v);
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".to_string()
+    } else {
+        text.to_string()
+    }
+}
+
 /// The value range of the curves, padded by 5 %.
 fn extent(curves: &[Curve]) -> ((f64, f64), (f64, f64)) {
     let mut xs = (f64::INFINITY, f64::NEG_INFINITY);
@@ -184,6 +195,7 @@ fn draw_curves<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc(axis.label())
         .x_label_formatter(&integer_label)
+        .y_label_formatter(&tick_label)
         .y_desc(metric.label())
         .label_style((FAMILY, 13))
         .axis_desc_style((FAMILY, 14))
@@ -223,6 +235,15 @@ fn draw_curves<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tick_labels_have_no_useless_decimals() {
+        let labels: Vec<String> = [40.0, 0.25, -1.5, 0.1 + 0.2, -0.0001, 1e-9]
+            .iter()
+            .map(tick_label)
+            .collect();
+        assert_eq!(labels, ["40", "0.25", "-1.5", "0.3", "0", "0"]);
+    }
 
     #[test]
     fn seed_labels_name_one_seed_a_range_or_a_list() {

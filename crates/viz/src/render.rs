@@ -171,6 +171,8 @@ fn draw_episode<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("x (m)")
         .y_desc("y (m)")
+        .x_label_formatter(&crate::curves::tick_label)
+        .y_label_formatter(&crate::curves::tick_label)
         .label_style((FAMILY, 12))
         .axis_desc_style((FAMILY, 13))
         .draw()
