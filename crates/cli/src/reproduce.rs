@@ -1,15 +1,16 @@
 //! `pursuit reproduce`: the paper's experiment from one command. Trains MADDPG, M3DDPG and
-//! PSO-M3DDPG for K seeds on a shipped preset (runs in parallel over the cores), renders a
-//! trajectory of the first PSO-M3DDPG run against each evader strategy, and writes the
-//! report (which evaluates every run and the scripted and random baselines).
+//! PSO-M3DDPG for K seeds on a shipped preset (`pursuit_learn::reproduce`, in parallel over
+//! the cores) with a progress bar, renders a trajectory of the first PSO-M3DDPG run against
+//! each evader strategy, and writes the report (which evaluates every run and the scripted
+//! and random baselines).
 
 use crate::{eval::evaluate_into, report};
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use pursuit_learn::{Algorithm, Member, RunConfig, RunPolicy, Trainer};
+use pursuit_learn::reproduce;
+use pursuit_learn::{Algorithm, Member, RunConfig, RunPolicy};
 use pursuit_sim::{EvalPlan, StrategyChoice};
 use pursuit_viz::render::{read_trajectories, render_episode};
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// The presets `reproduce` knows, embedded so that it runs from any folder.
@@ -25,8 +26,6 @@ fn preset_text(name: &str) -> Result<&'static str> {
     })
 }
 
-const ALGORITHMS: [Algorithm; 3] = [Algorithm::Maddpg, Algorithm::M3ddpg, Algorithm::PsoM3ddpg];
-
 /// Runs the whole experiment into `out`: `runs/ALGO-sSEED/`, `trajectories/`, `report.html`.
 pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &Path) -> Result<()> {
     if seeds == 0 {
@@ -37,16 +36,7 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
     if rounds == 0 {
         bail!("--rounds must be at least 1, got 0");
     }
-    let jobs: Vec<(Algorithm, u64, PathBuf)> = ALGORITHMS
-        .iter()
-        .flat_map(|&a| (1..=seeds).map(move |s| (a, s)))
-        .map(|(a, s)| (a, s, out.join("runs").join(format!("{}-s{s}", a.name()))))
-        .collect();
-    // An earlier `reproduce` into the same folder is continued, but only if it is the same
-    // experiment: a folder made from another preset, algorithm or seed is refused.
-    for (algorithm, seed, dir) in &jobs {
-        check_same_run(dir, &config, *algorithm, *seed)?;
-    }
+    let jobs = reproduce::jobs(seeds, out);
     let stop = crate::interrupt::flag()?;
     let bar = ProgressBar::new(rounds * jobs.len() as u64);
     bar.set_style(
@@ -56,21 +46,7 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
         .expect("valid progress template"),
     );
     bar.set_message(format!("{} runs", jobs.len()));
-    jobs.par_iter()
-        .map(|(algorithm, seed, dir)| -> Result<()> {
-            let mut trainer = if pursuit_learn::checkpoint::load(dir).is_ok() {
-                Trainer::resume(dir)?
-            } else if dir.join("config.toml").exists() {
-                // Stopped before its first checkpoint: nothing to continue from.
-                Trainer::restart(dir)?
-            } else {
-                Trainer::new(config.clone(), *algorithm, *seed, dir)?
-            };
-            bar.inc(trainer.episodes_done().min(rounds));
-            trainer.run(rounds, &stop, &mut |_| bar.inc(1))?;
-            Ok(())
-        })
-        .collect::<Result<Vec<()>>>()?;
+    reproduce::train_all(&jobs, &config, rounds, &stop, &|k| bar.inc(k))?;
     bar.finish_and_clear();
     if crate::interrupt::requested() {
         bail!(
@@ -81,9 +57,9 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
 
     let pso_run = &jobs
         .iter()
-        .find(|j| j.0 == Algorithm::PsoM3ddpg)
+        .find(|j| j.algorithm == Algorithm::PsoM3ddpg)
         .expect("a PSO-M3DDPG run")
-        .2;
+        .dir;
     let mut trained = RunPolicy::load(pso_run, Member::Learner, None)?;
     let plan = EvalPlan::new(1, 0).with_gamma(trained.run.train.gamma);
     let traj_dir = out.join("trajectories");
@@ -108,7 +84,7 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
         "preset {preset}, {rounds} training rounds per run, seeds 1-{seeds}, {episodes} evaluation episodes per row; \
          made by `pursuit reproduce --preset {preset} --seeds {seeds} --rounds {rounds} --episodes {episodes}`"
     );
-    let dirs: Vec<PathBuf> = jobs.into_iter().map(|j| j.2).collect();
+    let dirs: Vec<PathBuf> = jobs.into_iter().map(|j| j.dir).collect();
     report::run(&dirs, &out.join("report.html"), episodes, 0, &note).map_err(|e| {
         if crate::interrupt::requested() {
             e.context(format!(
@@ -119,59 +95,4 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
             e
         }
     })
-}
-
-/// Refuses to continue `dir` when it holds a run of another config, algorithm or seed.
-fn check_same_run(dir: &Path, config: &RunConfig, algorithm: Algorithm, seed: u64) -> Result<()> {
-    let config_path = dir.join("config.toml");
-    if !config_path.exists() {
-        return Ok(());
-    }
-    let text = std::fs::read_to_string(&config_path)
-        .with_context(|| format!("cannot read {}", config_path.display()))?;
-    let theirs: toml::Table = text
-        .parse()
-        .with_context(|| format!("in {}", config_path.display()))?;
-    let ours: toml::Table = config.to_toml_string().parse().expect("a resolved config parses");
-    if let Some(key) = first_difference(&ours, &theirs, "") {
-        bail!(
-            "{} holds a run of another config (`{key}` differs from this preset's); \
-             choose another --out or remove that folder",
-            dir.display()
-        );
-    }
-    if let Ok(identity) = pursuit_learn::identity::RunIdentity::read(dir) {
-        if identity.algorithm != algorithm.name() || identity.seed != seed {
-            bail!(
-                "{} holds a {} run with seed {}, not {} with seed {seed}; choose another --out",
-                dir.display(),
-                identity.algorithm,
-                identity.seed,
-                algorithm.name()
-            );
-        }
-    }
-    Ok(())
-}
-
-/// The first dotted key whose value differs between two tables (or that only one has).
-fn first_difference(a: &toml::Table, b: &toml::Table, prefix: &str) -> Option<String> {
-    let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
-    for key in keys {
-        let dotted = if prefix.is_empty() {
-            key.clone()
-        } else {
-            format!("{prefix}.{key}")
-        };
-        match (a.get(key), b.get(key)) {
-            (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => {
-                if let Some(d) = first_difference(x, y, &dotted) {
-                    return Some(d);
-                }
-            }
-            (x, y) if x != y => return Some(dotted),
-            _ => {}
-        }
-    }
-    None
 }
