@@ -65,6 +65,37 @@ pub enum StrategySetArg {
     All,
 }
 
+/// `reproduce --preset`: the shipped presets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PresetArg {
+    #[value(name = "paper-2v2")]
+    Paper2v2,
+    #[value(name = "paper-4v2")]
+    Paper4v2,
+    #[value(name = "paper-2v2-inward")]
+    Paper2v2Inward,
+    #[value(name = "paper-4v2-inward")]
+    Paper4v2Inward,
+}
+
+impl PresetArg {
+    /// The preset's name and its TOML text, embedded so that `reproduce` runs from any folder.
+    pub fn file(self) -> (&'static str, &'static str) {
+        match self {
+            PresetArg::Paper2v2 => ("paper-2v2", include_str!("../../../configs/paper-2v2.toml")),
+            PresetArg::Paper4v2 => ("paper-4v2", include_str!("../../../configs/paper-4v2.toml")),
+            PresetArg::Paper2v2Inward => (
+                "paper-2v2-inward",
+                include_str!("../../../configs/paper-2v2-inward.toml"),
+            ),
+            PresetArg::Paper4v2Inward => (
+                "paper-4v2-inward",
+                include_str!("../../../configs/paper-4v2-inward.toml"),
+            ),
+        }
+    }
+}
+
 /// `--member`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum MemberArg {
@@ -351,8 +382,8 @@ pub enum Command {
     /// trajectory pictures and the report, from one command.
     Reproduce {
         /// `paper-2v2`, `paper-4v2` (or their `-inward` variants).
-        #[arg(long)]
-        preset: String,
+        #[arg(long, value_enum)]
+        preset: PresetArg,
         /// Seeds per algorithm (1..=K).
         #[arg(long, default_value_t = 3)]
         seeds: u64,

@@ -128,7 +128,7 @@ fn run(cli: Cli) -> Result<()> {
             out,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
-            reproduce::run(&preset, seeds, rounds, episodes, &out)
+            reproduce::run(preset, seeds, rounds, episodes, &out)
         }
         Command::Report {
             run,

@@ -4,6 +4,7 @@
 //! each evader strategy, and writes the report (which evaluates every run and the scripted
 //! and random baselines).
 
+use crate::args::PresetArg;
 use crate::{eval::evaluate_into, report};
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -13,25 +14,13 @@ use pursuit_sim::{EvalPlan, StrategyChoice};
 use pursuit_viz::render::{read_trajectories, render_episode};
 use std::path::{Path, PathBuf};
 
-/// The presets `reproduce` knows, embedded so that it runs from any folder.
-fn preset_text(name: &str) -> Result<&'static str> {
-    Ok(match name {
-        "paper-2v2" => include_str!("../../../configs/paper-2v2.toml"),
-        "paper-4v2" => include_str!("../../../configs/paper-4v2.toml"),
-        "paper-2v2-inward" => include_str!("../../../configs/paper-2v2-inward.toml"),
-        "paper-4v2-inward" => include_str!("../../../configs/paper-4v2-inward.toml"),
-        other => bail!(
-            "unknown preset `{other}`: expected paper-2v2, paper-4v2, paper-2v2-inward or paper-4v2-inward"
-        ),
-    })
-}
-
 /// Runs the whole experiment into `out`: `runs/ALGO-sSEED/`, `trajectories/`, `report.html`.
-pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &Path) -> Result<()> {
+pub fn run(preset: PresetArg, seeds: u64, rounds: Option<u64>, episodes: u64, out: &Path) -> Result<()> {
+    let (preset, text) = preset.file();
     if seeds == 0 {
         bail!("--seeds must be at least 1, got 0");
     }
-    let config = RunConfig::from_toml_str(preset_text(preset)?).context("in the embedded preset")?;
+    let config = RunConfig::from_toml_str(text).context("in the embedded preset")?;
     let rounds = rounds.unwrap_or(config.train.episodes);
     if rounds == 0 {
         bail!("--rounds must be at least 1, got 0");

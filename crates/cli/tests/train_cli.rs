@@ -248,7 +248,9 @@ fn reproduce_trains_every_algorithm_renders_and_reports() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown preset `paper-9v9`"));
+    assert!(
+        String::from_utf8_lossy(&bad.stderr).contains("invalid value 'paper-9v9' for '--preset <PRESET>'")
+    );
     // The same folder with another preset is refused, naming the first differing key, and
     // nothing in it changes.
     let before = std::fs::read_to_string(out.join("runs/maddpg-s1/episodes.jsonl")).unwrap();

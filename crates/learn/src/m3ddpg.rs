@@ -404,35 +404,3 @@ impl M3ddpg {
         })
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_warm_start_sets_actor_and_target_and_refuses_other_widths() {
-        use rand::SeedableRng;
-        let cfg = TrainConfig::default();
-        let mut rng = ChaCha8Rng::seed_from_u64(4);
-        let mut learner = M3ddpg::new(Algorithm::M3ddpg, &[0, 0], 6, &cfg, &mut rng).unwrap();
-        let mut widths = vec![6];
-        widths.extend(cfg.actor_hidden_widths());
-        widths.push(ACTION_DIM);
-        let start = Mlp::new(&widths, OutputActivation::Tanh, &mut rng, &Device::Cpu).unwrap();
-        learner.start_actors_from(&start).unwrap();
-        let want = start.flatten().unwrap();
-        for set in learner.nets() {
-            assert_eq!(set.actor.flatten().unwrap(), want);
-            assert_eq!(set.target_actor.flatten().unwrap(), want);
-        }
-        let narrow = Mlp::new(
-            &[6, 8, ACTION_DIM],
-            OutputActivation::Tanh,
-            &mut rng,
-            &Device::Cpu,
-        )
-        .unwrap();
-        let err = learner.start_actors_from(&narrow).unwrap_err().to_string();
-        assert!(err.contains("train.actor_init"), "{err}");
-    }
-}

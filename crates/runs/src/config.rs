@@ -162,7 +162,8 @@ pub struct TrainConfig {
     /// Weight of the actor's penalty on its pre-tanh output, mean(u^2) (keeps tanh out of
     /// saturation, where the actor's gradient vanishes).
     pub action_l2: f64,
-    /// Weight of a temporal smoothness penalty on the actor, mean (mu(o) - mu(o'))^2 over
+    /// Experimental (docs/defaults.md, "Experimental options"): the weight of a temporal
+    /// smoothness penalty on the actor, mean (mu(o) - mu(o'))^2 over
     /// the minibatch's observation pairs (CAPS, Mysore et al., ICRA 2021), against a
     /// steering command that flips between full left and full right; 0 disables it.
     pub action_smoothness: f64,

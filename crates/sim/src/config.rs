@@ -355,11 +355,13 @@ pub struct RewardConfig {
     pub capture_credit: CaptureCredit,
     /// `team` (every pursuer pays for every exit) or `own` (own exit and own evader's exit).
     pub exit_penalty_scope: ExitPenaltyScope,
-    /// `difference` (eq. 32) or `potential` (r_d = beta (dis - gamma_s dis_next), potential-based).
+    /// Experimental (docs/defaults.md, "Experimental options"): `difference` (eq. 32) or
+    /// `potential` (r_d = beta (dis - gamma_s dis_next), potential-based).
     pub distance_shaping: DistanceShaping,
-    /// gamma_s of the potential-based r_d; keep it the learner's discount (`train.gamma`).
+    /// Experimental: gamma_s of the potential-based r_d; keep it the learner's discount.
     pub shaping_discount: f64,
-    /// `allocated` (eqs. 32-33) or `exit-aware`: the evader r_d and r_a are measured against.
+    /// Experimental: `allocated` (eqs. 32-33) or `exit-aware`, the evader r_d and r_a are
+    /// measured against.
     pub shaping_target: ShapingTarget,
 }
 
