@@ -10,10 +10,10 @@ for config in configs/unseen/*.toml; do
   name=$(basename "$config" .toml)
   name=${name%%-*}
   for policy in random scripted; do
-    for s in straight curve intelligent mix; do
-      "${CARGO_TARGET_DIR:-target}/release/pursuit" eval --config "$config" --policy "$policy" \
-        --episodes "$EPISODES" --strategy "$s" --seed 1000000 |
-        python3 -c "import json,sys; d=json.load(sys.stdin); d['preset']='$name'; d['policy']='$policy'; print(json.dumps(d))"
-    done
+    "${CARGO_TARGET_DIR:-target}/release/pursuit" eval --config "$config" --policy "$policy" \
+      --episodes "$EPISODES" --strategy all --seed 1000000 |
+      python3 -c "import json,sys
+for line in sys.stdin:
+    d = json.loads(line); d['preset'] = '$name'; d['policy'] = '$policy'; print(json.dumps(d))"
   done
 done

@@ -7,10 +7,10 @@ cd "$(dirname "$0")/.."
 EPISODES=${EPISODES:-500}
 for preset in "$@"; do
   for policy in random scripted; do
-    for s in straight curve intelligent mix; do
-      "${CARGO_TARGET_DIR:-target}/release/pursuit" eval --config "configs/$preset.toml" --policy "$policy" \
-        --episodes "$EPISODES" --strategy "$s" --seed 1000000 |
-        python3 -c "import json,sys; d=json.load(sys.stdin); d['preset']='$preset'; d['policy']='$policy'; print(json.dumps(d))"
-    done
+    "${CARGO_TARGET_DIR:-target}/release/pursuit" eval --config "configs/$preset.toml" --policy "$policy" \
+      --episodes "$EPISODES" --strategy all --seed 1000000 |
+      python3 -c "import json,sys
+for line in sys.stdin:
+    d = json.loads(line); d['preset'] = '$preset'; d['policy'] = '$policy'; print(json.dumps(d))"
   done
 done
