@@ -68,18 +68,6 @@ impl ActorPolicy {
         Ok((ActorPolicy::new(actors, meta.agents, widths[0]), run, meta))
     }
 
-    /// The run's best checkpoint when it has one, else its last: what `pursuit eval` and the
-    /// report evaluate by default. Returns which one was read.
-    pub fn from_run_best_or_last(dir: &Path) -> Result<(Self, RunConfig, CheckpointMeta, Which)> {
-        let which = if checkpoint::has_best(dir) {
-            Which::Best
-        } else {
-            Which::Last
-        };
-        let (policy, run, meta) = ActorPolicy::from_run(dir, "learner", which)?;
-        Ok((policy, run, meta, which))
-    }
-
     /// Number of pursuers the policy drives.
     pub fn agents(&self) -> usize {
         self.net_of.len()
