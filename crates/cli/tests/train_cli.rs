@@ -97,6 +97,14 @@ fn train_writes_a_run_folder_that_eval_and_resume_use() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr)
         .contains("has 4 pursuers and 2 evaders; the run was trained with 1 and 1"));
+    // The swarm's best member of a run without a swarm is refused as such.
+    let bad = pursuit(&["eval", "--run", run_s, "--member", "best", "--episodes", "2"]);
+    assert!(!bad.status.success());
+    let stderr = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        stderr.contains("needs a PSO-M3DDPG run; this is a maddpg run"),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -47,16 +47,20 @@ impl RunPolicy {
             Member::Learner => "learner",
             Member::SwarmBest => "swarm.best",
         };
-        let (policy, run, meta) = ActorPolicy::from_run(dir, prefix, which)?;
-        if member == Member::SwarmBest && Algorithm::parse(&meta.algorithm) != Some(Algorithm::PsoM3ddpg) {
-            return Err(LearnError::checkpoint(
-                dir,
-                format!(
-                    "the swarm's best member needs a PSO-M3DDPG run; this is a {} run",
-                    meta.algorithm
-                ),
-            ));
+        if member == Member::SwarmBest {
+            // Say what is wrong before looking for tensors that only a swarm has.
+            let (meta, _) = checkpoint::read_meta(dir, which)?;
+            if Algorithm::parse(&meta.algorithm) != Some(Algorithm::PsoM3ddpg) {
+                return Err(LearnError::checkpoint(
+                    dir,
+                    format!(
+                        "the swarm's best member (--member best) needs a PSO-M3DDPG run; this is a {} run",
+                        meta.algorithm
+                    ),
+                ));
+            }
         }
+        let (policy, run, meta) = ActorPolicy::from_run(dir, prefix, which)?;
         Ok(RunPolicy {
             policy,
             run,
