@@ -96,6 +96,22 @@ impl PresetArg {
     }
 }
 
+/// `bound --strategy`: the manoeuvres whose paths ignore the pursuers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum BoundStrategyArg {
+    Straight,
+    Curve,
+}
+
+impl From<BoundStrategyArg> for StrategyChoice {
+    fn from(s: BoundStrategyArg) -> Self {
+        match s {
+            BoundStrategyArg::Straight => StrategyChoice::Straight,
+            BoundStrategyArg::Curve => StrategyChoice::Curve,
+        }
+    }
+}
+
 /// `--member`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum MemberArg {
@@ -281,6 +297,25 @@ pub enum Command {
         gamma: Option<f64>,
         /// With --policy: override one value of --config (repeatable), as `train --set`.
         #[arg(long = "set", value_name = "KEY=VALUE", requires = "policy")]
+        set: Vec<String>,
+    },
+    /// An optimistic reachability bound on the capture rate against straight or curving
+    /// evaders, and a turn-aware estimate beside it (docs/results.md, "The reachable bound").
+    Bound {
+        /// Scenario TOML file.
+        #[arg(long)]
+        config: PathBuf,
+        /// Evader strategy: one whose paths ignore the pursuers.
+        #[arg(long, value_enum)]
+        strategy: BoundStrategyArg,
+        /// Number of episodes.
+        #[arg(long, default_value_t = 500)]
+        episodes: u64,
+        /// Seed: episode k is the evaluation's episode k with this seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Override one value of --config (repeatable), as `train --set`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
     /// Clone the scripted interceptor into an actor network (DAgger) and evaluate the clone

@@ -187,6 +187,19 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
+        Command::Bound {
+            config,
+            strategy,
+            episodes,
+            seed,
+            set,
+        } => {
+            ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
+            let file = scenario_file::load_with(&config, &set)?;
+            let bound = pursuit_sim::capture_bound(&file.scenario, strategy.into(), episodes, seed)?;
+            println!("{}", serde_json::to_string(&bound)?);
+            Ok(())
+        }
         Command::ValueCheck {
             run,
             checkpoint,

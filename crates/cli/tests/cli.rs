@@ -544,3 +544,55 @@ fn eval_all_prints_and_writes_one_line_per_strategy_with_the_returns_of_its_epis
     assert!(!both.status.success());
     assert!(String::from_utf8_lossy(&both.stderr).contains("--strategy all"));
 }
+
+#[test]
+fn bound_prints_one_line_at_or_above_what_the_interceptor_captures() {
+    let bound = ok(&pursuit(&[
+        "bound",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--strategy",
+        "straight",
+        "--episodes",
+        "60",
+        "--seed",
+        "3",
+    ]));
+    let bound: Value = serde_json::from_str(bound.trim()).unwrap();
+    assert_eq!(
+        (bound["episodes"].as_u64(), bound["evaders"].as_u64()),
+        (Some(60), Some(120))
+    );
+    let eval = ok(&pursuit(&[
+        "eval",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--policy",
+        "scripted",
+        "--strategy",
+        "straight",
+        "--episodes",
+        "60",
+        "--seed",
+        "3",
+    ]));
+    let eval: Value = serde_json::from_str(eval.trim()).unwrap();
+    let (b, t, c) = (
+        bound["bound"].as_f64().unwrap(),
+        bound["turn_aware"].as_f64().unwrap(),
+        eval["capture_rate"].as_f64().unwrap(),
+    );
+    assert!(
+        c <= t && t <= b && b < 1.0,
+        "capture {c}, turn-aware {t}, bound {b}"
+    );
+    let refused = pursuit(&[
+        "bound",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--strategy",
+        "intelligent",
+    ]);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("invalid value 'intelligent'"));
+}

@@ -664,6 +664,55 @@ impl PursuitEnv {
         write_all_observations(&input, &self.scale, obs);
     }
 
+    /// Every evader's path from the current state as it would fly with no pursuer in the
+    /// game: the states after steps 1, 2, .. (the motion of a step, on a copy of the env's
+    /// random stream, in the step's evader order), each path ending at the first state
+    /// outside the field or after `steps` steps. For straight and curving evaders, whose
+    /// manoeuvres ignore the pursuers, these are the paths they fly until a capture (the
+    /// reachability bound, `bound.rs`).
+    pub(crate) fn evader_paths(&self, steps: u32) -> Vec<Vec<UavState>> {
+        let (m, dt) = (self.m(), self.config.episode.dt);
+        let (width, height) = (self.config.field.width, self.config.field.height);
+        let inside = |s: &UavState| (0.0..=width).contains(&s.x) && (0.0..=height).contains(&s.y);
+        let mut rng = self.rng.clone();
+        let mut states = self.evaders.clone();
+        let mut flying: Vec<bool> = (0..m).map(|j| self.evader_active[j]).collect();
+        let mut paths = vec![Vec::new(); m];
+        let ctx = EvaderContext {
+            pursuers: &[],
+            detection_radius: self.config.sensing.detection_radius,
+            params: &self.config.evader_strategy,
+            limits: &self.evader_limits,
+            dt,
+        };
+        for _ in 0..steps {
+            if !flying.iter().any(|&f| f) {
+                break;
+            }
+            let requests: Vec<(f64, f64)> = (0..m)
+                .map(|j| {
+                    if flying[j] {
+                        evader_accelerations(&self.plans[j], &states[j], &ctx, &mut rng)
+                    } else {
+                        (0.0, 0.0)
+                    }
+                })
+                .collect();
+            for j in 0..m {
+                if !flying[j] {
+                    continue;
+                }
+                let e = &mut states[j];
+                let (_, direction) =
+                    step_eq2_with_direction(e, requests[j].0, requests[j].1, &self.evader_limits, dt);
+                wrapped_direction(e, direction);
+                paths[j].push(*e);
+                flying[j] = inside(e);
+            }
+        }
+        paths
+    }
+
     /// A read-only view of the current state, what scripted policies act on.
     pub fn view(&self) -> StateView<'_> {
         StateView {

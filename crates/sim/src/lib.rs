@@ -9,6 +9,7 @@
 #![deny(missing_docs)]
 
 pub mod allocation;
+pub mod bound;
 pub mod config;
 pub mod dynamics;
 pub mod env;
@@ -28,6 +29,7 @@ pub mod targets;
 pub mod trajectory;
 pub mod vec_env;
 
+pub use bound::{capture_bound, BoundError, CaptureBound};
 pub use config::{
     AllocationRule, CaptureCredit, DistanceShaping, EvaderStrategy, ExitPenaltyScope, ObservationEncoding,
     ScenarioConfig, ShapingTarget, StrategyChoice,
