@@ -36,6 +36,8 @@ pub enum PolicyArg {
     Scripted,
     /// The interceptor that chases the evader about to leave first (docs/experiments.md).
     ScriptedExitAware,
+    /// Plans the earliest reachable interceptions and assigns them to catch the most evaders.
+    Planner,
 }
 
 /// `pursuit clone --teacher`: the scripted policies worth cloning.
@@ -144,6 +146,7 @@ impl From<PolicyArg> for Baseline {
             PolicyArg::Random => Baseline::Random,
             PolicyArg::Scripted => Baseline::Scripted,
             PolicyArg::ScriptedExitAware => Baseline::ScriptedExitAware,
+            PolicyArg::Planner => Baseline::Planner,
         }
     }
 }

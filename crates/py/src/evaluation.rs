@@ -87,7 +87,7 @@ pub fn evaluate(
     let stats = if let Ok(name) = policy.extract::<String>() {
         let baseline = Baseline::parse(&name).ok_or_else(|| {
             PyValueError::new_err(format!(
-                "policy='{name}': expected 'random', 'scripted', 'scripted-exit-aware' or a callable"
+                "policy='{name}': expected 'random', 'scripted', 'scripted-exit-aware', 'planner' or a callable"
             ))
         })?;
         evaluate_episodes(&config, strategy, baseline.policy(seed).as_mut(), plan, &mut ())

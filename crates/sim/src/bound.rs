@@ -26,9 +26,9 @@
 //! bound: a pursuer that turns while flying can also cut the corner.
 
 use crate::config::{ScenarioConfig, StrategyChoice};
-use crate::dynamics::{wrap_angle, UavState};
 use crate::env::PursuitEnv;
 use crate::error::ConfigError;
+use crate::geometry::Reach;
 use crate::seed::derive_seed;
 use serde::Serialize;
 
@@ -109,16 +109,18 @@ pub fn capture_bound(
                     limits.a_v[1],
                     limits.a_alpha[1],
                     dt,
-                    cfg.episode.max_steps,
+                    cfg.episode.max_steps as usize,
                 )
             })
             .collect();
         for path in &paths {
             evaders += 1;
             let caught = |turning: bool| {
-                path.iter()
-                    .enumerate()
-                    .any(|(t, e)| pursuers.iter().any(|p| p.can_reach(e, t + 1, radius, turning)))
+                path.iter().enumerate().any(|(t, e)| {
+                    pursuers
+                        .iter()
+                        .any(|p| p.can_reach([e.x, e.y], t + 1, radius, turning))
+                })
             };
             reachable += caught(false) as u64;
             turn_reachable += caught(true) as u64;
@@ -134,93 +136,13 @@ pub fn capture_bound(
     })
 }
 
-/// How far one pursuer can get from its initial state.
-struct Reach {
-    start: UavState,
-    /// reach[t]: the farthest distance after t steps (reach[0] = 0).
-    reach: Vec<f64>,
-    /// The largest heading change per step.
-    turn_per_step: f64,
-}
-
-impl Reach {
-    fn new(start: &UavState, top_speed: f64, max_accel: f64, max_turn: f64, dt: f64, steps: u32) -> Self {
-        let mut reach = Vec::with_capacity(steps as usize + 1);
-        reach.push(0.0);
-        let mut v = start.v;
-        for _ in 0..steps {
-            v = (v + max_accel.max(0.0) * dt).min(top_speed.max(v));
-            reach.push(reach.last().unwrap() + v * dt);
-        }
-        Reach {
-            start: *start,
-            reach,
-            turn_per_step: max_turn.abs() * dt,
-        }
-    }
-
-    /// Whether the pursuer can be within `radius` of `e` after `t` steps; `turning` loses the
-    /// steps needed to turn toward it first.
-    fn can_reach(&self, e: &UavState, t: usize, radius: f64, turning: bool) -> bool {
-        let (dx, dy) = (e.x - self.start.x, e.y - self.start.y);
-        let need = (dx * dx + dy * dy).sqrt() - radius;
-        if need <= 0.0 {
-            return true;
-        }
-        let lost = if turning {
-            let error = wrap_angle(dy.atan2(dx) - self.start.heading).abs();
-            if self.turn_per_step > 0.0 {
-                (error / self.turn_per_step).ceil() as usize
-            } else if error > 0.0 {
-                usize::MAX
-            } else {
-                0
-            }
-        } else {
-            0
-        };
-        // Turning first: the distance covered in the remaining steps, at the speeds it has
-        // gained by then (reach[t] - reach[lost]).
-        match t.checked_sub(lost) {
-            Some(_) if lost < self.reach.len() && t < self.reach.len() => {
-                self.reach[t] - self.reach[lost] >= need
-            }
-            _ => false,
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::UavState;
 
     fn uav(x: f64, y: f64, v: f64, heading: f64) -> UavState {
         UavState { x, y, v, heading }
-    }
-
-    #[test]
-    fn the_reach_is_the_sum_of_the_speeds_of_eq_2() {
-        // From 1 m/s, +1 m/s per 1 s step up to 2.5: speeds 2, 2.5, 2.5, ..
-        let r = Reach::new(&uav(0.0, 0.0, 1.0, 0.0), 2.5, 1.0, 0.5, 1.0, 4);
-        assert_eq!(r.reach, vec![0.0, 2.0, 4.5, 7.0, 9.5]);
-        // A point 10 m ahead with a 2 m radius needs 8 m: reachable after 4 steps, not 3.
-        assert!(r.can_reach(&uav(10.0, 0.0, 0.0, 0.0), 4, 2.0, false));
-        assert!(!r.can_reach(&uav(10.0, 0.0, 0.0, 0.0), 3, 2.0, false));
-        // Inside the radius from the start: reachable at once.
-        assert!(r.can_reach(&uav(1.0, 0.0, 0.0, 0.0), 0, 2.0, false));
-    }
-
-    #[test]
-    fn turning_first_costs_the_steps_of_the_turn() {
-        // The point is straight behind: pi / 0.5 = 6.3 -> 7 steps of turning.
-        let r = Reach::new(&uav(0.0, 0.0, 2.5, 0.0), 2.5, 1.0, 0.5, 1.0, 20);
-        let behind = uav(-20.0, 0.0, 0.0, 0.0);
-        assert!(r.can_reach(&behind, 8, 0.0, false));
-        assert!(
-            !r.can_reach(&behind, 14, 0.0, true),
-            "7 turning steps + 8 flying steps are 15"
-        );
-        assert!(r.can_reach(&behind, 15, 0.0, true));
     }
 
     #[test]

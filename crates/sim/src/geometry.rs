@@ -3,7 +3,7 @@
 //! whether a pursuer is about to. It sits below the scripted policies and the targeting
 //! rules (`targets.rs`), which read it; it knows no environment.
 
-use crate::dynamics::UavState;
+use crate::dynamics::{wrap_angle, UavState};
 
 /// The point where a pursuer flying straight at `speed` meets an evader holding its current
 /// velocity: the smallest t > 0 with |E + V_E t - P| = speed t. Without a solution (an evader
@@ -82,6 +82,62 @@ pub fn heading_out_soon(p: &UavState, max_rate: f64, dt: f64, width: f64, height
     !(0.0..=width).contains(&x) || !(0.0..=height).contains(&y)
 }
 
+/// How far a pursuer can get from its current state in k steps of eq. 2: flying straight at
+/// full acceleration up to its top speed, optionally after first turning toward the point at
+/// its top heading rate (it speeds up while it turns). The reachability bound (`bound.rs`)
+/// and the planner (`planner.rs`) both measure with it.
+pub(crate) struct Reach {
+    start: UavState,
+    /// reach[k]: the distance flown in k steps at full acceleration from the current speed.
+    reach: Vec<f64>,
+    /// The largest heading change in one step.
+    turn_per_step: f64,
+}
+
+impl Reach {
+    /// The reach of a pursuer in `start` over up to `steps` steps of length `dt`.
+    pub(crate) fn new(
+        start: &UavState,
+        top_speed: f64,
+        max_accel: f64,
+        max_turn: f64,
+        dt: f64,
+        steps: usize,
+    ) -> Self {
+        let mut reach = Vec::with_capacity(steps + 1);
+        reach.push(0.0);
+        let mut v = start.v;
+        for _ in 0..steps {
+            v = (v + max_accel.max(0.0) * dt).min(top_speed.max(v));
+            reach.push(reach.last().expect("starts with 0") + v * dt);
+        }
+        Reach {
+            start: *start,
+            reach,
+            turn_per_step: max_turn.abs() * dt,
+        }
+    }
+
+    /// Whether the pursuer can be within `radius` of `point` after `k` steps; with `turning`
+    /// the steps it needs to turn toward the point, ceil(|heading error| / turn per step),
+    /// are lost to the flight.
+    pub(crate) fn can_reach(&self, point: [f64; 2], k: usize, radius: f64, turning: bool) -> bool {
+        let (dx, dy) = (point[0] - self.start.x, point[1] - self.start.y);
+        let need = dx.hypot(dy) - radius;
+        if need <= 0.0 {
+            return true;
+        }
+        let lost = if !turning {
+            0
+        } else if self.turn_per_step > 0.0 {
+            (wrap_angle(dy.atan2(dx) - self.start.heading).abs() / self.turn_per_step).ceil() as usize
+        } else {
+            usize::MAX
+        };
+        k < self.reach.len() && lost <= k && self.reach[k] - self.reach[lost] >= need
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -135,5 +191,37 @@ mod tests {
         let diagonal = e(100.0, 100.0, 2f64.sqrt(), 0.75 * std::f64::consts::PI);
         assert!((exit_time(&diagonal, 500.0, 500.0) - 100.0).abs() < 1e-9);
         assert_eq!(exit_time(&e(100.0, 100.0, 0.0, 1.0), 500.0, 500.0), f64::INFINITY);
+    }
+
+    fn uav(x: f64, y: f64, v: f64, heading: f64) -> UavState {
+        UavState { x, y, v, heading }
+    }
+
+    #[test]
+    fn the_reach_is_the_sum_of_the_speeds_of_eq_2() {
+        // From 1 m/s, +1 m/s per 1 s step up to 2.5: speeds 2, 2.5, 2.5, ..
+        let r = Reach::new(&uav(0.0, 0.0, 1.0, 0.0), 2.5, 1.0, 0.5, 1.0, 4);
+        assert_eq!(r.reach, vec![0.0, 2.0, 4.5, 7.0, 9.5]);
+        // A point 10 m ahead with a 2 m radius needs 8 m: reachable after 4 steps, not 3.
+        assert!(r.can_reach([10.0, 0.0], 4, 2.0, false));
+        assert!(!r.can_reach([10.0, 0.0], 3, 2.0, false));
+        // Inside the radius from the start: reachable at once.
+        assert!(r.can_reach([1.0, 0.0], 0, 2.0, false));
+        // Beyond the steps it was built for: not reachable.
+        assert!(!r.can_reach([10.0, 0.0], 5, 2.0, false));
+    }
+
+    #[test]
+    fn turning_first_costs_the_steps_of_the_turn() {
+        // The point is straight behind: pi / 0.5 = 6.3 -> 7 steps of turning.
+        let r = Reach::new(&uav(0.0, 0.0, 2.5, 0.0), 2.5, 1.0, 0.5, 1.0, 20);
+        assert!(r.can_reach([-20.0, 0.0], 8, 0.0, false));
+        assert!(
+            !r.can_reach([-20.0, 0.0], 14, 0.0, true),
+            "7 turning steps + 8 flying steps are 15"
+        );
+        assert!(r.can_reach([-20.0, 0.0], 15, 0.0, true));
+        // Dead ahead, turning costs nothing.
+        assert!(r.can_reach([20.0, 0.0], 8, 0.0, true) && !r.can_reach([20.0, 0.0], 7, 0.0, true));
     }
 }

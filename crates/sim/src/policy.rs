@@ -40,6 +40,9 @@ pub enum Baseline {
     Scripted,
     /// Lead pursuit of the evader about to leave first ([`ExitAwareInterceptor`]).
     ScriptedExitAware,
+    /// The earliest reachable interceptions, assigned to catch the most evaders
+    /// ([`Planner`](crate::planner::Planner)).
+    Planner,
 }
 
 /// Index of the random policy's own stream among the seeds derived from a command's seed,
@@ -48,14 +51,20 @@ const RANDOM_POLICY_STREAM: u64 = u64::MAX;
 
 impl Baseline {
     /// Every baseline, in the order tables list them.
-    pub const ALL: [Baseline; 3] = [Baseline::Random, Baseline::Scripted, Baseline::ScriptedExitAware];
+    pub const ALL: [Baseline; 4] = [
+        Baseline::Random,
+        Baseline::Scripted,
+        Baseline::ScriptedExitAware,
+        Baseline::Planner,
+    ];
 
-    /// `random`, `scripted` or `scripted-exit-aware`.
+    /// `random`, `scripted`, `scripted-exit-aware` or `planner`.
     pub fn name(self) -> &'static str {
         match self {
             Baseline::Random => "random",
             Baseline::Scripted => "scripted",
             Baseline::ScriptedExitAware => "scripted-exit-aware",
+            Baseline::Planner => "planner",
         }
     }
 
@@ -74,6 +83,7 @@ impl Baseline {
             )))),
             Baseline::Scripted => Box::new(ScriptedInterceptor),
             Baseline::ScriptedExitAware => Box::new(ExitAwareInterceptor),
+            Baseline::Planner => Box::new(crate::planner::Planner),
         }
     }
 }

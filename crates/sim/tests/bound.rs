@@ -12,7 +12,7 @@ fn the_scripted_policies_capture_no_more_than_the_bound() {
             let bound = capture_bound(&scenario, strategy, 150, 7).unwrap();
             assert_eq!(bound.evaders, 150 * m as u64);
             assert!(bound.turn_aware <= bound.bound, "{bound:?}");
-            for baseline in [Baseline::Scripted, Baseline::ScriptedExitAware] {
+            for baseline in [Baseline::Scripted, Baseline::ScriptedExitAware, Baseline::Planner] {
                 let plan = EvalPlan::new(150, 7);
                 let stats =
                     evaluate(&scenario, strategy, baseline.policy(7).as_mut(), plan, &mut ()).unwrap();

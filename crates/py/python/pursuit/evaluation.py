@@ -36,9 +36,10 @@ def evaluate(
     dict (capture, success, failure and truncation rates, mean steps, mean and discounted
     return), or a list of four for ``strategy="all"``.
 
-    ``policy`` is ``"random"``, ``"scripted"``, ``"scripted-exit-aware"``, or a callable that
-    takes the observations, an (n, obs_dim) float32 array, and returns the actions, an
-    (n, 2) array in [-1, 1]. An error inside the callable stops the evaluation with that error.
+    ``policy`` is ``"random"``, ``"scripted"``, ``"scripted-exit-aware"``, ``"planner"``, or a
+    callable that takes the observations, an (n, obs_dim) float32 array, and returns the
+    actions, an (n, 2) array in [-1, 1]. An error inside the callable stops the evaluation
+    with that error.
     """
     if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
         raise ValueError(f"episodes={episodes!r}: expected an integer >= 1")
