@@ -102,6 +102,56 @@ impl Env {
         (ph, pw)
     }
 
+    /// The whole env as text: the battlefield's snapshot (`PursuitEnv::snapshot`), the last
+    /// observations and rewards, the capture count and the render trails.
+    fn _state(&self) -> String {
+        let trails: Vec<Vec<(f64, f64)>> = self.trails.iter().map(|t| t.iter().copied().collect()).collect();
+        serde_json::json!({
+            "env": self.env.snapshot(),
+            "obs": self.obs,
+            "rewards": self.rewards,
+            "captured_total": self.captured_total,
+            "trails": trails,
+        })
+        .to_string()
+    }
+
+    /// The env of a `_state` text; one that does not fit is a ConfigError naming why.
+    #[staticmethod]
+    fn _from_state(state: &str) -> PyResult<Self> {
+        let bad = |why: String| ConfigError::new_err(format!("cannot restore the env: {why}"));
+        let value: serde_json::Value = serde_json::from_str(state).map_err(|e| bad(e.to_string()))?;
+        let text = value["env"]
+            .as_str()
+            .ok_or_else(|| bad("no env snapshot".into()))?;
+        let env = PursuitEnv::from_snapshot(text).map_err(|e| bad(e.to_string()))?;
+        let field = |key: &str| value.get(key).cloned().ok_or_else(|| bad(format!("no `{key}`")));
+        let obs: Vec<f32> = serde_json::from_value(field("obs")?).map_err(|e| bad(e.to_string()))?;
+        let rewards: Vec<f32> = serde_json::from_value(field("rewards")?).map_err(|e| bad(e.to_string()))?;
+        let captured_total: u32 =
+            serde_json::from_value(field("captured_total")?).map_err(|e| bad(e.to_string()))?;
+        let trails: Vec<Vec<(f64, f64)>> =
+            serde_json::from_value(field("trails")?).map_err(|e| bad(e.to_string()))?;
+        let (n, m, d) = (env.n(), env.m(), env.observation_dim());
+        if obs.len() != n * d || rewards.len() != n || trails.len() != n + m {
+            return Err(bad("buffers that do not fit the battlefield".into()));
+        }
+        Ok(Env {
+            env,
+            obs,
+            rewards,
+            trails: trails.into_iter().map(VecDeque::from).collect(),
+            captured_total,
+        })
+    }
+
+    /// Pickling (and `copy.deepcopy`): rebuilt from `_state`, so a copy steps exactly like
+    /// its original.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from_state = slf.get_type().getattr("_from_state")?;
+        Ok((from_state, (slf.borrow()._state(),)))
+    }
+
     /// Starts episode `seed`; returns the observations, shape (n, obs_dim), float32.
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray2<f32>>> {
         self.env.reset_into(seed, &mut self.obs).map_err(sim_error)?;

@@ -64,6 +64,42 @@ impl VectorEnv {
         Ok(VectorEnv { config, envs, pool })
     }
 
+    /// The whole batch as text: `VecEnv::snapshot` and the thread count.
+    fn _state(&self) -> String {
+        let threads = self.pool.as_ref().map_or(1, |p| p.threads());
+        serde_json::json!({ "envs": self.envs.snapshot(), "threads": threads }).to_string()
+    }
+
+    /// The batch of a `_state` text; one that does not fit is a ConfigError naming why.
+    #[staticmethod]
+    fn _from_state(state: &str) -> PyResult<Self> {
+        let bad = |why: String| ConfigError::new_err(format!("cannot restore the vector env: {why}"));
+        let value: serde_json::Value = serde_json::from_str(state).map_err(|e| bad(e.to_string()))?;
+        let text = value["envs"]
+            .as_str()
+            .ok_or_else(|| bad("no batch snapshot".into()))?;
+        let envs = VecEnv::from_snapshot(text).map_err(|e| bad(e.to_string()))?;
+        let threads = value["threads"]
+            .as_u64()
+            .ok_or_else(|| bad("no thread count".into()))? as usize;
+        if threads == 0 || threads > MAX_THREADS {
+            return Err(bad(format!("threads = {threads}: must be in 1..={MAX_THREADS}")));
+        }
+        let pool = match threads {
+            1 => None,
+            _ => Some(StepPool::new(threads).map_err(PyValueError::new_err)?),
+        };
+        let config = envs.env(0).config().clone();
+        Ok(VectorEnv { config, envs, pool })
+    }
+
+    /// Pickling (and `copy.deepcopy`): rebuilt from `_state`, so a copy steps exactly like
+    /// its original.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from_state = slf.get_type().getattr("_from_state")?;
+        Ok((from_state, (slf.borrow()._state(),)))
+    }
+
     /// Number of environments N.
     #[getter]
     fn num_envs(&self) -> usize {

@@ -56,7 +56,7 @@ pub fn advantage(rule: AllocationRule, p: [f64; 2], c: &ApolloniusCircle) -> f64
 }
 
 /// The outcome of the allocation: advantage matrix, each pursuer's evader, team flags.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Allocation {
     /// Number of pursuers n.
     pub n: usize,

@@ -3,7 +3,7 @@
 use crate::config::SideConfig;
 
 /// The state Q = (x, y, v, alpha) of one UAV (eq. 1).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct UavState {
     /// Position x (m).
     pub x: f64,
@@ -16,7 +16,7 @@ pub struct UavState {
 }
 
 /// One side's kinematic limits.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Limits {
     /// Speed range [lo, hi] (m/s).
     pub speed: [f64; 2],

@@ -69,7 +69,7 @@ impl Outcome {
 }
 
 /// A UAV: pursuers are numbered 0..n, evaders n..n+m, in `out_of_bounds` and the like.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum AgentId {
     /// Pursuer i (`p{i}`).
     Pursuer(usize),
@@ -116,13 +116,15 @@ pub struct Step {
     pub info: StepInfo,
 }
 
-/// One battlefield episode at a time, seeded at reset.
-#[derive(Debug, Clone)]
+/// One battlefield episode at a time, seeded at reset. Serialisable whole
+/// ([`PursuitEnv::snapshot`]), so that a copy made anywhere steps exactly like its original.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct PursuitEnv {
     config: ScenarioConfig,
     pursuer_limits: Limits,
     evader_limits: Limits,
     scale: ObservationScale,
+    #[serde(with = "crate::seed::rng_state")]
     rng: ChaCha8Rng,
     seed: u64,
     t: u32,
@@ -711,6 +713,71 @@ impl PursuitEnv {
             }
         }
         paths
+    }
+
+    /// The whole environment as JSON text: its config, the episode so far and the random
+    /// stream where it stands. [`PursuitEnv::from_snapshot`] makes an environment of it that
+    /// steps exactly like this one (Python's pickle and copy use it).
+    pub fn snapshot(&self) -> String {
+        serde_json::to_string(self).expect("an environment's state serialises")
+    }
+
+    /// The environment of a [`PursuitEnv::snapshot`]; text that is not one, or whose config
+    /// or buffers do not fit together, is refused with the reason.
+    pub fn from_snapshot(text: &str) -> Result<Self, ConfigError> {
+        let bad = |why: String| ConfigError::Parse(format!("environment snapshot: {why}"));
+        let env: PursuitEnv = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
+        env.config.validate()?;
+        // Every buffer must have the length a fresh environment of the config gives it, and
+        // every evader index must name an evader.
+        let fresh = PursuitEnv::new_validated(env.config.clone());
+        let lengths = |e: &PursuitEnv| {
+            [
+                e.pursuers.len(),
+                e.evaders.len(),
+                e.evader_active.len(),
+                e.plans.len(),
+                e.allocation.target.len(),
+                e.allocation.team.len(),
+                e.allocation.advantage.len(),
+                e.team_formed.len(),
+                e.close_pairs.len(),
+                e.applied.len(),
+                e.pursuer_direction.len(),
+                e.pursuer_distance2.len(),
+                e.directions.len(),
+                e.evader_requests.len(),
+                e.distance_before.len(),
+                e.shaping_target.len(),
+                e.terms.len(),
+            ]
+        };
+        if lengths(&env) != lengths(&fresh) {
+            return Err(bad(format!(
+                "buffer lengths {:?} do not fit the config's {:?}",
+                lengths(&env),
+                lengths(&fresh)
+            )));
+        }
+        let m = env.m();
+        let indices = env
+            .allocation
+            .target
+            .iter()
+            .chain(&env.shaping_target)
+            .chain(&env.captured_now);
+        if let Some(j) = indices.copied().find(|&j| j >= m) {
+            return Err(bad(format!("evader index {j} with {m} evaders")));
+        }
+        if env.pursuer_limits != fresh.pursuer_limits
+            || env.evader_limits != fresh.evader_limits
+            || env.scale != fresh.scale
+        {
+            return Err(bad(
+                "limits or observation scales that are not the config's".into()
+            ));
+        }
+        Ok(env)
     }
 
     /// A read-only view of the current state, what scripted policies act on.

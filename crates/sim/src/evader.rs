@@ -9,7 +9,7 @@ use rand::Rng;
 use std::f64::consts::FRAC_PI_2;
 
 /// What an evader remembers of its episode: its manoeuvre and where it started.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EvaderPlan {
     /// The manoeuvre drawn for this episode.
     pub strategy: EvaderStrategy,

@@ -90,7 +90,7 @@ fn block_sizes(encoding: ObservationEncoding) -> (usize, usize) {
 }
 
 /// Scales that map world units to observation units.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) struct ObservationScale {
     /// Field width W.
     pub width: f64,

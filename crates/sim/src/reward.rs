@@ -5,7 +5,7 @@ use crate::dynamics::UavState;
 use serde::Serialize;
 
 /// The terms of r_i for one pursuer and one step; `total()` is r_i (eq. 31).
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, serde::Deserialize)]
 pub struct RewardTerms {
     /// r_d = beta (dis - dis_next) (eq. 32).
     pub distance: f64,

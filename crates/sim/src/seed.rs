@@ -9,3 +9,39 @@ pub fn derive_seed(seed: u64, index: u64) -> u64 {
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)
 }
+
+/// Serde for a ChaCha8 stream as its seed, stream and word position: enough to continue it
+/// exactly where it was (environment snapshots).
+pub(crate) mod rng_state {
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    struct State {
+        seed: [u8; 32],
+        stream: u64,
+        /// The word position, a u128, as text (JSON numbers stop at 64 bits for many readers).
+        word_pos: String,
+    }
+
+    pub fn serialize<S: Serializer>(rng: &ChaCha8Rng, s: S) -> Result<S::Ok, S::Error> {
+        State {
+            seed: rng.get_seed(),
+            stream: rng.get_stream(),
+            word_pos: rng.get_word_pos().to_string(),
+        }
+        .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<ChaCha8Rng, D::Error> {
+        let state = State::deserialize(d)?;
+        let word_pos: u128 = state.word_pos.parse().map_err(|_| {
+            serde::de::Error::custom(format!("word_pos `{}` is not a number", state.word_pos))
+        })?;
+        let mut rng = ChaCha8Rng::from_seed(state.seed);
+        rng.set_stream(state.stream);
+        rng.set_word_pos(word_pos);
+        Ok(rng)
+    }
+}

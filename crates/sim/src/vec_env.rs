@@ -18,10 +18,17 @@ use rayon::prelude::*;
 /// Environments per rayon task: enough work per task to amortise scheduling.
 const MIN_ENVS_PER_TASK: usize = 32;
 
+#[derive(serde::Serialize, serde::Deserialize)]
 struct Slot {
     env: PursuitEnv,
     /// Draws each new episode's seed for this slot.
+    #[serde(with = "crate::seed::rng_state")]
     seeds: ChaCha8Rng,
+}
+
+/// The config every environment of a batch being rebuilt must share: the first one's.
+fn v_config<'a>(slots: &'a [Slot], env: &'a PursuitEnv) -> &'a ScenarioConfig {
+    slots.first().map_or(env.config(), |s| s.env.config())
 }
 
 /// Most environments in one VecEnv.
@@ -43,6 +50,7 @@ pub const MAX_OBSERVATION_FLOATS: usize = 1 << 28;
 /// assert_eq!(envs.observations().len(), 16 * 4 * envs.observation_dim());
 /// assert_eq!(envs.rewards().len(), 16 * 4);
 /// ```
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct VecEnv {
     slots: Vec<Slot>,
     n: usize,
@@ -161,6 +169,63 @@ impl VecEnv {
     /// Observation length per pursuer.
     pub fn observation_dim(&self) -> usize {
         self.obs_dim
+    }
+
+    /// The whole batch as JSON text: every environment, every slot's seed stream and the last
+    /// step's outputs. [`VecEnv::from_snapshot`] makes a batch of it that steps exactly like
+    /// this one.
+    pub fn snapshot(&self) -> String {
+        serde_json::to_string(self).expect("a batch's state serialises")
+    }
+
+    /// The batch of a [`VecEnv::snapshot`]; text that is not one, or whose environments or
+    /// buffers do not fit together, is refused with the reason.
+    pub fn from_snapshot(text: &str) -> Result<Self, ConfigError> {
+        let bad = |why: String| ConfigError::Parse(format!("batch snapshot: {why}"));
+        let v: VecEnv = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
+        let batch = v.slots.len();
+        if batch == 0 || batch > MAX_BATCH {
+            return Err(bad(format!("{batch} environments, expected 1..={MAX_BATCH}")));
+        }
+        // Each environment is checked as a snapshot of its own, against the first's config.
+        let mut slots = Vec::with_capacity(batch);
+        for slot in v.slots {
+            let env = PursuitEnv::from_snapshot(&slot.env.snapshot())?;
+            if env.config() != v_config(&slots, &env) {
+                return Err(bad("environments of different configs".into()));
+            }
+            slots.push(Slot {
+                env,
+                seeds: slot.seeds,
+            });
+        }
+        let (n, obs_dim) = (slots[0].env.n(), slots[0].env.observation_dim());
+        let lengths = [
+            v.observations.len(),
+            v.final_observations.len(),
+            v.rewards.len(),
+            v.terminated.len(),
+            v.truncated.len(),
+            v.outcomes.len(),
+            v.captures.len(),
+            v.collisions.len(),
+        ];
+        let want = [
+            batch * n * obs_dim,
+            batch * n * obs_dim,
+            batch * n,
+            batch,
+            batch,
+            batch,
+            batch,
+            batch,
+        ];
+        if (v.n, v.obs_dim, lengths) != (n, obs_dim, want) {
+            return Err(bad(format!(
+                "buffers {lengths:?} do not fit {batch} x {n} pursuers x {obs_dim}"
+            )));
+        }
+        Ok(VecEnv { slots, ..v })
     }
 
     /// Environment b (for its state, allocation and events).

@@ -56,6 +56,17 @@ class PursuitParallelEnv(ParallelEnv):
         self._episode = 0
         self._window: HumanWindow | None = None
 
+    # Pickling and copy.deepcopy (SuperSuit's vector wrappers and Ray copy envs): the
+    # native env carries the whole battlefield, its random stream included, so a copy steps
+    # exactly like its original; a human render window is not copied (the copy opens its own).
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state["_window"] = None
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+
     # Spaces are cached so that each agent always gets the very same object (PettingZoo
     # requires it: seeding a space must stick).
     @functools.lru_cache(maxsize=None)
