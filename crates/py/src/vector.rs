@@ -6,7 +6,7 @@
 use crate::errors::{sim_error, ActionError, ConfigError};
 use crate::scenario;
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
-use pursuit_sim::{Outcome, ScenarioConfig, StepPool, VecEnv};
+use pursuit_sim::{Autoreset, Outcome, ScenarioConfig, StepPool, VecEnv};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -35,15 +35,17 @@ fn outcome_code(outcome: Outcome) -> i8 {
 #[pymethods]
 impl VectorEnv {
     /// `num_envs` environments of the scenario in `path` (None: the paper's 4-vs-2) with
-    /// `overrides`; stepped on `threads` threads.
+    /// `overrides`; stepped on `threads` threads; an ended episode's env starts its next
+    /// episode in the same step, or with `next_step_autoreset` at the next one.
     #[new]
-    #[pyo3(signature = (path=None, overrides=Vec::new(), num_envs=1, threads=1, seed=0))]
+    #[pyo3(signature = (path=None, overrides=Vec::new(), num_envs=1, threads=1, seed=0, next_step_autoreset=false))]
     fn new(
         path: Option<&str>,
         overrides: Vec<(String, Bound<'_, PyAny>)>,
         num_envs: usize,
         threads: usize,
         seed: u64,
+        next_step_autoreset: bool,
     ) -> PyResult<Self> {
         if num_envs == 0 {
             return Err(PyValueError::new_err(
@@ -60,7 +62,14 @@ impl VectorEnv {
             1 => None,
             _ => Some(StepPool::new(threads).map_err(PyValueError::new_err)?),
         };
-        let envs = VecEnv::new(&config, num_envs, seed).map_err(|e| ConfigError::new_err(e.to_string()))?;
+        let autoreset = if next_step_autoreset {
+            Autoreset::NextStep
+        } else {
+            Autoreset::SameStep
+        };
+        let envs = VecEnv::new(&config, num_envs, seed)
+            .map_err(|e| ConfigError::new_err(e.to_string()))?
+            .with_autoreset(autoreset);
         Ok(VectorEnv { config, envs, pool })
     }
 
@@ -128,10 +137,11 @@ impl VectorEnv {
     /// Restarts every environment; slot b's episode seeds come from (`seed`, b), exactly as in
     /// `pursuit_sim::VecEnv::new`. Returns observations (N, n, obs_dim).
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray3<f32>>> {
-        let (config, batch) = (&self.config, self.envs.batch());
+        let (config, batch, autoreset) = (&self.config, self.envs.batch(), self.envs.autoreset());
         self.envs = py
             .detach(|| VecEnv::new(config, batch, seed))
-            .map_err(|e| ConfigError::new_err(e.to_string()))?;
+            .map_err(|e| ConfigError::new_err(e.to_string()))?
+            .with_autoreset(autoreset);
         Ok(self.observations(py))
     }
 

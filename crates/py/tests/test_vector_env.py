@@ -10,7 +10,7 @@ import pursuit
 
 
 def test_every_slot_plays_the_parallel_env_episode_of_its_seed(paper_4v2):
-    vec = pursuit.vector_env(config=paper_4v2, num_envs=5)
+    vec = pursuit.vector_env(config=paper_4v2, num_envs=5, rewards="per_agent")
     obs, infos = vec.reset(seed=31)
     assert obs.shape == (5, 4, 38) and obs.dtype == np.float32 and infos == {}
     singles = []
@@ -88,3 +88,70 @@ def test_bad_input_is_refused_and_changes_nothing(paper_4v2):
             pursuit.vector_env(config=paper_4v2, **bad)
     with pytest.raises(pursuit.ConfigError, match="`pursuers.count` = 4: must be at least evaders.count = 9"):
         pursuit.vector_env(config=paper_4v2, num_envs=2, evaders_count=9)
+
+
+def test_it_is_a_gymnasium_vector_env_and_the_vector_wrappers_run_on_it(paper_4v2):
+    import gymnasium
+    from gymnasium.vector import AutoresetMode
+    from gymnasium.wrappers.vector import NormalizeObservation, RecordEpisodeStatistics
+
+    vec = pursuit.vector_env(config=paper_4v2, num_envs=4, autoreset_mode=AutoresetMode.NEXT_STEP)
+    assert isinstance(vec, gymnasium.vector.VectorEnv)
+    assert vec.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    assert pursuit.vector_env(config=paper_4v2).metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
+    assert vec.single_observation_space.shape == (4, 38) and vec.single_action_space.shape == (4, 2)
+    assert vec.observation_space.shape == (4, 4, 38) and vec.action_space.shape == (4, 4, 2)
+    wrapped = NormalizeObservation(RecordEpisodeStatistics(vec))
+    obs, _ = wrapped.reset(seed=5)
+    assert obs.shape == (4, 4, 38)
+    rng = np.random.default_rng(1)
+    returns, lengths, seen = np.zeros(4), np.zeros(4, dtype=int), []
+    restarting = np.zeros(4, dtype=bool)
+    for _ in range(300):
+        obs, rewards, terminated, truncated, infos = wrapped.step(rng.uniform(-1, 1, (4, 4, 2)).astype(np.float32))
+        assert rewards.shape == (4,) and rewards.dtype == np.float32
+        # The team reward is every pursuer's summed; the step after an ended episode restarts
+        # that env with no reward and no termination.
+        np.testing.assert_allclose(rewards, infos["agent_rewards"].sum(axis=1), rtol=1e-6)
+        assert not (terminated | truncated)[restarting].any() and (rewards[restarting] == 0).all()
+        returns[~restarting] += rewards[~restarting]
+        lengths[~restarting] += 1
+        restarting = terminated | truncated
+        for b in np.flatnonzero(restarting):
+            assert infos["_episode"][b]
+            assert infos["episode"]["l"][b] == lengths[b]
+            assert infos["episode"]["r"][b] == pytest.approx(returns[b], rel=1e-5, abs=1e-4)
+            seen.append(b)
+            returns[b], lengths[b] = 0.0, 0
+    assert len(seen) >= 4, "RecordEpisodeStatistics saw the episodes end"
+    # NormalizeObservation's running statistics have taken in the batches.
+    assert wrapped.obs_rms.count > 100
+    wrapped.close()
+    assert vec.closed
+
+
+def test_per_agent_rewards_stay_available(paper_4v2):
+    vec = pursuit.vector_env(config=paper_4v2, num_envs=2, rewards="per_agent")
+    vec.reset(seed=0)
+    _, rewards, _, _, infos = vec.step(np.zeros((2, 4, 2), np.float32))
+    assert rewards.shape == (2, 4)
+    np.testing.assert_array_equal(rewards, infos["agent_rewards"])
+    with pytest.raises(ValueError, match="rewards='mean'"):
+        pursuit.vector_env(config=paper_4v2, rewards="mean")
+    with pytest.raises(ValueError, match="autoreset_mode='sometimes'"):
+        pursuit.vector_env(config=paper_4v2, autoreset_mode="sometimes")
+
+
+def test_same_step_autoreset_runs_under_record_episode_statistics(paper_4v2):
+    from gymnasium.wrappers.vector import RecordEpisodeStatistics
+
+    wrapped = RecordEpisodeStatistics(pursuit.vector_env(config=paper_4v2, num_envs=3))
+    wrapped.reset(seed=2)
+    rng = np.random.default_rng(3)
+    ends = 0
+    for _ in range(200):
+        _, _, terminated, truncated, infos = wrapped.step(rng.uniform(-1, 1, (3, 4, 2)).astype(np.float32))
+        ends += int((terminated | truncated).sum())
+        if "episode" in infos:
+            assert (infos["episode"]["l"][infos["_episode"]] > 0).all()
+    assert ends >= 3 and len(wrapped.length_queue) == min(ends, wrapped.length_queue.maxlen)

@@ -46,4 +46,4 @@ pub use reward::RewardTerms;
 pub use seed::derive_seed;
 pub use state::StateView;
 pub use step_pool::StepPool;
-pub use vec_env::VecEnv;
+pub use vec_env::{Autoreset, VecEnv};

@@ -24,6 +24,26 @@ struct Slot {
     /// Draws each new episode's seed for this slot.
     #[serde(with = "crate::seed::rng_state")]
     seeds: ChaCha8Rng,
+    /// When an episode ends: reset in the same step, or at the next one.
+    #[serde(default)]
+    autoreset: Autoreset,
+    /// Under `Autoreset::NextStep`: the episode ended at the last step; the next step resets.
+    #[serde(default)]
+    pending_reset: bool,
+}
+
+/// When a `VecEnv` starts the next episode of an env whose episode ended (gymnasium's
+/// autoreset modes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+pub enum Autoreset {
+    /// In the same step: the step's observation is the next episode's first, the ended one's
+    /// last is in `final_observations` (the default).
+    #[default]
+    SameStep,
+    /// At the next step: the step's observation is the ended episode's last; the next step
+    /// ignores that env's action, starts its next episode, and returns its first observation
+    /// with zero rewards and no termination.
+    NextStep,
 }
 
 /// The config every environment of a batch being rebuilt must share: the first one's.
@@ -92,6 +112,8 @@ impl VecEnv {
             .map(|b| Slot {
                 env: prototype.clone(),
                 seeds: ChaCha8Rng::seed_from_u64(derive_seed(seed, b as u64)),
+                autoreset: Autoreset::SameStep,
+                pending_reset: false,
             })
             .collect();
         let mut v = VecEnv {
@@ -194,10 +216,7 @@ impl VecEnv {
             if env.config() != v_config(&slots, &env) {
                 return Err(bad("environments of different configs".into()));
             }
-            slots.push(Slot {
-                env,
-                seeds: slot.seeds,
-            });
+            slots.push(Slot { env, ..slot });
         }
         let (n, obs_dim) = (slots[0].env.n(), slots[0].env.observation_dim());
         let lengths = [
@@ -226,6 +245,20 @@ impl VecEnv {
             )));
         }
         Ok(VecEnv { slots, ..v })
+    }
+
+    /// The same batch, starting the next episode of an ended env `autoreset` (in the same
+    /// step, the default, or at the next one).
+    pub fn with_autoreset(mut self, autoreset: Autoreset) -> Self {
+        for slot in &mut self.slots {
+            slot.autoreset = autoreset;
+        }
+        self
+    }
+
+    /// When the batch starts the next episode of an ended env.
+    pub fn autoreset(&self) -> Autoreset {
+        self.slots[0].autoreset
     }
 
     /// Environment b (for its state, allocation and events).
@@ -341,7 +374,11 @@ impl VecEnv {
             .zip(actions.chunks_exact(per_action))
             .enumerate()
         {
-            slot.env.check_actions(a, b)?;
+            // A slot about to start its next episode ignores its action (gymnasium's
+            // next-step autoreset).
+            if !slot.pending_reset {
+                slot.env.check_actions(a, b)?;
+            }
         }
         Ok(())
     }
@@ -448,9 +485,20 @@ struct SlotOut<'a> {
 }
 
 impl Slot {
-    /// Advances this slot's env by checked actions `a`, resetting it if its episode ends.
+    /// Advances this slot's env by checked actions `a`, resetting it if its episode ends (or,
+    /// under `Autoreset::NextStep`, resetting it instead of advancing after an ended one).
     fn step(&mut self, a: &[f32], out: SlotOut<'_>) {
         let env = &mut self.env;
+        if self.pending_reset {
+            self.pending_reset = false;
+            let episode_seed = self.seeds.next_u64();
+            env.reset_state_into(episode_seed, out.obs);
+            out.rewards.fill(0.0);
+            *out.outcome = Outcome::Running;
+            (*out.terminated, *out.truncated) = (false, false);
+            (*out.captures, *out.collisions) = (0, 0);
+            return;
+        }
         env.advance(a);
         for (r, terms) in out.rewards.iter_mut().zip(env.reward_terms()) {
             *r = terms.total() as f32;
@@ -463,8 +511,16 @@ impl Slot {
         *out.collisions = env.collisions_now() as u32;
         if outcome.is_done() {
             env.write_observations(out.final_obs);
-            let episode_seed = self.seeds.next_u64();
-            env.reset_state_into(episode_seed, out.obs);
+            match self.autoreset {
+                Autoreset::SameStep => {
+                    let episode_seed = self.seeds.next_u64();
+                    env.reset_state_into(episode_seed, out.obs);
+                }
+                Autoreset::NextStep => {
+                    out.obs.copy_from_slice(out.final_obs);
+                    self.pending_reset = true;
+                }
+            }
         } else {
             env.write_observations(out.obs);
         }

@@ -122,3 +122,54 @@ fn text_that_is_not_a_fitting_snapshot_is_refused_with_the_reason() {
         "{err}"
     );
 }
+
+/// Next-step autoreset: the ended episode's last observation comes out at its end, and the
+/// step after it, whatever its action, starts the next episode (the observation that
+/// same-step autoreset gives at the end), with zero rewards and no termination.
+#[test]
+fn next_step_autoreset_starts_the_next_episode_one_step_later() {
+    use pursuit_sim::Autoreset;
+    let cfg = ScenarioConfig::paper(4, 2);
+    let mut same = VecEnv::new(&cfg, 1, 4).unwrap();
+    let mut next = VecEnv::new(&cfg, 1, 4)
+        .unwrap()
+        .with_autoreset(Autoreset::NextStep);
+    assert_eq!(next.autoreset(), Autoreset::NextStep);
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let mut episodes = 0;
+    for _ in 0..600 {
+        let a: Vec<f32> = (0..8).map(|_| rng.random_range(-1.0..=1.0)).collect();
+        same.step(&a).unwrap();
+        next.step(&a).unwrap();
+        assert_eq!(bits(same.rewards()), bits(next.rewards()));
+        if same.terminated()[0] || same.truncated()[0] {
+            episodes += 1;
+            assert_eq!(
+                (next.terminated()[0], next.truncated()[0]),
+                (same.terminated()[0], same.truncated()[0])
+            );
+            assert_eq!(
+                bits(next.observations()),
+                bits(same.final_observations()),
+                "the last observation"
+            );
+            // The restart step ignores its action, even a NaN one.
+            next.step(&[f32::NAN; 8]).unwrap();
+            assert_eq!(
+                bits(next.observations()),
+                bits(same.observations()),
+                "the next episode's first"
+            );
+            assert!(next.rewards().iter().all(|&r| r == 0.0));
+            assert!(!next.terminated()[0] && !next.truncated()[0]);
+        } else {
+            assert_eq!(bits(same.observations()), bits(next.observations()));
+        }
+    }
+    assert!(episodes >= 5, "{episodes} episodes compared");
+    // A snapshot keeps the mode.
+    assert_eq!(
+        VecEnv::from_snapshot(&next.snapshot()).unwrap().autoreset(),
+        Autoreset::NextStep
+    );
+}
