@@ -8,11 +8,7 @@ use pursuit_learn::checkpoint::Which;
 use pursuit_learn::eval_file::write_eval_file;
 use pursuit_learn::{Member, RunPolicy};
 use pursuit_sim::trajectory::TrajectoryWriter;
-use pursuit_sim::{
-    evaluate, Baseline, EpisodeObserver, EpisodeSummary, EvalPlan, EvalStats, Policy, PursuitEnv,
-    ScenarioConfig, StrategyChoice,
-};
-use std::io::{self, Write};
+use pursuit_sim::{evaluate, Baseline, EvalPlan, EvalStats, Policy, ScenarioConfig, StrategyChoice, Watch};
 use std::path::Path;
 
 /// Who flies the pursuers.
@@ -121,7 +117,9 @@ pub fn evaluate_into(
     trajectories: Option<&Path>,
 ) -> Result<EvalStats> {
     let mut output = trajectories.map(AtomicFile::create).transpose()?;
+    let stop = crate::interrupt::flag()?;
     let mut watch = Watch {
+        stop: Some(&stop),
         writer: output.as_mut().map(|o| TrajectoryWriter::new(o.writer())),
     };
     let stats = evaluate(scenario, strategy, policy, plan, &mut watch)?;
@@ -132,43 +130,4 @@ pub fn evaluate_into(
         o.commit()?;
     }
     Ok(stats)
-}
-
-/// Watches an evaluation for the command line: Ctrl-C between episodes, and the trajectory
-/// file when there is one.
-struct Watch<W: Write> {
-    writer: Option<TrajectoryWriter<W>>,
-}
-
-impl<W: Write> EpisodeObserver for Watch<W> {
-    fn reset(&mut self, env: &PursuitEnv, episode: u64) -> io::Result<()> {
-        if crate::interrupt::requested() {
-            return Err(io::Error::new(
-                io::ErrorKind::Interrupted,
-                "interrupted by Ctrl-C during evaluation",
-            ));
-        }
-        self.writer
-            .as_mut()
-            .map_or(Ok(()), |w| EpisodeObserver::reset(w, env, episode))
-    }
-
-    fn step(
-        &mut self,
-        env: &PursuitEnv,
-        obs: &[f32],
-        actions: &[f32],
-        rewards: &[f32],
-        next: &[f32],
-    ) -> io::Result<()> {
-        self.writer.as_mut().map_or(Ok(()), |w| {
-            EpisodeObserver::step(w, env, obs, actions, rewards, next)
-        })
-    }
-
-    fn end(&mut self, episode: u64, summary: &EpisodeSummary) -> io::Result<()> {
-        self.writer
-            .as_mut()
-            .map_or(Ok(()), |w| EpisodeObserver::end(w, episode, summary))
-    }
 }

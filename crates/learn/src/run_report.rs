@@ -6,13 +6,9 @@
 use crate::error::{LearnError, Result};
 use crate::run_policy::{Member, RunPolicy};
 use pursuit_sim::trajectory::{Record, TrajectoryWriter};
-use pursuit_sim::{
-    evaluate, Baseline, EpisodeObserver, EpisodeSummary, EvalPlan, EvalStats, Outcome, PursuitEnv,
-    ScenarioConfig, StrategyChoice,
-};
-use std::io;
+use pursuit_sim::{evaluate, Baseline, EvalPlan, EvalStats, Outcome, ScenarioConfig, StrategyChoice, Watch};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 /// Episodes flown per strategy to pick the replays from.
 pub const REPLAY_POOL: u64 = 40;
@@ -125,8 +121,8 @@ fn evaluate_stopping(
     stop: &AtomicBool,
     trajectories: Option<&mut Vec<u8>>,
 ) -> Result<EvalStats> {
-    let mut watch = Stopping {
-        stop,
+    let mut watch = Watch {
+        stop: Some(stop),
         writer: trajectories.map(TrajectoryWriter::new),
     };
     let stats = evaluate(scenario, strategy, policy, plan, &mut watch)?;
@@ -134,45 +130,6 @@ fn evaluate_stopping(
         w.finish().map_err(|e| LearnError::Episode(e.to_string()))?;
     }
     Ok(stats)
-}
-
-/// Raises an error at the next episode's reset once `stop` is set; writes trajectories.
-struct Stopping<'a, W: io::Write> {
-    stop: &'a AtomicBool,
-    writer: Option<TrajectoryWriter<W>>,
-}
-
-impl<W: io::Write> EpisodeObserver for Stopping<'_, W> {
-    fn reset(&mut self, env: &PursuitEnv, episode: u64) -> io::Result<()> {
-        if self.stop.load(Ordering::Relaxed) {
-            return Err(io::Error::new(
-                io::ErrorKind::Interrupted,
-                "interrupted by Ctrl-C during evaluation",
-            ));
-        }
-        self.writer
-            .as_mut()
-            .map_or(Ok(()), |w| EpisodeObserver::reset(w, env, episode))
-    }
-
-    fn step(
-        &mut self,
-        env: &PursuitEnv,
-        obs: &[f32],
-        actions: &[f32],
-        rewards: &[f32],
-        next: &[f32],
-    ) -> io::Result<()> {
-        self.writer.as_mut().map_or(Ok(()), |w| {
-            EpisodeObserver::step(w, env, obs, actions, rewards, next)
-        })
-    }
-
-    fn end(&mut self, episode: u64, summary: &EpisodeSummary) -> io::Result<()> {
-        self.writer
-            .as_mut()
-            .map_or(Ok(()), |w| EpisodeObserver::end(w, episode, summary))
-    }
 }
 
 /// From a trajectory file of several episodes, the first success and a typical failure (the

@@ -5,6 +5,7 @@ use crate::env::{Outcome, PursuitEnv};
 use crate::policy::Policy;
 use crate::trajectory::TrajectoryWriter;
 use std::io::{self, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What one episode came to.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -112,4 +113,46 @@ pub fn play_episode(
     }
     observer.end(episode, &summary)?;
     Ok(summary)
+}
+
+/// What a program watching an evaluation needs: it stops the evaluation at the next episode
+/// once `stop` is raised (Ctrl-C), and writes every episode to `writer` when there is one.
+pub struct Watch<'a, W: Write> {
+    /// Raised to stop between episodes.
+    pub stop: Option<&'a AtomicBool>,
+    /// Where the episodes go as trajectories.
+    pub writer: Option<TrajectoryWriter<W>>,
+}
+
+impl<W: Write> EpisodeObserver for Watch<'_, W> {
+    fn reset(&mut self, env: &PursuitEnv, episode: u64) -> io::Result<()> {
+        if self.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+            return Err(io::Error::new(
+                io::ErrorKind::Interrupted,
+                "interrupted by Ctrl-C during evaluation",
+            ));
+        }
+        self.writer
+            .as_mut()
+            .map_or(Ok(()), |w| EpisodeObserver::reset(w, env, episode))
+    }
+
+    fn step(
+        &mut self,
+        env: &PursuitEnv,
+        obs: &[f32],
+        actions: &[f32],
+        rewards: &[f32],
+        next: &[f32],
+    ) -> io::Result<()> {
+        self.writer.as_mut().map_or(Ok(()), |w| {
+            EpisodeObserver::step(w, env, obs, actions, rewards, next)
+        })
+    }
+
+    fn end(&mut self, episode: u64, summary: &EpisodeSummary) -> io::Result<()> {
+        self.writer
+            .as_mut()
+            .map_or(Ok(()), |w| EpisodeObserver::end(w, episode, summary))
+    }
 }

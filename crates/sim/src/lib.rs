@@ -37,7 +37,7 @@ pub use config::{
 };
 pub use dynamics::{Limits, UavState};
 pub use env::{AgentId, Outcome, PursuitEnv, Step, StepInfo};
-pub use episode::{play_episode, EpisodeObserver, EpisodeSummary};
+pub use episode::{play_episode, EpisodeObserver, EpisodeSummary, Watch};
 pub use error::{ConfigError, SimError};
 pub use evaluation::{episode_seed, evaluate, evaluate_parallel, EvalError, EvalPlan, EvalStats};
 pub use planner::Planner;
