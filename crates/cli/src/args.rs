@@ -45,6 +45,7 @@ pub enum PolicyArg {
 pub enum TeacherArg {
     Scripted,
     ScriptedExitAware,
+    Planner,
 }
 
 /// `--strategy`.
@@ -156,6 +157,7 @@ impl From<TeacherArg> for Baseline {
         match t {
             TeacherArg::Scripted => Baseline::Scripted,
             TeacherArg::ScriptedExitAware => Baseline::ScriptedExitAware,
+            TeacherArg::Planner => Baseline::Planner,
         }
     }
 }

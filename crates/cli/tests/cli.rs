@@ -329,31 +329,30 @@ fn bad_input_is_refused_by_name_and_earlier_output_survives() {
 
 #[test]
 fn clone_evaluates_beside_the_teacher_it_was_given() {
-    let out = ok(&pursuit(&[
-        "clone",
-        "--config",
-        "configs/paper-2v2.toml",
-        "--teacher",
-        "scripted-exit-aware",
-        "--rounds",
-        "1",
-        "--episodes-per-round",
-        "20",
-        "--epochs",
-        "1",
-        "--eval-episodes",
-        "20",
-    ]));
-    let policies: std::collections::BTreeSet<String> = out
-        .lines()
-        .map(|l| serde_json::from_str::<Value>(l).unwrap())
-        .filter(|r| r["kind"] == "eval")
-        .map(|r| r["policy"].as_str().unwrap().to_string())
-        .collect();
-    assert_eq!(
-        policies,
-        ["clone", "scripted-exit-aware"].map(String::from).into()
-    );
+    for teacher in ["scripted-exit-aware", "planner"] {
+        let out = ok(&pursuit(&[
+            "clone",
+            "--config",
+            "configs/paper-2v2.toml",
+            "--teacher",
+            teacher,
+            "--rounds",
+            "1",
+            "--episodes-per-round",
+            "20",
+            "--epochs",
+            "1",
+            "--eval-episodes",
+            "20",
+        ]));
+        let policies: std::collections::BTreeSet<String> = out
+            .lines()
+            .map(|l| serde_json::from_str::<Value>(l).unwrap())
+            .filter(|r| r["kind"] == "eval")
+            .map(|r| r["policy"].as_str().unwrap().to_string())
+            .collect();
+        assert_eq!(policies, ["clone", teacher].map(String::from).into());
+    }
 }
 
 #[test]

@@ -160,6 +160,7 @@ impl Trainer {
             ActorInit::Random => None,
             ActorInit::CloneInterceptor => Some(Box::new(ScriptedInterceptor)),
             ActorInit::CloneExitAware => Some(Box::new(ExitAwareInterceptor)),
+            ActorInit::ClonePlanner => Some(Box::new(pursuit_sim::Planner)),
         };
         if let Some(mut teacher) = teacher {
             // Its own stream: the clone's episodes must not repeat the VecEnv's seeds.

@@ -108,6 +108,9 @@ pub enum ActorInit {
     /// The same with the exit-aware interceptor (`--policy scripted-exit-aware`) as teacher.
     #[serde(rename = "clone-exit-aware")]
     CloneExitAware,
+    /// The same with the planning baseline (`--policy planner`) as teacher.
+    #[serde(rename = "clone-planner")]
+    ClonePlanner,
 }
 
 impl ActorInit {
@@ -117,6 +120,7 @@ impl ActorInit {
             ActorInit::Random => "random",
             ActorInit::CloneInterceptor => "clone-interceptor",
             ActorInit::CloneExitAware => "clone-exit-aware",
+            ActorInit::ClonePlanner => "clone-planner",
         }
     }
 }
@@ -528,6 +532,7 @@ mod tests {
             ActorInit::Random,
             ActorInit::CloneInterceptor,
             ActorInit::CloneExitAware,
+            ActorInit::ClonePlanner,
         ] {
             assert_eq!(serde_json::to_value(init).unwrap(), init.name());
         }
