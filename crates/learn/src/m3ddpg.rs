@@ -76,6 +76,7 @@ pub struct M3ddpg {
     action_l2: f64,
     action_smoothness: f64,
     policy_delay: u64,
+    actor_warmup_updates: u64,
     target_noise_std: f64,
     target_noise_clip: f64,
     updates: u64,
@@ -186,6 +187,7 @@ impl M3ddpg {
             action_l2: cfg.action_l2,
             action_smoothness: cfg.action_smoothness,
             policy_delay: cfg.policy_delay.max(1),
+            actor_warmup_updates: cfg.actor_warmup_updates,
             target_noise_std: cfg.target_noise_std,
             target_noise_clip: cfg.target_noise_clip,
             updates: 0,
@@ -364,7 +366,8 @@ impl M3ddpg {
             }
         }
 
-        let update_actor = (self.updates + 1) % self.policy_delay == 0;
+        let update_actor =
+            (self.updates + 1) % self.policy_delay == 0 && self.updates >= self.actor_warmup_updates;
         let inputs = UpdateInputs {
             batch,
             next_actions: &next_actions,

@@ -368,3 +368,48 @@ fn a_warm_start_sets_actor_and_target_and_refuses_other_widths() {
     let err = learner.start_actors_from(&narrow).unwrap_err().to_string();
     assert!(err.contains("train.actor_init"), "{err}");
 }
+
+#[test]
+fn an_actor_warm_up_keeps_the_actor_still_while_the_critics_learn() {
+    for backend in [
+        pursuit_learn::config::UpdateBackend::Native,
+        pursuit_learn::config::UpdateBackend::Candle,
+    ] {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let buffer = filled_buffer(&mut rng);
+        let cfg = TrainConfig {
+            batch_size: 32,
+            policy_delay: 1,
+            actor_warmup_updates: 4,
+            update_backend: backend,
+            ..TrainConfig::default()
+        };
+        let mut learner = M3ddpg::new(Algorithm::M3ddpg, &[0; N], OBS, &cfg, &mut rng).unwrap();
+        let start = (
+            learner.actor_of(0).flatten().unwrap(),
+            learner.nets()[0].critic.flatten().unwrap(),
+        );
+        for k in 0..4 {
+            let stats = learner.update(&buffer.sample(32, &mut rng), &mut rng).unwrap();
+            assert_eq!(stats.actor_loss, None, "update {k} moved the actor");
+        }
+        assert_eq!(
+            learner.actor_of(0).flatten().unwrap(),
+            start.0,
+            "{backend:?}: the actor moved"
+        );
+        assert_eq!(learner.nets()[0].target_actor.flatten().unwrap(), start.0);
+        assert_ne!(
+            learner.nets()[0].critic.flatten().unwrap(),
+            start.1,
+            "the critic learned"
+        );
+        let stats = learner.update(&buffer.sample(32, &mut rng), &mut rng).unwrap();
+        assert!(stats.actor_loss.is_some());
+        assert_ne!(
+            learner.actor_of(0).flatten().unwrap(),
+            start.0,
+            "{backend:?}: the fifth update moves it"
+        );
+    }
+}

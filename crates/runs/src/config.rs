@@ -188,6 +188,9 @@ pub struct TrainConfig {
     pub twin_critic: bool,
     /// Actors (and their targets) move every this many critic updates.
     pub policy_delay: u64,
+    /// Experimental (docs/defaults.md): updates in which only the critics learn, before the
+    /// actors first move; 0 (the default) moves them from the first update.
+    pub actor_warmup_updates: u64,
     /// Standard deviation of the noise on target actions (0: none).
     pub target_noise_std: f64,
     /// Clip of that noise.
@@ -238,6 +241,7 @@ impl Default for TrainConfig {
             critic_input: CriticInput::Own,
             twin_critic: true,
             policy_delay: 2,
+            actor_warmup_updates: 0,
             target_noise_std: 0.2,
             target_noise_clip: 0.5,
             n_step: 3,
