@@ -15,9 +15,9 @@
 //! prediction may be wrong.
 
 use crate::allocation::optimal_assignment;
-use crate::dynamics::{wrap_angle, UavState};
-use crate::geometry::{exit_time, heading_out_soon, interception_point, Reach};
-use crate::policy::Policy;
+use crate::dynamics::UavState;
+use crate::geometry::{exit_time, interception_point, Reach};
+use crate::policy::{fly_toward, Policy};
 use crate::state::StateView;
 
 /// Advantage of a feasible pair over any infeasible one in the assignment.
@@ -90,35 +90,6 @@ fn earliest_interception(
         let point = [e.x + e.v * cos * t, e.y + e.v * sin * t];
         reach.can_reach(point, k, radius, true).then_some((k, point))
     })
-}
-
-/// Full speed toward `aim(i)` for every pursuer, the aim kept inside the field and the
-/// heading turned back in near an edge (the interceptor's rules).
-fn fly_toward(state: &StateView<'_>, actions: &mut [f32], mut aim: impl FnMut(usize) -> [f64; 2]) {
-    let cfg = state.config();
-    let dt = cfg.episode.dt;
-    let (width, height) = (cfg.field.width, cfg.field.height);
-    let limits = state.pursuer_limits();
-    let margin = (limits.speed[1] * dt).min(0.5 * width.min(height));
-    for (i, p) in state.pursuers().iter().enumerate() {
-        let point = aim(i);
-        let point = [
-            point[0].clamp(margin, width - margin),
-            point[1].clamp(margin, height - margin),
-        ];
-        let mut desired = (point[1] - p.y).atan2(point[0] - p.x);
-        if heading_out_soon(p, limits.a_alpha[1], dt, width, height) {
-            desired = (height * 0.5 - p.y).atan2(width * 0.5 - p.x);
-        }
-        let a_alpha = wrap_angle(desired - p.heading) / dt;
-        let [lo, hi] = limits.a_alpha;
-        actions[2 * i] = 1.0;
-        actions[2 * i + 1] = if hi > lo {
-            ((2.0 * (a_alpha - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0)) as f32
-        } else {
-            0.0
-        };
-    }
 }
 
 #[cfg(test)]

@@ -133,27 +133,34 @@ impl Policy for ExitAwareInterceptor {
 /// or the field's centre when it picks none.
 fn lead_pursuit(state: &StateView<'_>, actions: &mut [f32], mut target: impl FnMut(usize) -> Option<usize>) {
     let cfg = state.config();
+    let (width, height) = (cfg.field.width, cfg.field.height);
+    let top_speed = state.pursuer_limits().speed[1];
+    let (pursuers, evaders) = (state.pursuers(), state.evaders());
+    fly_toward(state, actions, |i| match target(i) {
+        Some(j) => interception_point(&pursuers[i], top_speed, &evaders[j]),
+        None => [width * 0.5, height * 0.5],
+    });
+}
+
+/// Full speed toward `aim(i)` for every pursuer i, the scripted pursuers' steering: the aim
+/// kept inside the field, and the heading turned back toward the centre near an edge. The
+/// interceptors and the planner (`planner.rs`) fly with it.
+pub(crate) fn fly_toward(state: &StateView<'_>, actions: &mut [f32], mut aim: impl FnMut(usize) -> [f64; 2]) {
+    let cfg = state.config();
     let dt = cfg.episode.dt;
     let (width, height) = (cfg.field.width, cfg.field.height);
     let limits = state.pursuer_limits();
-    let top_speed = limits.speed[1];
-    let evaders = state.evaders();
+    // Aim inside the field: an interception beyond the edge is a failure anyway. A field
+    // narrower than two steps of flight has no such inside; aim at its centre line then
+    // (clamp needs margin <= side - margin). The centre itself is never moved by it.
+    let margin = (limits.speed[1] * dt).min(0.5 * width.min(height));
     for (i, p) in state.pursuers().iter().enumerate() {
-        let aim = match target(i) {
-            Some(j) => {
-                let point = interception_point(p, top_speed, &evaders[j]);
-                // Aim inside the field: an interception beyond the edge is a failure anyway.
-                // A field narrower than two steps of flight has no such inside; aim at
-                // its centre line then (clamp needs margin <= side - margin).
-                let margin = (top_speed * dt).min(0.5 * width.min(height));
-                [
-                    point[0].clamp(margin, width - margin),
-                    point[1].clamp(margin, height - margin),
-                ]
-            }
-            None => [width * 0.5, height * 0.5],
-        };
-        let mut desired = (aim[1] - p.y).atan2(aim[0] - p.x);
+        let point = aim(i);
+        let point = [
+            point[0].clamp(margin, width - margin),
+            point[1].clamp(margin, height - margin),
+        ];
+        let mut desired = (point[1] - p.y).atan2(point[0] - p.x);
         if heading_out_soon(p, limits.a_alpha[1], dt, width, height) {
             desired = (height * 0.5 - p.y).atan2(width * 0.5 - p.x);
         }
