@@ -725,8 +725,16 @@ impl PursuitEnv {
     /// The environment of a [`PursuitEnv::snapshot`]; text that is not one, or whose config
     /// or buffers do not fit together, is refused with the reason.
     pub fn from_snapshot(text: &str) -> Result<Self, ConfigError> {
+        let env: PursuitEnv = serde_json::from_str(text)
+            .map_err(|e| ConfigError::Parse(format!("environment snapshot: {e}")))?;
+        env.checked()
+    }
+
+    /// `self` if its config validates and its buffers, evader indices and limits fit it:
+    /// what a deserialised environment must satisfy before it steps.
+    pub(crate) fn checked(self) -> Result<Self, ConfigError> {
+        let env = self;
         let bad = |why: String| ConfigError::Parse(format!("environment snapshot: {why}"));
-        let env: PursuitEnv = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
         env.config.validate()?;
         // Every buffer must have the length a fresh environment of the config gives it, and
         // every evader index must name an evader.

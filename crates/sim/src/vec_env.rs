@@ -209,10 +209,10 @@ impl VecEnv {
         if batch == 0 || batch > MAX_BATCH {
             return Err(bad(format!("{batch} environments, expected 1..={MAX_BATCH}")));
         }
-        // Each environment is checked as a snapshot of its own, against the first's config.
+        // Each environment is checked as a snapshot of its own is, and against the first's config.
         let mut slots = Vec::with_capacity(batch);
         for slot in v.slots {
-            let env = PursuitEnv::from_snapshot(&slot.env.snapshot())?;
+            let env = slot.env.checked()?;
             if env.config() != v_config(&slots, &env) {
                 return Err(bad("environments of different configs".into()));
             }
