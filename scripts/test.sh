@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite: the Rust workspace, then the Python package (built into .venv by
 # scripts/python-env.sh) with pytest, including PettingZoo's own API, seed and render tests
-# and the Ray Tune smoke test. Extra arguments go to pytest; CARGO_FLAGS to cargo test.
+# and the Stable-Baselines3, RLlib and Ray Tune smoke tests. Extra arguments go to pytest;
+# CARGO_FLAGS to cargo test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo test --workspace ${CARGO_FLAGS:-}

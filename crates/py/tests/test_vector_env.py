@@ -143,15 +143,25 @@ def test_per_agent_rewards_stay_available(paper_4v2):
 
 
 def test_same_step_autoreset_runs_under_record_episode_statistics(paper_4v2):
+    import gymnasium
     from gymnasium.wrappers.vector import RecordEpisodeStatistics
 
+    # gymnasium 1.4 counts SAME_STEP episodes exactly; before it (ray[rllib] pins 1.2.2) the
+    # wrapper assumes NEXT_STEP while stepping and so drops the first step of every episode
+    # after a slot's first one (docs/python.md says to use NEXT_STEP with it there).
+    exact = tuple(int(part) for part in gymnasium.__version__.split(".")[:2]) >= (1, 4)
     wrapped = RecordEpisodeStatistics(pursuit.vector_env(config=paper_4v2, num_envs=3))
     wrapped.reset(seed=2)
     rng = np.random.default_rng(3)
-    ends = 0
+    lengths, ended_before, ends = np.zeros(3, int), np.zeros(3, bool), 0
     for _ in range(200):
         _, _, terminated, truncated, infos = wrapped.step(rng.uniform(-1, 1, (3, 4, 2)).astype(np.float32))
-        ends += int((terminated | truncated).sum())
-        if "episode" in infos:
-            assert (infos["episode"]["l"][infos["_episode"]] > 0).all()
+        lengths += 1
+        done = terminated | truncated
+        ends += int(done.sum())
+        if done.any():
+            expected = lengths - (0 if exact else ended_before.astype(int))
+            np.testing.assert_array_equal(infos["_episode"], done)
+            np.testing.assert_array_equal(infos["episode"]["l"][done], expected[done])
+            lengths[done], ended_before[done] = 0, True
     assert ends >= 3 and len(wrapped.length_queue) == min(ends, wrapped.length_queue.maxlen)
