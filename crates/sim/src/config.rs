@@ -53,6 +53,55 @@ pub struct ScenarioConfig {
     pub reward: RewardConfig,
     /// How observations are encoded (docs/model.md §5).
     pub observation: ObservationConfig,
+    /// The two-sided game's rules and evader reward, used when `evaders.policy = "learned"`
+    /// (docs/design.md, "The two-sided game"); left out of the resolved TOML at its defaults.
+    #[serde(skip_serializing_if = "DuelConfig::is_default")]
+    pub duel: DuelConfig,
+}
+
+/// Who flies a side: the environment's scripted manoeuvres or actions given from outside.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SidePolicy {
+    /// The evaders fly `evader_strategy` (docs/model.md §4); the default.
+    Scripted,
+    /// The evaders take actions from outside (`PursuitEnv::set_evader_actions`) and play the
+    /// two-sided game's rules and rewards (`[duel]`).
+    Learned,
+}
+
+/// The two-sided game (docs/design.md, "The two-sided game"): an evader that leaves the field
+/// is caught by the wall, so the evaders must survive inside it until the step limit. Each
+/// evader's reward per step is the sum of the terms below (docs/model.md §9).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DuelConfig {
+    /// Earned at every step the evader ends still in the game.
+    pub survive_reward: f64,
+    /// Paid (given as a positive magnitude) at the step the evader is captured.
+    pub capture_penalty: f64,
+    /// Paid (positive magnitude) at the step the evader leaves the field.
+    pub exit_penalty: f64,
+    /// Per metre the distance to the nearest pursuer grew this step (shaping).
+    pub distance_weight: f64,
+}
+
+impl Default for DuelConfig {
+    fn default() -> Self {
+        DuelConfig {
+            survive_reward: 0.1,
+            capture_penalty: 10.0,
+            exit_penalty: 10.0,
+            distance_weight: 0.01,
+        }
+    }
+}
+
+impl DuelConfig {
+    /// All defaults (then the resolved TOML leaves the section out).
+    pub fn is_default(&self) -> bool {
+        *self == DuelConfig::default()
+    }
 }
 
 /// The most evader slots `observation.evader_slots` may ask for.
@@ -191,6 +240,9 @@ pub struct SideConfig {
     /// Initial heading = direction to the field centre + uniform(-spread, spread), in degrees;
     /// 180 gives a uniformly random heading.
     pub heading_spread_deg: f64,
+    /// Evaders only: `"scripted"` (the default, left out of the resolved TOML) or `"learned"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub policy: Option<SidePolicy>,
 }
 
 /// Radii that decide captures, evasion, communication and teams.
@@ -393,6 +445,7 @@ impl SideConfig {
             a_alpha_range: [-PI / 6.0, PI / 6.0],
             spawn_margin: 0.0,
             heading_spread_deg: 180.0,
+            policy: None,
         }
     }
 
@@ -482,6 +535,7 @@ impl ScenarioConfig {
             allocation: AllocationConfig::default(),
             reward: RewardConfig::default(),
             observation: ObservationConfig::default(),
+            duel: DuelConfig::default(),
         }
     }
 
@@ -516,6 +570,12 @@ impl ScenarioConfig {
         self.evaders.count
     }
 
+    /// The evaders take actions from outside and play the two-sided game (`evaders.policy =
+    /// "learned"`).
+    pub fn learned_evaders(&self) -> bool {
+        self.evaders.policy == Some(SidePolicy::Learned)
+    }
+
     /// Checks every value; the first problem found is returned with its key and value.
     pub fn validate(&self) -> Result<(), ConfigError> {
         positive("field.width", self.field.width)?;
@@ -541,6 +601,23 @@ impl ScenarioConfig {
         )?;
         for (name, side) in [("pursuers", &self.pursuers), ("evaders", &self.evaders)] {
             validate_side(name, side, &self.field)?;
+        }
+        if let Some(policy) = self.pursuers.policy {
+            return Err(ConfigError::invalid(
+                "pursuers.policy",
+                format!("{policy:?}").to_lowercase(),
+                "only [evaders] takes a policy: the pursuers are always the environment's agents",
+            ));
+        }
+        let d = &self.duel;
+        for (key, value) in [
+            ("duel.survive_reward", d.survive_reward),
+            ("duel.capture_penalty", d.capture_penalty),
+            ("duel.exit_penalty", d.exit_penalty),
+            ("duel.distance_weight", d.distance_weight),
+        ] {
+            finite(key, value)?;
+            at_most(key, value, limits::MAX_WEIGHT)?;
         }
         if self.pursuers.count < self.evaders.count {
             return Err(ConfigError::invalid(

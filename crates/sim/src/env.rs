@@ -14,6 +14,10 @@ use crate::config::{
     CaptureCredit, DistanceShaping, EvaderStrategy, ExitPenaltyScope, ScenarioConfig, ShapingTarget,
     SideConfig, StrategyChoice,
 };
+use crate::duel::{
+    evader_observation_dim, evader_reward, nearest_pursuer, write_evader_observation, EvaderFrame,
+    EvaderRewardTerms, EvaderStepEvents,
+};
 use crate::dynamics::{step_eq2_with_direction, wrap_angle, Limits, UavState};
 use crate::error::{ConfigError, SimError};
 use crate::evader::{evader_accelerations, EvaderContext, EvaderPlan};
@@ -155,6 +159,18 @@ pub struct PursuitEnv {
     collisions_now: usize,
     /// The allocation was run again at the last step (after a capture).
     reallocated_now: bool,
+    // The two-sided game (`evaders.policy = "learned"`, docs/model.md §9).
+    /// The evaders' normalised actions for the next step, 2m numbers.
+    evader_actions: Vec<f32>,
+    /// `set_evader_actions` was called since the last step.
+    evader_actions_given: bool,
+    /// Evaders that left the field at this step (learned evaders: each one is out, caught by
+    /// the wall, and the episode goes on).
+    exited_now: Vec<usize>,
+    /// Every evader's reward terms of the last step.
+    evader_terms: Vec<EvaderRewardTerms>,
+    /// Each evader's distance to its nearest pursuer before the step.
+    nearest_before: Vec<f64>,
 }
 
 impl PursuitEnv {
@@ -224,6 +240,11 @@ impl PursuitEnv {
             out_now: Vec::with_capacity(n + m),
             collisions_now: 0,
             reallocated_now: false,
+            evader_actions: vec![0.0; 2 * m],
+            evader_actions_given: false,
+            exited_now: Vec::with_capacity(m),
+            evader_terms: vec![EvaderRewardTerms::default(); m],
+            nearest_before: vec![0.0; m],
             config,
         };
         env.reset_state(0);
@@ -317,6 +338,9 @@ impl PursuitEnv {
         self.out_now.clear();
         self.collisions_now = 0;
         self.reallocated_now = false;
+        self.evader_actions_given = false;
+        self.exited_now.clear();
+        self.evader_terms.fill(EvaderRewardTerms::default());
     }
 
     /// Steps with one normalised (a_v, a_alpha) pair per pursuer.
@@ -376,6 +400,9 @@ impl PursuitEnv {
                 got: actions.len(),
             });
         }
+        if self.config.learned_evaders() && !self.evader_actions_given {
+            return Err(SimError::EvaderActionsMissing);
+        }
         if let Some(k) = actions.iter().position(|a| !a.is_finite()) {
             return Err(SimError::NonFiniteAction {
                 env,
@@ -401,13 +428,22 @@ impl PursuitEnv {
                 limits: &self.evader_limits,
                 dt,
             };
+            let learned = self.config.learned_evaders();
             for j in 0..m {
-                self.evader_requests[j] = if self.evader_active[j] {
-                    evader_accelerations(&self.plans[j], &self.evaders[j], &ctx, &mut self.rng)
-                } else {
+                self.evader_requests[j] = if !self.evader_active[j] {
                     (0.0, 0.0)
+                } else if learned {
+                    let (u_v, u_alpha) = (
+                        self.evader_actions[2 * j] as f64,
+                        self.evader_actions[2 * j + 1] as f64,
+                    );
+                    self.evader_limits.scale_normalised(u_v, u_alpha)
+                } else {
+                    evader_accelerations(&self.plans[j], &self.evaders[j], &ctx, &mut self.rng)
                 };
+                self.nearest_before[j] = nearest_pursuer(&self.evaders[j], &self.pursuers);
             }
+            self.evader_actions_given = false;
         }
         match self.config.reward.shaping_target {
             ShapingTarget::Allocated => self.shaping_target.copy_from_slice(&self.allocation.target),
@@ -473,20 +509,29 @@ impl PursuitEnv {
                 self.out_now.push(AgentId::Pursuer(i));
             }
         }
+        self.exited_now.clear();
         for j in 0..m {
             if self.evader_active[j] && !self.captured_now.contains(&j) && outside(&self.evaders[j]) {
-                self.out_now.push(AgentId::Evader(j));
+                if self.config.learned_evaders() {
+                    // The two-sided game: the wall catches it; the episode goes on.
+                    self.exited_now.push(j);
+                } else {
+                    self.out_now.push(AgentId::Evader(j));
+                }
             }
         }
 
         self.compute_rewards(capture2);
+        if self.config.learned_evaders() {
+            self.compute_evader_rewards();
+        }
 
-        for &j in &self.captured_now {
+        for &j in self.captured_now.iter().chain(&self.exited_now) {
             self.evader_active[j] = false;
         }
         self.reallocated_now = false;
         if self.config.allocation.reallocate_after_capture
-            && !self.captured_now.is_empty()
+            && !(self.captured_now.is_empty() && self.exited_now.is_empty())
             && self.out_now.is_empty()
             && self.evader_active.iter().any(|&a| a)
         {
@@ -644,6 +689,81 @@ impl PursuitEnv {
         }
     }
 
+    /// docs/model.md §9 for every evader; activity is still the pre-step one here.
+    fn compute_evader_rewards(&mut self) {
+        for j in 0..self.m() {
+            let events = EvaderStepEvents {
+                was_active: self.evader_active[j],
+                captured: self.captured_now.contains(&j),
+                exited: self.exited_now.contains(&j),
+                nearest_before: self.nearest_before[j],
+                nearest_after: nearest_pursuer(&self.evaders[j], &self.pursuers),
+            };
+            self.evader_terms[j] = evader_reward(&self.config.duel, &events);
+        }
+    }
+
+    /// Gives the evaders' normalised (a_v, a_alpha) actions for the next step, 2m numbers in
+    /// evader order (scaled to the evaders' limits like the pursuers' are). Only a scenario with
+    /// `evaders.policy = "learned"` takes them, and each of its steps needs them first.
+    pub fn set_evader_actions(&mut self, actions: &[f32]) -> Result<(), SimError> {
+        if !self.config.learned_evaders() {
+            return Err(SimError::EvadersNotLearned);
+        }
+        if self.outcome.is_done() {
+            return Err(SimError::EpisodeOver);
+        }
+        if actions.len() != 2 * self.m() {
+            return Err(SimError::ActionLength {
+                expected: 2 * self.m(),
+                got: actions.len(),
+            });
+        }
+        if let Some(k) = actions.iter().position(|a| !a.is_finite()) {
+            return Err(SimError::NonFiniteAction {
+                env: 0,
+                agent: AgentId::Evader(k / 2).to_string(),
+                component: if k % 2 == 0 { "a_v" } else { "a_alpha" },
+                value: actions[k],
+            });
+        }
+        self.evader_actions.copy_from_slice(actions);
+        self.evader_actions_given = true;
+        Ok(())
+    }
+
+    /// Length of each learned evader's observation (docs/model.md §9).
+    pub fn evader_observation_dim(&self) -> usize {
+        evader_observation_dim(self.n(), self.m())
+    }
+
+    /// Writes every evader's observation (docs/model.md §9) into `obs`, m * evader_obs_dim
+    /// floats. Any scenario has them; only learned evaders use them.
+    pub fn evader_observations_into(&self, obs: &mut [f32]) -> Result<(), SimError> {
+        let dim = self.evader_observation_dim();
+        check_length("evader obs", self.m() * dim, obs.len())?;
+        let frame = EvaderFrame {
+            width: self.config.field.width,
+            height: self.config.field.height,
+            top_speed: self.scale.top_speed,
+        };
+        for (j, out) in obs.chunks_mut(dim).enumerate() {
+            write_evader_observation(&frame, j, &self.pursuers, &self.evaders, &self.evader_active, out);
+        }
+        Ok(())
+    }
+
+    /// Every evader's reward terms of the last step (all zero unless the evaders are learned).
+    pub fn evader_reward_terms(&self) -> &[EvaderRewardTerms] {
+        &self.evader_terms
+    }
+
+    /// Evaders that left the field at the last step in the two-sided game (each is out of the
+    /// game, caught by the wall; with scripted evaders an exit is in `out_of_bounds_now`).
+    pub fn exited_now(&self) -> &[usize] {
+        &self.exited_now
+    }
+
     /// Writes every pursuer's observation (the global state) into `obs`, which must hold
     /// n * obs_dim floats.
     pub fn observations_into(&self, obs: &mut [f32]) -> Result<(), SimError> {
@@ -758,6 +878,9 @@ impl PursuitEnv {
                 e.distance_before.len(),
                 e.shaping_target.len(),
                 e.terms.len(),
+                e.evader_actions.len(),
+                e.evader_terms.len(),
+                e.nearest_before.len(),
             ]
         };
         if lengths(&env) != lengths(&fresh) {
@@ -773,7 +896,8 @@ impl PursuitEnv {
             .target
             .iter()
             .chain(&env.shaping_target)
-            .chain(&env.captured_now);
+            .chain(&env.captured_now)
+            .chain(&env.exited_now);
         if let Some(j) = indices.copied().find(|&j| j >= m) {
             return Err(bad(format!("evader index {j} with {m} evaders")));
         }

@@ -64,6 +64,10 @@ pub enum SimError {
     },
     /// `step` was called on an episode that has already ended; call `reset` first.
     EpisodeOver,
+    /// A step of a learned-evader scenario without `set_evader_actions` before it.
+    EvaderActionsMissing,
+    /// Evader actions given to a scenario whose evaders fly scripted manoeuvres.
+    EvadersNotLearned,
     /// An output buffer, or a list of states given by hand, has the wrong length.
     Length {
         /// What was given: `obs`, `rewards`, `pursuer states`, ...
@@ -86,18 +90,29 @@ impl fmt::Display for SimError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             SimError::ActionLength { expected, got } => {
-                write!(f, "action has {got} numbers, expected {expected} (2 per pursuer)")
+                write!(f, "action has {got} numbers, expected {expected} (2 per UAV)")
             }
             SimError::NonFiniteAction {
                 env,
                 agent,
                 component,
                 value,
-            } => write!(
-                f,
-                "action {component} of pursuer {agent} in env {env} is {value}; actions must be finite"
-            ),
+            } => {
+                let side = if agent.starts_with('e') { "evader" } else { "pursuer" };
+                write!(
+                    f,
+                    "action {component} of {side} {agent} in env {env} is {value}; actions must be finite"
+                )
+            }
             SimError::EpisodeOver => write!(f, "step called after the episode ended; call reset"),
+            SimError::EvaderActionsMissing => write!(
+                f,
+                "the evaders are learned (evaders.policy = \"learned\"): give their actions with set_evader_actions before each step"
+            ),
+            SimError::EvadersNotLearned => write!(
+                f,
+                "evader actions given, but the evaders fly scripted manoeuvres; set evaders.policy = \"learned\" to control them"
+            ),
             SimError::Length { what, expected, got } => {
                 write!(f, "{what} has {got} items, expected {expected}")
             }

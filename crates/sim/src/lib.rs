@@ -11,6 +11,7 @@
 pub mod allocation;
 pub mod bound;
 pub mod config;
+pub mod duel;
 pub mod dynamics;
 pub mod env;
 pub mod episode;
@@ -32,9 +33,10 @@ pub mod vec_env;
 
 pub use bound::{capture_bound, BoundError, CaptureBound};
 pub use config::{
-    AllocationRule, CaptureCredit, DistanceShaping, EvaderStrategy, ExitPenaltyScope, ObservationEncoding,
-    ScenarioConfig, ShapingTarget, StrategyChoice,
+    AllocationRule, CaptureCredit, DistanceShaping, DuelConfig, EvaderStrategy, ExitPenaltyScope,
+    ObservationEncoding, ScenarioConfig, ShapingTarget, SidePolicy, StrategyChoice,
 };
+pub use duel::{evader_observation_dim, EvaderRewardTerms};
 pub use dynamics::{Limits, UavState};
 pub use env::{AgentId, Outcome, PursuitEnv, Step, StepInfo};
 pub use episode::{play_episode, EpisodeObserver, EpisodeSummary, Watch};

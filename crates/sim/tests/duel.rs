@@ -1,0 +1,206 @@
+//! The two-sided game's rules on hand-placed states (docs/model.md §9): learned evaders move by
+//! the actions given, an evader that leaves the field is out and the episode goes on, the
+//! evaders' reward terms by hand, a pursuer's exit still fails the mission, the step limit is
+//! the evaders' win; and the refusals that keep the two modes apart.
+
+use pursuit_sim::config::SidePolicy;
+use pursuit_sim::{AgentId, EvaderStrategy, Outcome, PursuitEnv, ScenarioConfig, SimError, UavState};
+
+fn duel(n: usize, m: usize) -> ScenarioConfig {
+    let mut cfg = ScenarioConfig::paper(n, m);
+    cfg.evaders.policy = Some(SidePolicy::Learned);
+    cfg.validate().unwrap();
+    cfg
+}
+
+fn uav(x: f64, y: f64, v: f64, heading: f64) -> UavState {
+    UavState { x, y, v, heading }
+}
+
+/// An env of `cfg` with the given states (the strategies are unused by learned evaders).
+fn placed(cfg: ScenarioConfig, pursuers: &[UavState], evaders: &[UavState]) -> PursuitEnv {
+    let mut env = PursuitEnv::new(cfg).unwrap();
+    env.reset(1);
+    let strategies = vec![EvaderStrategy::Straight; evaders.len()];
+    env.set_states(pursuers, evaders, &strategies).unwrap();
+    env
+}
+
+#[test]
+fn learned_evaders_need_their_actions_and_scripted_ones_refuse_them() {
+    let mut env = PursuitEnv::new(duel(2, 1)).unwrap();
+    env.reset(3);
+    let err = env.step(&[[0.0, 0.0]; 2]).unwrap_err();
+    assert_eq!(err, SimError::EvaderActionsMissing);
+    assert!(err.to_string().contains("set_evader_actions"), "{err}");
+    let err = env.set_evader_actions(&[0.0, f32::NAN]).unwrap_err().to_string();
+    assert!(
+        err.contains("a_alpha of evader e0") && err.contains("NaN"),
+        "{err}"
+    );
+    let err = env.set_evader_actions(&[0.0; 4]).unwrap_err().to_string();
+    assert!(err.contains("expected 2"), "{err}");
+    env.set_evader_actions(&[0.0, 0.0]).unwrap();
+    env.step(&[[0.0, 0.0]; 2]).unwrap();
+    // Each step needs its own evader actions.
+    assert_eq!(
+        env.step(&[[0.0, 0.0]; 2]).unwrap_err(),
+        SimError::EvaderActionsMissing
+    );
+
+    let mut scripted = PursuitEnv::new(ScenarioConfig::paper(2, 1)).unwrap();
+    scripted.reset(3);
+    assert_eq!(
+        scripted.set_evader_actions(&[0.0, 0.0]).unwrap_err(),
+        SimError::EvadersNotLearned
+    );
+}
+
+#[test]
+fn the_actions_drive_the_evaders_by_eq2() {
+    // Full throttle and full left turn: v' = 3 + 1, heading' = pi/6, then the move of eq. 2.
+    let mut env = placed(
+        duel(2, 1),
+        &[uav(10.0, 10.0, 1.0, 0.0), uav(20.0, 10.0, 1.0, 0.0)],
+        &[uav(250.0, 250.0, 3.0, 0.0)],
+    );
+    env.set_evader_actions(&[1.0, 1.0]).unwrap();
+    env.step(&[[0.0, 0.0]; 2]).unwrap();
+    let e = env.evaders()[0];
+    let heading = std::f64::consts::PI / 6.0;
+    assert!((e.v - 4.0).abs() < 1e-12);
+    assert!((e.heading - heading).abs() < 1e-12);
+    assert!((e.x - (250.0 + 4.0 * heading.cos())).abs() < 1e-9);
+    assert!((e.y - (250.0 + 4.0 * heading.sin())).abs() < 1e-9);
+}
+
+#[test]
+fn an_exit_is_a_catch_and_the_game_goes_on() {
+    let cfg = duel(2, 2);
+    let duel_cfg = cfg.duel.clone();
+    // Evader 0 is 1 m from the east wall flying east at 5 m/s; evader 1 is far from everyone.
+    let pursuers = [uav(100.0, 100.0, 1.0, 0.0), uav(100.0, 400.0, 1.0, 0.0)];
+    let evaders = [
+        uav(499.0, 250.0, 5.0, 0.0),
+        uav(300.0, 250.0, 2.0, std::f64::consts::FRAC_PI_2),
+    ];
+    let mut env = placed(cfg, &pursuers, &evaders);
+    env.set_evader_actions(&[0.0; 4]).unwrap();
+    let step = env.step(&[[0.0, 0.0]; 2]).unwrap();
+    assert_eq!(env.exited_now(), &[0]);
+    assert!(
+        step.info.out_of_bounds.is_empty(),
+        "an evader's exit is no mission failure"
+    );
+    assert_eq!(step.info.outcome, Outcome::Running);
+    assert_eq!(env.evader_active(), &[false, true]);
+    let terms = env.evader_reward_terms();
+    assert_eq!(terms[0].exit, -duel_cfg.exit_penalty);
+    assert_eq!((terms[0].survive, terms[0].capture), (0.0, 0.0));
+    assert_eq!(terms[1].survive, duel_cfg.survive_reward);
+    // The pursuers pay no evader-exit penalty for it.
+    assert!(step.info.reward_terms.iter().all(|t| t.boundary == 0.0));
+
+    // Evader 1's distance term by hand: pursuers fly east at 1 m/s, it flies north at 2 m/s.
+    let e = env.evaders()[1];
+    let nearest = |e: &UavState, ps: &[UavState]| {
+        ps.iter()
+            .map(|p| ((p.x - e.x).powi(2) + (p.y - e.y).powi(2)).sqrt())
+            .fold(f64::INFINITY, f64::min)
+    };
+    let before = nearest(&e, env.pursuers());
+    env.set_evader_actions(&[0.0; 4]).unwrap();
+    env.step(&[[0.0, 0.0]; 2]).unwrap();
+    let after = nearest(&env.evaders()[1], env.pursuers());
+    let terms = env.evader_reward_terms();
+    assert!((terms[1].distance - duel_cfg.distance_weight * (after - before)).abs() < 1e-9);
+    assert_eq!(
+        terms[0],
+        pursuit_sim::EvaderRewardTerms::default(),
+        "an evader out of the game earns nothing"
+    );
+
+    // The last evader captured: success, with the capture penalty.
+    let pursuers = [uav(290.0, 250.0, 1.0, 0.0), uav(100.0, 400.0, 1.0, 0.0)];
+    let mut env = placed(duel(2, 1), &pursuers, &[uav(300.0, 250.0, 2.0, 0.0)]);
+    env.set_evader_actions(&[0.0; 2]).unwrap();
+    let step = env.step(&[[0.0, 0.0]; 2]).unwrap();
+    assert_eq!(step.info.captured, vec![0]);
+    assert_eq!(step.info.outcome, Outcome::Success);
+    assert_eq!(env.evader_reward_terms()[0].capture, -duel_cfg.capture_penalty);
+}
+
+#[test]
+fn a_pursuer_exit_fails_and_the_step_limit_is_the_evaders_win() {
+    let mut env = placed(
+        duel(2, 1),
+        &[uav(499.5, 100.0, 2.0, 0.0), uav(100.0, 100.0, 1.0, 0.0)],
+        &[uav(250.0, 400.0, 2.0, 0.0)],
+    );
+    env.set_evader_actions(&[0.0; 2]).unwrap();
+    let step = env.step(&[[0.0, 0.0]; 2]).unwrap();
+    assert_eq!(step.info.out_of_bounds, vec![AgentId::Pursuer(0)]);
+    assert_eq!(step.info.outcome, Outcome::Failure);
+
+    let mut cfg = duel(2, 1);
+    cfg.episode.max_steps = 3;
+    // The evader circles at the field's centre, far from pursuers that stand still.
+    let mut env = placed(
+        cfg.clone(),
+        &[uav(20.0, 20.0, 1.0, 0.0), uav(30.0, 20.0, 1.0, 0.0)],
+        &[uav(250.0, 250.0, 2.0, 0.0)],
+    );
+    let mut survived = 0.0;
+    for t in 1..=3 {
+        env.set_evader_actions(&[-1.0, 1.0]).unwrap();
+        let step = env.step(&[[-1.0, 0.0]; 2]).unwrap();
+        survived += env.evader_reward_terms()[0].survive;
+        assert_eq!(step.truncated, t == 3);
+    }
+    assert_eq!(env.outcome(), Outcome::Truncated);
+    assert!((survived - 3.0 * cfg.duel.survive_reward).abs() < 1e-12);
+}
+
+#[test]
+fn the_evader_observations_follow_the_state() {
+    let mut env = PursuitEnv::new(duel(3, 2)).unwrap();
+    env.reset(9);
+    let dim = env.evader_observation_dim();
+    assert_eq!(dim, 5 + 5 * 3 + 3);
+    let mut obs = vec![0.0; 2 * dim];
+    env.evader_observations_into(&mut obs).unwrap();
+    let e = env.evaders()[1];
+    assert!((obs[dim] as f64 - e.x / 500.0).abs() < 1e-6);
+    assert!((obs[dim + 1] as f64 - e.y / 500.0).abs() < 1e-6);
+    assert!(obs.iter().all(|x| x.is_finite()));
+    assert!(env.evader_observations_into(&mut obs[1..]).is_err());
+}
+
+#[test]
+fn the_presets_stay_as_they_were() {
+    // No `policy` key and no [duel] section in a scripted scenario's resolved TOML, so every
+    // existing preset and run folder reads as before; a learned one writes both when set.
+    let text = ScenarioConfig::paper(4, 2).to_toml_string();
+    assert!(!text.contains("policy") && !text.contains("[duel]"), "{text}");
+    let mut cfg = duel(4, 2);
+    cfg.duel.survive_reward = 0.3;
+    let text = cfg.to_toml_string();
+    assert!(
+        text.contains("policy = \"learned\"") && text.contains("[duel]"),
+        "{text}"
+    );
+    assert_eq!(ScenarioConfig::from_toml_str(&text).unwrap(), cfg);
+
+    let err = ScenarioConfig::from_toml_str("[pursuers]\ncount = 2\npolicy = \"learned\"\n")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("pursuers.policy"), "{err}");
+    let err = ScenarioConfig::from_toml_str("[evaders]\npolicy = \"smart\"\n")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("smart"), "{err}");
+    let err = ScenarioConfig::from_toml_str("[duel]\nsurvive_reward = inf\n")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("duel.survive_reward"), "{err}");
+}
