@@ -23,6 +23,8 @@ pub struct Env {
     trails: Vec<VecDeque<(f64, f64)>>,
     /// Evaders captured since reset.
     captured_total: u32,
+    /// Evaders that left the field since reset (the two-sided game).
+    exited_total: u32,
 }
 
 #[pymethods]
@@ -41,6 +43,7 @@ impl Env {
             rewards: vec![0.0; n],
             trails: vec![VecDeque::with_capacity(TRAIL_POINTS); n + m],
             captured_total: 0,
+            exited_total: 0,
         };
         me.reset_trails();
         Ok(me)
@@ -68,6 +71,18 @@ impl Env {
     #[getter]
     fn state_dim(&self) -> usize {
         self.env.n() * self.env.observation_dim()
+    }
+
+    /// The evaders are learned (`evaders.policy = "learned"`): `step` takes their actions.
+    #[getter]
+    fn learned_evaders(&self) -> bool {
+        self.env.config().learned_evaders()
+    }
+
+    /// Observation length per learned evader (docs/model.md §9).
+    #[getter]
+    fn evader_obs_dim(&self) -> usize {
+        self.env.evader_observation_dim()
     }
 
     /// Step limit of an episode.
@@ -111,6 +126,7 @@ impl Env {
             "obs": self.obs,
             "rewards": self.rewards,
             "captured_total": self.captured_total,
+            "exited_total": self.exited_total,
             "trails": trails,
         })
         .to_string()
@@ -132,6 +148,8 @@ impl Env {
             serde_json::from_value(field("captured_total")?).map_err(|e| bad(e.to_string()))?;
         let trails: Vec<Vec<(f64, f64)>> =
             serde_json::from_value(field("trails")?).map_err(|e| bad(e.to_string()))?;
+        let exited_total: u32 =
+            serde_json::from_value(field("exited_total")?).map_err(|e| bad(e.to_string()))?;
         let (n, m, d) = (env.n(), env.m(), env.observation_dim());
         if obs.len() != n * d || rewards.len() != n || trails.len() != n + m {
             return Err(bad("buffers that do not fit the battlefield".into()));
@@ -142,6 +160,7 @@ impl Env {
             rewards,
             trails: trails.into_iter().map(VecDeque::from).collect(),
             captured_total,
+            exited_total,
         })
     }
 
@@ -156,17 +175,21 @@ impl Env {
     fn reset<'py>(&mut self, py: Python<'py>, seed: u64) -> PyResult<Bound<'py, PyArray2<f32>>> {
         self.env.reset_into(seed, &mut self.obs).map_err(sim_error)?;
         self.captured_total = 0;
+        self.exited_total = 0;
         self.reset_trails();
         Ok(self.observations(py))
     }
 
-    /// Steps with `actions` of shape (n, 2) in [-1, 1] (larger values are clipped); returns
+    /// Steps with `actions` of shape (n, 2) in [-1, 1] (larger values are clipped) and, when
+    /// the evaders are learned, `evader_actions` of shape (m, 2); returns the pursuers'
     /// (observations, rewards, terminated, truncated). A bad action raises ActionError and
     /// leaves the env as it was.
+    #[pyo3(signature = (actions, evader_actions=None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         actions: PyReadonlyArray2<'py, f32>,
+        evader_actions: Option<PyReadonlyArray2<'py, f32>>,
     ) -> PyResult<StepResult<'py>> {
         let n = self.env.n();
         if actions.shape() != [n, 2] {
@@ -176,11 +199,24 @@ impl Env {
             )));
         }
         let flat: Vec<f32> = actions.as_array().iter().copied().collect();
-        let outcome = self
-            .env
-            .step_into(&flat, &mut self.obs, &mut self.rewards)
-            .map_err(sim_error)?;
+        let outcome = match evader_actions {
+            None => self.env.step_into(&flat, &mut self.obs, &mut self.rewards),
+            Some(evader_actions) => {
+                let m = self.env.m();
+                if evader_actions.shape() != [m, 2] {
+                    return Err(ActionError::new_err(format!(
+                        "evader_actions have shape {:?}, expected ({m}, 2): one (a_v, a_alpha) pair per evader",
+                        evader_actions.shape()
+                    )));
+                }
+                let evader_flat: Vec<f32> = evader_actions.as_array().iter().copied().collect();
+                self.env
+                    .step_duel_into(&flat, &evader_flat, &mut self.obs, &mut self.rewards)
+            }
+        }
+        .map_err(sim_error)?;
         self.captured_total += self.env.captured_now().len() as u32;
+        self.exited_total += self.env.exited_now().len() as u32;
         self.record_trails();
         Ok((
             self.observations(py),
@@ -227,6 +263,50 @@ impl Env {
             info.set_item("captures", self.captured_total)?;
             info.set_item("out_of_bounds", left.clone())?;
             info.set_item("collisions", env.collisions_now())?;
+            info.set_item("outcome", env.outcome().name())?;
+            info.set_item("t", env.t())?;
+            list.append(info)?;
+        }
+        Ok(list)
+    }
+
+    /// Every evader's observation (m, evader_obs_dim), float32 (docs/model.md §9).
+    fn evader_observations<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let (m, dim) = (self.env.m(), self.env.evader_observation_dim());
+        let mut obs = vec![0.0; m * dim];
+        self.env.evader_observations_into(&mut obs).map_err(sim_error)?;
+        PyArray1::from_vec(py, obs).reshape([m, dim])
+    }
+
+    /// Every evader's reward of the last step (m,), float32: the sum of its terms.
+    fn evader_rewards<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        let rewards: Vec<f32> = self
+            .env
+            .evader_reward_terms()
+            .iter()
+            .map(|t| t.total() as f32)
+            .collect();
+        PyArray1::from_vec(py, rewards)
+    }
+
+    /// One info dict per evader for the last step: its reward terms, whether it is still in
+    /// the game, the evaders captured and exited at this step and in the episode, the outcome.
+    fn evader_infos<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let env = &self.env;
+        let list = PyList::empty(py);
+        for (j, terms) in env.evader_reward_terms().iter().enumerate() {
+            let reward_terms = PyDict::new(py);
+            reward_terms.set_item("survive", terms.survive)?;
+            reward_terms.set_item("capture", terms.capture)?;
+            reward_terms.set_item("exit", terms.exit)?;
+            reward_terms.set_item("distance", terms.distance)?;
+            let info = PyDict::new(py);
+            info.set_item("reward_terms", reward_terms)?;
+            info.set_item("active", env.evader_active()[j])?;
+            info.set_item("captured", env.captured_now().to_vec())?;
+            info.set_item("exited", env.exited_now().to_vec())?;
+            info.set_item("captures", self.captured_total)?;
+            info.set_item("exits", self.exited_total)?;
             info.set_item("outcome", env.outcome().name())?;
             info.set_item("t", env.t())?;
             list.append(info)?;

@@ -391,6 +391,14 @@ impl PursuitEnv {
 
     /// Refuses a wrong-length or non-finite action; `env` names the batch slot in errors.
     pub(crate) fn check_actions(&self, actions: &[f32], env: usize) -> Result<(), SimError> {
+        self.check_pursuer_actions(actions, env)?;
+        if self.config.learned_evaders() && !self.evader_actions_given {
+            return Err(SimError::EvaderActionsMissing);
+        }
+        Ok(())
+    }
+
+    fn check_pursuer_actions(&self, actions: &[f32], env: usize) -> Result<(), SimError> {
         if self.outcome.is_done() {
             return Err(SimError::EpisodeOver);
         }
@@ -400,18 +408,44 @@ impl PursuitEnv {
                 got: actions.len(),
             });
         }
-        if self.config.learned_evaders() && !self.evader_actions_given {
-            return Err(SimError::EvaderActionsMissing);
+        first_non_finite(actions, env, AgentId::Pursuer)
+    }
+
+    /// Refuses evader actions a learned-evader episode cannot take.
+    fn check_evader_actions(&self, actions: &[f32]) -> Result<(), SimError> {
+        if !self.config.learned_evaders() {
+            return Err(SimError::EvadersNotLearned);
         }
-        if let Some(k) = actions.iter().position(|a| !a.is_finite()) {
-            return Err(SimError::NonFiniteAction {
-                env,
-                agent: AgentId::Pursuer(k / 2).to_string(),
-                component: if k % 2 == 0 { "a_v" } else { "a_alpha" },
-                value: actions[k],
+        if self.outcome.is_done() {
+            return Err(SimError::EpisodeOver);
+        }
+        if actions.len() != 2 * self.m() {
+            return Err(SimError::ActionLength {
+                expected: 2 * self.m(),
+                got: actions.len(),
             });
         }
-        Ok(())
+        first_non_finite(actions, 0, AgentId::Evader)
+    }
+
+    /// One step of the two-sided game: both sides' normalised actions (2n and 2m numbers),
+    /// the pursuers' observations and rewards written as by `step_into`; the evaders' are
+    /// then readable through `evader_observations_into` and `evader_reward_terms`. Every
+    /// check comes first, so a refused call changes nothing.
+    pub fn step_duel_into(
+        &mut self,
+        actions: &[f32],
+        evader_actions: &[f32],
+        obs: &mut [f32],
+        rewards: &mut [f32],
+    ) -> Result<Outcome, SimError> {
+        self.check_evader_actions(evader_actions)?;
+        self.check_pursuer_actions(actions, 0)?;
+        check_length("obs", self.n() * self.observation_dim(), obs.len())?;
+        check_length("rewards", self.n(), rewards.len())?;
+        self.evader_actions.copy_from_slice(evader_actions);
+        self.evader_actions_given = true;
+        self.step_into(actions, obs, rewards)
     }
 
     /// Moves the world one step with checked actions and records rewards and events.
@@ -707,26 +741,7 @@ impl PursuitEnv {
     /// evader order (scaled to the evaders' limits like the pursuers' are). Only a scenario with
     /// `evaders.policy = "learned"` takes them, and each of its steps needs them first.
     pub fn set_evader_actions(&mut self, actions: &[f32]) -> Result<(), SimError> {
-        if !self.config.learned_evaders() {
-            return Err(SimError::EvadersNotLearned);
-        }
-        if self.outcome.is_done() {
-            return Err(SimError::EpisodeOver);
-        }
-        if actions.len() != 2 * self.m() {
-            return Err(SimError::ActionLength {
-                expected: 2 * self.m(),
-                got: actions.len(),
-            });
-        }
-        if let Some(k) = actions.iter().position(|a| !a.is_finite()) {
-            return Err(SimError::NonFiniteAction {
-                env: 0,
-                agent: AgentId::Evader(k / 2).to_string(),
-                component: if k % 2 == 0 { "a_v" } else { "a_alpha" },
-                value: actions[k],
-            });
-        }
+        self.check_evader_actions(actions)?;
         self.evader_actions.copy_from_slice(actions);
         self.evader_actions_given = true;
         Ok(())
@@ -1069,6 +1084,19 @@ impl PursuitEnv {
 /// Euclidean distance between two UAVs.
 fn distance(a: &UavState, b: &UavState) -> f64 {
     ((b.x - a.x).powi(2) + (b.y - a.y).powi(2)).sqrt()
+}
+
+/// The first NaN or infinite component of `actions`, as the error naming its UAV.
+fn first_non_finite(actions: &[f32], env: usize, agent: fn(usize) -> AgentId) -> Result<(), SimError> {
+    match actions.iter().position(|a| !a.is_finite()) {
+        None => Ok(()),
+        Some(k) => Err(SimError::NonFiniteAction {
+            env,
+            agent: agent(k / 2).to_string(),
+            component: if k % 2 == 0 { "a_v" } else { "a_alpha" },
+            value: actions[k],
+        }),
+    }
 }
 
 fn check_length(what: &'static str, expected: usize, got: usize) -> Result<(), SimError> {

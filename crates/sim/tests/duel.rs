@@ -48,6 +48,25 @@ fn learned_evaders_need_their_actions_and_scripted_ones_refuse_them() {
         SimError::EvaderActionsMissing
     );
 
+    // step_duel_into checks both sides before it touches anything.
+    let (mut obs, mut rewards) = (vec![0.0; 2 * env.observation_dim()], vec![0.0; 2]);
+    let before = env.snapshot();
+    let err = env.step_duel_into(
+        &[0.0, 0.0, f32::INFINITY, 0.0],
+        &[0.0, 0.0],
+        &mut obs,
+        &mut rewards,
+    );
+    assert!(err.unwrap_err().to_string().contains("a_v of pursuer p1"));
+    assert_eq!(env.snapshot(), before, "a refused step changes nothing");
+    assert_eq!(
+        env.step(&[[0.0, 0.0]; 2]).unwrap_err(),
+        SimError::EvaderActionsMissing
+    );
+    env.step_duel_into(&[0.0; 4], &[0.5, 0.0], &mut obs, &mut rewards)
+        .unwrap();
+    assert_eq!(env.t(), 2);
+
     let mut scripted = PursuitEnv::new(ScenarioConfig::paper(2, 1)).unwrap();
     scripted.reset(3);
     assert_eq!(

@@ -1,9 +1,17 @@
 """The PettingZoo ``ParallelEnv``: agents ``pursuer_0`` ... ``pursuer_{n-1}``; the evaders
 are part of the environment and fly their manoeuvres (docs/model.md §4).
 
+In a scenario with ``evaders.policy = "learned"`` (the two-sided game, docs/model.md §9) the
+evaders are agents too: ``evader_0`` ... ``evader_{m-1}`` follow the pursuers in
+``possible_agents``, each with its own observation space (``evader_obs_dim`` floats), its
+reward and its infos (``reward_terms``: survive, capture, exit, distance; ``active``). An
+evader out of the game (captured, or caught by the wall) stays an agent until the episode
+ends: its actions are ignored and it earns 0.
+
 The game is a team game: a capture of every evader (success) or any UAV leaving the field
-(failure) terminates every pursuer at once, the step limit truncates every pursuer at once,
-and then ``agents`` is empty until the next ``reset``.
+(failure; in the two-sided game only a pursuer's exit) terminates every agent at once, the
+step limit truncates every agent at once, and then ``agents`` is empty until the next
+``reset``.
 
 Seeds: ``reset(seed=s)`` plays episode ``s`` exactly as the Rust ``PursuitEnv::reset(s)``
 does; each later ``reset()`` without a seed plays episode ``derive_seed(s, k)`` for
@@ -48,10 +56,13 @@ class PursuitParallelEnv(ParallelEnv):
             raise ValueError(f"render_mode={render_mode!r}: expected None, 'human' or 'rgb_array'")
         self._env = _native.Env(None if config is None else str(config), dotted_overrides(overrides, keywords))
         self.render_mode = render_mode
-        self.possible_agents = [f"pursuer_{i}" for i in range(self._env.n)]
+        self._pursuers = [f"pursuer_{i}" for i in range(self._env.n)]
+        self._evaders = [f"evader_{j}" for j in range(self._env.m)] if self._env.learned_evaders else []
+        self.possible_agents = self._pursuers + self._evaders
         self.agents: list[str] = []
         self._index = {agent: i for i, agent in enumerate(self.possible_agents)}
-        self.state_space = Box(-np.inf, np.inf, (self._env.state_dim,), np.float32)
+        state_dim = self._env.state_dim + len(self._evaders) * self._env.evader_obs_dim
+        self.state_space = Box(-np.inf, np.inf, (state_dim,), np.float32)
         self._seed_base: int | None = None
         self._episode = 0
         self._window: HumanWindow | None = None
@@ -72,7 +83,8 @@ class PursuitParallelEnv(ParallelEnv):
     @functools.lru_cache(maxsize=None)
     def observation_space(self, agent: str) -> Box:
         self._check_agent(agent)
-        return Box(-np.inf, np.inf, (self._env.obs_dim,), np.float32)
+        dim = self._env.evader_obs_dim if agent.startswith("evader_") else self._env.obs_dim
+        return Box(-np.inf, np.inf, (dim,), np.float32)
 
     @functools.lru_cache(maxsize=None)
     def action_space(self, agent: str) -> Box:
@@ -83,6 +95,11 @@ class PursuitParallelEnv(ParallelEnv):
     def num_evaders(self) -> int:
         """Number of evaders m."""
         return self._env.m
+
+    @property
+    def learned_evaders(self) -> bool:
+        """The evaders are agents (``evaders.policy = "learned"``)."""
+        return self._env.learned_evaders
 
     @property
     def config_toml(self) -> str:
@@ -114,7 +131,7 @@ class PursuitParallelEnv(ParallelEnv):
             info["episode_seed"] = self._current_seed
         if self.render_mode == "human":
             self.render()
-        return {agent: obs[i] for i, agent in enumerate(self.agents)}, infos
+        return self._observations(obs), infos
 
     def step(self, actions: Mapping[str, Any]):
         if not self.agents:
@@ -126,7 +143,7 @@ class PursuitParallelEnv(ParallelEnv):
             raise _native.ActionError(f"unknown agent(s) {unknown} in actions; the agents are {self.possible_agents}")
         missing = [a for a in self.agents if a not in actions]
         if missing:
-            raise _native.ActionError(f"no action for live agent(s) {missing}: every pursuer acts at every step")
+            raise _native.ActionError(f"no action for live agent(s) {missing}: every agent acts at every step")
         batch = np.empty((len(self.possible_agents), 2), dtype=np.float32)
         for agent, action in actions.items():
             try:
@@ -136,10 +153,15 @@ class PursuitParallelEnv(ParallelEnv):
             if row.shape != (2,):
                 raise _native.ActionError(f"action of {agent} has shape {row.shape}, expected (2,): (a_v, a_alpha) in [-1, 1]")
             batch[self._index[agent]] = row
-        obs, rewards, terminated, truncated = self._env.step(batch)
+        n = len(self._pursuers)
+        if self._evaders:
+            obs, rewards, terminated, truncated = self._env.step(batch[:n], batch[n:])
+            rewards = np.concatenate([rewards, self._env.evader_rewards()])
+        else:
+            obs, rewards, terminated, truncated = self._env.step(batch)
         infos = self._infos()
         agents = self.agents
-        observations = {agent: obs[i] for i, agent in enumerate(agents)}
+        observations = self._observations(obs)
         reward = {agent: float(rewards[i]) for i, agent in enumerate(agents)}
         terminations = {agent: bool(terminated) for agent in agents}
         truncations = {agent: bool(truncated) for agent in agents}
@@ -150,8 +172,11 @@ class PursuitParallelEnv(ParallelEnv):
         return observations, reward, terminations, truncations, infos
 
     def state(self) -> np.ndarray:
-        """The global state: every pursuer's observation, in pursuer order."""
-        return self._env.state()
+        """The global state: every pursuer's observation in pursuer order, then (learned
+        evaders) every evader's in evader order."""
+        if not self._evaders:
+            return self._env.state()
+        return np.concatenate([self._env.state(), self._env.evader_observations().ravel()])
 
     def render(self):
         if self.render_mode is None:
@@ -170,8 +195,17 @@ class PursuitParallelEnv(ParallelEnv):
             self._window.close()
             self._window = None
 
+    def _observations(self, pursuer_obs: np.ndarray) -> dict[str, np.ndarray]:
+        observations = {agent: pursuer_obs[i] for i, agent in enumerate(self._pursuers)}
+        if self._evaders:
+            observations.update(zip(self._evaders, self._env.evader_observations()))
+        return observations
+
     def _infos(self) -> dict[str, dict]:
-        return dict(zip(self.possible_agents, self._env.infos()))
+        infos = dict(zip(self._pursuers, self._env.infos()))
+        if self._evaders:
+            infos.update(zip(self._evaders, self._env.evader_infos()))
+        return infos
 
     def _check_agent(self, agent: str) -> None:
         if agent not in self._index:
