@@ -13,6 +13,11 @@ and scripted baselines.
     python crates/py/examples/rllib_ppo.py --config configs/paper-4v2.toml --iterations 20
     python crates/py/examples/rllib_ppo.py --address auto --workers 16 --iterations 200
 
+``--two-sided`` plays the two-sided game (``evaders.policy = "learned"``, docs/model.md §9)
+and trains both teams at once, one policy per team (``pursuers`` and ``evaders``, RLlib's
+multi-agent policy mapping); the evaluation then plays the trained pursuers against the
+trained evaders and against random evaders on fresh episodes.
+
 docs/python.md says how this scales and what it measured.
 """
 
@@ -39,20 +44,31 @@ import pursuit  # noqa: E402
 
 #: The evaluation seed of ``pursuit eval`` and the project's results tables.
 EVAL_SEED = 1_000_000
-#: The one policy every pursuer maps to.
+#: The policy every pursuer maps to, and (two-sided) the one every evader maps to.
 POLICY = "pursuers"
+EVADER_POLICY = "evaders"
 
 
 def make_env(env_config: dict) -> ParallelPettingZooEnv:
     return ParallelPettingZooEnv(pursuit.parallel_env(env_config.get("config"), overrides=env_config.get("overrides")))
 
 
+def team_of(agent_id: str, *_, **__) -> str:
+    """RLlib's policy mapping: one policy per team."""
+    return EVADER_POLICY if agent_id.startswith("evader_") else POLICY
+
+
+def env_overrides(args: argparse.Namespace) -> dict:
+    return {"evaders.policy": "learned"} if args.two_sided else {}
+
+
 def build(args: argparse.Namespace):
     register_env("pursuit", make_env)
+    policies = {POLICY, EVADER_POLICY} if args.two_sided else {POLICY}
     config = (
         PPOConfig()
-        .environment("pursuit", env_config={"config": args.config})
-        .multi_agent(policies={POLICY}, policy_mapping_fn=lambda agent_id, *_, **__: POLICY)
+        .environment("pursuit", env_config={"config": args.config, "overrides": env_overrides(args)})
+        .multi_agent(policies=policies, policy_mapping_fn=team_of)
         .env_runners(num_env_runners=args.workers, num_envs_per_env_runner=args.envs_per_worker)
         .training(
             train_batch_size_per_learner=args.batch,
@@ -77,6 +93,8 @@ def iteration_line(index: int, result: dict, seconds: float) -> dict:
         "iteration": index,
         "episode_return_mean": runners.get("episode_return_mean"),
         "episode_len_mean": runners.get("episode_len_mean"),
+        # Per policy: with --two-sided, each team's mean episode return.
+        "policy_returns_mean": {k: _plain(v) for k, v in runners.get("module_episode_returns_mean", {}).items()},
         "episodes": runners.get("num_episodes"),
         "env_steps": sampled,
         "env_steps_lifetime": result.get("num_env_steps_sampled_lifetime", runners.get("num_env_steps_sampled_lifetime")),
@@ -88,9 +106,9 @@ def iteration_line(index: int, result: dict, seconds: float) -> dict:
     return {key: _plain(value) for key, value in line.items()}
 
 
-def policy_of(algo):
+def policy_of(algo, policy: str = POLICY):
     """The trained module's mean action (the Gaussian's first half), for pursuit.evaluate."""
-    module = algo.get_module(POLICY)
+    module = algo.get_module(policy)
 
     def act(obs: np.ndarray) -> np.ndarray:
         with torch.no_grad():
@@ -110,6 +128,7 @@ def main(argv: list[str] | None = None) -> dict:
     parser.add_argument("--envs-per-worker", type=int, default=4)
     parser.add_argument("--address", default=None, help="a running Ray cluster (default: start one here)")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--two-sided", action="store_true", help="learned evaders: train both teams, one policy each")
     parser.add_argument("--strategy", default="mix", choices=["straight", "curve", "intelligent", "mix", "all"])
     parser.add_argument("--eval-episodes", type=int, default=200)
     parser.add_argument("--eval-seed", type=int, default=EVAL_SEED)
@@ -133,10 +152,22 @@ def main(argv: list[str] | None = None) -> dict:
             result = algo.train()
             print(json.dumps(iteration_line(index, result, time.perf_counter() - start)), flush=True)
         act = policy_of(algo)
-        results = {
-            name: pursuit.evaluate(policy, args.config, args.strategy, args.eval_episodes, args.eval_seed)
-            for name, policy in (("ppo", act), ("random", "random"), ("scripted", "scripted"))
-        }
+        if args.two_sided:
+            rng = np.random.default_rng(args.eval_seed)
+
+            def random_evaders(obs: np.ndarray) -> np.ndarray:
+                return rng.uniform(-1, 1, (len(obs), 2)).astype(np.float32)
+
+            duel = pursuit.parallel_env(args.config, overrides=env_overrides(args))
+            results = {
+                name: pursuit.evaluate_duel(duel, act, evaders, args.eval_episodes, args.eval_seed)
+                for name, evaders in (("ppo-vs-ppo", policy_of(algo, EVADER_POLICY)), ("ppo-vs-random", random_evaders))
+            }
+        else:
+            results = {
+                name: pursuit.evaluate(policy, args.config, args.strategy, args.eval_episodes, args.eval_seed)
+                for name, policy in (("ppo", act), ("random", "random"), ("scripted", "scripted"))
+            }
         for name, stats in results.items():
             print(json.dumps({"policy": name, **stats} if isinstance(stats, dict) else {"policy": name, "strategies": stats}))
         algo.stop()

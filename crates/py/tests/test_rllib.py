@@ -47,3 +47,26 @@ def test_a_bad_preset_fails_before_ray_starts(tmp_path):
     done = subprocess.run([sys.executable, str(EXAMPLE), "--config", str(bad)], capture_output=True, text=True, timeout=120)
     assert done.returncode != 0
     assert "pursuers.count" in done.stderr and "Started a local Ray instance" not in done.stderr
+
+
+def test_two_sided_trains_one_policy_per_team(paper_4v2):
+    env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", RAY_DEDUP_LOGS="0")
+    done = subprocess.run(
+        [sys.executable, str(EXAMPLE), "--config", paper_4v2, "--two-sided", "--iterations", "2", "--batch", "1000",
+         "--workers", "1", "--eval-episodes", "20"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=env,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    lines = [json.loads(line) for line in done.stdout.splitlines() if line.startswith("{")]
+    iterations = [line for line in lines if "iteration" in line]
+    assert len(iterations) == 2
+    # RLlib reports each team's policy separately.
+    assert set(iterations[-1]["policy_returns_mean"]) == {"pursuers", "evaders"}
+    evaluated = {line["policy"]: line for line in lines if "policy" in line}
+    assert set(evaluated) == {"ppo-vs-ppo", "ppo-vs-random"}
+    for line in evaluated.values():
+        assert line["episodes"] == 20 and 0.0 <= line["caught_rate"] <= 1.0
+        assert math.isfinite(line["pursuer_mean_return"]) and math.isfinite(line["evader_mean_return"])

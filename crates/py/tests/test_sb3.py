@@ -43,3 +43,16 @@ def test_ppo_beats_an_untrained_policy_on_a_tiny_budget(paper_4v2, tmp_path):
     assert results["ppo"]["capture_rate"] > 0.2
     assert results["ppo"]["mean_return"] > results["random"]["mean_return"] + 100
     assert model_path.exists()
+
+
+def test_two_sided_trains_both_teams_on_one_network(paper_4v2):
+    example = _example()
+    env = example.make_parallel_env(paper_4v2, two_sided=True)
+    # Padded to the pursuers' 38 floats, plus the two-team indicator.
+    assert env.observation_space("evader_0").shape == env.observation_space("pursuer_0").shape == (40,)
+    results = example.main(["--config", paper_4v2, "--two-sided", "--steps", "10000", "--eval-episodes", "20"])
+    assert set(results) == {"ppo-vs-ppo", "ppo-vs-random"}
+    for stats in results.values():
+        assert stats["episodes"] == 20
+        assert 0.0 <= stats["capture_rate"] <= stats["caught_rate"] <= 1.0
+        assert stats["success_rate"] + stats["failure_rate"] + stats["truncated_rate"] == pytest.approx(1.0)

@@ -3,6 +3,7 @@
 * :func:`parallel_env` -- a PettingZoo ``ParallelEnv`` over the n pursuers;
 * :func:`vector_env` -- N environments stepped in one call, numpy arrays in and out;
 * :func:`evaluate` -- ``pursuit eval``'s statistics of a baseline or any callable policy;
+* :func:`evaluate_duel` -- both teams' policies against each other in the two-sided game;
 * :func:`scenario_keys` -- every scenario key with its default.
 
 Both take ``config`` (a preset TOML file, or None for the paper's 4-vs-2 scenario) and
@@ -15,7 +16,7 @@ from __future__ import annotations
 
 from ._native import ActionError, ConfigError, EpisodeOverError
 from ._native import scenario_keys as _scenario_keys
-from .evaluation import evaluate
+from .evaluation import evaluate, evaluate_duel
 from .parallel import PursuitParallelEnv, parallel_env
 from .vector import PursuitVectorEnv, vector_env
 
@@ -26,6 +27,7 @@ __all__ = [
     "PursuitParallelEnv",
     "PursuitVectorEnv",
     "evaluate",
+    "evaluate_duel",
     "parallel_env",
     "scenario_keys",
     "vector_env",

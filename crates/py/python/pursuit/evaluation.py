@@ -56,3 +56,51 @@ def evaluate(
         None if config is None else str(config), dotted_overrides(overrides, keywords),
     )
     return json.loads(line)
+
+
+TeamPolicy = Callable[[np.ndarray], Any]
+
+
+def evaluate_duel(env, pursuers: TeamPolicy, evaders: TeamPolicy, episodes: int = 200, seed: int = 1_000_000) -> dict:
+    """Plays ``episodes`` episodes of the two-sided game (``evaders.policy = "learned"``,
+    docs/model.md §9) in ``env``, a ``pursuit.parallel_env`` or any PettingZoo wrapper of one
+    (SuperSuit's padding, say), episode k seeded ``derive_seed(seed, k)``. ``pursuers`` and
+    ``evaders`` each take their team's observations stacked in agent order, (n, dim) and
+    (m, dim), and return the team's actions. Returns the share of evaders caught (captured or
+    by the wall) and captured, the outcome rates and each team's mean return per agent."""
+    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
+        raise ValueError(f"episodes={episodes!r}: expected an integer >= 1")
+    teams = {
+        "pursuer": [a for a in env.possible_agents if a.startswith("pursuer_")],
+        "evader": [a for a in env.possible_agents if a.startswith("evader_")],
+    }
+    if not teams["evader"]:
+        raise ValueError("evaluate_duel needs a learned-evader scenario (evaders.policy = \"learned\"); use evaluate")
+    policies = {"pursuer": pursuers, "evader": evaders}
+    m = len(teams["evader"])
+    totals = dict.fromkeys(("caught", "captured", "success", "failure", "truncated", "pursuer", "evader"), 0.0)
+    for episode in range(int(episodes)):
+        obs, _ = env.reset(seed=_native.derive_seed(int(seed), episode))
+        while env.agents:
+            actions = {}
+            for team, agents in teams.items():
+                batch = np.asarray(policies[team](np.stack([obs[a] for a in agents])), dtype=np.float32)
+                actions.update(zip(agents, batch))
+            obs, rewards, _, _, infos = env.step(actions)
+            for team, agents in teams.items():
+                totals[team] += sum(rewards[a] for a in agents) / len(agents)
+        info = infos[teams["evader"][0]]
+        totals["caught"] += (info["captures"] + info["exits"]) / m
+        totals["captured"] += info["captures"] / m
+        totals[info["outcome"]] += 1
+    k = int(episodes)
+    return {
+        "episodes": k,
+        "caught_rate": totals["caught"] / k,
+        "capture_rate": totals["captured"] / k,
+        "success_rate": totals["success"] / k,
+        "failure_rate": totals["failure"] / k,
+        "truncated_rate": totals["truncated"] / k,
+        "pursuer_mean_return": totals["pursuer"] / k,
+        "evader_mean_return": totals["evader"] / k,
+    }
