@@ -21,8 +21,13 @@ fn derive_seed(seed: u64, index: u64) -> u64 {
 /// The dotted keys a scenario file has, each with its default value as TOML text.
 #[pyfunction]
 fn scenario_keys() -> Vec<(String, String)> {
-    let table = toml::Table::try_from(pursuit_sim::ScenarioConfig::default())
-        .expect("the default scenario serialises");
+    // The keys a scripted scenario leaves out of its TOML at their defaults are keys too.
+    let mut config = pursuit_sim::ScenarioConfig::default();
+    config.evaders.policy = Some(pursuit_sim::SidePolicy::Scripted);
+    let mut table = toml::Table::try_from(config).expect("the default scenario serialises");
+    let duel =
+        toml::Table::try_from(pursuit_sim::DuelConfig::default()).expect("the duel section serialises");
+    table.insert("duel".into(), toml::Value::Table(duel));
     let mut keys = Vec::new();
     for (section, value) in table {
         match value {

@@ -98,3 +98,11 @@ def test_bad_evader_actions_are_refused_and_change_nothing(paper_4v2):
     scripted.reset(seed=2)
     with pytest.raises(pursuit.ActionError, match="scripted"):
         scripted._env.step(np.zeros((4, 2), np.float32), np.zeros((2, 2), np.float32))
+
+
+def test_scenario_keys_list_the_two_sided_keys():
+    keys = pursuit.scenario_keys()
+    assert keys["evaders.policy"] == '"scripted"'
+    assert keys["duel.survive_reward"] == "0.1" and keys["duel.capture_penalty"] == "10.0"
+    with pytest.raises(pursuit.ConfigError, match="duel.exit_penalty"):
+        pursuit.parallel_env(duel_exit_penalty=float("nan"))
