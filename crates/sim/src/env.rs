@@ -301,6 +301,12 @@ impl PursuitEnv {
         Ok(())
     }
 
+    /// Starts episode `seed` and writes the joint layout's observations (`write_joint_observations`).
+    pub(crate) fn reset_joint_into(&mut self, seed: u64, out: &mut [f32]) {
+        self.reset_state(seed);
+        self.write_joint_observations(out);
+    }
+
     /// `reset_into` for a buffer whose length the caller guarantees.
     pub(crate) fn reset_state_into(&mut self, seed: u64, obs: &mut [f32]) {
         self.reset_state(seed);
@@ -766,6 +772,104 @@ impl PursuitEnv {
             write_evader_observation(&frame, j, &self.pursuers, &self.evaders, &self.evader_active, out);
         }
         Ok(())
+    }
+
+    /// Agents of the two-sided game's joint layout (a `VecEnv`'s rows): the n pursuers, then
+    /// the m evaders when they are learned.
+    pub fn joint_agents(&self) -> usize {
+        self.n()
+            + if self.config.learned_evaders() {
+                self.m()
+            } else {
+                0
+            }
+    }
+
+    /// Width of a row of the joint layout: the pursuers' observation length, or with
+    /// learned evaders the longer of it and the evaders'.
+    pub fn joint_observation_dim(&self) -> usize {
+        if self.config.learned_evaders() {
+            self.observation_dim().max(self.evader_observation_dim())
+        } else {
+            self.observation_dim()
+        }
+    }
+
+    /// Every agent's observation in the joint layout (`joint_agents` rows of
+    /// `joint_observation_dim` floats): the pursuers', then the learned evaders', each padded
+    /// with zeros to the row's width. One-sided, exactly `write_observations`.
+    pub(crate) fn write_joint_observations(&self, out: &mut [f32]) {
+        let (n, od, width) = (self.n(), self.observation_dim(), self.joint_observation_dim());
+        if width == od {
+            self.write_observations(&mut out[..n * od]);
+        } else {
+            let mut pursuers = vec![0.0; n * od];
+            self.write_observations(&mut pursuers);
+            for (row, obs) in out.chunks_exact_mut(width).zip(pursuers.chunks_exact(od)) {
+                row[..od].copy_from_slice(obs);
+                row[od..].fill(0.0);
+            }
+        }
+        if !self.config.learned_evaders() {
+            return;
+        }
+        let ed = self.evader_observation_dim();
+        let frame = EvaderFrame {
+            width: self.config.field.width,
+            height: self.config.field.height,
+            top_speed: self.scale.top_speed,
+        };
+        for (j, row) in out[n * width..].chunks_exact_mut(width).enumerate() {
+            write_evader_observation(
+                &frame,
+                j,
+                &self.pursuers,
+                &self.evaders,
+                &self.evader_active,
+                &mut row[..ed],
+            );
+            row[ed..].fill(0.0);
+        }
+    }
+
+    /// Advances a learned-evader episode by checked joint actions: the n pursuers' pairs,
+    /// then the m evaders'.
+    pub(crate) fn advance_joint(&mut self, joint: &[f32]) {
+        let split = 2 * self.n();
+        if self.config.learned_evaders() {
+            self.evader_actions.copy_from_slice(&joint[split..]);
+            self.evader_actions_given = true;
+        }
+        self.advance(&joint[..split]);
+    }
+
+    /// Refuses joint actions (pursuers' then, learned, evaders') that `advance_joint` cannot
+    /// take; `env` names the batch slot.
+    pub(crate) fn check_joint_actions(&self, joint: &[f32], env: usize) -> Result<(), SimError> {
+        if joint.len() != 2 * self.joint_agents() {
+            return Err(SimError::ActionLength {
+                expected: 2 * self.joint_agents(),
+                got: joint.len(),
+            });
+        }
+        let split = 2 * self.n();
+        self.check_pursuer_actions(&joint[..split], env)?;
+        if self.config.learned_evaders() {
+            first_non_finite(&joint[split..], env, AgentId::Evader)?;
+        }
+        Ok(())
+    }
+
+    /// Every agent's reward of the last step in the joint layout: the pursuers', then the
+    /// learned evaders'.
+    pub(crate) fn write_joint_rewards(&self, out: &mut [f32]) {
+        let n = self.n();
+        for (r, terms) in out[..n].iter_mut().zip(&self.terms) {
+            *r = terms.total() as f32;
+        }
+        for (r, terms) in out[n..].iter_mut().zip(&self.evader_terms) {
+            *r = terms.total() as f32;
+        }
     }
 
     /// Every evader's reward terms of the last step (all zero unless the evaders are learned).

@@ -2,6 +2,11 @@
 //! preallocated buffers (no allocation per step). Environments are independent, so the
 //! batch is stepped in parallel over rayon's current pool and the result does not depend on
 //! the thread count.
+//!
+//! In the two-sided game (`evaders.policy = "learned"`, docs/model.md §9) every buffer has a
+//! row per agent, the n pursuers then the m evaders ("the joint layout"): observations
+//! padded with zeros to the longer of the two sides' lengths, actions and rewards per agent,
+//! so that a learner sees one batch of n + m agents.
 
 use crate::config::ScenarioConfig;
 use crate::env::{Outcome, PursuitEnv};
@@ -83,6 +88,9 @@ pub struct VecEnv {
     outcomes: Vec<Outcome>,
     captures: Vec<u32>,
     collisions: Vec<u32>,
+    /// Evaders the wall caught at the last step (the two-sided game), B.
+    #[serde(default)]
+    exits: Vec<u32>,
 }
 
 impl VecEnv {
@@ -98,7 +106,7 @@ impl VecEnv {
                 reason: format!("must be in 1..={MAX_BATCH}"),
             });
         }
-        let (n, obs_dim) = (prototype.n(), prototype.observation_dim());
+        let (n, obs_dim) = (prototype.joint_agents(), prototype.joint_observation_dim());
         if batch.saturating_mul(n * obs_dim) > MAX_OBSERVATION_FLOATS {
             return Err(ConfigError::Invalid {
                 key: "batch".into(),
@@ -128,11 +136,12 @@ impl VecEnv {
             outcomes: vec![Outcome::Running; batch],
             captures: vec![0; batch],
             collisions: vec![0; batch],
+            exits: vec![0; batch],
         };
         let per_env = n * obs_dim;
         for (slot, obs) in v.slots.iter_mut().zip(v.observations.chunks_exact_mut(per_env)) {
             let episode_seed = slot.seeds.next_u64();
-            slot.env.reset_state_into(episode_seed, obs);
+            slot.env.reset_joint_into(episode_seed, obs);
         }
         Ok(v)
     }
@@ -178,17 +187,33 @@ impl VecEnv {
         &self.collisions
     }
 
+    /// Evaders the wall caught at the last step (the two-sided game; 0 otherwise), B.
+    pub fn exits(&self) -> &[u32] {
+        &self.exits
+    }
+
+    /// Pursuers per environment (the first rows of the joint layout).
+    pub fn pursuers(&self) -> usize {
+        self.slots[0].env.n()
+    }
+
+    /// The evaders are agents too: the batch is in the two-sided game's joint layout.
+    pub fn learned_evaders(&self) -> bool {
+        self.slots[0].env.config().learned_evaders()
+    }
+
     /// Number of environments B.
     pub fn batch(&self) -> usize {
         self.slots.len()
     }
 
-    /// Pursuers per environment n.
+    /// Agents per environment: the n pursuers, plus the m evaders in the two-sided game.
     pub fn n(&self) -> usize {
         self.n
     }
 
-    /// Observation length per pursuer.
+    /// Observation length per agent (in the two-sided game, the longer side's; shorter rows
+    /// are padded with zeros).
     pub fn observation_dim(&self) -> usize {
         self.obs_dim
     }
@@ -204,8 +229,12 @@ impl VecEnv {
     /// buffers do not fit together, is refused with the reason.
     pub fn from_snapshot(text: &str) -> Result<Self, ConfigError> {
         let bad = |why: String| ConfigError::Parse(format!("batch snapshot: {why}"));
-        let v: VecEnv = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
+        let mut v: VecEnv = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
         let batch = v.slots.len();
+        if v.exits.is_empty() {
+            // A snapshot from before the two-sided game: no evader ever exited into it.
+            v.exits = vec![0; batch];
+        }
         if batch == 0 || batch > MAX_BATCH {
             return Err(bad(format!("{batch} environments, expected 1..={MAX_BATCH}")));
         }
@@ -218,7 +247,7 @@ impl VecEnv {
             }
             slots.push(Slot { env, ..slot });
         }
-        let (n, obs_dim) = (slots[0].env.n(), slots[0].env.observation_dim());
+        let (n, obs_dim) = (slots[0].env.joint_agents(), slots[0].env.joint_observation_dim());
         let lengths = [
             v.observations.len(),
             v.final_observations.len(),
@@ -228,11 +257,13 @@ impl VecEnv {
             v.outcomes.len(),
             v.captures.len(),
             v.collisions.len(),
+            v.exits.len(),
         ];
         let want = [
             batch * n * obs_dim,
             batch * n * obs_dim,
             batch * n,
+            batch,
             batch,
             batch,
             batch,
@@ -274,6 +305,9 @@ impl VecEnv {
     /// Fills `actions` (B x n x 2) with `policy`'s actions for every environment, from its
     /// state and its current observations, environment by environment.
     pub fn act_with(&self, policy: &mut dyn Policy, actions: &mut [f32]) -> Result<(), SimError> {
+        if self.learned_evaders() {
+            return Err(SimError::EvaderActionsMissing);
+        }
         let per_env = self.n * 2;
         if actions.len() != self.slots.len() * per_env {
             return Err(SimError::Length {
@@ -349,6 +383,7 @@ impl VecEnv {
             outcomes: &mut self.outcomes,
             captures: &mut self.captures,
             collisions: &mut self.collisions,
+            exits: &mut self.exits,
         };
         let mut parts = Vec::with_capacity(sizes.len());
         for &size in sizes {
@@ -377,7 +412,7 @@ impl VecEnv {
             // A slot about to start its next episode ignores its action (gymnasium's
             // next-step autoreset).
             if !slot.pending_reset {
-                slot.env.check_actions(a, b)?;
+                slot.env.check_joint_actions(a, b)?;
             }
         }
         Ok(())
@@ -398,6 +433,7 @@ struct StepPart<'a> {
     outcomes: &'a mut [Outcome],
     captures: &'a mut [u32],
     collisions: &'a mut [u32],
+    exits: &'a mut [u32],
 }
 
 impl<'a> StepPart<'a> {
@@ -414,6 +450,7 @@ impl<'a> StepPart<'a> {
         let (outcomes, outcomes_rest) = self.outcomes.split_at_mut(envs);
         let (captures, captures_rest) = self.captures.split_at_mut(envs);
         let (collisions, collisions_rest) = self.collisions.split_at_mut(envs);
+        let (exits, exits_rest) = self.exits.split_at_mut(envs);
         (
             StepPart {
                 n,
@@ -428,6 +465,7 @@ impl<'a> StepPart<'a> {
                 outcomes,
                 captures,
                 collisions,
+                exits,
             },
             StepPart {
                 n,
@@ -442,6 +480,7 @@ impl<'a> StepPart<'a> {
                 outcomes: outcomes_rest,
                 captures: captures_rest,
                 collisions: collisions_rest,
+                exits: exits_rest,
             },
         )
     }
@@ -466,6 +505,7 @@ impl<'a> StepPart<'a> {
                     outcome: &mut self.outcomes[b],
                     captures: &mut self.captures[b],
                     collisions: &mut self.collisions[b],
+                    exits: &mut self.exits[b],
                 },
             );
         }
@@ -482,6 +522,7 @@ struct SlotOut<'a> {
     outcome: &'a mut Outcome,
     captures: &'a mut u32,
     collisions: &'a mut u32,
+    exits: &'a mut u32,
 }
 
 impl Slot {
@@ -492,29 +533,28 @@ impl Slot {
         if self.pending_reset {
             self.pending_reset = false;
             let episode_seed = self.seeds.next_u64();
-            env.reset_state_into(episode_seed, out.obs);
+            env.reset_joint_into(episode_seed, out.obs);
             out.rewards.fill(0.0);
             *out.outcome = Outcome::Running;
             (*out.terminated, *out.truncated) = (false, false);
-            (*out.captures, *out.collisions) = (0, 0);
+            (*out.captures, *out.collisions, *out.exits) = (0, 0, 0);
             return;
         }
-        env.advance(a);
-        for (r, terms) in out.rewards.iter_mut().zip(env.reward_terms()) {
-            *r = terms.total() as f32;
-        }
+        env.advance_joint(a);
+        env.write_joint_rewards(out.rewards);
         let outcome = env.outcome();
         *out.outcome = outcome;
         *out.terminated = outcome.terminated();
         *out.truncated = outcome.truncated();
         *out.captures = env.captured_now().len() as u32;
         *out.collisions = env.collisions_now() as u32;
+        *out.exits = env.exited_now().len() as u32;
         if outcome.is_done() {
-            env.write_observations(out.final_obs);
+            env.write_joint_observations(out.final_obs);
             match self.autoreset {
                 Autoreset::SameStep => {
                     let episode_seed = self.seeds.next_u64();
-                    env.reset_state_into(episode_seed, out.obs);
+                    env.reset_joint_into(episode_seed, out.obs);
                 }
                 Autoreset::NextStep => {
                     out.obs.copy_from_slice(out.final_obs);
@@ -522,7 +562,7 @@ impl Slot {
                 }
             }
         } else {
-            env.write_observations(out.obs);
+            env.write_joint_observations(out.obs);
         }
     }
 }

@@ -223,3 +223,68 @@ fn the_presets_stay_as_they_were() {
         .to_string();
     assert!(err.contains("duel.survive_reward"), "{err}");
 }
+
+#[test]
+fn a_vec_env_of_the_duel_has_a_row_per_agent() {
+    use pursuit_sim::VecEnv;
+    let cfg = duel(4, 2);
+    let mut v = VecEnv::new(&cfg, 3, 5).unwrap();
+    let (od, ed) = (cfg.observation_dim(), pursuit_sim::evader_observation_dim(4, 2));
+    let width = od.max(ed);
+    assert_eq!((v.n(), v.pursuers(), v.observation_dim()), (6, 4, width));
+    assert!(v.learned_evaders());
+    let mut actions = vec![0.0f32; 3 * 6 * 2];
+    for (k, a) in actions.iter_mut().enumerate() {
+        *a = ((k * 37 % 17) as f32 / 8.0) - 1.0;
+    }
+    let mut ended = 0;
+    for _ in 0..120 {
+        v.step(&actions).unwrap();
+        for b in 0..3 {
+            let (rows, rewards) = (
+                &v.observations()[b * 6 * width..(b + 1) * 6 * width],
+                &v.rewards()[b * 6..(b + 1) * 6],
+            );
+            if v.terminated()[b] || v.truncated()[b] {
+                ended += 1;
+                continue;
+            }
+            // The joint rows are each side's own observation, zero-padded, and each agent's reward.
+            let env = v.env(b);
+            let mut p = vec![0.0; 4 * od];
+            env.observations_into(&mut p).unwrap();
+            let mut e = vec![0.0; 2 * ed];
+            env.evader_observations_into(&mut e).unwrap();
+            for i in 0..4 {
+                assert_eq!(&rows[i * width..i * width + od], &p[i * od..(i + 1) * od]);
+                assert!(rows[i * width + od..(i + 1) * width].iter().all(|&x| x == 0.0));
+                assert_eq!(rewards[i], env.reward_terms()[i].total() as f32);
+            }
+            for j in 0..2 {
+                let row = &rows[(4 + j) * width..(5 + j) * width];
+                assert_eq!(&row[..ed], &e[j * ed..(j + 1) * ed]);
+                assert!(row[ed..].iter().all(|&x| x == 0.0));
+                assert_eq!(rewards[4 + j], env.evader_reward_terms()[j].total() as f32);
+            }
+        }
+    }
+    assert!(ended > 0, "some episodes ended and were reset");
+    // A NaN in an evader's action is refused with its slot and name, before anything moves.
+    actions[2 * 6 * 2 + 2 * 5 + 1] = f32::NAN;
+    let err = v.step(&actions).unwrap_err().to_string();
+    assert!(err.contains("evader e1 in env 2"), "{err}");
+    let short = vec![0.0f32; 3 * 4 * 2];
+    assert!(v.step(&short).unwrap_err().to_string().contains("expected 36"));
+    // Scripted policies fly one-sided batches only.
+    let mut policy = pursuit_sim::ScriptedInterceptor;
+    assert!(v.act_with(&mut policy, &mut [0.0; 36]).is_err());
+    // A copy steps like its original.
+    actions.fill(0.25);
+    let mut copy = VecEnv::from_snapshot(&v.snapshot()).unwrap();
+    v.step(&actions).unwrap();
+    copy.step(&actions).unwrap();
+    assert_eq!(
+        (v.observations(), v.rewards(), v.exits()),
+        (copy.observations(), copy.rewards(), copy.exits())
+    );
+}
