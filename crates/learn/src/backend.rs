@@ -18,6 +18,48 @@ const MIN_GRADIENT_NORM: f32 = 1e-12;
 /// Action numbers per agent.
 pub const ACTION_DIM: usize = 2;
 
+/// The order in which agent i's critic sees the agents' blocks of a joint observation or
+/// action: always itself first, so that one critic can serve identical agents.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum AgentOrder {
+    /// One team: i, i+1, .., i-1 (the one-sided game).
+    Cyclic,
+    /// Two teams (the two-sided game): per agent, its own team from itself on (cyclic within
+    /// the team), then the other team in index order. So a shared critic finds its team-mates
+    /// and its opponents in the same slots whichever agent it serves.
+    Teams(Vec<Vec<usize>>),
+}
+
+impl AgentOrder {
+    /// The order for agents on `sides` (equal numbers: team-mates).
+    pub fn for_sides(sides: &[usize]) -> Self {
+        if sides.iter().all(|&s| s == sides[0]) {
+            return AgentOrder::Cyclic;
+        }
+        let orders = (0..sides.len())
+            .map(|i| {
+                let team: Vec<usize> = (0..sides.len()).filter(|&j| sides[j] == sides[i]).collect();
+                let at = team
+                    .iter()
+                    .position(|&j| j == i)
+                    .expect("an agent is on its own team");
+                let mut order: Vec<usize> = team[at..].iter().chain(&team[..at]).copied().collect();
+                order.extend((0..sides.len()).filter(|&j| sides[j] != sides[i]));
+                order
+            })
+            .collect();
+        AgentOrder::Teams(orders)
+    }
+
+    /// The agent in slot k of agent i's view, with n agents.
+    pub fn agent_at(&self, i: usize, k: usize, n: usize) -> usize {
+        match self {
+            AgentOrder::Cyclic => (i + k) % n,
+            AgentOrder::Teams(orders) => orders[i][k],
+        }
+    }
+}
+
 /// One network set's update, step by step (`m3ddpg.rs` states the equations). The steps come
 /// in this order within an update: [`SetUpdate::target_actions`] for every set first, then per
 /// set [`SetUpdate::critics`], [`SetUpdate::actor`] (on updates that move the actor) and
@@ -88,6 +130,8 @@ pub(crate) struct UpdateInputs<'a> {
     pub critic_input: CriticInput,
     /// alpha[i][j], the MAAL steps.
     pub alpha: &'a [Vec<f32>],
+    /// The order each agent's critic sees the agents in.
+    pub order: &'a AgentOrder,
     /// Gradient-norm clip.
     pub max_grad_norm: Option<f64>,
     /// The actor's penalty on u^2.
@@ -133,17 +177,19 @@ pub(crate) fn gather_own_rows_into(
     }
 }
 
-/// The joint block (rows x n x width) rotated for each agent in `agents`: for row r and agent
-/// i, the n blocks in the order i, i+1, .., i-1. One output row per (r, agent).
+/// The joint block (rows x n x width) in each agent's `order` for each agent in `agents`: for
+/// row r and agent i, the n blocks in the order agent i's critic sees them (i first). One
+/// output row per (r, agent).
 pub(crate) fn gather_rotated(
     joint: &[f32],
     rows: usize,
     n: usize,
     width: usize,
     agents: &[usize],
+    order: &AgentOrder,
 ) -> Vec<f32> {
     let mut out = Vec::with_capacity(rows * agents.len() * n * width);
-    gather_rotated_into(joint, rows, n, width, agents, &mut out);
+    gather_rotated_into(joint, rows, n, width, agents, order, &mut out);
     out
 }
 
@@ -154,14 +200,24 @@ pub(crate) fn gather_rotated_into(
     n: usize,
     width: usize,
     agents: &[usize],
+    order: &AgentOrder,
     out: &mut Vec<f32>,
 ) {
     out.clear();
     for r in 0..rows {
         let row = &joint[r * n * width..(r + 1) * n * width];
         for &i in agents {
-            out.extend_from_slice(&row[i * width..]);
-            out.extend_from_slice(&row[..i * width]);
+            match order {
+                AgentOrder::Cyclic => {
+                    out.extend_from_slice(&row[i * width..]);
+                    out.extend_from_slice(&row[..i * width]);
+                }
+                AgentOrder::Teams(orders) => {
+                    for &j in &orders[i] {
+                        out.extend_from_slice(&row[j * width..(j + 1) * width]);
+                    }
+                }
+            }
         }
     }
 }
@@ -176,9 +232,13 @@ pub(crate) fn critic_state_rows(
     n: usize,
     obs_dim: usize,
     agents: &[usize],
+    order: &AgentOrder,
 ) -> (Vec<f32>, usize) {
     match input {
-        CriticInput::Global => (gather_rotated(joint, rows, n, obs_dim, agents), n * obs_dim),
+        CriticInput::Global => (
+            gather_rotated(joint, rows, n, obs_dim, agents, order),
+            n * obs_dim,
+        ),
         CriticInput::Own => (gather_own_rows(joint, rows, n, obs_dim, agents), obs_dim),
     }
 }
@@ -215,7 +275,7 @@ mod tests {
     fn rotation_puts_each_agent_first() {
         // 1 row, 3 agents, width 2: blocks A B C.
         let joint = [1.0, 1.5, 2.0, 2.5, 3.0, 3.5];
-        let out = gather_rotated(&joint, 1, 3, 2, &[0, 1, 2]);
+        let out = gather_rotated(&joint, 1, 3, 2, &[0, 1, 2], &AgentOrder::Cyclic);
         assert_eq!(
             out,
             vec![
@@ -226,8 +286,25 @@ mod tests {
         );
         assert_eq!(gather_own_rows(&joint, 1, 3, 2, &[2]), vec![3.0, 3.5]);
         assert_eq!(
-            gather_rotated(&joint, 1, 3, 2, &[1]),
+            gather_rotated(&joint, 1, 3, 2, &[1], &AgentOrder::Cyclic),
             vec![2.0, 2.5, 3.0, 3.5, 1.0, 1.5]
         );
+    }
+
+    #[test]
+    fn two_teams_see_their_team_first_then_the_other_in_index_order() {
+        // Pursuers 0, 1, 2 and evaders 3, 4.
+        let order = AgentOrder::for_sides(&[0, 0, 0, 1, 1]);
+        let view = |i: usize| (0..5).map(|k| order.agent_at(i, k, 5)).collect::<Vec<_>>();
+        assert_eq!(view(0), [0, 1, 2, 3, 4]);
+        assert_eq!(view(2), [2, 0, 1, 3, 4]);
+        assert_eq!(view(3), [3, 4, 0, 1, 2]);
+        assert_eq!(view(4), [4, 3, 0, 1, 2]);
+        let joint: Vec<f32> = (0..5).map(|a| a as f32).collect();
+        assert_eq!(
+            gather_rotated(&joint, 1, 5, 1, &[4], &order),
+            vec![4.0, 3.0, 0.0, 1.0, 2.0]
+        );
+        assert_eq!(AgentOrder::for_sides(&[0, 0, 0]), AgentOrder::Cyclic);
     }
 }

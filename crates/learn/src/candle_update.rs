@@ -4,8 +4,8 @@
 //! they agree to float rounding.
 
 use crate::backend::{
-    critic_state_rows, gather_own_rows, gather_rotated, maal_perturbation, NetSet, SetUpdate, UpdateInputs,
-    ACTION_DIM,
+    critic_state_rows, gather_own_rows, gather_rotated, maal_perturbation, AgentOrder, NetSet, SetUpdate,
+    UpdateInputs, ACTION_DIM,
 };
 use crate::config::CriticInput;
 use crate::error::Result;
@@ -62,13 +62,13 @@ impl SetUpdate for CandleSet {
         let (n, od, b) = (d.n, d.obs_dim, d.batch.size);
         let agents = set.agents.clone();
         let rows = b * agents.len();
-        let (x, sd) = critic_state_rows(d.critic_input, &d.batch.state, b, n, od, &agents);
-        let (x_next, _) = critic_state_rows(d.critic_input, &d.batch.next_state, b, n, od, &agents);
+        let (x, sd) = critic_state_rows(d.critic_input, &d.batch.state, b, n, od, &agents, d.order);
+        let (x_next, _) = critic_state_rows(d.critic_input, &d.batch.next_state, b, n, od, &agents, d.order);
         let x = matrix(&x, rows, sd, dev)?;
         let x_next = matrix(&x_next, rows, sd, dev)?;
-        let actions = gather_rotated(&d.batch.action, b, n, ACTION_DIM, &agents);
+        let actions = gather_rotated(&d.batch.action, b, n, ACTION_DIM, &agents, d.order);
         let next_actions = matrix(
-            &gather_rotated(d.next_actions, b, n, ACTION_DIM, &agents),
+            &gather_rotated(d.next_actions, b, n, ACTION_DIM, &agents, d.order),
             rows,
             n * ACTION_DIM,
             dev,
@@ -79,12 +79,13 @@ impl SetUpdate for CandleSet {
         let discount: Vec<f32> = (0..b)
             .flat_map(|r| std::iter::repeat_n(d.batch.discount[r], agents.len()))
             .collect();
-        // alpha in rotated order: block k of agent i's row is agent (i + k) mod n.
+        // alpha in the critic's order: block k of agent i's row is agent order(i, k).
+        let order = d.order;
         let alpha: Vec<f32> = (0..b)
             .flat_map(|_| {
                 agents
                     .iter()
-                    .flat_map(|&i| (0..n).map(move |k| d.alpha[i][(i + k) % n]))
+                    .flat_map(|&i| (0..n).map(move |k| d.alpha[i][order.agent_at(i, k, n)]))
             })
             .collect();
 
@@ -219,9 +220,11 @@ pub fn act_with(
 /// Q_i(s, a) of a set's first critic for each of its agents and each of `rows` joint
 /// observations and actions, built as the update builds the critic's input; one value per
 /// (row, agent of the set), row-major.
+#[allow(clippy::too_many_arguments)] // the update's own inputs, one by one
 pub(crate) fn critic_values(
     set: &NetSet,
     critic_input: CriticInput,
+    order: &AgentOrder,
     obs: &[f32],
     actions: &[f32],
     rows: usize,
@@ -230,8 +233,8 @@ pub(crate) fn critic_values(
 ) -> Result<Vec<f32>> {
     let od = obs.len() / (rows * n);
     let k = rows * set.agents.len();
-    let (state, sd) = critic_state_rows(critic_input, obs, rows, n, od, &set.agents);
-    let joint = gather_rotated(actions, rows, n, ACTION_DIM, &set.agents);
+    let (state, sd) = critic_state_rows(critic_input, obs, rows, n, od, &set.agents, order);
+    let joint = gather_rotated(actions, rows, n, ACTION_DIM, &set.agents, order);
     let x = Tensor::cat(
         &[
             &matrix(&state, k, sd, device)?,

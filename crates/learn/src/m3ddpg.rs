@@ -35,7 +35,7 @@
 //! (all observations or the agent's own).
 
 use crate::adam::Adam;
-pub use crate::backend::{maal_perturbation, NetSet, ACTION_DIM};
+pub use crate::backend::{maal_perturbation, AgentOrder, NetSet, ACTION_DIM};
 use crate::backend::{SetUpdate, UpdateInputs};
 use crate::candle_update::{self, CandleSet};
 pub use crate::candle_update::{act_with, critic_target, maal_actions};
@@ -70,6 +70,8 @@ pub struct M3ddpg {
     obs_dim: usize,
     /// alpha[i][j]: MAAL step of agent j's action in agent i's objective (0 on the diagonal).
     alpha: Vec<Vec<f32>>,
+    /// The order each agent's critic sees the agents in (one team: cyclic).
+    order: AgentOrder,
     critic_input: CriticInput,
     tau: f64,
     max_grad_norm: Option<f64>,
@@ -126,9 +128,16 @@ impl M3ddpg {
         let mut critic_widths = vec![state_in + n * ACTION_DIM];
         critic_widths.extend(&cfg.hidden);
         critic_widths.push(1);
-        let one_side = sides.iter().all(|&s| s == sides[0]);
-        let groups: Vec<Vec<usize>> = if cfg.share_networks && one_side {
-            vec![(0..n).collect()]
+        // Shared networks: one set per side (the identical pursuers; the identical evaders of
+        // the two-sided game), in side order.
+        let groups: Vec<Vec<usize>> = if cfg.share_networks {
+            let mut side_list: Vec<usize> = sides.to_vec();
+            side_list.sort_unstable();
+            side_list.dedup();
+            side_list
+                .iter()
+                .map(|&s| (0..n).filter(|&i| sides[i] == s).collect())
+                .collect()
         } else {
             (0..n).map(|i| vec![i]).collect()
         };
@@ -181,6 +190,7 @@ impl M3ddpg {
             net_of,
             obs_dim,
             alpha,
+            order: AgentOrder::for_sides(sides),
             critic_input: cfg.critic_input,
             tau: cfg.tau,
             max_grad_norm: (cfg.max_grad_norm > 0.0).then_some(cfg.max_grad_norm),
@@ -204,8 +214,16 @@ impl M3ddpg {
         let n = self.n();
         let mut q = vec![0.0; rows * n];
         for set in &self.nets {
-            let out =
-                candle_update::critic_values(set, self.critic_input, obs, actions, rows, n, &self.device)?;
+            let out = candle_update::critic_values(
+                set,
+                self.critic_input,
+                &self.order,
+                obs,
+                actions,
+                rows,
+                n,
+                &self.device,
+            )?;
             for r in 0..rows {
                 for (a, &i) in set.agents.iter().enumerate() {
                     q[r * n + i] = out[r * set.agents.len() + a];
@@ -375,6 +393,7 @@ impl M3ddpg {
             obs_dim: self.obs_dim,
             critic_input: self.critic_input,
             alpha: &self.alpha,
+            order: &self.order,
             max_grad_norm: self.max_grad_norm,
             action_l2: self.action_l2,
             action_smoothness: self.action_smoothness,

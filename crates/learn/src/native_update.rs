@@ -208,19 +208,30 @@ fn critics(set: &mut NetSet, work: &mut NativeSet, d: &UpdateInputs<'_>) -> (f64
         let cb = CHUNK_TRANSITIONS.min(b - t0);
         let rows = cb * na;
         let state = |joint: &[f32], out: &mut Vec<f32>| match d.critic_input {
-            CriticInput::Global => gather_rotated_into(&joint[t0 * n * od..], cb, n, od, &agents, out),
+            CriticInput::Global => {
+                gather_rotated_into(&joint[t0 * n * od..], cb, n, od, &agents, d.order, out)
+            }
             CriticInput::Own => gather_own_rows_into(&joint[t0 * n * od..], cb, n, od, &agents, out),
         };
         state(&d.batch.state, &mut ch.x);
         state(&d.batch.next_state, &mut ch.x_next);
         let ja = t0 * joint_width;
-        gather_rotated_into(&d.batch.action[ja..], cb, n, ACTION_DIM, &agents, &mut ch.actions);
+        gather_rotated_into(
+            &d.batch.action[ja..],
+            cb,
+            n,
+            ACTION_DIM,
+            &agents,
+            d.order,
+            &mut ch.actions,
+        );
         gather_rotated_into(
             &d.next_actions[ja..],
             cb,
             n,
             ACTION_DIM,
             &agents,
+            d.order,
             &mut ch.next_actions,
         );
         ch.reward.clear();
@@ -230,7 +241,8 @@ fn critics(set: &mut NetSet, work: &mut NativeSet, d: &UpdateInputs<'_>) -> (f64
             for &i in &agents {
                 ch.reward.push(d.batch.reward[r * n + i]);
                 ch.discount.push(d.batch.discount[r]);
-                ch.alpha.extend((0..n).map(|k| d.alpha[i][(i + k) % n]));
+                ch.alpha
+                    .extend((0..n).map(|k| d.alpha[i][d.order.agent_at(i, k, n)]));
             }
         }
 

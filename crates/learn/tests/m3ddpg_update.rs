@@ -413,3 +413,51 @@ fn an_actor_warm_up_keeps_the_actor_still_while_the_critics_learn() {
         );
     }
 }
+
+#[test]
+fn maal_moves_only_the_opponents_blocks_downhill_by_their_step() {
+    // The two-sided game's learner, agents 0-1 against agent 2, MAAL on opponents only: each
+    // agent's critic sees its team first, then the other team, and the perturbation of eq. 27
+    // moves exactly the opponents' blocks, each by alpha, along -dQ/da.
+    let cfg = TrainConfig {
+        maal_alpha_teammate: 0.0,
+        maal_alpha_opponent: 0.25,
+        ..TrainConfig::default()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let learner = M3ddpg::new(Algorithm::M3ddpg, &[0, 0, 1], OBS, &cfg, &mut rng).unwrap();
+    let sets: Vec<Vec<usize>> = learner.nets().iter().map(|s| s.agents.clone()).collect();
+    assert_eq!(sets, vec![vec![0, 1], vec![2]], "one shared set per team");
+    let order = pursuit_learn::m3ddpg::AgentOrder::for_sides(&[0, 0, 1]);
+    let net = critic(8);
+    for (agent, opponents_slots) in [(0usize, vec![2usize]), (2, vec![1, 2])] {
+        let alpha: Vec<f32> = (0..N)
+            .map(|k| learner.alpha()[agent][order.agent_at(agent, k, N)])
+            .collect();
+        let state = random_matrix(&mut rng, 1, N * OBS);
+        let actions = random_matrix(&mut rng, 1, N * ACTION_DIM);
+        let perturbed = maal_actions(&net, &state, &actions, &alpha).unwrap();
+        let (a, p) = (
+            actions.flatten_all().unwrap().to_vec1::<f32>().unwrap(),
+            perturbed.flatten_all().unwrap().to_vec1::<f32>().unwrap(),
+        );
+        for slot in 0..N {
+            let moved: f32 = (0..ACTION_DIM)
+                .map(|k| (p[slot * ACTION_DIM + k] - a[slot * ACTION_DIM + k]).powi(2))
+                .sum::<f32>()
+                .sqrt();
+            if opponents_slots.contains(&slot) {
+                assert!(
+                    (moved - 0.25).abs() < 1e-5,
+                    "agent {agent}: opponent slot {slot} moved {moved}"
+                );
+            } else {
+                assert_eq!(moved, 0.0, "agent {agent}: own-team slot {slot} moved");
+            }
+        }
+        assert!(
+            q(&net, &state, &perturbed)[0] < q(&net, &state, &actions)[0],
+            "agent {agent}: Q went down"
+        );
+    }
+}

@@ -49,6 +49,16 @@ fn close(a: f64, b: f64) -> bool {
 }
 
 fn compare(name: &str, algorithm: Algorithm, edit: impl Fn(&mut RunConfig)) {
+    compare_on(name, algorithm, &|n| vec![0; n], edit);
+}
+
+/// `compare` with the agents on `sides(n)` (two teams: the two-sided game's critic order).
+fn compare_on(
+    name: &str,
+    algorithm: Algorithm,
+    sides: &dyn Fn(usize) -> Vec<usize>,
+    edit: impl Fn(&mut RunConfig),
+) {
     let mut run = preset();
     edit(&mut run);
     let n = run.scenario.n_pursuers();
@@ -60,7 +70,7 @@ fn compare(name: &str, algorithm: Algorithm, edit: impl Fn(&mut RunConfig)) {
         train.update_backend = backend;
         M3ddpg::new(
             algorithm,
-            &vec![0; n],
+            &sides(n),
             obs_dim,
             &train,
             &mut ChaCha8Rng::seed_from_u64(5),
@@ -104,6 +114,19 @@ fn compare(name: &str, algorithm: Algorithm, edit: impl Fn(&mut RunConfig)) {
 #[test]
 fn default_learner_matches_candle() {
     compare("default", Algorithm::M3ddpg, |_| {});
+}
+
+#[test]
+fn two_teams_match_candle() {
+    // Agents 0-1 against 2-3: one shared set per team, each critic seeing its team first and
+    // the opponents after, MAAL on both blocks with their own step sizes.
+    let teams = |n: usize| (0..n).map(|i| usize::from(i >= n / 2)).collect();
+    compare_on("two teams", Algorithm::M3ddpg, &teams, |r| {
+        r.train.maal_alpha_opponent = 0.3
+    });
+    compare_on("two teams, global critic", Algorithm::M3ddpg, &teams, |r| {
+        r.train.critic_input = CriticInput::Global
+    });
 }
 
 #[test]
