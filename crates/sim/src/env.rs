@@ -832,6 +832,40 @@ impl PursuitEnv {
         }
     }
 
+    /// Writes every agent's observation in the joint layout into `out` (`joint_agents` x
+    /// `joint_observation_dim` floats): the pursuers', then the learned evaders', zero-padded.
+    pub fn joint_observations_into(&self, out: &mut [f32]) -> Result<(), SimError> {
+        check_length(
+            "joint obs",
+            self.joint_agents() * self.joint_observation_dim(),
+            out.len(),
+        )?;
+        self.write_joint_observations(out);
+        Ok(())
+    }
+
+    /// One step with the joint layout's actions (the n pursuers' pairs, then the learned
+    /// evaders'), writing the joint observations and every agent's reward. Everything is
+    /// checked first, so a refused call changes nothing. One-sided, it is `step_into`.
+    pub fn step_joint_into(
+        &mut self,
+        joint_actions: &[f32],
+        obs: &mut [f32],
+        rewards: &mut [f32],
+    ) -> Result<Outcome, SimError> {
+        self.check_joint_actions(joint_actions, 0)?;
+        check_length(
+            "joint obs",
+            self.joint_agents() * self.joint_observation_dim(),
+            obs.len(),
+        )?;
+        check_length("rewards", self.joint_agents(), rewards.len())?;
+        self.advance_joint(joint_actions);
+        self.write_joint_observations(obs);
+        self.write_joint_rewards(rewards);
+        Ok(self.outcome)
+    }
+
     /// Advances a learned-evader episode by checked joint actions: the n pursuers' pairs,
     /// then the m evaders'.
     pub(crate) fn advance_joint(&mut self, joint: &[f32]) {

@@ -12,6 +12,7 @@ pub mod allocation;
 pub mod bound;
 pub mod config;
 pub mod duel;
+pub mod duel_eval;
 pub mod dynamics;
 pub mod env;
 pub mod episode;
@@ -37,6 +38,7 @@ pub use config::{
     ObservationEncoding, ScenarioConfig, ShapingTarget, SidePolicy, StrategyChoice,
 };
 pub use duel::{evader_observation_dim, EvaderRewardTerms};
+pub use duel_eval::{evaluate_duel, DuelStats, JointPolicy};
 pub use dynamics::{Limits, UavState};
 pub use env::{AgentId, Outcome, PursuitEnv, Step, StepInfo};
 pub use episode::{play_episode, EpisodeObserver, EpisodeSummary, Watch};

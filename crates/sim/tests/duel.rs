@@ -288,3 +288,33 @@ fn a_vec_env_of_the_duel_has_a_row_per_agent() {
         (copy.observations(), copy.rewards(), copy.exits())
     );
 }
+
+#[test]
+fn the_duel_evaluation_counts_both_ways_out() {
+    use pursuit_sim::{evaluate_duel, EvalPlan, JointPolicy, StateView};
+    /// Pursuers brake and hold their heading; evaders fly straight at full throttle, so
+    /// most of them meet the wall.
+    struct Straight;
+    impl JointPolicy for Straight {
+        fn act(&mut self, view: &StateView<'_>, _obs: &[f32], actions: &mut [f32]) {
+            let n = view.pursuers().len();
+            for (k, a) in actions.chunks_exact_mut(2).enumerate() {
+                a.copy_from_slice(if k < n { &[-1.0, 0.0] } else { &[1.0, 0.0] });
+            }
+        }
+    }
+    let stats = evaluate_duel(&duel(4, 2), &mut Straight, EvalPlan::new(60, 3)).unwrap();
+    assert_eq!(stats.episodes, 60);
+    assert!((stats.caught_rate - stats.capture_rate - stats.exit_rate).abs() < 1e-12);
+    assert!(stats.exit_rate > 0.3, "{stats:?}");
+    assert!((stats.success_rate + stats.failure_rate + stats.truncated_rate - 1.0).abs() < 1e-12);
+    // Evaders that hit the wall pay for it.
+    assert!(stats.evader_mean_return < 0.0, "{stats:?}");
+    // The same plan, the same numbers.
+    assert_eq!(
+        evaluate_duel(&duel(4, 2), &mut Straight, EvalPlan::new(60, 3)).unwrap(),
+        stats
+    );
+    let err = evaluate_duel(&ScenarioConfig::paper(4, 2), &mut Straight, EvalPlan::new(1, 0)).unwrap_err();
+    assert!(err.to_string().contains("evaders.policy"), "{err}");
+}
