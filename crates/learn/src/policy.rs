@@ -7,7 +7,7 @@ use crate::m3ddpg::act_with;
 use crate::network::{Mlp, OutputActivation};
 use crate::run_config::RunConfig;
 use candle_core::Device;
-use pursuit_sim::{Policy, StateView};
+use pursuit_sim::{JointPolicy, Policy, StateView};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
@@ -68,6 +68,20 @@ impl ActorPolicy {
         Ok((ActorPolicy::new(actors, meta.agents, widths[0]), run, meta))
     }
 
+    /// Wraps actors with an explicit assignment: agent i uses `actors[net_of[i]]` (the
+    /// two-sided game: the pursuers' set, then the evaders').
+    pub fn with_assignment(actors: Vec<Mlp>, net_of: Vec<usize>, obs_dim: usize) -> Self {
+        assert!(
+            net_of.iter().all(|&s| s < actors.len()),
+            "every agent has an actor"
+        );
+        ActorPolicy {
+            actors,
+            net_of,
+            obs_dim,
+        }
+    }
+
     /// Number of pursuers the policy drives.
     pub fn agents(&self) -> usize {
         self.net_of.len()
@@ -80,6 +94,22 @@ impl ActorPolicy {
 }
 
 impl Policy for ActorPolicy {
+    fn act(&mut self, _state: &StateView<'_>, obs: &[f32], actions: &mut [f32]) {
+        act_with(
+            &self.actors,
+            &self.net_of,
+            self.obs_dim,
+            obs,
+            1,
+            actions,
+            &Device::Cpu,
+        )
+        .expect("actor shapes were checked against the checkpoint");
+    }
+}
+
+/// Both teams of the two-sided game from the learner's sets, through the joint layout.
+impl JointPolicy for ActorPolicy {
     fn act(&mut self, _state: &StateView<'_>, obs: &[f32], actions: &mut [f32]) {
         act_with(
             &self.actors,

@@ -67,7 +67,7 @@ pub fn run_generation(
             if t.episodes_done < target {
                 let source = format!("member-{m}");
                 let (captures, outcome) = (episode.summary.captures as u32, episode.summary.outcome);
-                let row = t.log_episode(&episode.returns, captures, outcome, &source, start)?;
+                let row = t.log_episode(&episode.returns, captures, 0, outcome, &source, start)?;
                 on_episode(&row);
             }
         }

@@ -85,6 +85,8 @@ pub struct Trainer {
     log: EpisodeLog,
     returns: Vec<f64>,
     episode_captures: Vec<u32>,
+    /// Evaders the wall caught in each environment's episode so far (the two-sided game).
+    episode_exits: Vec<u32>,
     losses: LossSums,
     update_credit: u64,
     actions: Vec<f32>,
@@ -114,10 +116,11 @@ fn check_buffer_memory(run: &RunConfig, layout: &TransitionLayout) -> Result<()>
     Ok(())
 }
 
-/// The replay row layout of a scenario: global state, joint action, per-agent rewards.
+/// The replay row layout of a scenario: global state, joint action, per-agent rewards (in
+/// the two-sided game, the joint layout's n + m agents).
 pub fn transition_layout(scenario: &pursuit_sim::ScenarioConfig) -> TransitionLayout {
-    let n = scenario.n_pursuers();
-    let obs_dim = scenario.observation_dim();
+    let n = scenario.joint_agents();
+    let obs_dim = scenario.joint_observation_dim();
     TransitionLayout {
         state: n * obs_dim,
         action: n * ACTION_DIM,
@@ -129,6 +132,7 @@ impl Trainer {
     /// Starts a fresh run in `dir` (created; an existing run there is refused).
     pub fn new(run: RunConfig, algorithm: Algorithm, seed: u64, dir: &Path) -> Result<Self> {
         check_buffer_memory(&run, &transition_layout(&run.scenario))?;
+        check_two_sided(&run, algorithm)?;
         if dir.join("checkpoint").exists() || dir.join("episodes.jsonl").exists() {
             return Err(LearnError::checkpoint(
                 dir,
@@ -148,7 +152,7 @@ impl Trainer {
             serde_json::to_string(&identity).expect("identity serialises"),
         )
         .map_err(|e| LearnError::io(&identity_path, e))?;
-        let log = EpisodeLog::create(dir)?;
+        let log = EpisodeLog::create_for(dir, run.scenario.learned_evaders())?;
         let eval_log = EvalLog::create(dir)?;
         // Seeding: one stream for the networks (learner, then swarm), one for noise, PSO
         // draws, sampling and member episode seeds, and the VecEnv's episode seeds, all
@@ -309,7 +313,7 @@ impl Trainer {
         (episodes_done, env_steps, wall_before, best_eval): (u64, u64, f64, Option<[f64; 2]>),
         (log, eval_log): (EpisodeLog, EvalLog),
     ) -> Result<Self> {
-        let n = run.scenario.n_pursuers();
+        let n = run.scenario.joint_agents();
         let obs_dim = learner.obs_dim();
         let layout = transition_layout(&run.scenario);
         let envs = run.train.envs;
@@ -324,6 +328,7 @@ impl Trainer {
             eval_log,
             returns: vec![0.0; envs * n],
             episode_captures: vec![0; envs],
+            episode_exits: vec![0; envs],
             actions: vec![0.0; envs * n * ACTION_DIM],
             state: vec![0.0; envs * n * obs_dim],
             batch: Batch::default(),
@@ -409,14 +414,17 @@ impl Trainer {
                 self.returns[b * n + i] += self.vec_env.rewards()[b * n + i] as f64;
             }
             self.episode_captures[b] += self.vec_env.captures()[b];
+            self.episode_exits[b] += self.vec_env.exits()[b];
             if !(terminated || truncated) {
                 continue;
             }
             if self.episodes_done < target {
                 let returns = self.returns[b * n..(b + 1) * n].to_vec();
-                finished.push(returns.iter().sum());
+                let pursuers = self.run.scenario.n_pursuers();
+                finished.push(returns[..pursuers].iter().sum());
                 let outcome = self.vec_env.outcomes()[b];
-                let row = self.log_episode(&returns, self.episode_captures[b], outcome, "learner", start)?;
+                let (captures, exits) = (self.episode_captures[b], self.episode_exits[b]);
+                let row = self.log_episode(&returns, captures, exits, outcome, "learner", start)?;
                 on_episode(&row);
                 if checkpoints {
                     self.after_episodes(target, start)?;
@@ -426,6 +434,7 @@ impl Trainer {
             }
             self.returns[b * n..(b + 1) * n].fill(0.0);
             self.episode_captures[b] = 0;
+            self.episode_exits[b] = 0;
         }
         self.train_for(envs as u64)
     }
@@ -487,6 +496,9 @@ impl Trainer {
             return Ok(());
         }
         self.evaluated_at = self.episodes_done;
+        if self.run.scenario.learned_evaders() {
+            return self.evaluate_two_sided();
+        }
         let actors = self.learner.actors();
         let scenario = &self.run.scenario;
         let (n, obs_dim) = (scenario.n_pursuers(), scenario.observation_dim());
@@ -512,6 +524,32 @@ impl Trainer {
             success_rate: stats.success_rate,
             mean_return: stats.mean_return,
             best,
+        })?;
+        Ok(())
+    }
+
+    /// The two-sided game's periodic evaluation: both learned teams against each other on the
+    /// fixed episodes, logged with the pursuers' caught rate (captured or by the wall) as
+    /// `capture_rate` and their global return as `mean_return`. No `checkpoint/best`: a
+    /// score that one team gains the other loses picks no best of both.
+    fn evaluate_two_sided(&mut self) -> Result<()> {
+        let train = &self.run.train;
+        let scenario = &self.run.scenario;
+        let mut policy = ActorPolicy::with_assignment(
+            self.learner.actors(),
+            self.learner.net_of().to_vec(),
+            self.learner.obs_dim(),
+        );
+        let plan = EvalPlan::new(train.eval_episodes, PERIODIC_EVAL_SEED).with_gamma(train.gamma);
+        let stats = pursuit_sim::evaluate_duel(scenario, &mut policy, plan)?;
+        self.eval_log.append(&EvalRow {
+            episode: self.episodes_done,
+            env_steps: self.env_steps,
+            episodes: stats.episodes as u64,
+            capture_rate: stats.caught_rate,
+            success_rate: stats.success_rate,
+            mean_return: stats.pursuer_mean_return * scenario.n_pursuers() as f64,
+            best: false,
         })?;
         Ok(())
     }
@@ -542,16 +580,21 @@ impl Trainer {
         Ok(())
     }
 
+    /// Logs one finished episode: every agent's return (the pursuers', then in the two-sided
+    /// game the evaders'), the pursuers' captures and the evaders the wall caught.
     pub(crate) fn log_episode(
         &mut self,
         returns: &[f64],
         captures: u32,
+        exits: u32,
         outcome: Outcome,
         source: &str,
         start: Instant,
     ) -> Result<EpisodeRow> {
-        let n = returns.len();
-        let global: f64 = returns.iter().sum();
+        let n = self.run.scenario.n_pursuers().min(returns.len());
+        let (pursuers, evaders) = returns.split_at(n);
+        let global: f64 = pursuers.iter().sum();
+        let two_sided = self.run.scenario.learned_evaders();
         let (weight_mean, weight_var) = self.learner.actor_of(0).weight_stats()?;
         let l = std::mem::take(&mut self.losses);
         let mean = |sum: f64, count: u64| (count > 0).then(|| sum / count as f64);
@@ -569,6 +612,9 @@ impl Trainer {
             q_mean: mean(l.q, l.critic_count),
             wall_s: self.wall_before + start.elapsed().as_secs_f64(),
             source: source.to_string(),
+            evader_mean_reward: (two_sided && !evaders.is_empty())
+                .then(|| evaders.iter().sum::<f64>() / evaders.len() as f64),
+            exits: two_sided.then_some(exits),
         };
         self.log.append(&row)?;
         self.episodes_done += 1;
@@ -647,11 +693,44 @@ fn better_eval(a: Option<[f64; 2]>, b: Option<[f64; 2]>) -> Option<[f64; 2]> {
     }
 }
 
-/// A learner for the run's pursuers (all on one side) with the run's network sizes.
+/// A learner for the run's agents with the run's network sizes: the pursuers, all on one
+/// side, or in the two-sided game the pursuers (side 0) and the learned evaders (side 1)
+/// of the joint layout.
 pub fn build_learner(run: &RunConfig, algorithm: Algorithm, rng: &mut ChaCha8Rng) -> Result<M3ddpg> {
-    let n = run.scenario.n_pursuers();
-    let obs_dim = run.scenario.observation_dim();
-    M3ddpg::new(algorithm, &vec![0; n], obs_dim, &run.train, rng)
+    let sides = run.scenario.agent_sides();
+    let obs_dim = run.scenario.joint_observation_dim();
+    M3ddpg::new(algorithm, &sides, obs_dim, &run.train, rng)
+}
+
+/// Refuses what the two-sided game does not have: PSO-M3DDPG's swarm (of pursuer teams
+/// scored against scripted evaders), an actor cloned from a scripted pursuer policy, and
+/// separate networks (each side shares one set).
+fn check_two_sided(run: &RunConfig, algorithm: Algorithm) -> Result<()> {
+    if !run.scenario.learned_evaders() {
+        return Ok(());
+    }
+    if algorithm == Algorithm::PsoM3ddpg {
+        return Err(LearnError::config(
+            "--algo",
+            "pso-m3ddpg",
+            "the two-sided game (evaders.policy = \"learned\") trains with maddpg or m3ddpg",
+        ));
+    }
+    if run.train.actor_init != ActorInit::Random {
+        return Err(LearnError::config(
+            "train.actor_init",
+            format!("{:?}", run.train.actor_init),
+            "the two-sided game starts both sides from random actors (\"random\")",
+        ));
+    }
+    if !run.train.share_networks {
+        return Err(LearnError::config(
+            "train.share_networks",
+            false,
+            "the two-sided game shares one network set per side (true)",
+        ));
+    }
+    Ok(())
 }
 
 /// The resolved config, the algorithm and the learner (networks and optimisers) a

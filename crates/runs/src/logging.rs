@@ -198,16 +198,30 @@ pub struct EpisodeRow {
     pub wall_s: f64,
     /// Which policy flew the episode: `learner` or, in PSO runs, `member-K`.
     pub source: String,
+    /// The two-sided game only: mean over evaders of their episode return (`mean_reward`
+    /// and `global_reward` are then the pursuers').
+    #[serde(default, skip_serializing_if = "Option::is_none", with = "number::option")]
+    pub evader_mean_reward: Option<f64>,
+    /// The two-sided game only: evaders the wall caught in the episode (`captures` counts
+    /// the pursuers' captures).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exits: Option<u32>,
 }
 
 const CSV_HEADER: &str =
     "episode,env_steps,mean_reward,global_reward,captures,outcome,weight_mean,weight_var,critic_loss,actor_loss,q_mean,wall_s,source";
+/// The two-sided game's extra columns, after `CSV_HEADER`'s.
+const CSV_TWO_SIDED: &str = ",evader_mean_reward,exits";
 
 impl EpisodeRow {
     fn csv_line(&self) -> String {
         let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
+        let two_sided = match (self.evader_mean_reward, self.exits) {
+            (Some(r), exits) => format!(",{r},{}", exits.unwrap_or(0)),
+            (None, _) => String::new(),
+        };
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}{two_sided}",
             self.episode,
             self.env_steps,
             self.mean_reward,
@@ -225,6 +239,14 @@ impl EpisodeRow {
     }
 }
 
+fn header(two_sided: bool) -> String {
+    if two_sided {
+        format!("{CSV_HEADER}{CSV_TWO_SIDED}")
+    } else {
+        CSV_HEADER.to_string()
+    }
+}
+
 /// Appends rows to both episode logs of a run folder.
 pub struct EpisodeLog {
     jsonl: AppendFile,
@@ -234,9 +256,14 @@ pub struct EpisodeLog {
 impl EpisodeLog {
     /// Starts fresh logs in `dir`.
     pub fn create(dir: &Path) -> Result<Self> {
+        Self::create_for(dir, false)
+    }
+
+    /// Starts fresh logs in `dir`, with the two-sided game's columns when `two_sided`.
+    pub fn create_for(dir: &Path, two_sided: bool) -> Result<Self> {
         let jsonl = AppendFile::create(dir.join("episodes.jsonl"))?;
         let mut csv = AppendFile::create(dir.join("episodes.csv"))?;
-        csv.line(CSV_HEADER)?;
+        csv.line(&header(two_sided))?;
         Ok(EpisodeLog { jsonl, csv })
     }
 
@@ -256,7 +283,7 @@ impl EpisodeLog {
         })?;
         let (mut csv, kept) = AppendFile::resume(dir.join("episodes.csv"), |k, _| Ok(k <= rows.len()))?;
         if kept.is_empty() {
-            csv.line(CSV_HEADER)?;
+            csv.line(&header(rows.iter().any(|r| r.evader_mean_reward.is_some())))?;
         }
         for row in rows.iter().skip(kept.len().saturating_sub(1)) {
             csv.line(&row.csv_line())?;
@@ -468,6 +495,8 @@ mod tests {
             q_mean: Some(f64::NEG_INFINITY),
             wall_s: 0.5,
             source: "learner".into(),
+            evader_mean_reward: None,
+            exits: None,
         }
     }
 

@@ -2,7 +2,7 @@
 //! what a learned evader observes and what it earns. The rules themselves (an exit is a catch,
 //! the evaders win by lasting to the step limit) live in `env.rs` beside the one-sided ones.
 
-use crate::config::DuelConfig;
+use crate::config::{DuelConfig, ScenarioConfig};
 use crate::dynamics::UavState;
 use serde::Serialize;
 
@@ -66,6 +66,38 @@ pub(crate) fn nearest_pursuer(e: &UavState, pursuers: &[UavState]) -> f64 {
         .iter()
         .map(|p| ((p.x - e.x).powi(2) + (p.y - e.y).powi(2)).sqrt())
         .fold(f64::INFINITY, f64::min)
+}
+
+impl ScenarioConfig {
+    /// Agents of the joint layout: the n pursuers, then the m evaders when they are learned.
+    pub fn joint_agents(&self) -> usize {
+        self.n_pursuers()
+            + if self.learned_evaders() {
+                self.n_evaders()
+            } else {
+                0
+            }
+    }
+
+    /// Width of a joint-layout row: the pursuers' observation length, or with learned
+    /// evaders the longer of it and the evaders' (shorter rows are zero-padded).
+    pub fn joint_observation_dim(&self) -> usize {
+        if self.learned_evaders() {
+            self.observation_dim()
+                .max(evader_observation_dim(self.n_pursuers(), self.n_evaders()))
+        } else {
+            self.observation_dim()
+        }
+    }
+
+    /// Each joint-layout agent's team: 0 for the pursuers, 1 for learned evaders.
+    pub fn agent_sides(&self) -> Vec<usize> {
+        let mut sides = vec![0; self.n_pursuers()];
+        if self.learned_evaders() {
+            sides.extend(std::iter::repeat_n(1, self.n_evaders()));
+        }
+        sides
+    }
 }
 
 /// Features of the evader itself.

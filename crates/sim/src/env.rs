@@ -788,11 +788,7 @@ impl PursuitEnv {
     /// Width of a row of the joint layout: the pursuers' observation length, or with
     /// learned evaders the longer of it and the evaders'.
     pub fn joint_observation_dim(&self) -> usize {
-        if self.config.learned_evaders() {
-            self.observation_dim().max(self.evader_observation_dim())
-        } else {
-            self.observation_dim()
-        }
+        self.config.joint_observation_dim()
     }
 
     /// Every agent's observation in the joint layout (`joint_agents` rows of

@@ -1,0 +1,102 @@
+//! The two-sided game trained end to end on a tiny budget (docs/model.md §9): both sides'
+//! networks in one checkpoint, per-side episode logs, periodic evaluations of the two learned
+//! teams, resume, and the refusals (PSO-M3DDPG, cloned starts, a one-sided checkpoint).
+
+use pursuit_learn::checkpoint;
+use pursuit_learn::{Algorithm, RunConfig, Trainer};
+use pursuit_sim::SidePolicy;
+use std::sync::atomic::AtomicBool;
+
+fn duel_config() -> RunConfig {
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/smoke-1v1.toml")).unwrap();
+    let mut run = RunConfig::from_toml_str(&text).unwrap();
+    run.scenario.pursuers.count = 2;
+    run.scenario.evaders.policy = Some(SidePolicy::Learned);
+    run.train.warmup_steps = 100;
+    run.train.checkpoint_every = 10;
+    run.train.eval_every = 10;
+    run.train.eval_episodes = 5;
+    run
+}
+
+#[test]
+fn both_sides_train_log_checkpoint_and_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut trainer = Trainer::new(duel_config(), Algorithm::M3ddpg, 4, dir.path()).unwrap();
+    trainer.run(25, &AtomicBool::new(false), &mut |_| {}).unwrap();
+    // One network set per side: the two pursuers share one, the evader has its own.
+    let sets: Vec<Vec<usize>> = trainer
+        .learner()
+        .nets()
+        .iter()
+        .map(|s| s.agents.clone())
+        .collect();
+    assert_eq!(sets, vec![vec![0, 1], vec![2]]);
+    let (tensors, meta, _) = checkpoint::load(dir.path()).unwrap();
+    assert_eq!((meta.episode, meta.agents, meta.nets), (25, 3, 2));
+    assert!(
+        tensors.keys().any(|k| k.starts_with("learner.net1.actor")),
+        "the evaders' actor is saved"
+    );
+
+    let rows = pursuit_learn::logging::read_rows(&dir.path().join("episodes.jsonl")).unwrap();
+    assert_eq!(rows.len(), 25);
+    assert!(rows
+        .iter()
+        .all(|r| r.evader_mean_reward.is_some() && r.exits.is_some()));
+    let csv = std::fs::read_to_string(dir.path().join("episodes.csv")).unwrap();
+    assert!(
+        csv.lines()
+            .next()
+            .unwrap()
+            .ends_with(",source,evader_mean_reward,exits"),
+        "{csv}"
+    );
+    let evals = std::fs::read_to_string(dir.path().join("evals.jsonl")).unwrap();
+    assert_eq!(evals.lines().count(), 2, "{evals}");
+    assert!(!checkpoint::has_best(dir.path()), "no best of both teams");
+
+    let mut resumed = Trainer::resume(dir.path()).unwrap();
+    assert_eq!(resumed.episodes_done(), 25);
+    resumed.run(30, &AtomicBool::new(false), &mut |_| {}).unwrap();
+    let rows = pursuit_learn::logging::read_rows(&dir.path().join("episodes.jsonl")).unwrap();
+    assert_eq!(
+        rows.iter().map(|r| r.episode).collect::<Vec<_>>(),
+        (0..30).collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn what_the_two_sided_game_refuses() {
+    let dir = tempfile::tempdir().unwrap();
+    let err = Trainer::new(duel_config(), Algorithm::PsoM3ddpg, 0, &dir.path().join("a"))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("pso-m3ddpg") && err.contains("two-sided"), "{err}");
+    let mut cloned = duel_config();
+    cloned.train.actor_init = pursuit_learn::config::ActorInit::ClonePlanner;
+    let err = Trainer::new(cloned, Algorithm::M3ddpg, 0, &dir.path().join("b"))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("train.actor_init"), "{err}");
+
+    // A one-sided run's checkpoint does not resume as a two-sided one.
+    let mut one_sided = duel_config();
+    one_sided.scenario.evaders.policy = None;
+    let run_dir = dir.path().join("c");
+    let mut trainer = Trainer::new(one_sided, Algorithm::Maddpg, 0, &run_dir).unwrap();
+    trainer.run(10, &AtomicBool::new(false), &mut |_| {}).unwrap();
+    let (tensors, mut meta, path) = checkpoint::load(&run_dir).unwrap();
+    meta.config = duel_config().to_toml_string();
+    let err = pursuit_learn::trainer::learner_from_checkpoint(&tensors, &meta, &path)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        err.contains("2 agents in 1 network sets") && err.contains("3 in 2"),
+        "{err}"
+    );
+}
