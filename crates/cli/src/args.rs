@@ -270,9 +270,14 @@ pub enum Command {
         /// Baseline policy.
         #[arg(long, value_enum, requires = "config")]
         policy: Option<PolicyArg>,
-        /// A run folder: evaluate its trained actors (no exploration noise).
-        #[arg(long)]
+        /// A run folder: evaluate its trained actors (no exploration noise); `--pursuers` is
+        /// the same (a two-sided run's pursuers).
+        #[arg(long, visible_alias = "pursuers")]
         run: Option<PathBuf>,
+        /// A two-sided run folder (evaders.policy = "learned"): its trained evaders play the
+        /// pursuers of --run/--pursuers or --policy in the two-sided game (cross-play).
+        #[arg(long)]
+        evaders: Option<PathBuf>,
         /// With a PSO-M3DDPG run, `best` evaluates the swarm's best member instead of the learner.
         #[arg(long, value_enum, requires = "run")]
         member: Option<MemberArg>,
@@ -303,6 +308,23 @@ pub enum Command {
         /// With --policy: override one value of --config (repeatable), as `train --set`.
         #[arg(long = "set", value_name = "KEY=VALUE", requires = "policy")]
         set: Vec<String>,
+    },
+    /// The two-sided game's cross-play matrix: every run's trained pursuers (and the
+    /// scripted interceptor, and random) against every run's trained evaders (and the scripted
+    /// manoeuvres); writes OUT.json and OUT.csv and prints the table as JSON.
+    Crossplay {
+        /// A two-sided run folder (repeatable): its pursuers are a row, its evaders a column.
+        #[arg(long = "run", required = true)]
+        runs: Vec<PathBuf>,
+        /// Episodes per cell.
+        #[arg(long, default_value_t = 200)]
+        episodes: u64,
+        /// Seed of the evaluation (the same episodes in every cell).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output path without extension: OUT.json and OUT.csv are written.
+        #[arg(long)]
+        out: PathBuf,
     },
     /// An optimistic reachability bound on the capture rate against straight or curving
     /// evaders, and a turn-aware estimate beside it (docs/results.md, "The reachable bound").

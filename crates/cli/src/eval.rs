@@ -1,12 +1,15 @@
 //! `pursuit eval`: a policy (a baseline, or a run's trained pursuers) against one evader
 //! strategy or all four, through the toolkit's one evaluation (`pursuit_sim::evaluate`); one
-//! JSON line per strategy, optionally also into a file (`RUN/eval.jsonl`).
+//! JSON line per strategy, optionally also into a file (`RUN/eval.jsonl`). With `--evaders
+//! RUN`, the pursuers play that run's trained evaders in the two-sided game instead
+//! (`pursuit_sim::evaluate_duel`, cross-play).
 
 use crate::{output_file::AtomicFile, scenario_file};
 use anyhow::{bail, Context, Result};
 use pursuit_learn::checkpoint::Which;
+use pursuit_learn::crossplay::{CrossPlay, PursuerSide};
 use pursuit_learn::eval_file::write_eval_file;
-use pursuit_learn::{Member, RunPolicy};
+use pursuit_learn::{ActorPolicy, Member, RunPolicy};
 use pursuit_sim::trajectory::TrajectoryWriter;
 use pursuit_sim::{evaluate, Baseline, EvalPlan, EvalStats, Policy, ScenarioConfig, StrategyChoice, Watch};
 use std::path::Path;
@@ -64,7 +67,9 @@ pub fn run(pursuers: Pursuers<'_>, request: &EvalRequest<'_>) -> Result<Vec<Eval
             overrides,
             baseline,
         } => {
-            let file = scenario_file::load_with(config, overrides)?;
+            let mut file = scenario_file::load_with(config, overrides)?;
+            // A two-sided scenario's baseline against the scripted manoeuvres: the one-sided game.
+            file.scenario.evaders.policy = None;
             (file.scenario, file.train.gamma, Some(baseline), None)
         }
         Pursuers::Run {
@@ -77,7 +82,9 @@ pub fn run(pursuers: Pursuers<'_>, request: &EvalRequest<'_>) -> Result<Vec<Eval
                 .with_context(|| format!("cannot load the run in {}", dir.display()))?;
             let other = config.map(scenario_file::load).transpose()?;
             let name = config.map(|p| p.display().to_string()).unwrap_or_default();
-            let scenario = trained.scenario(other.as_ref().map(|f| (&f.scenario, name.as_str())))?;
+            let mut scenario = trained.scenario(other.as_ref().map(|f| (&f.scenario, name.as_str())))?;
+            // A two-sided run's pursuers against the scripted manoeuvres: the one-sided game.
+            scenario.evaders.policy = None;
             (scenario, trained.run.train.gamma, None, Some(trained.policy))
         }
     };
@@ -130,4 +137,89 @@ pub fn evaluate_into(
         o.commit()?;
     }
     Ok(stats)
+}
+
+/// One cross-play line: who played whom, and the two-sided game's statistics.
+#[derive(serde::Serialize)]
+pub struct DuelLine {
+    /// The pursuer side: a run folder or a baseline's name.
+    pub pursuers: String,
+    /// The evaders' run folder.
+    pub evaders: String,
+    /// The statistics.
+    #[serde(flatten)]
+    pub stats: pursuit_sim::DuelStats,
+}
+
+/// `pursuit eval --evaders RUN_B`: the pursuer side against RUN_B's trained evaders in the
+/// two-sided game, on `--config` (a baseline's; made two-sided) or the pursuers' run's own
+/// scenario, else RUN_B's. Both sides must fit the scenario's team sizes.
+pub fn run_duel(pursuers: Pursuers<'_>, evaders_dir: &Path, episodes: u64, seed: u64) -> Result<DuelLine> {
+    let best_or_last = |dir: &Path| {
+        if pursuit_learn::checkpoint::has_best(dir) {
+            Which::Best
+        } else {
+            Which::Last
+        }
+    };
+    let (evader_team, evader_run, _) = ActorPolicy::team_from_run(evaders_dir, 1, best_or_last(evaders_dir))
+        .with_context(|| format!("cannot load the evaders of {}", evaders_dir.display()))?;
+    let (side, mut scenario, name) = match pursuers {
+        Pursuers::Baseline {
+            config,
+            overrides,
+            baseline,
+        } => {
+            let file = scenario_file::load_with(config, overrides)?;
+            let policy = baseline.policy(seed);
+            (
+                PursuerSide::Baseline(policy),
+                file.scenario,
+                baseline.name().to_string(),
+            )
+        }
+        Pursuers::Run {
+            dir, which, config, ..
+        } => {
+            let which = which.unwrap_or_else(|| best_or_last(dir));
+            let (team, run, _) = ActorPolicy::team_from_run(dir, 0, which)
+                .with_context(|| format!("cannot load the pursuers of {}", dir.display()))?;
+            let scenario = match config {
+                Some(path) => scenario_file::load(path)?.scenario,
+                None => run.scenario,
+            };
+            (PursuerSide::Learned(team), scenario, dir.display().to_string())
+        }
+    };
+    scenario.evaders.policy = Some(pursuit_sim::SidePolicy::Learned);
+    let width = scenario.joint_observation_dim();
+    let own = &evader_run.scenario;
+    if (scenario.n_pursuers(), scenario.n_evaders()) != (own.n_pursuers(), own.n_evaders())
+        || evader_team.obs_dim() != width
+    {
+        bail!(
+            "the evaders of {} were trained with {} pursuers and {} evaders; this scenario has {} and {}",
+            evaders_dir.display(),
+            own.n_pursuers(),
+            own.n_evaders(),
+            scenario.n_pursuers(),
+            scenario.n_evaders()
+        );
+    }
+    if let PursuerSide::Learned(team) = &side {
+        if team.obs_dim() != width || team.agents() != scenario.n_pursuers() {
+            bail!(
+                "the pursuers' actors do not fit this scenario's team sizes ({} pursuers)",
+                scenario.n_pursuers()
+            );
+        }
+    }
+    let (n, od) = (scenario.n_pursuers(), scenario.observation_dim());
+    let mut play = CrossPlay::new(side, evader_team, n, width, od);
+    let stats = pursuit_sim::evaluate_duel(&scenario, &mut play, EvalPlan::new(episodes, seed))?;
+    Ok(DuelLine {
+        pursuers: name,
+        evaders: evaders_dir.display().to_string(),
+        stats,
+    })
 }

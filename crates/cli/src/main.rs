@@ -5,6 +5,7 @@
 mod args;
 mod bench;
 mod clone;
+mod crossplay;
 mod eval;
 mod figures;
 mod interrupt;
@@ -149,6 +150,7 @@ fn run(cli: Cli) -> Result<()> {
             config,
             policy,
             run,
+            evaders,
             member,
             checkpoint,
             strategy,
@@ -174,6 +176,15 @@ fn run(cli: Cli) -> Result<()> {
                 },
                 _ => anyhow::bail!("give exactly one of --policy and --run"),
             };
+            if let Some(evaders) = evaders {
+                ensure!(
+                    trajectories.is_none() && out.is_none(),
+                    "--trajectories and --out are for the one-sided game; a cross-play line is printed"
+                );
+                let line = eval::run_duel(pursuers, &evaders, episodes, seed)?;
+                println!("{}", serde_json::to_string(&line)?);
+                return Ok(());
+            }
             let request = eval::EvalRequest {
                 strategies: &strategy.strategies(),
                 episodes,
@@ -185,6 +196,17 @@ fn run(cli: Cli) -> Result<()> {
             for stats in eval::run(pursuers, &request)? {
                 println!("{}", serde_json::to_string(&stats)?);
             }
+            Ok(())
+        }
+        Command::Crossplay {
+            runs,
+            episodes,
+            seed,
+            out,
+        } => {
+            ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
+            let table = crossplay::run(&runs, episodes, seed, &out)?;
+            println!("{}", serde_json::to_string(&table)?);
             Ok(())
         }
         Command::Bound {

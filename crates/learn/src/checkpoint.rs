@@ -231,6 +231,11 @@ pub fn take_learner(map: &TensorMap, meta: &CheckpointMeta, learner: &mut M3ddpg
     Ok(())
 }
 
+/// Reads the network `name` (e.g. `learner.net1.actor`) into `net`, whose shape it must have.
+pub fn take_network_of(map: &TensorMap, name: &str, net: &Mlp, path: &Path) -> Result<()> {
+    take_network(map, name, net, path)
+}
+
 /// The distinct actors only (one per network set), as the evaluation needs them; `prefix`
 /// is `learner` or `swarm.best`.
 pub fn take_actors(map: &TensorMap, prefix: &str, actors: &[Mlp], path: &Path) -> Result<()> {

@@ -12,6 +12,7 @@ pub mod bench;
 pub mod candle_update;
 pub mod checkpoint;
 pub mod cpu_mlp;
+pub mod crossplay;
 pub mod device;
 pub mod error;
 pub mod m3ddpg;

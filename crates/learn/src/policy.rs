@@ -54,6 +54,11 @@ impl ActorPolicy {
         if widths.is_empty() {
             return Err(LearnError::checkpoint(&path, "no actor widths in meta.json"));
         }
+        if run.scenario.learned_evaders() {
+            // A two-sided run: its pursuers are the first of its two sets.
+            let team = team_actor(&tensors, &meta, &path, &run, 0)?;
+            return Ok((team, run, meta));
+        }
         if meta.nets != 1 && meta.nets != meta.agents {
             return Err(LearnError::checkpoint(
                 &path,
@@ -82,6 +87,33 @@ impl ActorPolicy {
         }
     }
 
+    /// One team of a two-sided run in `dir` (`side` 0: the pursuers, 1: the evaders) as a
+    /// policy for that team's agents, with the run's config and the checkpoint's metadata. A
+    /// one-sided run is refused for the evaders' side.
+    pub fn team_from_run(dir: &Path, side: usize, which: Which) -> Result<(Self, RunConfig, CheckpointMeta)> {
+        let (tensors, meta, path) = checkpoint::load_which(dir, which)?;
+        let run = RunConfig::from_toml_str(&meta.config)?;
+        if !run.scenario.learned_evaders() {
+            if side == 0 {
+                return Self::from_run(dir, "learner", which);
+            }
+            return Err(LearnError::checkpoint(
+                &path,
+                "this run's evaders flew scripted manoeuvres: it has no trained evaders (train one with evaders.policy = \"learned\")",
+            ));
+        }
+        let team = team_actor(&tensors, &meta, &path, &run, side)?;
+        Ok((team, run, meta))
+    }
+
+    /// Copies of the distinct actors.
+    pub fn actors_cloned(&self) -> Vec<Mlp> {
+        self.actors
+            .iter()
+            .map(|a| a.deep_clone().expect("a CPU network copies"))
+            .collect()
+    }
+
     /// Number of pursuers the policy drives.
     pub fn agents(&self) -> usize {
         self.net_of.len()
@@ -93,8 +125,58 @@ impl ActorPolicy {
     }
 }
 
+/// A two-sided run's `side` team (set `side` of its checkpoint) for that team's agents.
+fn team_actor(
+    tensors: &checkpoint::TensorMap,
+    meta: &CheckpointMeta,
+    path: &Path,
+    run: &RunConfig,
+    side: usize,
+) -> Result<ActorPolicy> {
+    if meta.nets != 2 {
+        return Err(LearnError::checkpoint(
+            path,
+            format!(
+                "a two-sided run has one network set per side; this checkpoint has {}",
+                meta.nets
+            ),
+        ));
+    }
+    let widths = &meta.actor_widths;
+    let actor = Mlp::new(
+        widths,
+        OutputActivation::Tanh,
+        &mut ChaCha8Rng::seed_from_u64(0),
+        &Device::Cpu,
+    )?;
+    checkpoint::take_network_of(tensors, &format!("learner.net{side}.actor"), &actor, path)?;
+    let agents = if side == 0 {
+        run.scenario.n_pursuers()
+    } else {
+        run.scenario.n_evaders()
+    };
+    Ok(ActorPolicy::new(vec![actor], agents, widths[0]))
+}
+
 impl Policy for ActorPolicy {
     fn act(&mut self, _state: &StateView<'_>, obs: &[f32], actions: &mut [f32]) {
+        let agents = self.net_of.len();
+        let given = obs.len() / agents.max(1);
+        if given < self.obs_dim {
+            // A two-sided run's actor reads zero-padded rows (the joint layout's width); the
+            // one-sided game's pursuer rows are shorter.
+            let mut padded = vec![0.0; agents * self.obs_dim];
+            for (row, o) in padded.chunks_exact_mut(self.obs_dim).zip(obs.chunks_exact(given)) {
+                row[..given].copy_from_slice(o);
+            }
+            return self.act_rows(&padded, actions);
+        }
+        self.act_rows(obs, actions);
+    }
+}
+
+impl ActorPolicy {
+    fn act_rows(&self, obs: &[f32], actions: &mut [f32]) {
         act_with(
             &self.actors,
             &self.net_of,

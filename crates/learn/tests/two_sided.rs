@@ -100,3 +100,49 @@ fn what_the_two_sided_game_refuses() {
         "{err}"
     );
 }
+
+#[test]
+fn cross_play_from_the_run_folder_plays_like_the_trainer_s_own_networks() {
+    use pursuit_learn::checkpoint::Which;
+    use pursuit_learn::crossplay::{CrossPlay, PursuerSide};
+    use pursuit_learn::ActorPolicy;
+    use pursuit_sim::{evaluate_duel, EvalPlan};
+    let dir = tempfile::tempdir().unwrap();
+    let run = duel_config();
+    let mut trainer = Trainer::new(run.clone(), Algorithm::Maddpg, 6, dir.path()).unwrap();
+    trainer.run(15, &AtomicBool::new(false), &mut |_| {}).unwrap();
+    let learner = trainer.learner();
+    let plan = EvalPlan::new(20, 77);
+    // Route 1: the learner's networks in memory, through the joint layout.
+    let mut own =
+        ActorPolicy::with_assignment(learner.actors(), learner.net_of().to_vec(), learner.obs_dim());
+    let expected = evaluate_duel(&run.scenario, &mut own, plan).unwrap();
+    // Route 2: each side loaded from the checkpoint on its own and paired by CrossPlay.
+    let pairing = |pursuer_side: usize, evader_side: usize| {
+        let (p, _, _) = ActorPolicy::team_from_run(dir.path(), pursuer_side, Which::Last).unwrap();
+        let (e, _, _) = ActorPolicy::team_from_run(dir.path(), evader_side, Which::Last).unwrap();
+        // The evaders' actor has the pursuers' input width (zero-padded rows), so a swapped
+        // pairing would run; it must not give the same game.
+        let p = if pursuer_side == 0 {
+            p
+        } else {
+            ActorPolicy::new(p.actors_cloned(), 2, p.obs_dim())
+        };
+        let e = if evader_side == 1 {
+            e
+        } else {
+            ActorPolicy::new(e.actors_cloned(), 1, e.obs_dim())
+        };
+        let width = run.scenario.joint_observation_dim();
+        let mut play = CrossPlay::new(
+            PursuerSide::Learned(p),
+            e,
+            2,
+            width,
+            run.scenario.observation_dim(),
+        );
+        evaluate_duel(&run.scenario, &mut play, plan).unwrap()
+    };
+    assert_eq!(pairing(0, 1), expected);
+    assert_ne!(pairing(1, 0), expected, "a swapped pairing plays another game");
+}

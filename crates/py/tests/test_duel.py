@@ -49,9 +49,10 @@ def test_agents_spaces_rewards_and_infos(paper_4v2):
     assert set(info["reward_terms"]) == {"survive", "capture", "exit", "distance"}
     # Episode 5: the wall catches evader 0 at step 43 with the pursuers still in the field.
     assert (info["exits"], info["captures"], info["t"], info["outcome"]) == (1, 0, 43, "running")
-    assert info["reward_terms"]["exit"] == -10.0 and info["exited"] == [0]
+    assert info["reward_terms"]["exit"] == -20.0 and info["exited"] == [0]
     assert rewards["evader_0"] == pytest.approx(sum(info["reward_terms"].values()), abs=1e-5)
-    assert total["evader_0"] < -10.0 + 0.1 * 43 + 5.0
+    # At most: 42 steps survived, the exit penalty, 5 m/s gained on the nearest pursuer each step.
+    assert total["evader_0"] < 1.0 * 42 - 20.0 + 0.05 * 5.0 * 43
     assert infos["evader_1"]["active"] and env.agents
     # An evader out of the game earns nothing; the episode goes on for the others.
     _, rewards, *_ = env.step({a: np.ones(2, np.float32) for a in env.agents})
@@ -103,6 +104,6 @@ def test_bad_evader_actions_are_refused_and_change_nothing(paper_4v2):
 def test_scenario_keys_list_the_two_sided_keys():
     keys = pursuit.scenario_keys()
     assert keys["evaders.policy"] == '"scripted"'
-    assert keys["duel.survive_reward"] == "0.1" and keys["duel.capture_penalty"] == "10.0"
+    assert keys["duel.survive_reward"] == "1.0" and keys["duel.capture_penalty"] == "20.0"
     with pytest.raises(pursuit.ConfigError, match="duel.exit_penalty"):
         pursuit.parallel_env(duel_exit_penalty=float("nan"))

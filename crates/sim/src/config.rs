@@ -88,11 +88,14 @@ pub struct DuelConfig {
 
 impl Default for DuelConfig {
     fn default() -> Self {
+        // Measured on paper-4v2's scenario with M3DDPG on both sides, 3000 rounds (configs/duel-4v2.toml
+        // says why): with 0.1 / 10 / 10 / 0.01 the evaders learn to leave the field and are
+        // caught 0.9 of the time; these make staying in worth more than any penalty.
         DuelConfig {
-            survive_reward: 0.1,
-            capture_penalty: 10.0,
-            exit_penalty: 10.0,
-            distance_weight: 0.01,
+            survive_reward: 1.0,
+            capture_penalty: 20.0,
+            exit_penalty: 20.0,
+            distance_weight: 0.05,
         }
     }
 }

@@ -1,0 +1,163 @@
+//! `pursuit crossplay`: every pursuer side against every evader side of the two-sided game
+//! (docs/model.md §9). Rows: each run's trained pursuers, then the scripted interceptor and
+//! the random policy. Columns: each run's trained evaders, then the scripted manoeuvres
+//! (`mix`, the one-sided game). A cell is the share of evaders caught (captured or by the
+//! wall; against `mix`, captured). Runs are grouped by algorithm into a second table of means
+//! and 95 % intervals over the cells of each pair of groups. Writes `OUT.json` and `OUT.csv`.
+
+use crate::eval::{self, Pursuers};
+use anyhow::{ensure, Context, Result};
+use pursuit_learn::identity::RunIdentity;
+use pursuit_learn::{ActorPolicy, Member};
+use pursuit_sim::{Baseline, StrategyChoice};
+use std::path::{Path, PathBuf};
+
+/// The matrix and its grouped summary.
+#[derive(serde::Serialize)]
+pub struct CrossplayTable {
+    /// Episodes per cell and the evaluation seed (the same episodes in every cell).
+    pub episodes: u64,
+    /// Evaluation seed.
+    pub seed: u64,
+    /// Pursuer sides, one per row.
+    pub pursuers: Vec<String>,
+    /// Evader sides, one per column.
+    pub evaders: Vec<String>,
+    /// caught[row][column].
+    pub caught: Vec<Vec<f64>>,
+    /// Per (pursuer group, evader group): mean and 95 % half-width over the cells.
+    pub groups: Vec<GroupCell>,
+}
+
+/// One pair of groups (an algorithm, or a baseline) of the summary.
+#[derive(serde::Serialize)]
+pub struct GroupCell {
+    /// The pursuers' group.
+    pub pursuers: String,
+    /// The evaders' group.
+    pub evaders: String,
+    /// Cells averaged.
+    pub cells: usize,
+    /// Mean caught rate.
+    pub mean: f64,
+    /// Half-width of the 95 % interval (Student's t over the cells).
+    pub interval: f64,
+}
+
+/// Plays the matrix for `runs` (two-sided run folders of one scenario's team sizes).
+pub fn run(runs: &[PathBuf], episodes: u64, seed: u64, out: &Path) -> Result<CrossplayTable> {
+    ensure!(!runs.is_empty(), "give at least one --run");
+    let mut groups_of_runs = Vec::new();
+    for dir in runs {
+        // Each run must have trained evaders; say so before the first long evaluation.
+        ActorPolicy::team_from_run(dir, 1, pursuit_learn::checkpoint::Which::Last)
+            .with_context(|| format!("{} cannot take part in cross-play", dir.display()))?;
+        let identity =
+            RunIdentity::read(dir).with_context(|| format!("cannot read the run in {}", dir.display()))?;
+        groups_of_runs.push(identity.algorithm);
+    }
+    let name = |dir: &Path| dir.display().to_string();
+    let mut pursuers: Vec<String> = runs.iter().map(|d| name(d)).collect();
+    pursuers.extend(["scripted".to_string(), "random".to_string()]);
+    let mut evaders: Vec<String> = runs.iter().map(|d| name(d)).collect();
+    evaders.push("mix".to_string());
+    let config = runs[0].join("config.toml");
+    let mut caught = Vec::new();
+    for row in 0..pursuers.len() {
+        let side = |k: usize| -> Pursuers<'_> {
+            match k {
+                k if k < runs.len() => Pursuers::Run {
+                    dir: &runs[k],
+                    member: Member::Learner,
+                    which: None,
+                    config: None,
+                },
+                k => Pursuers::Baseline {
+                    config: &config,
+                    overrides: &[],
+                    baseline: if k == runs.len() {
+                        Baseline::Scripted
+                    } else {
+                        Baseline::Random
+                    },
+                },
+            }
+        };
+        let mut cells = Vec::with_capacity(evaders.len());
+        for dir in runs {
+            cells.push(eval::run_duel(side(row), dir, episodes, seed)?.stats.caught_rate);
+        }
+        let request = eval::EvalRequest {
+            strategies: &[StrategyChoice::Mix],
+            episodes,
+            seed,
+            gamma: None,
+            trajectories: None,
+            out: None,
+        };
+        cells.push(eval::run(side(row), &request)?[0].capture_rate);
+        caught.push(cells);
+    }
+    let group_of = |k: usize, total: usize, names: &[String]| -> String {
+        if k < runs.len() {
+            groups_of_runs[k].clone()
+        } else {
+            names[k.min(total - 1)].clone()
+        }
+    };
+    let mut groups: Vec<GroupCell> = Vec::new();
+    let mut keys: Vec<(String, String)> = Vec::new();
+    for r in 0..pursuers.len() {
+        for c in 0..evaders.len() {
+            let key = (
+                group_of(r, pursuers.len(), &pursuers),
+                group_of(c, evaders.len(), &evaders),
+            );
+            if !keys.contains(&key) {
+                keys.push(key);
+            }
+        }
+    }
+    for (p, e) in keys {
+        let values: Vec<f64> = (0..pursuers.len())
+            .flat_map(|r| (0..evaders.len()).map(move |c| (r, c)))
+            .filter(|&(r, c)| {
+                group_of(r, pursuers.len(), &pursuers) == p && group_of(c, evaders.len(), &evaders) == e
+            })
+            .map(|(r, c)| caught[r][c])
+            .collect();
+        let (mean, interval) = pursuit_viz::report::mean_interval(&values);
+        groups.push(GroupCell {
+            pursuers: p,
+            evaders: e,
+            cells: values.len(),
+            mean,
+            interval,
+        });
+    }
+    let table = CrossplayTable {
+        episodes,
+        seed,
+        pursuers,
+        evaders,
+        caught,
+        groups,
+    };
+    write(&table, out)?;
+    Ok(table)
+}
+
+/// `OUT.json` (the whole table) and `OUT.csv` (the matrix, a header row of evader sides).
+fn write(table: &CrossplayTable, out: &Path) -> Result<()> {
+    let json = out.with_extension("json");
+    std::fs::write(&json, serde_json::to_string_pretty(table)? + "\n")
+        .with_context(|| format!("cannot write {}", json.display()))?;
+    let mut csv = format!("pursuers,{}\n", table.evaders.join(","));
+    for (name, row) in table.pursuers.iter().zip(&table.caught) {
+        let cells: Vec<String> = row.iter().map(|v| format!("{v:.4}")).collect();
+        csv.push_str(&format!("{name},{}\n", cells.join(",")));
+    }
+    let path = out.with_extension("csv");
+    std::fs::write(&path, csv).with_context(|| format!("cannot write {}", path.display()))?;
+    Ok(())
+}
