@@ -309,6 +309,31 @@ pub enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE", requires = "policy")]
         set: Vec<String>,
     },
+    /// The worst case of a two-sided run's side: freeze it, train a fresh opponent against
+    /// it (DDPG with a centralised critic), and report the frozen side's score as it learns.
+    Exploit {
+        /// The two-sided run folder.
+        #[arg(long)]
+        run: PathBuf,
+        /// The side to freeze.
+        #[arg(long, value_enum)]
+        side: SideArg,
+        /// Training rounds of the new opponent.
+        #[arg(long, default_value_t = 3000)]
+        episodes: u64,
+        /// Seed of the opponent's training.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The exploit run folder (created).
+        #[arg(long)]
+        out: PathBuf,
+        /// Episodes of the before and after evaluations.
+        #[arg(long, default_value_t = 500)]
+        eval_episodes: u64,
+        /// Seed of the before and after evaluations.
+        #[arg(long, default_value_t = 1_000_000)]
+        eval_seed: u64,
+    },
     /// The two-sided game's cross-play matrix: every run's trained pursuers (and the
     /// scripted interceptor, and random) against every run's trained evaders (and the scripted
     /// manoeuvres); writes OUT.json and OUT.csv and prints the table as JSON.
@@ -545,4 +570,13 @@ pub enum BackendArg {
     Candle,
     /// Both, side by side.
     Both,
+}
+
+/// A side of the two-sided game.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SideArg {
+    /// The pursuers.
+    Pursuers,
+    /// The evaders.
+    Evaders,
 }

@@ -7,6 +7,7 @@ mod bench;
 mod clone;
 mod crossplay;
 mod eval;
+mod exploit;
 mod figures;
 mod interrupt;
 mod output_file;
@@ -76,6 +77,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Train { .. }
             | Command::Reproduce { .. }
             | Command::Eval { .. }
+            | Command::Exploit { .. }
             | Command::Report { .. }
             | Command::Clone { .. }
             | Command::ValueCheck { .. }
@@ -196,6 +198,27 @@ fn run(cli: Cli) -> Result<()> {
             for stats in eval::run(pursuers, &request)? {
                 println!("{}", serde_json::to_string(&stats)?);
             }
+            Ok(())
+        }
+        Command::Exploit {
+            run,
+            side,
+            episodes,
+            seed,
+            out,
+            eval_episodes,
+            eval_seed,
+        } => {
+            ensure!(
+                episodes >= 1 && eval_episodes >= 1,
+                "--episodes and --eval-episodes must be at least 1"
+            );
+            let side = match side {
+                args::SideArg::Pursuers => 0,
+                args::SideArg::Evaders => 1,
+            };
+            let line = exploit::run(&run, side, episodes, seed, &out, eval_episodes, eval_seed)?;
+            println!("{}", serde_json::to_string(&line)?);
             Ok(())
         }
         Command::Crossplay {

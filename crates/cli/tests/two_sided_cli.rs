@@ -133,6 +133,71 @@ fn cross_play_of_two_tiny_runs() {
         .unwrap();
     assert_eq!(m3ddpg["cells"], 4);
 
+    // exploit: the frozen side flies exactly the source's actor after the opponent trained,
+    // and its score against its own opponent is the eval line of that pairing.
+    for (side, frozen_flag) in [("evaders", "--evaders"), ("pursuers", "--pursuers")] {
+        let out = tmp.path().join(format!("exploit-{side}")).display().to_string();
+        let report = line(&[
+            "exploit",
+            "--run",
+            &runs[0],
+            "--side",
+            side,
+            "--episodes",
+            "15",
+            "--out",
+            &out,
+            "--eval-episodes",
+            "20",
+            "--eval-seed",
+            "9",
+        ]);
+        let own = line(&[
+            "eval",
+            "--pursuers",
+            &runs[0],
+            "--evaders",
+            &runs[0],
+            "--episodes",
+            "20",
+            "--seed",
+            "9",
+        ]);
+        let own_caught = own["caught_rate"].as_f64().unwrap();
+        let expected = if side == "pursuers" {
+            own_caught
+        } else {
+            1.0 - own_caught
+        };
+        assert!(
+            (report["score_against_own_opponent"].as_f64().unwrap() - expected).abs() < 1e-12,
+            "{report}"
+        );
+        assert!(report["worst_case"].as_f64().unwrap() <= report["final_score"].as_f64().unwrap());
+        assert!(std::path::Path::new(&out).join("exploit.json").exists());
+        // The frozen side of the exploit run against the source's other side = the source itself.
+        let (p, e) = if frozen_flag == "--evaders" {
+            (&runs[0], &out)
+        } else {
+            (&out, &runs[0])
+        };
+        let frozen = line(&[
+            "eval",
+            "--pursuers",
+            p,
+            "--evaders",
+            e,
+            "--episodes",
+            "20",
+            "--seed",
+            "9",
+        ]);
+        assert_eq!(
+            frozen["caught_rate"], own["caught_rate"],
+            "the {side} stayed frozen"
+        );
+    }
+
     // A one-sided run has no evaders to play.
     let one_sided = tmp.path().join("one").display().to_string();
     ok(&pursuit(&[

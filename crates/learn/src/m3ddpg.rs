@@ -72,6 +72,8 @@ pub struct M3ddpg {
     alpha: Vec<Vec<f32>>,
     /// The order each agent's critic sees the agents in (one team: cyclic).
     order: AgentOrder,
+    /// frozen[s]: set s is never updated (`pursuit exploit`'s fixed side).
+    frozen: Vec<bool>,
     critic_input: CriticInput,
     tau: f64,
     max_grad_norm: Option<f64>,
@@ -191,6 +193,7 @@ impl M3ddpg {
             obs_dim,
             alpha,
             order: AgentOrder::for_sides(sides),
+            frozen: Vec::new(),
             critic_input: cfg.critic_input,
             tau: cfg.tau,
             max_grad_norm: (cfg.max_grad_norm > 0.0).then_some(cfg.max_grad_norm),
@@ -231,6 +234,18 @@ impl M3ddpg {
             }
         }
         Ok(q)
+    }
+
+    /// Freezes network set `set`: updates leave its actor and critics as they are, so its
+    /// agents fly a fixed policy while the others learn against it (`pursuit exploit`).
+    pub fn freeze_set(&mut self, set: usize) {
+        self.frozen.resize(self.nets.len(), false);
+        self.frozen[set] = true;
+    }
+
+    /// Whether network set `set` is frozen.
+    pub fn is_frozen(&self, set: usize) -> bool {
+        self.frozen.get(set).copied().unwrap_or(false)
     }
 
     /// Gives every actor (and its target) the weights of `actor`, which must have the actors'
@@ -399,11 +414,14 @@ impl M3ddpg {
             action_smoothness: self.action_smoothness,
             tau: self.tau,
         };
+        let frozen = &self.frozen;
         let losses: Vec<(f64, f64, f64)> = self
             .nets
             .par_iter_mut()
             .zip(self.updaters.0.par_iter_mut())
-            .map(|(set, updater)| {
+            .enumerate()
+            .filter(|(s, _)| !frozen.get(*s).copied().unwrap_or(false))
+            .map(|(_, (set, updater))| {
                 // y with MAAL on a' (eqs. 22, 27-28), then L_Q for each critic (eq. 22).
                 let (critic, q_mean) = updater.critics(set, &inputs)?;
                 // L_mu through a_i, the others' actions MAAL-perturbed (eq. 26).

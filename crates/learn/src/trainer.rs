@@ -92,6 +92,9 @@ pub struct Trainer {
     actions: Vec<f32>,
     state: Vec<f32>,
     batch: Batch,
+    /// `pursuit exploit`: the side (0 pursuers, 1 evaders) whose networks stay fixed and fly
+    /// without exploration noise while the other side learns.
+    frozen_side: Option<usize>,
 }
 
 /// Most memory the replay buffer may take (it is allocated whole at the start).
@@ -288,7 +291,12 @@ impl Trainer {
             }
             _ => None,
         };
-        Self::assemble(
+        let frozen_side = meta
+            .extra
+            .get("frozen_side")
+            .and_then(|v| v.as_u64())
+            .map(|s| s as usize);
+        let mut trainer = Self::assemble(
             run,
             algorithm,
             meta.seed,
@@ -298,7 +306,45 @@ impl Trainer {
             rng,
             (meta.episode, meta.env_steps, meta.wall_s, best_eval),
             (log, eval_log),
-        )
+        )?;
+        if let Some(side) = frozen_side {
+            trainer.freeze_side(side);
+        }
+        Ok(trainer)
+    }
+
+    /// `pursuit exploit`: a fresh run in `dir` on the two-sided run `source`'s config, in
+    /// which `side` (0: the pursuers, 1: the evaders) flies `source`'s trained actor, fixed
+    /// and without noise, while a fresh opponent learns against it by DDPG with a centralised
+    /// critic (MADDPG's update: no MAAL) with the config's other defaults, for `episodes`
+    /// rounds.
+    pub fn exploit(source: &Path, side: usize, episodes: u64, seed: u64, dir: &Path) -> Result<Self> {
+        let (tensors, meta, path) = checkpoint::load(source)?;
+        let (mut run, _, trained) = learner_from_checkpoint(&tensors, &meta, &path)?;
+        if !run.scenario.learned_evaders() || side > 1 {
+            return Err(LearnError::checkpoint(
+                &path,
+                "exploit needs a two-sided run (evaders.policy = \"learned\"), and a side of pursuers or evaders",
+            ));
+        }
+        run.train.episodes = episodes;
+        let mut trainer = Trainer::new(run, Algorithm::Maddpg, seed, dir)?;
+        let from = &trained.nets()[side];
+        let to = &mut trainer.learner.nets_mut()[side];
+        to.actor.unflatten(&from.actor.flatten()?)?;
+        to.target_actor.unflatten(&from.actor.flatten()?)?;
+        trainer.freeze_side(side);
+        Ok(trainer)
+    }
+
+    fn freeze_side(&mut self, side: usize) {
+        self.frozen_side = Some(side);
+        self.learner.freeze_set(side);
+    }
+
+    /// The side an exploit run keeps fixed (0 pursuers, 1 evaders).
+    pub fn frozen_side(&self) -> Option<usize> {
+        self.frozen_side
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -332,6 +378,7 @@ impl Trainer {
             actions: vec![0.0; envs * n * ACTION_DIM],
             state: vec![0.0; envs * n * obs_dim],
             batch: Batch::default(),
+            frozen_side: None,
             losses: LossSums::default(),
             update_credit: 0,
             vec_env,
@@ -390,17 +437,29 @@ impl Trainer {
         let train = &self.run.train;
         let n = self.learner.n();
         let envs = self.vec_env.batch();
-        if self.env_steps < train.warmup_steps {
-            for a in self.actions.iter_mut() {
-                *a = self.rng.random_range(-1.0..=1.0);
-            }
-        } else {
+        let warmup = self.env_steps < train.warmup_steps;
+        if !warmup || self.frozen_side.is_some() {
             self.learner
                 .act(self.vec_env.observations(), envs, &mut self.actions)?;
-            let std = train.noise_std(self.episodes_done);
-            for a in self.actions.iter_mut() {
-                *a = (*a as f64 + std * standard_normal(&mut self.rng)).clamp(-1.0, 1.0) as f32;
+        }
+        // A frozen side flies its deterministic actions; the rest explore (the same draws,
+        // in the same order, as without a frozen side).
+        let pursuers = self.run.scenario.n_pursuers();
+        let frozen = |i: usize| match self.frozen_side {
+            Some(0) => i < pursuers,
+            Some(_) => i >= pursuers,
+            None => false,
+        };
+        let std = train.noise_std(self.episodes_done);
+        for (k, a) in self.actions.iter_mut().enumerate() {
+            if frozen((k / ACTION_DIM) % n) {
+                continue;
             }
+            *a = if warmup {
+                self.rng.random_range(-1.0..=1.0)
+            } else {
+                (*a as f64 + std * standard_normal(&mut self.rng)).clamp(-1.0, 1.0) as f32
+            };
         }
         self.state.copy_from_slice(self.vec_env.observations());
         self.vec_env.step(&self.actions)?;
@@ -659,7 +718,10 @@ impl Trainer {
                 extra["learner_elite_checks"] = serde_json::json!(s.learner_elite_checks);
                 extra
             }
-            None => serde_json::Value::Null,
+            None => match self.frozen_side {
+                Some(side) => serde_json::json!({ "frozen_side": side }),
+                None => serde_json::Value::Null,
+            },
         };
         let set = &self.learner.nets()[0];
         let meta = CheckpointMeta {
