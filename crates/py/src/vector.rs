@@ -115,16 +115,34 @@ impl VectorEnv {
         self.envs.batch()
     }
 
-    /// Pursuers per environment n.
+    /// Agents per environment: the pursuers, then (two-sided) the learned evaders.
     #[getter]
     fn n(&self) -> usize {
         self.envs.n()
     }
 
-    /// Observation length per pursuer.
+    /// Observation length per pursuer (two-sided: per row of the joint layout, the longer
+    /// side's).
     #[getter]
     fn obs_dim(&self) -> usize {
         self.envs.observation_dim()
+    }
+
+    /// Pursuers per environment (the first rows; `n` counts the learned evaders too).
+    #[getter]
+    fn pursuers(&self) -> usize {
+        self.envs.pursuers()
+    }
+
+    /// The evaders are agents: rows n_pursuers.. of every array are theirs.
+    #[getter]
+    fn learned_evaders(&self) -> bool {
+        self.envs.learned_evaders()
+    }
+
+    /// Evaders the wall caught at the last step (N,) uint32 (the two-sided game).
+    fn exits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        PyArray1::from_slice(py, self.envs.exits())
     }
 
     /// The seed of the episode each slot is playing now, (N,) uint64: `parallel_env().reset(seed)`

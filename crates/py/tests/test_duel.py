@@ -107,3 +107,26 @@ def test_scenario_keys_list_the_two_sided_keys():
     assert keys["duel.survive_reward"] == "1.0" and keys["duel.capture_penalty"] == "20.0"
     with pytest.raises(pursuit.ConfigError, match="duel.exit_penalty"):
         pursuit.parallel_env(duel_exit_penalty=float("nan"))
+
+
+def test_vector_env_returns_both_sides_rows(paper_4v2):
+    vec = pursuit.vector_env(config=paper_4v2, num_envs=3, evaders_policy="learned")
+    assert (vec.num_agents, vec.num_pursuers, vec.learned_evaders) == (6, 4, True)
+    obs, _ = vec.reset(seed=3)
+    assert obs.shape == (3, 6, 38)
+    # Row 4 of env 0 is evader 0's observation, zero-padded from its 28 floats.
+    twin = pursuit.parallel_env(config=paper_4v2, evaders_policy="learned")
+    first, _ = twin.reset(seed=int(vec.episode_seeds()[0]))
+    np.testing.assert_array_equal(obs[0, 4, :28], first["evader_0"])
+    assert not obs[0, 4, 28:].any()
+    np.testing.assert_array_equal(obs[0, 0], first["pursuer_0"])
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        actions = rng.uniform(-1, 1, (3, 6, 2)).astype(np.float32)
+        obs, rewards, terminated, truncated, infos = vec.step(actions)
+        agent = infos["agent_rewards"]
+        np.testing.assert_allclose(rewards, agent[:, :4].sum(axis=1), rtol=1e-6)
+        np.testing.assert_allclose(infos["evader_team_rewards"], agent[:, 4:].sum(axis=1), rtol=1e-6)
+        assert infos["exits"].shape == (3,)
+    with pytest.raises(pursuit.ActionError, match="expected"):
+        vec.step(np.zeros((3, 4, 2), np.float32))

@@ -19,6 +19,13 @@ The arrays, for N environments of n pursuers:
   episode's first observation with zero rewards;
 * ``infos["outcome"]`` and ``infos["captures"]`` (N,).
 
+The two-sided game (``evaders.policy = "learned"``, docs/model.md §9) keeps these shapes
+with a row per agent, the n pursuers then the m evaders (``num_pursuers`` tells where the
+evaders start): observations (N, n + m, width) with each side's rows zero-padded to the
+longer side's length, actions (N, n + m, 2). The step's rewards (N,) are the pursuers' team
+reward; ``infos["evader_team_rewards"]`` (N,) is the evaders', ``infos["agent_rewards"]``
+(N, n + m) every agent's, and ``infos["exits"]`` (N,) the evaders the wall caught.
+
 Seeds: ``reset(seed=s)`` gives slot b the episode seeds of ``pursuit_sim::VecEnv::new(config,
 N, s)``; ``reset()`` without a seed draws ``s`` from the operating system.
 """
@@ -103,6 +110,9 @@ class PursuitVectorEnv(VectorEnv):
         )
         self.num_envs = self._env.num_envs
         self.num_agents = self._env.n
+        #: Pursuers per env: rows 0..num_pursuers of every array; learned evaders follow.
+        self.num_pursuers = self._env.pursuers
+        self.learned_evaders = self._env.learned_evaders
         self.single_observation_space = Box(-np.inf, np.inf, (self.num_agents, self._env.obs_dim), np.float32)
         self.single_action_space = Box(-1.0, 1.0, (self.num_agents, 2), np.float32)
         self.observation_space = Box(-np.inf, np.inf, (self.num_envs, self.num_agents, self._env.obs_dim), np.float32)
@@ -132,7 +142,14 @@ class PursuitVectorEnv(VectorEnv):
         infos = {"agent_rewards": agent_rewards, "outcome": outcome, "captures": captures}
         if self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP:
             infos.update(final_obs=final_obs, _final_obs=done, final_observation=final_obs, _final_observation=done)
-        rewards = agent_rewards if self._per_agent else agent_rewards.sum(axis=1, dtype=np.float32)
+        if self.learned_evaders:
+            split = self.num_pursuers
+            infos["evader_team_rewards"] = agent_rewards[:, split:].sum(axis=1, dtype=np.float32)
+            infos["exits"] = self._env.exits()
+            team = agent_rewards[:, :split].sum(axis=1, dtype=np.float32)
+        else:
+            team = agent_rewards.sum(axis=1, dtype=np.float32)
+        rewards = agent_rewards if self._per_agent else team
         return obs, rewards, terminated, truncated, infos
 
     def episode_seeds(self) -> np.ndarray:
