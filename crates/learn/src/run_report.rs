@@ -125,7 +125,11 @@ fn evaluate_stopping(
         stop: Some(stop),
         writer: trajectories.map(TrajectoryWriter::new),
     };
-    let stats = evaluate(scenario, strategy, policy, plan, &mut watch)?;
+    // A two-sided run's pursuers are reported against the scripted manoeuvres (the one-sided
+    // game); cross-play against trained evaders is `pursuit crossplay`'s.
+    let mut one_sided = scenario.clone();
+    one_sided.evaders.policy = None;
+    let stats = evaluate(&one_sided, strategy, policy, plan, &mut watch)?;
     if let Some(w) = watch.writer {
         w.finish().map_err(|e| LearnError::Episode(e.to_string()))?;
     }
