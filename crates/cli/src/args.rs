@@ -464,6 +464,9 @@ pub enum Command {
         /// A line under the title (e.g. the budget and the command that made the runs).
         #[arg(long, default_value = "")]
         note: String,
+        /// A `pursuit crossplay` table (OUT.json) to show as a heat map and a table.
+        #[arg(long)]
+        crossplay: Option<PathBuf>,
     },
     /// The paper's experiment: MADDPG, M3DDPG and PSO-M3DDPG for K seeds, evaluation,
     /// trajectory pictures and the report, from one command.

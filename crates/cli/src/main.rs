@@ -139,9 +139,19 @@ fn run(cli: Cli) -> Result<()> {
             episodes,
             seed,
             note,
+            crossplay,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
-            report::run(&run, &out, episodes, seed, &note)
+            let matrix = crossplay
+                .map(|path| -> Result<pursuit_viz::report::CrossplayMatrix> {
+                    use anyhow::Context;
+                    let text = std::fs::read_to_string(&path)
+                        .with_context(|| format!("cannot read the cross-play table {}", path.display()))?;
+                    serde_json::from_str(&text)
+                        .with_context(|| format!("{} is not a `pursuit crossplay` table", path.display()))
+                })
+                .transpose()?;
+            report::run(&run, &out, episodes, seed, &note, matrix)
         }
         Command::Render {
             trajectories,

@@ -13,10 +13,18 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Builds the report of `runs` into `out` (figures also as files in `OUT.figures/`).
-pub fn run(runs: &[PathBuf], out: &Path, episodes: u64, seed: u64, subtitle: &str) -> Result<()> {
+pub fn run(
+    runs: &[PathBuf],
+    out: &Path,
+    episodes: u64,
+    seed: u64,
+    subtitle: &str,
+    crossplay: Option<pursuit_viz::report::CrossplayMatrix>,
+) -> Result<()> {
     let mut report = Report {
         title: "pursuit: training report".to_string(),
         subtitle: subtitle.to_string(),
+        crossplay,
         ..Report::default()
     };
     let mut logs = Vec::new();

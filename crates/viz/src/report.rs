@@ -38,6 +38,77 @@ pub struct Report {
     pub replays: Vec<(String, String)>,
     /// What could not be read, each a sentence naming the file.
     pub missing: Vec<String>,
+    /// The two-sided game's cross-play matrix (`pursuit crossplay`), when given.
+    pub crossplay: Option<CrossplayMatrix>,
+}
+
+/// A cross-play matrix: pursuer sides by evader sides, with its grouped summary.
+#[derive(Debug, Clone, Default, PartialEq, serde::Deserialize)]
+pub struct CrossplayMatrix {
+    /// Episodes per cell.
+    pub episodes: u64,
+    /// Evaluation seed.
+    pub seed: u64,
+    /// Row names.
+    pub pursuers: Vec<String>,
+    /// Column names.
+    pub evaders: Vec<String>,
+    /// caught[row][column], in [0, 1].
+    pub caught: Vec<Vec<f64>>,
+    /// The cells grouped by algorithm.
+    pub groups: Vec<CrossplayGroup>,
+}
+
+/// One pair of groups of a cross-play summary.
+#[derive(Debug, Clone, Default, PartialEq, serde::Deserialize)]
+pub struct CrossplayGroup {
+    /// The pursuers' group.
+    pub pursuers: String,
+    /// The evaders' group.
+    pub evaders: String,
+    /// Cells averaged.
+    pub cells: usize,
+    /// Mean caught rate.
+    pub mean: f64,
+    /// 95 % half-width.
+    pub interval: f64,
+}
+
+/// The heat map (a table whose cells are shaded from white, 0, to red, 1) and the grouped
+/// table of a cross-play matrix.
+fn crossplay_section(m: &CrossplayMatrix) -> String {
+    let mut h = format!(
+        "<h2>Cross-play</h2>\n<p>Share of evaders caught (captured or by the wall; against <code>mix</code>, captured), {} episodes of seed {} per pairing. Rows: pursuers; columns: evaders.</p>\n<table class=\"heatmap\"><tr><th>pursuers \\ evaders</th>",
+        m.episodes, m.seed
+    );
+    for e in &m.evaders {
+        h.push_str(&format!("<th>{}</th>", escape(e)));
+    }
+    h.push_str("</tr>\n");
+    for (p, row) in m.pursuers.iter().zip(&m.caught) {
+        h.push_str(&format!("<tr><td>{}</td>", escape(p)));
+        for &v in row {
+            let v = v.clamp(0.0, 1.0);
+            let shade = (255.0 * (1.0 - v)).round() as u8;
+            h.push_str(&format!(
+                "<td style=\"background:rgb(255,{shade},{shade})\">{v:.3}</td>"
+            ));
+        }
+        h.push_str("</tr>\n");
+    }
+    h.push_str("</table>\n<h3>By algorithm</h3>\n<table><tr><th>pursuers</th><th>evaders</th><th>pairings</th><th>caught (mean ± 95 %)</th></tr>\n");
+    for g in &m.groups {
+        h.push_str(&format!(
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3} ± {:.3}</td></tr>\n",
+            escape(&g.pursuers),
+            escape(&g.evaders),
+            g.cells,
+            g.mean,
+            g.interval
+        ));
+    }
+    h.push_str("</table>\n");
+    h
 }
 
 const REPLAY_SCRIPT: &str = include_str!("../assets/replay.js");
@@ -162,6 +233,9 @@ pub fn render_html(report: &Report) -> String {
         h.push_str("</ul>\n");
     }
     h.push_str(&eval_tables(&report.eval));
+    if let Some(matrix) = &report.crossplay {
+        h.push_str(&crossplay_section(matrix));
+    }
     if !report.replays.is_empty() {
         h.push_str("<h2>Replays</h2>\n");
         for (caption, jsonl) in &report.replays {
@@ -194,6 +268,34 @@ pub fn render_html(report: &Report) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_crossplay_heat_map_shades_each_cell_by_its_value() {
+        let report = Report {
+            crossplay: Some(CrossplayMatrix {
+                episodes: 50,
+                seed: 7,
+                pursuers: vec!["a".into(), "scripted".into()],
+                evaders: vec!["a".into(), "mix".into()],
+                caught: vec![vec![0.0, 1.0], vec![0.5, 0.25]],
+                groups: vec![CrossplayGroup {
+                    pursuers: "m3ddpg".into(),
+                    evaders: "m3ddpg".into(),
+                    cells: 1,
+                    mean: 0.0,
+                    interval: 0.0,
+                }],
+            }),
+            ..Report::default()
+        };
+        let html = render_html(&report);
+        assert!(html.contains("<h2>Cross-play</h2>") && html.contains("50 episodes of seed 7"));
+        assert!(html.contains("rgb(255,255,255)\">0.000"), "0 is white");
+        assert!(html.contains("rgb(255,0,0)\">1.000"), "1 is red");
+        assert!(html.contains("rgb(255,128,128)\">0.500"));
+        assert!(html.contains("<td>m3ddpg</td><td>m3ddpg</td><td>1</td><td>0.000 ± 0.000</td>"));
+        assert!(!render_html(&Report::default()).contains("Cross-play"));
+    }
 
     #[test]
     fn intervals_by_hand_and_groups_aggregate_seeds() {
