@@ -28,7 +28,14 @@ fn wait_or_kill(child: &mut Child, limit: Duration) -> bool {
     let start = Instant::now();
     while start.elapsed() < limit {
         if let Some(status) = child.try_wait().unwrap() {
-            assert!(status.success(), "pursuit train failed: {status}");
+            if !status.success() {
+                let mut stderr = String::new();
+                if let Some(mut pipe) = child.stderr.take() {
+                    use std::io::Read;
+                    let _ = pipe.read_to_string(&mut stderr);
+                }
+                panic!("pursuit train failed: {status}: {stderr}");
+            }
             return true;
         }
         std::thread::sleep(Duration::from_millis(5));
