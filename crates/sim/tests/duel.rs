@@ -303,16 +303,23 @@ fn the_duel_evaluation_counts_both_ways_out() {
             }
         }
     }
-    let stats = evaluate_duel(&duel(4, 2), &mut Straight, EvalPlan::new(60, 3)).unwrap();
+    // Only the penalties count: each evader's return is -20 per capture or exit, so the mean
+    // return per evader is -20 times the caught rate.
+    let mut cfg = duel(4, 2);
+    cfg.duel.survive_reward = 0.0;
+    cfg.duel.distance_weight = 0.0;
+    let stats = evaluate_duel(&cfg, &mut Straight, EvalPlan::new(60, 3)).unwrap();
     assert_eq!(stats.episodes, 60);
     assert!((stats.caught_rate - stats.capture_rate - stats.exit_rate).abs() < 1e-12);
     assert!(stats.exit_rate > 0.3, "{stats:?}");
     assert!((stats.success_rate + stats.failure_rate + stats.truncated_rate - 1.0).abs() < 1e-12);
-    // Evaders that hit the wall pay for it.
-    assert!(stats.evader_mean_return < 0.0, "{stats:?}");
+    assert!(
+        (stats.evader_mean_return + 20.0 * stats.caught_rate).abs() < 1e-9,
+        "{stats:?}"
+    );
     // The same plan, the same numbers.
     assert_eq!(
-        evaluate_duel(&duel(4, 2), &mut Straight, EvalPlan::new(60, 3)).unwrap(),
+        evaluate_duel(&cfg, &mut Straight, EvalPlan::new(60, 3)).unwrap(),
         stats
     );
     let err = evaluate_duel(&ScenarioConfig::paper(4, 2), &mut Straight, EvalPlan::new(1, 0)).unwrap_err();
