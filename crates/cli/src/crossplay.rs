@@ -10,42 +10,11 @@ use anyhow::{ensure, Context, Result};
 use pursuit_learn::identity::RunIdentity;
 use pursuit_learn::{ActorPolicy, Member};
 use pursuit_sim::{Baseline, StrategyChoice};
+use pursuit_viz::report::{CrossplayGroup, CrossplayMatrix};
 use std::path::{Path, PathBuf};
 
-/// The matrix and its grouped summary.
-#[derive(serde::Serialize)]
-pub struct CrossplayTable {
-    /// Episodes per cell and the evaluation seed (the same episodes in every cell).
-    pub episodes: u64,
-    /// Evaluation seed.
-    pub seed: u64,
-    /// Pursuer sides, one per row.
-    pub pursuers: Vec<String>,
-    /// Evader sides, one per column.
-    pub evaders: Vec<String>,
-    /// caught[row][column].
-    pub caught: Vec<Vec<f64>>,
-    /// Per (pursuer group, evader group): mean and 95 % half-width over the cells.
-    pub groups: Vec<GroupCell>,
-}
-
-/// One pair of groups (an algorithm, or a baseline) of the summary.
-#[derive(serde::Serialize)]
-pub struct GroupCell {
-    /// The pursuers' group.
-    pub pursuers: String,
-    /// The evaders' group.
-    pub evaders: String,
-    /// Cells averaged.
-    pub cells: usize,
-    /// Mean caught rate.
-    pub mean: f64,
-    /// Half-width of the 95 % interval (Student's t over the cells).
-    pub interval: f64,
-}
-
 /// Plays the matrix for `runs` (two-sided run folders of one scenario's team sizes).
-pub fn run(runs: &[PathBuf], episodes: u64, seed: u64, out: &Path) -> Result<CrossplayTable> {
+pub fn run(runs: &[PathBuf], episodes: u64, seed: u64, out: &Path) -> Result<CrossplayMatrix> {
     ensure!(!runs.is_empty(), "give at least one --run");
     let mut groups_of_runs = Vec::new();
     for dir in runs {
@@ -98,44 +67,37 @@ pub fn run(runs: &[PathBuf], episodes: u64, seed: u64, out: &Path) -> Result<Cro
         cells.push(eval::run(side(row), &request)?[0].capture_rate);
         caught.push(cells);
     }
-    let group_of = |k: usize, total: usize, names: &[String]| -> String {
-        if k < runs.len() {
-            groups_of_runs[k].clone()
-        } else {
-            names[k.min(total - 1)].clone()
-        }
+    // A run's group is its algorithm; a baseline row or column is a group of its own.
+    let group_of = |k: usize, names: &[String]| match groups_of_runs.get(k) {
+        Some(algorithm) => algorithm.clone(),
+        None => names[k].clone(),
     };
-    let mut groups: Vec<GroupCell> = Vec::new();
-    let mut keys: Vec<(String, String)> = Vec::new();
-    for r in 0..pursuers.len() {
-        for c in 0..evaders.len() {
-            let key = (
-                group_of(r, pursuers.len(), &pursuers),
-                group_of(c, evaders.len(), &evaders),
-            );
-            if !keys.contains(&key) {
-                keys.push(key);
+    let row_groups: Vec<String> = (0..pursuers.len()).map(|r| group_of(r, &pursuers)).collect();
+    let column_groups: Vec<String> = (0..evaders.len()).map(|c| group_of(c, &evaders)).collect();
+    // Each pair of groups with its cells, in the order the matrix first meets it.
+    let mut cells_of: Vec<((&String, &String), Vec<f64>)> = Vec::new();
+    for (r, p) in row_groups.iter().enumerate() {
+        for (c, e) in column_groups.iter().enumerate() {
+            match cells_of.iter_mut().find(|(key, _)| *key == (p, e)) {
+                Some((_, values)) => values.push(caught[r][c]),
+                None => cells_of.push(((p, e), vec![caught[r][c]])),
             }
         }
     }
-    for (p, e) in keys {
-        let values: Vec<f64> = (0..pursuers.len())
-            .flat_map(|r| (0..evaders.len()).map(move |c| (r, c)))
-            .filter(|&(r, c)| {
-                group_of(r, pursuers.len(), &pursuers) == p && group_of(c, evaders.len(), &evaders) == e
-            })
-            .map(|(r, c)| caught[r][c])
-            .collect();
-        let (mean, interval) = pursuit_viz::report::mean_interval(&values);
-        groups.push(GroupCell {
-            pursuers: p,
-            evaders: e,
-            cells: values.len(),
-            mean,
-            interval,
-        });
-    }
-    let table = CrossplayTable {
+    let groups: Vec<CrossplayGroup> = cells_of
+        .into_iter()
+        .map(|((p, e), values)| {
+            let (mean, interval) = pursuit_viz::report::mean_interval(&values);
+            CrossplayGroup {
+                pursuers: p.clone(),
+                evaders: e.clone(),
+                cells: values.len(),
+                mean,
+                interval,
+            }
+        })
+        .collect();
+    let table = CrossplayMatrix {
         episodes,
         seed,
         pursuers,
@@ -148,7 +110,7 @@ pub fn run(runs: &[PathBuf], episodes: u64, seed: u64, out: &Path) -> Result<Cro
 }
 
 /// `OUT.json` (the whole table) and `OUT.csv` (the matrix, a header row of evader sides).
-fn write(table: &CrossplayTable, out: &Path) -> Result<()> {
+fn write(table: &CrossplayMatrix, out: &Path) -> Result<()> {
     let json = out.with_extension("json");
     std::fs::write(&json, serde_json::to_string_pretty(table)? + "\n")
         .with_context(|| format!("cannot write {}", json.display()))?;

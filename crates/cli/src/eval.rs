@@ -155,15 +155,12 @@ pub struct DuelLine {
 /// two-sided game, on `--config` (a baseline's; made two-sided) or the pursuers' run's own
 /// scenario, else RUN_B's. Both sides must fit the scenario's team sizes.
 pub fn run_duel(pursuers: Pursuers<'_>, evaders_dir: &Path, episodes: u64, seed: u64) -> Result<DuelLine> {
-    let best_or_last = |dir: &Path| {
-        if pursuit_learn::checkpoint::has_best(dir) {
-            Which::Best
-        } else {
-            Which::Last
-        }
-    };
-    let (evader_team, evader_run, _) = ActorPolicy::team_from_run(evaders_dir, 1, best_or_last(evaders_dir))
-        .with_context(|| format!("cannot load the evaders of {}", evaders_dir.display()))?;
+    let (evader_team, evader_run, _) = ActorPolicy::team_from_run(
+        evaders_dir,
+        1,
+        pursuit_learn::checkpoint::default_which(evaders_dir),
+    )
+    .with_context(|| format!("cannot load the evaders of {}", evaders_dir.display()))?;
     let (side, mut scenario, name) = match pursuers {
         Pursuers::Baseline {
             config,
@@ -181,7 +178,7 @@ pub fn run_duel(pursuers: Pursuers<'_>, evaders_dir: &Path, episodes: u64, seed:
         Pursuers::Run {
             dir, which, config, ..
         } => {
-            let which = which.unwrap_or_else(|| best_or_last(dir));
+            let which = which.unwrap_or_else(|| pursuit_learn::checkpoint::default_which(dir));
             let (team, run, _) = ActorPolicy::team_from_run(dir, 0, which)
                 .with_context(|| format!("cannot load the pursuers of {}", dir.display()))?;
             let scenario = match config {

@@ -231,11 +231,6 @@ pub fn take_learner(map: &TensorMap, meta: &CheckpointMeta, learner: &mut M3ddpg
     Ok(())
 }
 
-/// Reads the network `name` (e.g. `learner.net1.actor`) into `net`, whose shape it must have.
-pub fn take_network_of(map: &TensorMap, name: &str, net: &Mlp, path: &Path) -> Result<()> {
-    take_network(map, name, net, path)
-}
-
 /// The distinct actors only (one per network set), as the evaluation needs them; `prefix`
 /// is `learner` or `swarm.best`.
 pub fn take_actors(map: &TensorMap, prefix: &str, actors: &[Mlp], path: &Path) -> Result<()> {
@@ -379,6 +374,16 @@ pub enum Which {
 /// Whether the run in `run` has a best checkpoint.
 pub fn has_best(run: &Path) -> bool {
     find(run, Which::Best).is_some()
+}
+
+/// The checkpoint an evaluation reads when none is named: the best periodic evaluation's
+/// when the run has one, else the last.
+pub fn default_which(run: &Path) -> Which {
+    if has_best(run) {
+        Which::Best
+    } else {
+        Which::Last
+    }
 }
 
 /// The folder holding the run's last or best checkpoint (`checkpoint.old/` stands in for

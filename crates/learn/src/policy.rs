@@ -149,7 +149,7 @@ fn team_actor(
         &mut ChaCha8Rng::seed_from_u64(0),
         &Device::Cpu,
     )?;
-    checkpoint::take_network_of(tensors, &format!("learner.net{side}.actor"), &actor, path)?;
+    checkpoint::take_network(tensors, &format!("learner.net{side}.actor"), &actor, path)?;
     let agents = if side == 0 {
         run.scenario.n_pursuers()
     } else {
@@ -193,15 +193,6 @@ impl ActorPolicy {
 /// Both teams of the two-sided game from the learner's sets, through the joint layout.
 impl JointPolicy for ActorPolicy {
     fn act(&mut self, _state: &StateView<'_>, obs: &[f32], actions: &mut [f32]) {
-        act_with(
-            &self.actors,
-            &self.net_of,
-            self.obs_dim,
-            obs,
-            1,
-            actions,
-            &Device::Cpu,
-        )
-        .expect("actor shapes were checked against the checkpoint");
+        self.act_rows(obs, actions);
     }
 }

@@ -40,8 +40,7 @@ impl RunPolicy {
         let which = match (member, which) {
             (Member::SwarmBest, _) => Which::Last,
             (Member::Learner, Some(which)) => which,
-            (Member::Learner, None) if checkpoint::has_best(dir) => Which::Best,
-            (Member::Learner, None) => Which::Last,
+            (Member::Learner, None) => checkpoint::default_which(dir),
         };
         let prefix = match member {
             Member::Learner => "learner",

@@ -17,18 +17,22 @@ pytest.importorskip("ray.rllib", reason="needs the rllib extra; scripts/python-e
 EXAMPLE = pathlib.Path(__file__).resolve().parents[1] / "examples" / "rllib_ppo.py"
 
 
-def test_two_iterations_report_episodes_and_evaluate(paper_4v2):
+def run_example(*args: str) -> list[dict]:
+    """The example's JSON lines for two iterations of 1000 env steps with one EnvRunner."""
     env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", RAY_DEDUP_LOGS="0")
     done = subprocess.run(
-        [sys.executable, str(EXAMPLE), "--config", paper_4v2, "--iterations", "2", "--batch", "1000",
-         "--workers", "1", "--eval-episodes", "50"],
+        [sys.executable, str(EXAMPLE), "--iterations", "2", "--batch", "1000", "--workers", "1", *args],
         capture_output=True,
         text=True,
         timeout=600,
         env=env,
     )
     assert done.returncode == 0, done.stderr[-3000:]
-    lines = [json.loads(line) for line in done.stdout.splitlines() if line.startswith("{")]
+    return [json.loads(line) for line in done.stdout.splitlines() if line.startswith("{")]
+
+
+def test_two_iterations_report_episodes_and_evaluate(paper_4v2):
+    lines = run_example("--config", paper_4v2, "--eval-episodes", "50")
     iterations = [line for line in lines if "iteration" in line]
     assert [line["iteration"] for line in iterations] == [1, 2]
     for line in iterations:
@@ -50,17 +54,7 @@ def test_a_bad_preset_fails_before_ray_starts(tmp_path):
 
 
 def test_two_sided_trains_one_policy_per_team(paper_4v2):
-    env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0", RAY_DEDUP_LOGS="0")
-    done = subprocess.run(
-        [sys.executable, str(EXAMPLE), "--config", paper_4v2, "--two-sided", "--iterations", "2", "--batch", "1000",
-         "--workers", "1", "--eval-episodes", "20"],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        env=env,
-    )
-    assert done.returncode == 0, done.stderr[-3000:]
-    lines = [json.loads(line) for line in done.stdout.splitlines() if line.startswith("{")]
+    lines = run_example("--config", paper_4v2, "--two-sided", "--eval-episodes", "20")
     iterations = [line for line in lines if "iteration" in line]
     assert len(iterations) == 2
     # RLlib reports each team's policy separately.

@@ -42,8 +42,9 @@ pub struct Report {
     pub crossplay: Option<CrossplayMatrix>,
 }
 
-/// A cross-play matrix: pursuer sides by evader sides, with its grouped summary.
-#[derive(Debug, Clone, Default, PartialEq, serde::Deserialize)]
+/// A cross-play matrix (`pursuit crossplay` writes it as OUT.json): pursuer sides by evader
+/// sides, with its grouped summary.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CrossplayMatrix {
     /// Episodes per cell.
     pub episodes: u64,
@@ -59,8 +60,8 @@ pub struct CrossplayMatrix {
     pub groups: Vec<CrossplayGroup>,
 }
 
-/// One pair of groups of a cross-play summary.
-#[derive(Debug, Clone, Default, PartialEq, serde::Deserialize)]
+/// One pair of groups (an algorithm, or a baseline) of a cross-play summary.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CrossplayGroup {
     /// The pursuers' group.
     pub pursuers: String,
