@@ -27,6 +27,7 @@ pub enum AlgoArg {
     Maddpg,
     M3ddpg,
     PsoM3ddpg,
+    Mappo,
 }
 
 /// `--policy`.
@@ -137,6 +138,7 @@ impl From<AlgoArg> for Algorithm {
             AlgoArg::Maddpg => Algorithm::Maddpg,
             AlgoArg::M3ddpg => Algorithm::M3ddpg,
             AlgoArg::PsoM3ddpg => Algorithm::PsoM3ddpg,
+            AlgoArg::Mappo => Algorithm::Mappo,
         }
     }
 }
@@ -226,13 +228,13 @@ pub enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
-    /// Train pursuers (MADDPG, M3DDPG or PSO-M3DDPG) into a run folder, or resume a stopped run.
+    /// Train pursuers (MADDPG, M3DDPG, PSO-M3DDPG or MAPPO) into a run folder, or resume a stopped run.
     #[command(group(ArgGroup::new("start").required(true).args(["config", "resume"])))]
     Train {
         /// Preset TOML file (scenario plus [train]).
-        #[arg(long, requires_all = ["algo", "out"], conflicts_with = "resume")]
+        #[arg(long, requires = "out", conflicts_with = "resume")]
         config: Option<PathBuf>,
-        /// The learner.
+        /// The learner (default: the preset's train.algorithm; one of the two is required).
         #[arg(long, value_enum)]
         algo: Option<AlgoArg>,
         /// Run seed: networks, exploration and episodes all derive from it (default 0). With

@@ -159,6 +159,11 @@ pub fn train(
     backends: &[UpdateBackend],
     device: &pursuit_learn::device::Device,
 ) -> Result<Vec<TrainBench>> {
+    if algorithm == Algorithm::Mappo {
+        anyhow::bail!(
+            "--algo mappo: `bench train` times the off-policy update on a replay buffer; time MAPPO with `pursuit train` (it prints env-steps/s)"
+        );
+    }
     let file = scenario_file::load(config)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)

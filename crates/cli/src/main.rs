@@ -113,7 +113,7 @@ fn run(cli: Cli) -> Result<()> {
                 },
                 (Some(config), None) => train::TrainRequest::Fresh {
                     config,
-                    algo: algo.expect("clap requires --algo with --config").into(),
+                    algo: algo.map(Into::into),
                     seed: seed.unwrap_or(0),
                     out: out.expect("clap requires --out with --config"),
                     overrides: set,

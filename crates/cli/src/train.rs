@@ -6,7 +6,7 @@ use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use pursuit_learn::identity::RunIdentity;
 use pursuit_learn::logging::EpisodeRow;
-use pursuit_learn::{Algorithm, TrainSummary, Trainer};
+use pursuit_learn::{Algorithm, TrainSummary, Training};
 use serde::Serialize;
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -20,8 +20,8 @@ pub enum TrainRequest {
     Fresh {
         /// Preset file.
         config: PathBuf,
-        /// The learner.
-        algo: Algorithm,
+        /// `--algo`; absent, the preset's `train.algorithm`.
+        algo: Option<Algorithm>,
         /// Run seed.
         seed: u64,
         /// Run folder.
@@ -66,7 +66,13 @@ pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result
             overrides,
         } => {
             let run = scenario_file::load_with(&config, &overrides)?;
-            (Trainer::new(run, algo, seed, &out)?, out)
+            let Some(algo) = algo.or(run.train.algorithm) else {
+                bail!(
+                    "{} names no train.algorithm: give --algo maddpg|m3ddpg|pso-m3ddpg|mappo",
+                    config.display()
+                );
+            };
+            (Training::new(run, algo, seed, &out)?, out)
         }
         TrainRequest::Resume {
             dir,
@@ -102,16 +108,16 @@ pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result
             }
             let has_checkpoint = pursuit_learn::checkpoint::load(&dir).is_ok();
             let trainer = match (restart, has_checkpoint) {
-                (true, _) => Trainer::restart(&dir)
+                (true, _) => Training::restart(&dir)
                     .with_context(|| format!("cannot restart the run in {}", dir.display()))?,
-                (false, true) => Trainer::resume(&dir).with_context(context)?,
+                (false, true) => Training::resume(&dir).with_context(context)?,
                 (false, false) if dir.join("config.toml").exists() => bail!(
                     "the run in {} has no checkpoint yet (it stopped before its first); \
                      `pursuit train --resume {} --restart` starts it again from episode 0",
                     dir.display(),
                     dir.display()
                 ),
-                (false, false) => Trainer::resume(&dir).with_context(context)?,
+                (false, false) => Training::resume(&dir).with_context(context)?,
             };
             (trainer, dir)
         }

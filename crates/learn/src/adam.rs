@@ -24,7 +24,14 @@ pub struct Adam {
 impl Adam {
     /// Fresh moments for `net` with the usual betas (0.9, 0.999) and eps 1e-8.
     pub fn new(net: &Mlp, lr: f64) -> Self {
-        let zeros: Vec<Vec<f32>> = net.vars().iter().map(|v| vec![0.0; v.elem_count()]).collect();
+        let sizes: Vec<usize> = net.vars().iter().map(|v| v.elem_count()).collect();
+        Self::with_sizes(&sizes, lr)
+    }
+
+    /// Fresh moments for parameter tensors of these sizes (a flat vector that is not one
+    /// candle network, such as MAPPO's actor with its log standard deviations).
+    pub fn with_sizes(sizes: &[usize], lr: f64) -> Self {
+        let zeros: Vec<Vec<f32>> = sizes.iter().map(|&k| vec![0.0; k]).collect();
         Adam {
             lr,
             beta1: 0.9,

@@ -126,7 +126,7 @@ pub fn take_network(map: &TensorMap, prefix: &str, net: &Mlp, path: &Path) -> Re
     Ok(())
 }
 
-fn put_adam(map: &mut TensorMap, prefix: &str, adam: &Adam) -> Result<()> {
+pub(crate) fn put_adam(map: &mut TensorMap, prefix: &str, adam: &Adam) -> Result<()> {
     for (k, (m, v)) in adam.m.iter().zip(&adam.v).enumerate() {
         map.insert(
             format!("{prefix}.m{k}"),
@@ -140,7 +140,13 @@ fn put_adam(map: &mut TensorMap, prefix: &str, adam: &Adam) -> Result<()> {
     Ok(())
 }
 
-fn take_adam(map: &TensorMap, prefix: &str, adam: &mut Adam, steps: u64, path: &Path) -> Result<()> {
+pub(crate) fn take_adam(
+    map: &TensorMap,
+    prefix: &str,
+    adam: &mut Adam,
+    steps: u64,
+    path: &Path,
+) -> Result<()> {
     for k in 0..adam.m.len() {
         for (which, store) in [("m", &mut adam.m[k]), ("v", &mut adam.v[k])] {
             let key = format!("{prefix}.{which}{k}");

@@ -27,6 +27,11 @@ impl MlpShape {
         }
     }
 
+    /// The layer widths, input first.
+    pub fn widths(&self) -> &[usize] {
+        &self.widths
+    }
+
     /// Number of dense layers.
     pub fn layers(&self) -> usize {
         self.widths.len() - 1

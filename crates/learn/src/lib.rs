@@ -1,5 +1,5 @@
-//! `pursuit-learn`: MADDPG and M3DDPG (docs/model.md §7) for the pursuers of `pursuit-sim`, on candle
-//! (CPU). Data flows config -> environment -> learner -> run folder: the trainer collects
+//! `pursuit-learn`: MADDPG, M3DDPG, PSO-M3DDPG (docs/model.md §7) and MAPPO for the pursuers of
+//! `pursuit-sim`, on candle and a hand-written CPU MLP. Data flows config -> environment -> learner -> run folder: the trainer collects
 //! transitions from a `VecEnv` into a replay buffer, updates the learner, and writes logs and
 //! checkpoints; evaluation loads the actors back.
 
@@ -17,6 +17,8 @@ pub mod device;
 pub mod error;
 pub mod m3ddpg;
 pub mod maddpg;
+pub mod mappo;
+pub mod mappo_trainer;
 pub mod native_update;
 pub mod network;
 pub mod noise;
@@ -30,11 +32,12 @@ pub mod run_report;
 pub mod swarm;
 mod train_loop;
 pub mod trainer;
+pub mod training;
 pub mod value_check;
 
 // The run folder's formats live in `pursuit-runs` (no ML dependency, shared with the figures);
 // re-exported here under their old paths.
-pub use config::{Algorithm, PsoConfig, TrainConfig};
+pub use config::{Algorithm, MappoConfig, PsoConfig, TrainConfig};
 pub use error::{LearnError, Result};
 pub use m3ddpg::{M3ddpg, UpdateStats};
 pub use policy::ActorPolicy;
@@ -42,3 +45,4 @@ pub use pursuit_runs::{config, eval_file, identity, logging, run_config};
 pub use run_config::RunConfig;
 pub use run_policy::{Member, RunPolicy};
 pub use trainer::{TrainSummary, Trainer};
+pub use training::Training;

@@ -136,48 +136,21 @@ impl Trainer {
     pub fn new(run: RunConfig, algorithm: Algorithm, seed: u64, dir: &Path) -> Result<Self> {
         check_buffer_memory(&run, &transition_layout(&run.scenario))?;
         check_two_sided(&run, algorithm)?;
-        if dir.join("checkpoint").exists() || dir.join("episodes.jsonl").exists() {
-            return Err(LearnError::checkpoint(
-                dir,
-                "it already holds a run; use --resume to continue it or choose another --out",
+        if algorithm == Algorithm::Mappo {
+            return Err(LearnError::config(
+                "--algo",
+                "mappo",
+                "MAPPO trains on-policy: start it with Training::new (MappoTrainer)",
             ));
         }
-        std::fs::create_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
-        let config_path = dir.join("config.toml");
-        std::fs::write(&config_path, run.to_toml_string()).map_err(|e| LearnError::io(&config_path, e))?;
-        let identity = RunIdentity {
-            algorithm: algorithm.name().to_string(),
-            seed,
-        };
-        let identity_path = dir.join(RUN_IDENTITY);
-        std::fs::write(
-            &identity_path,
-            serde_json::to_string(&identity).expect("identity serialises"),
-        )
-        .map_err(|e| LearnError::io(&identity_path, e))?;
-        let log = EpisodeLog::create_for(dir, run.scenario.learned_evaders())?;
-        let eval_log = EvalLog::create(dir)?;
+        let (log, eval_log) = create_run_folder(&run, algorithm, seed, dir)?;
         // Seeding: one stream for the networks (learner, then swarm), one for noise, PSO
         // draws, sampling and member episode seeds, and the VecEnv's episode seeds, all
         // derived from the run's seed.
         let mut init_rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 0));
         let rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 1));
         let mut learner = build_learner(&run, algorithm, &mut init_rng)?;
-        let teacher: Option<Box<dyn Policy>> = match run.train.actor_init {
-            ActorInit::Random => None,
-            ActorInit::CloneInterceptor => Some(Box::new(ScriptedInterceptor)),
-            ActorInit::CloneExitAware => Some(Box::new(ExitAwareInterceptor)),
-            ActorInit::ClonePlanner => Some(Box::new(pursuit_sim::Planner)),
-        };
-        if let Some(mut teacher) = teacher {
-            // Its own stream: the clone's episodes must not repeat the VecEnv's seeds.
-            let cfg = CloneConfig::standard(derive_seed(seed, u64::MAX));
-            let (actor, _) = clone_policy(
-                &run.scenario,
-                run.train.actor_hidden_widths(),
-                teacher.as_mut(),
-                &cfg,
-            )?;
+        if let Some(actor) = cloned_actor(&run, seed)? {
             learner.start_actors_from(&actor)?;
         }
         let swarm = match algorithm {
@@ -214,40 +187,8 @@ impl Trainer {
     /// was created with: for a folder a kill left without any checkpoint. A folder that has a
     /// checkpoint is refused (resume it instead); its logs are discarded.
     pub fn restart(dir: &Path) -> Result<Self> {
-        if checkpoint::load(dir).is_ok() {
-            return Err(LearnError::checkpoint(
-                dir,
-                "it has a checkpoint; resume it with --resume alone (a restart would discard it)",
-            ));
-        }
-        let config_path = dir.join("config.toml");
-        let text = std::fs::read_to_string(&config_path).map_err(|e| LearnError::io(&config_path, e))?;
-        let run = RunConfig::from_toml_str(&text)?;
-        let identity = RunIdentity::read(dir)?;
-        let algorithm = Algorithm::parse(&identity.algorithm).ok_or_else(|| {
-            LearnError::checkpoint(
-                dir,
-                format!("unknown algorithm `{}` in {RUN_IDENTITY}", identity.algorithm),
-            )
-        })?;
-        for name in [
-            "episodes.jsonl",
-            "episodes.csv",
-            "evals.jsonl",
-            "generations.jsonl",
-        ] {
-            let path = dir.join(name);
-            if path.exists() {
-                std::fs::remove_file(&path).map_err(|e| LearnError::io(&path, e))?;
-            }
-        }
-        for leftover in ["checkpoint", "checkpoint.partial", "checkpoint.old"] {
-            let path = dir.join(leftover);
-            if path.exists() {
-                std::fs::remove_dir_all(&path).map_err(|e| LearnError::io(&path, e))?;
-            }
-        }
-        Self::new(run, algorithm, identity.seed, dir)
+        let (run, algorithm, seed) = prepare_restart(dir)?;
+        Self::new(run, algorithm, seed, dir)
     }
 
     /// Continues the run in `dir` from its last checkpoint: networks, optimisers, random
@@ -556,18 +497,9 @@ impl Trainer {
         }
         self.evaluated_at = self.episodes_done;
         if self.run.scenario.learned_evaders() {
-            return self.evaluate_two_sided();
+            return self.evaluate_two_sided(start);
         }
-        let actors = self.learner.actors();
-        let scenario = &self.run.scenario;
-        let (n, obs_dim) = (scenario.n_pursuers(), scenario.observation_dim());
-        let plan = EvalPlan::new(train.eval_episodes, PERIODIC_EVAL_SEED).with_gamma(train.gamma);
-        let stats = evaluate_parallel(
-            scenario,
-            scenario.evader_strategy.kind,
-            || ActorPolicy::new(actors.clone(), n, obs_dim),
-            plan,
-        )?;
+        let stats = periodic_eval(&self.run, self.learner.actors())?;
         let score = [stats.capture_rate, stats.mean_return];
         let best = better_eval(self.best_eval, Some(score)) != self.best_eval;
         if best {
@@ -583,6 +515,7 @@ impl Trainer {
             success_rate: stats.success_rate,
             mean_return: stats.mean_return,
             best,
+            wall_s: Some(self.wall_before + start.elapsed().as_secs_f64()),
         })?;
         Ok(())
     }
@@ -591,7 +524,7 @@ impl Trainer {
     /// fixed episodes, logged with the pursuers' caught rate (captured or by the wall) as
     /// `capture_rate` and their global return as `mean_return`. No `checkpoint/best`: a
     /// score that one team gains the other loses picks no best of both.
-    fn evaluate_two_sided(&mut self) -> Result<()> {
+    fn evaluate_two_sided(&mut self, start: Instant) -> Result<()> {
         let train = &self.run.train;
         let scenario = &self.run.scenario;
         let mut policy = ActorPolicy::with_assignment(
@@ -609,6 +542,7 @@ impl Trainer {
             success_rate: stats.success_rate,
             mean_return: stats.pursuer_mean_return * scenario.n_pursuers() as f64,
             best: false,
+            wall_s: Some(self.wall_before + start.elapsed().as_secs_f64()),
         })?;
         Ok(())
     }
@@ -746,8 +680,125 @@ impl Trainer {
     }
 }
 
+/// Creates the run folder `dir` for a fresh run: `config.toml`, `run.json` and empty logs. A
+/// folder that already holds a run is refused before anything is written.
+pub(crate) fn create_run_folder(
+    run: &RunConfig,
+    algorithm: Algorithm,
+    seed: u64,
+    dir: &Path,
+) -> Result<(EpisodeLog, EvalLog)> {
+    if dir.join("checkpoint").exists() || dir.join("episodes.jsonl").exists() {
+        return Err(LearnError::checkpoint(
+            dir,
+            "it already holds a run; use --resume to continue it or choose another --out",
+        ));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
+    let config_path = dir.join("config.toml");
+    std::fs::write(&config_path, run.to_toml_string()).map_err(|e| LearnError::io(&config_path, e))?;
+    let identity = RunIdentity {
+        algorithm: algorithm.name().to_string(),
+        seed,
+    };
+    let identity_path = dir.join(RUN_IDENTITY);
+    std::fs::write(
+        &identity_path,
+        serde_json::to_string(&identity).expect("identity serialises"),
+    )
+    .map_err(|e| LearnError::io(&identity_path, e))?;
+    let log = EpisodeLog::create_for(dir, run.scenario.learned_evaders())?;
+    let eval_log = EvalLog::create(dir)?;
+    Ok((log, eval_log))
+}
+
+/// The run's config, algorithm and seed from a folder a kill left without a checkpoint, its
+/// logs and partial checkpoints removed (for a restart from episode 0). A folder that has a
+/// checkpoint is refused.
+pub(crate) fn prepare_restart(dir: &Path) -> Result<(RunConfig, Algorithm, u64)> {
+    if checkpoint::load(dir).is_ok() {
+        return Err(LearnError::checkpoint(
+            dir,
+            "it has a checkpoint; resume it with --resume alone (a restart would discard it)",
+        ));
+    }
+    let config_path = dir.join("config.toml");
+    let text = std::fs::read_to_string(&config_path).map_err(|e| LearnError::io(&config_path, e))?;
+    let run = RunConfig::from_toml_str(&text)?;
+    let identity = RunIdentity::read(dir)?;
+    let algorithm = Algorithm::parse(&identity.algorithm).ok_or_else(|| {
+        LearnError::checkpoint(
+            dir,
+            format!("unknown algorithm `{}` in {RUN_IDENTITY}", identity.algorithm),
+        )
+    })?;
+    clear_run_outputs(dir)?;
+    Ok((run, algorithm, identity.seed))
+}
+
+/// Removes a run folder's logs and checkpoints.
+fn clear_run_outputs(dir: &Path) -> Result<()> {
+    for name in [
+        "episodes.jsonl",
+        "episodes.csv",
+        "evals.jsonl",
+        "generations.jsonl",
+    ] {
+        let path = dir.join(name);
+        if path.exists() {
+            std::fs::remove_file(&path).map_err(|e| LearnError::io(&path, e))?;
+        }
+    }
+    for leftover in ["checkpoint", "checkpoint.partial", "checkpoint.old"] {
+        let path = dir.join(leftover);
+        if path.exists() {
+            std::fs::remove_dir_all(&path).map_err(|e| LearnError::io(&path, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// The actor `train.actor_init` asks for: a DAgger clone of a scripted teacher (on its own
+/// seed stream, apart from the VecEnv's), or none for random weights.
+pub(crate) fn cloned_actor(run: &RunConfig, seed: u64) -> Result<Option<crate::network::Mlp>> {
+    let teacher: Option<Box<dyn Policy>> = match run.train.actor_init {
+        ActorInit::Random => None,
+        ActorInit::CloneInterceptor => Some(Box::new(ScriptedInterceptor)),
+        ActorInit::CloneExitAware => Some(Box::new(ExitAwareInterceptor)),
+        ActorInit::ClonePlanner => Some(Box::new(pursuit_sim::Planner)),
+    };
+    let Some(mut teacher) = teacher else {
+        return Ok(None);
+    };
+    let cfg = CloneConfig::standard(derive_seed(seed, u64::MAX));
+    let (actor, _) = clone_policy(
+        &run.scenario,
+        run.train.actor_hidden_widths(),
+        teacher.as_mut(),
+        &cfg,
+    )?;
+    Ok(Some(actor))
+}
+
+/// The deterministic `actors` (one shared, or one per pursuer) on the run's fixed periodic
+/// evaluation episodes.
+pub(crate) fn periodic_eval(
+    run: &RunConfig,
+    actors: Vec<crate::network::Mlp>,
+) -> Result<pursuit_sim::EvalStats> {
+    let scenario = &run.scenario;
+    let (n, obs_dim) = (scenario.n_pursuers(), scenario.observation_dim());
+    let plan = EvalPlan::new(run.train.eval_episodes, PERIODIC_EVAL_SEED).with_gamma(run.train.gamma);
+    Ok(evaluate_parallel(
+        scenario,
+        scenario.evader_strategy.kind,
+        || ActorPolicy::new(actors.clone(), n, obs_dim),
+        plan,
+    )?)
+}
+
 /// The better of two periodic-evaluation scores (capture rate, then mean return); `a` on a tie.
-fn better_eval(a: Option<[f64; 2]>, b: Option<[f64; 2]>) -> Option<[f64; 2]> {
+pub(crate) fn better_eval(a: Option<[f64; 2]>, b: Option<[f64; 2]>) -> Option<[f64; 2]> {
     match (a, b) {
         (Some(x), Some(y)) if y[0] > x[0] || (y[0] == x[0] && y[1] > x[1]) => Some(y),
         (None, y) => y,
@@ -804,6 +855,12 @@ pub fn learner_from_checkpoint(
 ) -> Result<(RunConfig, Algorithm, M3ddpg)> {
     let algorithm = Algorithm::parse(&meta.algorithm)
         .ok_or_else(|| LearnError::checkpoint(path, format!("unknown algorithm `{}`", meta.algorithm)))?;
+    if algorithm == Algorithm::Mappo {
+        return Err(LearnError::checkpoint(
+            path,
+            "it holds a MAPPO learner (an actor and a value function), not an off-policy learner with critics",
+        ));
+    }
     let run = RunConfig::from_toml_str(&meta.config)?;
     // The networks are overwritten from the checkpoint; the stream only sizes them.
     let mut learner = build_learner(&run, algorithm, &mut ChaCha8Rng::seed_from_u64(0))?;

@@ -30,15 +30,20 @@ pub enum Algorithm {
     /// PSO-M3DDPG: a particle swarm of policies feeding an M3DDPG learner (docs/model.md §7).
     #[serde(rename = "pso-m3ddpg")]
     PsoM3ddpg,
+    /// MAPPO (Yu et al. 2022): a shared stochastic actor and a centralised value function,
+    /// trained on-policy by PPO's clipped objective over many environments (docs/training.md).
+    #[serde(rename = "mappo")]
+    Mappo,
 }
 
 impl Algorithm {
-    /// Parses `maddpg` or `m3ddpg`.
+    /// Parses `maddpg`, `m3ddpg`, `pso-m3ddpg` or `mappo`.
     pub fn parse(name: &str) -> Option<Self> {
         match name {
             "maddpg" => Some(Algorithm::Maddpg),
             "m3ddpg" => Some(Algorithm::M3ddpg),
             "pso-m3ddpg" => Some(Algorithm::PsoM3ddpg),
+            "mappo" => Some(Algorithm::Mappo),
             _ => None,
         }
     }
@@ -49,6 +54,7 @@ impl Algorithm {
             Algorithm::Maddpg => "maddpg",
             Algorithm::M3ddpg => "m3ddpg",
             Algorithm::PsoM3ddpg => "pso-m3ddpg",
+            Algorithm::Mappo => "mappo",
         }
     }
 }
@@ -129,6 +135,10 @@ impl ActorInit {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrainConfig {
+    /// The learner a fresh `pursuit train` uses when `--algo` is not given (absent: `--algo`
+    /// is required).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub algorithm: Option<Algorithm>,
     /// Training rounds: episodes of environment interaction (Table 1: 3000).
     pub episodes: u64,
     /// Actor learning rate (Table 1: 0.005).
@@ -214,6 +224,7 @@ pub struct TrainConfig {
 impl Default for TrainConfig {
     fn default() -> Self {
         TrainConfig {
+            algorithm: None,
             episodes: 3000,
             actor_lr: 0.005,
             critic_lr: 0.005,
@@ -511,6 +522,133 @@ impl PsoConfig {
         }
         if self.best_max_age == 0 {
             return Err(RunError::config("pso.best_max_age", 0, "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// The `[mappo]` section: MAPPO's rollout and PPO update (`--algo mappo`; docs/training.md has
+/// the measurements behind each default). The actor's and value function's widths, the
+/// discount, the gradient clip and the reward scale are `[train]`'s.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MappoConfig {
+    /// Environments stepped together while collecting a rollout.
+    pub envs: usize,
+    /// Steps of every environment per rollout (one PPO iteration).
+    pub rollout_steps: usize,
+    /// Passes over each rollout.
+    pub epochs: usize,
+    /// Minibatches per pass.
+    pub minibatches: usize,
+    /// Actor learning rate (Adam), log standard deviation included.
+    pub actor_lr: f64,
+    /// Value function learning rate (Adam).
+    pub value_lr: f64,
+    /// PPO's clip range epsilon on the probability ratio.
+    pub clip: f64,
+    /// GAE's lambda.
+    pub gae_lambda: f64,
+    /// Weight of the policy's entropy bonus.
+    pub entropy: f64,
+    /// The action noise's log standard deviation at the start (normalised action units).
+    pub log_std_init: f64,
+    /// What the value function sees: `global` (every pursuer's observation, its own first:
+    /// MAPPO's centralised value) or `own`.
+    pub value_input: ValueInput,
+    /// Rollouts at the start in which only the value function learns (the actor stays put:
+    /// for an actor that starts from a clone).
+    pub value_warmup: u64,
+}
+
+/// What MAPPO's value function sees.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ValueInput {
+    /// Every pursuer's observation, its own first, the others in cyclic order.
+    #[serde(rename = "global")]
+    Global,
+    /// Its own observation only.
+    #[serde(rename = "own")]
+    Own,
+}
+
+impl Default for MappoConfig {
+    fn default() -> Self {
+        MappoConfig {
+            envs: 64,
+            rollout_steps: 64,
+            epochs: 4,
+            minibatches: 4,
+            actor_lr: 3e-4,
+            value_lr: 1e-3,
+            clip: 0.2,
+            gae_lambda: 0.95,
+            entropy: 0.0,
+            log_std_init: -0.5,
+            value_input: ValueInput::Global,
+            value_warmup: 0,
+        }
+    }
+}
+
+impl MappoConfig {
+    /// Parses a `[mappo]` table and validates it.
+    pub fn from_table(table: toml::Table) -> Result<Self> {
+        let cfg: MappoConfig = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| RunError::Parse(format!("[mappo]: {e}")))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Checks every value; the first problem is returned with its key and value.
+    pub fn validate(&self) -> Result<()> {
+        let count = |key: &str, v: usize, hi: usize| {
+            if (1..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(RunError::config(key, v, &format!("must be in [1, {hi}]")))
+            }
+        };
+        count("mappo.envs", self.envs, MAX_ENVS as usize)?;
+        count("mappo.rollout_steps", self.rollout_steps, 10_000)?;
+        count("mappo.epochs", self.epochs, 100)?;
+        count("mappo.minibatches", self.minibatches, 1024)?;
+        if self.minibatches > self.envs * self.rollout_steps {
+            return Err(RunError::config(
+                "mappo.minibatches",
+                self.minibatches,
+                &format!(
+                    "must not exceed mappo.envs x mappo.rollout_steps = {} (a minibatch would be empty)",
+                    self.envs * self.rollout_steps
+                ),
+            ));
+        }
+        let check = |key: &str, v: f64, lo: f64, hi: f64, lo_open: bool| {
+            let ok = v.is_finite() && v <= hi && if lo_open { v > lo } else { v >= lo };
+            if ok {
+                Ok(())
+            } else {
+                let open = if lo_open { "(" } else { "[" };
+                Err(RunError::config(
+                    key,
+                    v,
+                    &format!("must be a finite number in {open}{lo}, {hi}]"),
+                ))
+            }
+        };
+        check("mappo.actor_lr", self.actor_lr, 0.0, 1.0, true)?;
+        check("mappo.value_lr", self.value_lr, 0.0, 1.0, true)?;
+        check("mappo.clip", self.clip, 0.0, 1.0, true)?;
+        check("mappo.gae_lambda", self.gae_lambda, 0.0, 1.0, false)?;
+        check("mappo.entropy", self.entropy, 0.0, 1.0, false)?;
+        check("mappo.log_std_init", self.log_std_init, -10.0, 2.0, false)?;
+        if self.value_warmup > 1_000_000 {
+            return Err(RunError::config(
+                "mappo.value_warmup",
+                self.value_warmup,
+                "must be at most 1000000",
+            ));
         }
         Ok(())
     }

@@ -16,7 +16,7 @@ pub mod identity;
 pub mod logging;
 pub mod run_config;
 
-pub use config::{Algorithm, PsoConfig, TrainConfig};
+pub use config::{Algorithm, MappoConfig, PsoConfig, TrainConfig};
 pub use error::{Result, RunError};
 pub use identity::RunIdentity;
 pub use run_config::RunConfig;

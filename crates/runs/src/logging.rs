@@ -439,6 +439,10 @@ pub struct EvalRow {
     pub mean_return: f64,
     /// Whether this evaluation became `checkpoint/best`.
     pub best: bool,
+    /// Wall seconds of training by then (over resumes; absent in runs made before it was
+    /// logged).
+    #[serde(default, skip_serializing_if = "Option::is_none", with = "number::option")]
+    pub wall_s: Option<f64>,
 }
 
 /// Appends rows to `evals.jsonl`.

@@ -1,8 +1,8 @@
 //! A whole preset file: the battlefield sections (for `pursuit-sim`) and the training
 //! sections (`[train]`, `[pso]`), parsed and validated together and written back resolved.
 
-use crate::config::PsoConfig;
 use crate::config::TrainConfig;
+use crate::config::{MappoConfig, PsoConfig};
 use crate::error::{Result, RunError};
 use pursuit_sim::{DistanceShaping, ScenarioConfig};
 
@@ -15,6 +15,8 @@ pub struct RunConfig {
     pub train: TrainConfig,
     /// `[pso]` (defaults when absent).
     pub pso: PsoConfig,
+    /// `[mappo]` (defaults when absent).
+    pub mappo: MappoConfig,
 }
 
 impl RunConfig {
@@ -41,6 +43,7 @@ impl RunConfig {
         };
         let train = TrainConfig::from_table(take(&mut table, "train")?)?;
         let pso = PsoConfig::from_table(take(&mut table, "pso")?)?;
+        let mappo = MappoConfig::from_table(take(&mut table, "mappo")?)?;
         let scenario = ScenarioConfig::from_toml_table(table)?;
         let reward = &scenario.reward;
         if reward.distance_shaping == DistanceShaping::Potential && reward.shaping_discount != train.gamma {
@@ -55,7 +58,12 @@ impl RunConfig {
                 ),
             ));
         }
-        Ok(RunConfig { scenario, train, pso })
+        Ok(RunConfig {
+            scenario,
+            train,
+            pso,
+            mappo,
+        })
     }
 
     /// The resolved preset as TOML (every value spelled out; parses back to `self`).
@@ -68,6 +76,10 @@ impl RunConfig {
         table.insert(
             "pso".into(),
             toml::Value::try_from(&self.pso).expect("pso serialises"),
+        );
+        table.insert(
+            "mappo".into(),
+            toml::Value::try_from(&self.mappo).expect("mappo serialises"),
         );
         toml::to_string(&table).expect("config serialises")
     }
