@@ -436,6 +436,10 @@ pub enum Command {
         /// Folder for the figures.
         #[arg(long)]
         out: PathBuf,
+        /// A labelled capture rate drawn across the capture figures, e.g.
+        /// `--reference interceptor=0.385` (repeatable).
+        #[arg(long = "reference", value_name = "LABEL=RATE")]
+        reference: Vec<String>,
     },
     /// Trajectory pictures (Figs. 17-22) of a rollout or eval trajectory file, PNG and SVG.
     Render {

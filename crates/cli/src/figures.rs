@@ -2,20 +2,48 @@
 //! trajectory files.
 
 use anyhow::{bail, Context, Result};
+use pursuit_viz::curves::Reference;
 use pursuit_viz::render::{read_trajectories, render_episode};
 use pursuit_viz::series::RunLog;
 use std::path::{Path, PathBuf};
 
-/// Draws the training curves of `runs` into `out` and prints the files written.
-pub fn plot(runs: &[PathBuf], out: &Path) -> Result<()> {
+/// Draws the training curves of `runs` into `out`, with `references` (`LABEL=RATE`) across
+/// the capture figures, and prints the files written.
+pub fn plot(runs: &[PathBuf], out: &Path, references: &[String]) -> Result<()> {
+    let references = references
+        .iter()
+        .map(|r| parse_reference(r))
+        .collect::<Result<Vec<_>>>()?;
     let logs = runs
         .iter()
         .map(|dir| RunLog::read(dir).with_context(|| format!("cannot plot the run in {}", dir.display())))
         .collect::<Result<Vec<_>>>()?;
-    for file in pursuit_viz::curves::plot_runs(&logs, out)? {
+    for file in pursuit_viz::curves::plot_runs(&logs, out, &references)? {
         println!("{}", file.display());
     }
     Ok(())
+}
+
+/// `LABEL=RATE`, the rate a number in [0, 1].
+fn parse_reference(text: &str) -> Result<Reference> {
+    let Some((label, value)) = text.split_once('=') else {
+        bail!("--reference `{text}`: expected LABEL=RATE, e.g. interceptor=0.385");
+    };
+    let value: f64 = value
+        .trim()
+        .parse()
+        .ok()
+        .filter(|v: &f64| (0.0..=1.0).contains(v))
+        .ok_or_else(|| {
+            anyhow::anyhow!("--reference `{text}`: the rate must be a number in [0, 1], got `{value}`")
+        })?;
+    if label.trim().is_empty() {
+        bail!("--reference `{text}`: the label is empty");
+    }
+    Ok(Reference {
+        label: label.trim().to_string(),
+        value,
+    })
 }
 
 /// Draws episode `episode` (or every episode) of a trajectory file into `out`.

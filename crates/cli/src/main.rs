@@ -122,7 +122,7 @@ fn run(cli: Cli) -> Result<()> {
             };
             train::run(request, episodes, &device)
         }
-        Command::Plot { run, out } => figures::plot(&run, &out),
+        Command::Plot { run, out, reference } => figures::plot(&run, &out, &reference),
         Command::Reproduce {
             preset,
             seeds,

@@ -44,7 +44,7 @@ pub fn run(
     }
     let figure_dir = out.with_extension("figures");
     if !logs.is_empty() {
-        let files = pursuit_viz::curves::plot_runs(&logs, &figure_dir)?;
+        let files = pursuit_viz::curves::plot_runs(&logs, &figure_dir, &[])?;
         for file in files.iter().filter(|f| f.extension().is_some_and(|e| e == "svg")) {
             let svg =
                 std::fs::read_to_string(file).with_context(|| format!("cannot read {}", file.display()))?;

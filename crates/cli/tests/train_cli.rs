@@ -417,3 +417,82 @@ fn value_check_prints_the_critic_against_the_returns_and_refuses_a_missing_run()
     assert!(!refused.status.success());
     assert!(String::from_utf8_lossy(&refused.stderr).contains("nothing"));
 }
+
+#[test]
+fn a_preset_that_names_mappo_trains_without_algo_and_eval_plot_resume_read_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let preset = dir.path().join("mappo.toml");
+    let smoke = std::fs::read_to_string(common::repo_root().join(SMOKE)).unwrap();
+    std::fs::write(
+        &preset,
+        smoke.replace(
+            "[train]",
+            "[train]\nalgorithm = \"mappo\"\neval_every = 20\neval_episodes = 5",
+        ) + "\n[mappo]\nenvs = 4\nrollout_steps = 8\n",
+    )
+    .unwrap();
+    let run = dir.path().join("run");
+    let run_s = run.to_str().unwrap();
+    let args = |episodes: &'static str| {
+        vec![
+            "train",
+            "--config",
+            preset.to_str().unwrap(),
+            "--episodes",
+            episodes,
+            "--out",
+            run_s,
+        ]
+    };
+    let done = ok(&pursuit(&args("40")));
+    assert_eq!(done["episodes"], 40);
+    let identity = std::fs::read_to_string(run.join("run.json")).unwrap();
+    assert!(identity.contains("\"mappo\""), "{identity}");
+    let eval = ok(&pursuit(&["eval", "--run", run_s, "--episodes", "5"]));
+    assert!(eval["capture_rate"].as_f64().is_some());
+    let resumed = ok(&pursuit(&["train", "--resume", run_s, "--episodes", "60"]));
+    assert_eq!(resumed["episodes"], 60);
+    let figs = dir.path().join("figs");
+    common::ok(&pursuit(&[
+        "plot",
+        "--run",
+        run_s,
+        "--out",
+        figs.to_str().unwrap(),
+        "--reference",
+        "interceptor=0.5",
+    ]));
+    assert!(figs.join("eval_capture_rate_vs_wall_s.svg").exists());
+
+    // Without train.algorithm and without --algo: refused, naming both.
+    let r = pursuit(&[
+        "train",
+        "--config",
+        SMOKE,
+        "--out",
+        dir.path().join("other").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        !r.status.success() && stderr.contains("train.algorithm") && stderr.contains("--algo"),
+        "{stderr}"
+    );
+    // A reference line that is not a rate.
+    let r = pursuit(&[
+        "plot",
+        "--run",
+        run_s,
+        "--out",
+        figs.to_str().unwrap(),
+        "--reference",
+        "x=2",
+    ]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        stderr.contains("--reference `x=2`") && stderr.contains("[0, 1]"),
+        "{stderr}"
+    );
+    // MAPPO's networks are the CPU MLP.
+    let r = pursuit(&["train", "--resume", run_s, "--episodes", "80", "--device", "cuda"]);
+    assert!(!r.status.success());
+}

@@ -39,8 +39,9 @@ pub struct CloneConfig {
 }
 
 impl CloneConfig {
-    /// The budget `pursuit clone` uses by default and `train.actor_init = "clone-interceptor"`
-    /// always uses: 6 rounds of 200 episodes, 8 epochs, batch 256, lr 1e-3.
+    /// The budget `pursuit clone` uses by default and `train.actor_init` starts from (its rounds
+    /// and episodes are `train.clone_rounds` and `train.clone_episodes_per_round`): 6 rounds of
+    /// 200 episodes, 8 epochs, batch 256, lr 1e-3.
     pub fn standard(seed: u64) -> Self {
         CloneConfig {
             rounds: 6,

@@ -60,7 +60,10 @@ impl MappoTrainer {
         // VecEnv's episode seeds, all derived from the run's seed.
         let mut init_rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 0));
         let rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 1));
+        // The clone's time counts as training time (the run's wall_s starts with it).
+        let cloning = Instant::now();
         let clone = cloned_actor(&run, seed)?;
+        let clone_s = cloning.elapsed().as_secs_f64();
         let scenario = &run.scenario;
         let learner = Mappo::new(
             &run.train,
@@ -70,7 +73,15 @@ impl MappoTrainer {
             clone.as_ref(),
             &mut init_rng,
         )?;
-        Self::assemble(run, seed, dir, learner, rng, (0, 0, 0.0, None), (log, eval_log))
+        Self::assemble(
+            run,
+            seed,
+            dir,
+            learner,
+            rng,
+            (0, 0, clone_s, None),
+            (log, eval_log),
+        )
     }
 
     /// Starts the run in `dir` again from episode 0 (a folder a kill left without a

@@ -150,9 +150,12 @@ impl Trainer {
         let mut init_rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 0));
         let rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 1));
         let mut learner = build_learner(&run, algorithm, &mut init_rng)?;
+        // The clone's time counts as training time (the run's wall_s starts with it).
+        let cloning = Instant::now();
         if let Some(actor) = cloned_actor(&run, seed)? {
             learner.start_actors_from(&actor)?;
         }
+        let clone_s = cloning.elapsed().as_secs_f64();
         let swarm = match algorithm {
             Algorithm::PsoM3ddpg => {
                 let widths = learner.actor_of(0).widths();
@@ -178,7 +181,7 @@ impl Trainer {
             learner,
             swarm,
             rng,
-            (0, 0, 0.0, None),
+            (0, 0, clone_s, None),
             (log, eval_log),
         )
     }
@@ -770,7 +773,11 @@ pub(crate) fn cloned_actor(run: &RunConfig, seed: u64) -> Result<Option<crate::n
     let Some(mut teacher) = teacher else {
         return Ok(None);
     };
-    let cfg = CloneConfig::standard(derive_seed(seed, u64::MAX));
+    let cfg = CloneConfig {
+        rounds: run.train.clone_rounds,
+        episodes_per_round: run.train.clone_episodes_per_round,
+        ..CloneConfig::standard(derive_seed(seed, u64::MAX))
+    };
     let (actor, _) = clone_policy(
         &run.scenario,
         run.train.actor_hidden_widths(),

@@ -219,6 +219,10 @@ pub struct TrainConfig {
     pub update_backend: UpdateBackend,
     /// How the actors start: `random` or `clone-interceptor`.
     pub actor_init: ActorInit,
+    /// DAgger rounds of the clone `actor_init` asks for (the first flies the teacher).
+    pub clone_rounds: usize,
+    /// Episodes flown per DAgger round of that clone.
+    pub clone_episodes_per_round: u64,
 }
 
 impl Default for TrainConfig {
@@ -261,6 +265,8 @@ impl Default for TrainConfig {
             eval_episodes: 100,
             update_backend: UpdateBackend::Native,
             actor_init: ActorInit::Random,
+            clone_rounds: 6,
+            clone_episodes_per_round: 200,
         }
     }
 }
@@ -311,6 +317,8 @@ impl TrainConfig {
         positive_int("train.gradient_steps", self.gradient_steps)?;
         positive_int("train.policy_delay", self.policy_delay)?;
         positive_int("train.n_step", self.n_step as u64)?;
+        positive_int("train.clone_rounds", self.clone_rounds as u64)?;
+        positive_int("train.clone_episodes_per_round", self.clone_episodes_per_round)?;
         if self.n_step > 100 {
             return Err(RunError::config(
                 "train.n_step",
@@ -378,6 +386,12 @@ impl TrainConfig {
         at_most("train.envs", self.envs as u64, MAX_ENVS)?;
         at_most("train.episodes", self.episodes, MAX_EPISODES)?;
         at_most("train.gradient_steps", self.gradient_steps, 1000)?;
+        at_most("train.clone_rounds", self.clone_rounds as u64, 100)?;
+        at_most(
+            "train.clone_episodes_per_round",
+            self.clone_episodes_per_round,
+            100_000,
+        )?;
         at_most("train.checkpoint_keep", self.checkpoint_keep, 1000)?;
         at_most("train.eval_episodes", self.eval_episodes, 1_000_000)?;
         let in_range = |key: &str, v: f64, lo: f64, hi: f64, lo_open: bool| {

@@ -1,6 +1,8 @@
 //! Training-curve figures: for every metric (rewards as in Fig. 16, actor weight mean and
-//! variance as in Fig. 15, capture rate) and both x axes (rounds, env steps), one PNG and one
-//! SVG. Runs of one algorithm are drawn as their mean with a min-max band (several seeds) or
+//! variance as in Fig. 15, capture rate in training and in the periodic evaluations) and every
+//! x axis (rounds, env steps, wall-clock seconds), one PNG and one SVG. Capture figures can
+//! carry labelled horizontal reference lines (a baseline's rate, a bound), so that the time
+//! a learner takes to reach a level reads off the wall-clock figure. Runs of one algorithm are drawn as their mean with a min-max band (several seeds) or
 //! as the smoothed curve over its raw values drawn faintly (one seed); algorithms share the
 //! axes with a legend.
 
@@ -36,8 +38,19 @@ struct Curve {
     raw: Vec<(f64, f64)>,
 }
 
-/// Draws every metric against both axes for `runs` into `out`; returns the files written.
-pub fn plot_runs(runs: &[RunLog], out: &Path) -> Result<Vec<PathBuf>> {
+/// A labelled horizontal line on the capture figures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reference {
+    /// Legend text, e.g. `interceptor`.
+    pub label: String,
+    /// Its capture rate.
+    pub value: f64,
+}
+
+/// Draws every metric against every axis for `runs` into `out`, with `references` on the
+/// capture figures; returns the files written. The evaluation figures are left out when no
+/// run has periodic evaluations.
+pub fn plot_runs(runs: &[RunLog], out: &Path, references: &[Reference]) -> Result<Vec<PathBuf>> {
     ensure_registered();
     std::fs::create_dir_all(out).map_err(|e| draw(out, e))?;
     let mut by_algorithm: BTreeMap<&str, Vec<&RunLog>> = BTreeMap::new();
@@ -53,15 +66,23 @@ pub fn plot_runs(runs: &[RunLog], out: &Path) -> Result<Vec<PathBuf>> {
     let seeds: Vec<u64> = runs.iter().filter_map(|r| r.seed).collect();
     let mut written = Vec::new();
     for metric in Metric::ALL {
-        for axis in [Axis::Rounds, Axis::EnvSteps] {
+        if metric == Metric::EvalCapture && runs.iter().all(|r| r.evals.is_empty()) {
+            continue;
+        }
+        let references = if metric.is_capture() { references } else { &[] };
+        for axis in [Axis::Rounds, Axis::EnvSteps, Axis::WallTime] {
             let curves: Vec<Curve> = by_algorithm
                 .iter()
-                .map(|(algorithm, group)| {
+                .filter_map(|(algorithm, group)| {
                     let per_run: Vec<_> = group
                         .iter()
                         .map(|r| run_points(r, metric, axis, SMOOTHING_WINDOW))
+                        .filter(|points| !points.is_empty())
                         .collect();
-                    if per_run.len() == 1 {
+                    if per_run.is_empty() {
+                        return None;
+                    }
+                    Some(if per_run.len() == 1 {
                         Curve {
                             label: algorithm.to_string(),
                             line: per_run[0].iter().map(|p| (p.0, p.2)).collect(),
@@ -80,7 +101,7 @@ pub fn plot_runs(runs: &[RunLog], out: &Path) -> Result<Vec<PathBuf>> {
                             band: Some(combined.iter().map(|p| (p.0, p.2, p.3)).collect()),
                             raw: Vec::new(),
                         }
-                    }
+                    })
                 })
                 .collect();
             let title = format!(
@@ -96,6 +117,7 @@ pub fn plot_runs(runs: &[RunLog], out: &Path) -> Result<Vec<PathBuf>> {
             draw_curves(
                 BitMapBackend::new(&png, SIZE).into_drawing_area(),
                 &curves,
+                references,
                 &title,
                 metric,
                 axis,
@@ -104,6 +126,7 @@ pub fn plot_runs(runs: &[RunLog], out: &Path) -> Result<Vec<PathBuf>> {
             draw_curves(
                 SVGBackend::new(&svg, SIZE).into_drawing_area(),
                 &curves,
+                references,
                 &title,
                 metric,
                 axis,
@@ -177,13 +200,18 @@ fn extent(curves: &[Curve]) -> ((f64, f64), (f64, f64)) {
 fn draw_curves<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     curves: &[Curve],
+    references: &[Reference],
     title: &str,
     metric: Metric,
     axis: Axis,
 ) -> std::result::Result<(), String> {
     let err = |e: &dyn std::fmt::Display| e.to_string();
     root.fill(&WHITE).map_err(|e| err(&e))?;
-    let ((x0, x1), (y0, y1)) = extent(curves);
+    let ((x0, x1), (mut y0, mut y1)) = extent(curves);
+    for r in references {
+        y0 = y0.min(r.value);
+        y1 = y1.max(r.value);
+    }
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FAMILY, 18))
         .margin(12)
@@ -220,6 +248,20 @@ fn draw_curves<DB: DrawingBackend>(
             .map_err(|e| err(&e))?
             .label(curve.label.clone())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    for (k, r) in references.iter().enumerate() {
+        // Grey shades, dashed, apart from the learners' palette.
+        let color = RGBColor(
+            60 + 50 * (k as u8 % 3),
+            60 + 50 * (k as u8 % 3),
+            60 + 50 * (k as u8 % 3),
+        );
+        let style = color.stroke_width(1);
+        chart
+            .draw_series(DashedLineSeries::new([(x0, r.value), (x1, r.value)], 6, 4, style))
+            .map_err(|e| err(&e))?
+            .label(format!("{} {}", r.label, tick_label(&r.value)))
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
     }
     chart
         .configure_series_labels()

@@ -1,8 +1,9 @@
-//! Training curves as data: a run folder's per-episode log, smoothed, and several runs of
-//! one algorithm combined into a mean with a spread band, against rounds or env steps.
+//! Training curves as data: a run folder's per-episode log (smoothed) and periodic
+//! evaluations, and several runs of one algorithm combined into a mean with a spread band,
+//! against rounds, env steps or wall-clock time.
 
 use crate::error::{input, Result};
-use pursuit_runs::logging::{read_rows, EpisodeRow};
+use pursuit_runs::logging::{read_jsonl, read_rows, EpisodeRow, EvalRow};
 use pursuit_runs::RunConfig;
 use std::path::{Path, PathBuf};
 
@@ -21,6 +22,8 @@ pub struct RunLog {
     pub evaders: usize,
     /// Every logged episode.
     pub rows: Vec<EpisodeRow>,
+    /// Every periodic evaluation (`evals.jsonl`; empty when the run has none).
+    pub evals: Vec<EvalRow>,
 }
 
 impl RunLog {
@@ -44,6 +47,11 @@ impl RunLog {
             .and_then(|m| m["algorithm"].as_str().map(str::to_string))
             .unwrap_or_else(|| "run".to_string());
         let seed = meta.as_ref().and_then(|m| m["seed"].as_u64());
+        let evals_path = dir.join("evals.jsonl");
+        let evals = match evals_path.exists() {
+            true => read_jsonl(&evals_path).map_err(|e| input(&evals_path, e))?,
+            false => Vec::new(),
+        };
         Ok(RunLog {
             dir: dir.to_path_buf(),
             algorithm,
@@ -51,6 +59,7 @@ impl RunLog {
             preset: format!("{}v{}", config.scenario.n_pursuers(), config.scenario.n_evaders()),
             evaders: config.scenario.n_evaders(),
             rows,
+            evals,
         })
     }
 }
@@ -68,16 +77,20 @@ pub enum Metric {
     WeightVar,
     /// Fraction of evaders captured.
     CaptureRate,
+    /// Fraction of evaders captured by the deterministic actors on the periodic evaluation's
+    /// fixed episodes (`evals.jsonl`).
+    EvalCapture,
 }
 
 impl Metric {
     /// Every metric, in figure order.
-    pub const ALL: [Metric; 5] = [
+    pub const ALL: [Metric; 6] = [
         Metric::MeanReward,
         Metric::GlobalReward,
         Metric::WeightMean,
         Metric::WeightVar,
         Metric::CaptureRate,
+        Metric::EvalCapture,
     ];
 
     /// File-name stem.
@@ -88,6 +101,7 @@ impl Metric {
             Metric::WeightMean => "weight_mean",
             Metric::WeightVar => "weight_var",
             Metric::CaptureRate => "capture_rate",
+            Metric::EvalCapture => "eval_capture_rate",
         }
     }
 
@@ -99,12 +113,18 @@ impl Metric {
             Metric::WeightMean => "actor weight mean (pursuer 0)",
             Metric::WeightVar => "actor weight variance (pursuer 0)",
             Metric::CaptureRate => "capture rate (fraction of evaders)",
+            Metric::EvalCapture => "capture rate, periodic evaluation (no exploration)",
         }
     }
 
     /// Whether the curve is smoothed (the weights move slowly and are drawn raw).
     pub fn smoothed(self) -> bool {
-        !matches!(self, Metric::WeightMean | Metric::WeightVar)
+        !matches!(self, Metric::WeightMean | Metric::WeightVar | Metric::EvalCapture)
+    }
+
+    /// Whether the values are capture rates (the figures that take reference lines).
+    pub fn is_capture(self) -> bool {
+        matches!(self, Metric::CaptureRate | Metric::EvalCapture)
     }
 
     /// The value of one row.
@@ -115,6 +135,8 @@ impl Metric {
             Metric::WeightMean => row.weight_mean,
             Metric::WeightVar => row.weight_var,
             Metric::CaptureRate => row.captures as f64 / evaders.max(1) as f64,
+            // Not a per-episode quantity: `run_points` reads it from the evaluations.
+            Metric::EvalCapture => f64::NAN,
         }
     }
 }
@@ -126,6 +148,8 @@ pub enum Axis {
     Rounds,
     /// Env steps collected.
     EnvSteps,
+    /// Wall-clock seconds of training (over resumes).
+    WallTime,
 }
 
 impl Axis {
@@ -134,6 +158,7 @@ impl Axis {
         match self {
             Axis::Rounds => "rounds",
             Axis::EnvSteps => "env_steps",
+            Axis::WallTime => "wall_s",
         }
     }
 
@@ -142,6 +167,7 @@ impl Axis {
         match self {
             Axis::Rounds => "training round (episode)",
             Axis::EnvSteps => "environment steps",
+            Axis::WallTime => "wall-clock seconds of training",
         }
     }
 }
@@ -163,6 +189,9 @@ pub fn moving_average(values: &[f64], window: usize) -> Vec<f64> {
 
 /// One run's points (x, raw value, smoothed value).
 pub fn run_points(run: &RunLog, metric: Metric, axis: Axis, window: usize) -> Vec<(f64, f64, f64)> {
+    if metric == Metric::EvalCapture {
+        return eval_points(run, axis);
+    }
     let raw: Vec<f64> = run.rows.iter().map(|r| metric.of(r, run.evaders)).collect();
     let smooth = if metric.smoothed() {
         moving_average(&raw, window)
@@ -176,8 +205,28 @@ pub fn run_points(run: &RunLog, metric: Metric, axis: Axis, window: usize) -> Ve
             let x = match axis {
                 Axis::Rounds => r.episode as f64,
                 Axis::EnvSteps => r.env_steps as f64,
+                Axis::WallTime => r.wall_s,
             };
             (x, v, s)
+        })
+        .collect()
+}
+
+/// One run's periodic evaluations (x, capture rate, capture rate). A row from before
+/// evaluations logged their wall time takes the time of the episode it followed.
+fn eval_points(run: &RunLog, axis: Axis) -> Vec<(f64, f64, f64)> {
+    run.evals
+        .iter()
+        .map(|e| {
+            let x = match axis {
+                Axis::Rounds => e.episode as f64,
+                Axis::EnvSteps => e.env_steps as f64,
+                Axis::WallTime => e.wall_s.unwrap_or_else(|| {
+                    let k = run.rows.partition_point(|r| r.episode < e.episode);
+                    run.rows[k.saturating_sub(1).min(run.rows.len() - 1)].wall_s
+                }),
+            };
+            (x, e.capture_rate, e.capture_rate)
         })
         .collect()
 }

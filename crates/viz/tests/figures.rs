@@ -1,8 +1,9 @@
 //! Figure content, not only files: a path per agent with one point per step record, the
 //! axis labels and titles, and clear errors for truncated inputs.
 
+use pursuit_viz::curves::Reference;
 use pursuit_viz::render::{read_trajectories, render_episode};
-use pursuit_viz::series::RunLog;
+use pursuit_viz::series::{Axis, Metric, RunLog};
 use std::path::Path;
 
 /// A hand-written 1-vs-1 episode: 4 steps, the evader caught at the last.
@@ -130,8 +131,9 @@ fn curves_of_a_hand_written_log_have_labels_and_every_figure() {
         ("3v2", 2, 120)
     );
     let out = dir.path().join("figs");
-    let written = pursuit_viz::curves::plot_runs(&[run.clone(), run], &out).unwrap();
-    assert_eq!(written.len(), 5 * 2 * 2, "5 metrics x 2 axes x (PNG, SVG)");
+    let written = pursuit_viz::curves::plot_runs(&[run.clone(), run], &out, &[]).unwrap();
+    // No evals.jsonl: no evaluation figures.
+    assert_eq!(written.len(), 5 * 3 * 2, "5 metrics x 3 axes x (PNG, SVG)");
     let svg = std::fs::read_to_string(out.join("mean_reward_vs_rounds.svg")).unwrap();
     for text in [
         "training round (episode)",
@@ -143,6 +145,38 @@ fn curves_of_a_hand_written_log_have_labels_and_every_figure() {
     }
     let svg = std::fs::read_to_string(out.join("capture_rate_vs_env_steps.svg")).unwrap();
     assert!(svg.contains("environment steps") && svg.contains("capture rate"));
+}
+
+#[test]
+fn evaluations_are_drawn_against_wall_time_beside_reference_lines() {
+    let dir = tempfile::tempdir().unwrap();
+    write_run(dir.path(), 120, false);
+    // Two evaluations, one with its wall time and one from before it was logged.
+    std::fs::write(
+        dir.path().join("evals.jsonl"),
+        "{\"episode\":50,\"env_steps\":2550,\"episodes\":10,\"capture_rate\":0.3,\"success_rate\":0.1,\"mean_return\":1.0,\"best\":true,\"wall_s\":4.5}\n\
+         {\"episode\":100,\"env_steps\":5050,\"episodes\":10,\"capture_rate\":0.45,\"success_rate\":0.2,\"mean_return\":2.0,\"best\":true}\n",
+    )
+    .unwrap();
+    let run = RunLog::read(dir.path()).unwrap();
+    assert_eq!(run.evals.len(), 2);
+    let points = pursuit_viz::series::run_points(&run, Metric::EvalCapture, Axis::WallTime, 50);
+    // The second takes the wall time of the episode it followed (every row has 0.1 s).
+    assert_eq!(points, vec![(4.5, 0.3, 0.3), (0.1, 0.45, 0.45)]);
+    let out = dir.path().join("figs");
+    let reference = Reference {
+        label: "interceptor".into(),
+        value: 0.385,
+    };
+    let written = pursuit_viz::curves::plot_runs(&[run], &out, &[reference]).unwrap();
+    assert_eq!(written.len(), 6 * 3 * 2, "6 metrics x 3 axes x (PNG, SVG)");
+    let svg = std::fs::read_to_string(out.join("eval_capture_rate_vs_wall_s.svg")).unwrap();
+    for text in ["wall-clock seconds", "periodic evaluation", "interceptor 0.385"] {
+        assert!(svg.contains(text), "SVG lacks {text:?}");
+    }
+    // Reference lines belong to the capture figures only.
+    let svg = std::fs::read_to_string(out.join("mean_reward_vs_wall_s.svg")).unwrap();
+    assert!(!svg.contains("interceptor"));
 }
 
 #[test]
