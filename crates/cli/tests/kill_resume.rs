@@ -45,13 +45,13 @@ fn wait_or_kill(child: &mut Child, limit: Duration) -> bool {
     false
 }
 
-fn kill_and_resume_until_done(algo: &str, seed: u64) {
+fn kill_and_resume_until_done(algo: &str, seed: u64, extra: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
     let run_s = run.to_str().unwrap();
     // In the config, so that every resume aims at the same total.
     let episodes = format!("train.episodes={EPISODES}");
-    let first = [
+    let mut first = vec![
         "train",
         "--config",
         "configs/paper-4v2.toml",
@@ -76,6 +76,7 @@ fn kill_and_resume_until_done(algo: &str, seed: u64) {
         "--set",
         "train.checkpoint_keep=2",
     ];
+    first.extend_from_slice(extra);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let checkpoint = run.join("checkpoint").join("meta.json");
     // Killed as soon as its folder exists: most likely no checkpoint yet, which
@@ -187,10 +188,17 @@ fn check_run_folder(run: &Path) {
 
 #[test]
 fn m3ddpg_run_killed_repeatedly_resumes_to_a_whole_folder() {
-    kill_and_resume_until_done("m3ddpg", 1);
+    kill_and_resume_until_done("m3ddpg", 1, &[]);
 }
 
 #[test]
 fn pso_m3ddpg_run_killed_repeatedly_resumes_to_a_whole_folder() {
-    kill_and_resume_until_done("pso-m3ddpg", 2);
+    kill_and_resume_until_done("pso-m3ddpg", 2, &[]);
+}
+
+#[test]
+fn mappo_run_killed_repeatedly_resumes_to_a_whole_folder() {
+    // Small rollouts, so that checkpoints (which fall between rollouts) come often.
+    let small = ["--set", "mappo.envs=2", "--set", "mappo.rollout_steps=12"];
+    kill_and_resume_until_done("mappo", 3, &small);
 }
