@@ -2,7 +2,9 @@
 //! `mappo.envs` environments, a PPO update after each, and the run folder every learner
 //! writes: `config.toml`, `run.json`, `episodes.jsonl` / `.csv` (one row per finished
 //! episode; the losses are the last update's), `evals.jsonl` (the deterministic actor on the
-//! fixed periodic episodes, the best kept as `checkpoint/best`) and `checkpoint/`.
+//! fixed periodic episodes, the best kept as `checkpoint/best`) and `checkpoint/`, and its
+//! own `updates.jsonl` (one row per PPO update: losses, approximate KL, clipped fraction,
+//! entropy).
 //!
 //! The checkpoint holds the mean network under `learner.net0.actor` (where every other
 //! learner keeps its actor, so `pursuit eval`, `report` and `crossplay` read it unchanged),
@@ -13,7 +15,7 @@
 use crate::checkpoint::{self, CheckpointMeta, RngState, TensorMap};
 use crate::config::Algorithm;
 use crate::error::{LearnError, Result};
-use crate::logging::{EpisodeLog, EpisodeRow, EvalLog, EvalRow};
+use crate::logging::{EpisodeLog, EpisodeRow, EvalLog, EvalRow, UpdateLog, UpdateRow};
 use crate::mappo::{Mappo, PpoStats, Rollout};
 use crate::network::{Mlp, OutputActivation};
 use crate::run_config::RunConfig;
@@ -45,6 +47,7 @@ pub struct MappoTrainer {
     best_eval: Option<[f64; 2]>,
     log: EpisodeLog,
     eval_log: EvalLog,
+    update_log: UpdateLog,
     returns: Vec<f64>,
     captures: Vec<u32>,
     actions: Vec<f32>,
@@ -56,6 +59,7 @@ impl MappoTrainer {
     pub fn new(run: RunConfig, seed: u64, dir: &Path) -> Result<Self> {
         check_scenario(&run)?;
         let (log, eval_log) = create_run_folder(&run, Algorithm::Mappo, seed, dir)?;
+        let update_log = UpdateLog::create(dir)?;
         // The same streams as the other learners: networks, then the run's draws, then the
         // VecEnv's episode seeds, all derived from the run's seed.
         let mut init_rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, 0));
@@ -80,7 +84,7 @@ impl MappoTrainer {
             learner,
             rng,
             (0, 0, clone_s, None),
-            (log, eval_log),
+            (log, eval_log, update_log),
         )
     }
 
@@ -104,6 +108,7 @@ impl MappoTrainer {
             .ok_or_else(|| LearnError::checkpoint(&path, "unreadable random state"))?;
         let log = EpisodeLog::resume(dir, meta.episode)?;
         let eval_log = EvalLog::resume(dir, meta.episode)?;
+        let update_log = UpdateLog::resume(dir, meta.updates)?;
         let best_eval = match checkpoint::has_best(dir) {
             true => {
                 let (_, best, _) = checkpoint::load_which(dir, checkpoint::Which::Best)?;
@@ -118,7 +123,7 @@ impl MappoTrainer {
             learner,
             rng,
             (meta.episode, meta.env_steps, meta.wall_s, best_eval),
-            (log, eval_log),
+            (log, eval_log, update_log),
         )
     }
 
@@ -129,7 +134,7 @@ impl MappoTrainer {
         learner: Mappo,
         rng: ChaCha8Rng,
         (episodes_done, env_steps, wall_before, best_eval): (u64, u64, f64, Option<[f64; 2]>),
-        (log, eval_log): (EpisodeLog, EvalLog),
+        (log, eval_log, update_log): (EpisodeLog, EvalLog, UpdateLog),
     ) -> Result<Self> {
         let envs = run.mappo.envs;
         let n = run.scenario.n_pursuers();
@@ -149,6 +154,7 @@ impl MappoTrainer {
             best_eval,
             log,
             eval_log,
+            update_log,
             returns: vec![0.0; envs * n],
             captures: vec![0; envs],
             actions: Vec::with_capacity(envs * n * 2),
@@ -187,7 +193,20 @@ impl MappoTrainer {
             self.collect(target, start, on_episode)?;
             let last_obs = self.vec_env.observations().to_vec();
             self.learner.finish(&mut self.rollout, &last_obs);
-            self.last = Some(self.learner.update(&self.rollout, &mut self.rng));
+            let stats = self.learner.update(&self.rollout, &mut self.rng);
+            self.update_log.append(&UpdateRow {
+                update: self.learner.updates() - 1,
+                episode: self.episodes_done,
+                env_steps: self.env_steps,
+                policy_loss: stats.actor_moved.then_some(stats.policy_loss),
+                value_loss: stats.value_loss,
+                value_mean: stats.value_mean,
+                approx_kl: stats.approx_kl,
+                clip_fraction: stats.clip_fraction,
+                entropy: stats.entropy,
+                wall_s: self.wall_before + start.elapsed().as_secs_f64(),
+            })?;
+            self.last = Some(stats);
             self.checkpoint_if_due(target, start)?;
             self.evaluate_if_due(target, start)?;
         }
@@ -322,6 +341,7 @@ impl MappoTrainer {
         self.checkpointed_at = self.episodes_done;
         self.log.sync()?;
         self.eval_log.sync()?;
+        self.update_log.sync()?;
         let (tensors, meta) = self.checkpoint_contents(start.elapsed().as_secs_f64())?;
         checkpoint::save(&self.dir, &tensors, &meta, self.run.train.checkpoint_keep)
     }

@@ -746,6 +746,7 @@ fn clear_run_outputs(dir: &Path) -> Result<()> {
         "episodes.csv",
         "evals.jsonl",
         "generations.jsonl",
+        "updates.jsonl",
     ] {
         let path = dir.join(name);
         if path.exists() {

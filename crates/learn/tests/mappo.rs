@@ -129,6 +129,17 @@ fn the_same_seed_gives_the_same_run_and_a_resumed_run_continues_it() {
     assert_eq!(episodes, (0..250).collect::<Vec<_>>());
     let evals = std::fs::read_to_string(c.path().join("evals.jsonl")).unwrap();
     assert!(evals.lines().count() >= 2 && evals.contains("\"wall_s\""));
+    // One row per update, each once, in order, the value warm-up's without a policy loss.
+    let updates: Vec<serde_json::Value> = std::fs::read_to_string(c.path().join("updates.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let numbers: Vec<u64> = updates.iter().map(|u| u["update"].as_u64().unwrap()).collect();
+    assert_eq!(numbers, (0..resumed.learner().updates()).collect::<Vec<_>>());
+    assert!(updates
+        .iter()
+        .all(|u| u["policy_loss"].is_f64() && u["approx_kl"].as_f64().unwrap() >= 0.0));
 }
 
 #[test]

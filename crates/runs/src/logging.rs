@@ -419,6 +419,73 @@ impl GenerationLog {
     }
 }
 
+/// One MAPPO update (`updates.jsonl`): what the PPO step on one rollout measured.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct UpdateRow {
+    /// Updates before this one (0 for the first).
+    pub update: u64,
+    /// Training episodes finished by then.
+    pub episode: u64,
+    /// Env steps collected by then.
+    pub env_steps: u64,
+    /// The clipped surrogate loss (null while only the value function learns).
+    #[serde(default, with = "number::option")]
+    pub policy_loss: Option<f64>,
+    /// Half the squared error of the value function.
+    #[serde(with = "number")]
+    pub value_loss: f64,
+    /// Mean value prediction over the rollout.
+    #[serde(with = "number")]
+    pub value_mean: f64,
+    /// Mean of (ratio - 1) - ln ratio, an estimate of the update's KL divergence.
+    #[serde(with = "number")]
+    pub approx_kl: f64,
+    /// Fraction of samples whose ratio left the clip range.
+    #[serde(with = "number")]
+    pub clip_fraction: f64,
+    /// The policy's entropy per agent (nats).
+    #[serde(with = "number")]
+    pub entropy: f64,
+    /// Wall seconds of training by then (over resumes).
+    #[serde(with = "number")]
+    pub wall_s: f64,
+}
+
+/// Appends rows to `updates.jsonl`.
+pub struct UpdateLog {
+    file: AppendFile,
+}
+
+impl UpdateLog {
+    /// Starts a fresh `updates.jsonl` in `dir`.
+    pub fn create(dir: &Path) -> Result<Self> {
+        Ok(UpdateLog {
+            file: AppendFile::create(dir.join("updates.jsonl"))?,
+        })
+    }
+
+    /// Reopens it for a run resumed after `updates` updates, keeping their rows.
+    pub fn resume(dir: &Path, updates: u64) -> Result<Self> {
+        let path = dir.join("updates.jsonl");
+        let (file, _) = AppendFile::resume(path.clone(), |k, line| {
+            let row: UpdateRow = parse_line(&path, k + 1, line)?;
+            Ok(row.update < updates)
+        })?;
+        Ok(UpdateLog { file })
+    }
+
+    /// Forces the file to disk (at each checkpoint).
+    pub fn sync(&self) -> Result<()> {
+        self.file.sync()
+    }
+
+    /// Writes one row and flushes.
+    pub fn append(&mut self, row: &UpdateRow) -> Result<()> {
+        self.file
+            .line(&serde_json::to_string(row).expect("rows serialise"))
+    }
+}
+
 /// One periodic evaluation of the learner's deterministic actors (`evals.jsonl`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EvalRow {
