@@ -27,7 +27,7 @@ for config in configs/unseen/*.toml; do
     learner_sections
   } > "$merged"
   for s in $(seq 1 3); do
-    echo "runs/best/unseen-$name-s$s ../$merged mappo $s" >> runs/best/jobs.txt
+    echo "runs/best/unseen-$name-s$s ../${merged%.toml} mappo $s" >> runs/best/jobs.txt
   done
 done
 wc -l < runs/best/jobs.txt
