@@ -2,12 +2,15 @@
 # The learner of configs/best/*.toml (docs/training.md, "Past the interceptor"): five training
 # seeds per preset, and the paper-4v2 defaults carried over to the four scenarios no preset
 # contains (configs/unseen/*.toml: their battlefield, best/paper-4v2's [reward], [train] and
-# [mappo]). Writes the merged configs and the job list, then the baselines' file:
+# [mappo]; their budget scaled down by UNSEEN_BUDGET so that a run of the larger scenarios
+# fits 10 minutes: the planner's DAgger rounds cost n x m x the episode's length per step).
+# Writes the merged configs and the job list:
 #   experiments/best-jobs.sh [SEEDS] && experiments/run_jobs.py runs/best/jobs.txt
 #   experiments/best-eval.sh && experiments/best_tables.py runs/best
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seeds=${1:-5}
+UNSEEN_BUDGET=${UNSEEN_BUDGET:---set train.clone_rounds=6 --set train.clone_episodes_per_round=200 --set train.episodes=10000}
 mkdir -p runs/best/configs
 : > runs/best/jobs.txt
 for preset in paper-4v2 paper-4v2-inward paper-2v2; do
@@ -27,7 +30,7 @@ for config in configs/unseen/*.toml; do
     learner_sections
   } > "$merged"
   for s in $(seq 1 3); do
-    echo "runs/best/unseen-$name-s$s ../${merged%.toml} mappo $s" >> runs/best/jobs.txt
+    echo "runs/best/unseen-$name-s$s ../${merged%.toml} mappo $s $UNSEEN_BUDGET" >> runs/best/jobs.txt
   done
 done
 wc -l < runs/best/jobs.txt
