@@ -8,8 +8,9 @@ Reads every runs/best/NAME-sSEED (eval.jsonl on seed 1000000, eval-fresh.jsonl o
 interceptor and the planner on both seeds' episodes). Prints, per preset and strategy, the
 learner's mean and 95 % interval over seeds beside the interceptor and the planner, the
 margin over the interceptor, the bar the issue set and whether it is met; then the unseen
-scenarios' mix rows (met: the interval's lower end above the interceptor); then the wall
-time per run.
+scenarios' mix rows (met: the interval's lower end above the interceptor): runs named unseen-*
+have best-jobs.sh's scaled budget, full-unseen-* best/paper-4v2's whole one; then the wall time
+per run.
 """
 import collections
 import json
@@ -67,17 +68,18 @@ def main():
                     "%.3f" % icp if icp is not None else "", "%.3f" % pln if pln is not None else "",
                     "%+.3f" % (m - icp) if icp is not None else "", bar, met))
     print()
-    print("| unseen scenario | learner mix (seeds) | interval | interceptor | planner | interval above the interceptor |")
-    print("|---|---|---|---|---|---|")
-    for name, runs in sorted(groups.items()):
-        if not name.startswith("unseen-"):
+    print("| unseen scenario | learner mix (seeds) | interval | interceptor | interval above the interceptor |")
+    print("|---|---|---|---|---|")
+    for name, runs in sorted(groups.items(), key=lambda g: (g[0].replace("full-", ""), g[0])):
+        scenario = name.replace("full-", "", 1)
+        if not scenario.startswith("unseen-"):
             continue
         values = [r[1000000]["mix"] for r in runs]
         m, h = mean_ci(values)
-        icp = base.get((name, "scripted", 1000000, "mix"))
-        pln = base.get((name, "planner", 1000000, "mix"))
-        print("| %s | %.3f (%d) | [%.3f, %.3f] | %.3f | %.3f | %s |" % (
-            name[len("unseen-"):], m, len(values), m - h, m + h, icp, pln, "yes" if m - h > icp else "no"))
+        icp = base.get((scenario, "scripted", 1000000, "mix"))
+        label = scenario[len("unseen-"):] + (", best/paper-4v2's whole budget" if name != scenario else ", scaled budget")
+        print("| %s | %.3f (%d) | [%.3f, %.3f] | %.3f | %s |" % (
+            label, m, len(values), m - h, m + h, icp, "yes" if m - h > icp else "no"))
     print()
     print("| runs | wall s per run (min-max) |")
     print("|---|---|")
