@@ -15,12 +15,13 @@
 use crate::checkpoint::{self, CheckpointMeta, RngState, TensorMap};
 use crate::config::Algorithm;
 use crate::error::{LearnError, Result};
-use crate::logging::{EpisodeLog, EpisodeRow, EvalLog, EvalRow, UpdateLog, UpdateRow};
+use crate::logging::{EpisodeLog, EpisodeRow, EvalLog, UpdateLog, UpdateRow};
 use crate::mappo::{Mappo, PpoStats, Rollout};
 use crate::network::{Mlp, OutputActivation};
 use crate::run_config::RunConfig;
 use crate::trainer::{
-    better_eval, cloned_actor, create_run_folder, periodic_eval, prepare_restart, TrainSummary,
+    better_eval, cloned_actor, create_run_folder, crossed, eval_row, periodic_eval, prepare_restart,
+    TrainSummary,
 };
 use candle_core::{Device, Tensor};
 use pursuit_sim::{derive_seed, VecEnv};
@@ -211,14 +212,12 @@ impl MappoTrainer {
             self.evaluate_if_due(target, start)?;
         }
         self.save_checkpoint(start)?;
-        let elapsed = start.elapsed().as_secs_f64();
-        Ok(TrainSummary {
-            episodes: self.episodes_done,
-            env_steps: self.env_steps,
-            wall_s: self.wall_before + elapsed,
-            env_steps_per_s: (self.env_steps - steps_before) as f64 / elapsed.max(1e-9),
-            interrupted: self.episodes_done < target,
-        })
+        Ok(TrainSummary::of_call(
+            (self.episodes_done, self.env_steps, self.wall_before),
+            steps_before,
+            start,
+            target,
+        ))
     }
 
     /// One rollout: `rollout_steps` steps of every environment, logging the episodes that
@@ -297,10 +296,7 @@ impl MappoTrainer {
     /// better score than any before becomes `checkpoint/best`.
     fn evaluate_if_due(&mut self, target: u64, start: Instant) -> Result<()> {
         let every = self.run.train.eval_every;
-        if every == 0
-            || self.episodes_done > target
-            || self.episodes_done / every <= self.evaluated_at / every
-        {
+        if self.episodes_done > target || !crossed(every, self.episodes_done, self.evaluated_at) {
             return Ok(());
         }
         self.evaluated_at = self.episodes_done;
@@ -312,26 +308,16 @@ impl MappoTrainer {
             let (tensors, meta) = self.checkpoint_contents(start.elapsed().as_secs_f64())?;
             checkpoint::save_best(&self.dir, &tensors, &meta)?;
         }
-        self.eval_log.append(&EvalRow {
-            episode: self.episodes_done,
-            env_steps: self.env_steps,
-            episodes: stats.episodes as u64,
-            capture_rate: stats.capture_rate,
-            success_rate: stats.success_rate,
-            mean_return: stats.mean_return,
-            best,
-            wall_s: Some(self.wall_before + start.elapsed().as_secs_f64()),
-        })?;
+        let wall_s = self.wall_before + start.elapsed().as_secs_f64();
+        let row = eval_row(&stats, (self.episodes_done, self.env_steps), best, wall_s);
+        self.eval_log.append(&row)?;
         Ok(())
     }
 
     /// Saves when the episode count has crossed a multiple of `checkpoint_every`.
     fn checkpoint_if_due(&mut self, target: u64, start: Instant) -> Result<()> {
         let every = self.run.train.checkpoint_every;
-        if every > 0
-            && self.episodes_done < target
-            && self.episodes_done / every > self.checkpointed_at / every
-        {
+        if self.episodes_done < target && crossed(every, self.episodes_done, self.checkpointed_at) {
             self.save_checkpoint(start)?;
         }
         Ok(())

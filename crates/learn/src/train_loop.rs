@@ -28,13 +28,11 @@ impl Trainer {
             }
         }
         self.save_checkpoint(start)?;
-        let elapsed = start.elapsed().as_secs_f64();
-        Ok(TrainSummary {
-            episodes: self.episodes_done,
-            env_steps: self.env_steps,
-            wall_s: self.wall_before + elapsed,
-            env_steps_per_s: (self.env_steps - steps_before) as f64 / elapsed.max(1e-9),
-            interrupted: self.episodes_done < target,
-        })
+        Ok(TrainSummary::of_call(
+            (self.episodes_done, self.env_steps, self.wall_before),
+            steps_before,
+            start,
+            target,
+        ))
     }
 }

@@ -47,6 +47,50 @@ pub struct TrainSummary {
     pub interrupted: bool,
 }
 
+impl TrainSummary {
+    /// The summary of a `run` call that began at `start` with `steps_before` env steps.
+    pub(crate) fn of_call(
+        (episodes, env_steps, wall_before): (u64, u64, f64),
+        steps_before: u64,
+        start: Instant,
+        target: u64,
+    ) -> Self {
+        let elapsed = start.elapsed().as_secs_f64();
+        TrainSummary {
+            episodes,
+            env_steps,
+            wall_s: wall_before + elapsed,
+            env_steps_per_s: (env_steps - steps_before) as f64 / elapsed.max(1e-9),
+            interrupted: episodes < target,
+        }
+    }
+}
+
+/// Whether a multiple of `every` episodes (0: none) lies after `at` and at or before `done`:
+/// an event due every `every` episodes, last taken after `at`, is due again.
+pub(crate) fn crossed(every: u64, done: u64, at: u64) -> bool {
+    every > 0 && done / every > at / every
+}
+
+/// The `evals.jsonl` row of a periodic evaluation of the pursuers against the manoeuvres.
+pub(crate) fn eval_row(
+    stats: &pursuit_sim::EvalStats,
+    (episode, env_steps): (u64, u64),
+    best: bool,
+    wall_s: f64,
+) -> EvalRow {
+    EvalRow {
+        episode,
+        env_steps,
+        episodes: stats.episodes as u64,
+        capture_rate: stats.capture_rate,
+        success_rate: stats.success_rate,
+        mean_return: stats.mean_return,
+        best,
+        wall_s: Some(wall_s),
+    }
+}
+
 /// Base of the episode seeds of the periodic evaluations: the same episodes every time and
 /// in every run, apart from training seeds (derived from the run's seed) and from the seeds
 /// `pursuit eval` uses.
@@ -490,12 +534,8 @@ impl Trainer {
     /// episodes; a better capture rate (ties: a higher mean global return) than any before
     /// becomes `checkpoint/best`.
     fn evaluate_if_due(&mut self, target: u64, start: Instant) -> Result<()> {
-        let train = &self.run.train;
-        let every = train.eval_every;
-        if every == 0
-            || self.episodes_done > target
-            || self.episodes_done / every <= self.evaluated_at / every
-        {
+        let every = self.run.train.eval_every;
+        if self.episodes_done > target || !crossed(every, self.episodes_done, self.evaluated_at) {
             return Ok(());
         }
         self.evaluated_at = self.episodes_done;
@@ -510,16 +550,9 @@ impl Trainer {
             let (tensors, meta) = self.checkpoint_contents(start.elapsed().as_secs_f64())?;
             checkpoint::save_best(&self.dir, &tensors, &meta)?;
         }
-        self.eval_log.append(&EvalRow {
-            episode: self.episodes_done,
-            env_steps: self.env_steps,
-            episodes: stats.episodes as u64,
-            capture_rate: stats.capture_rate,
-            success_rate: stats.success_rate,
-            mean_return: stats.mean_return,
-            best,
-            wall_s: Some(self.wall_before + start.elapsed().as_secs_f64()),
-        })?;
+        let wall_s = self.wall_before + start.elapsed().as_secs_f64();
+        let row = eval_row(&stats, (self.episodes_done, self.env_steps), best, wall_s);
+        self.eval_log.append(&row)?;
         Ok(())
     }
 
@@ -621,10 +654,7 @@ impl Trainer {
     /// last save (a PSO generation can cross one in the middle).
     fn checkpoint_if_due(&mut self, target: u64, start: Instant) -> Result<()> {
         let every = self.run.train.checkpoint_every;
-        if every > 0
-            && self.episodes_done < target
-            && self.episodes_done / every > self.checkpointed_at / every
-        {
+        if self.episodes_done < target && crossed(every, self.episodes_done, self.checkpointed_at) {
             self.save_checkpoint(start)?;
         }
         Ok(())

@@ -394,19 +394,6 @@ impl TrainConfig {
         )?;
         at_most("train.checkpoint_keep", self.checkpoint_keep, 1000)?;
         at_most("train.eval_episodes", self.eval_episodes, 1_000_000)?;
-        let in_range = |key: &str, v: f64, lo: f64, hi: f64, lo_open: bool| {
-            let ok = v.is_finite() && v <= hi && if lo_open { v > lo } else { v >= lo };
-            if ok {
-                Ok(())
-            } else {
-                let open = if lo_open { "(" } else { "[" };
-                Err(RunError::config(
-                    key,
-                    v,
-                    &format!("must be a finite number in {open}{lo}, {hi}]"),
-                ))
-            }
-        };
         in_range("train.actor_lr", self.actor_lr, 0.0, 1.0, true)?;
         in_range("train.critic_lr", self.critic_lr, 0.0, 1.0, true)?;
         in_range("train.gamma", self.gamma, 0.0, 1.0, false)?;
@@ -446,6 +433,21 @@ impl TrainConfig {
             false,
         )?;
         Ok(())
+    }
+}
+
+/// A finite `v` in (lo, hi] (`lo_open`) or [lo, hi], else an error naming `key` and `v`.
+fn in_range(key: &str, v: f64, lo: f64, hi: f64, lo_open: bool) -> Result<()> {
+    let ok = v.is_finite() && v <= hi && if lo_open { v > lo } else { v >= lo };
+    if ok {
+        Ok(())
+    } else {
+        let open = if lo_open { "(" } else { "[" };
+        Err(RunError::config(
+            key,
+            v,
+            &format!("must be a finite number in {open}{lo}, {hi}]"),
+        ))
     }
 }
 
@@ -638,25 +640,12 @@ impl MappoConfig {
                 ),
             ));
         }
-        let check = |key: &str, v: f64, lo: f64, hi: f64, lo_open: bool| {
-            let ok = v.is_finite() && v <= hi && if lo_open { v > lo } else { v >= lo };
-            if ok {
-                Ok(())
-            } else {
-                let open = if lo_open { "(" } else { "[" };
-                Err(RunError::config(
-                    key,
-                    v,
-                    &format!("must be a finite number in {open}{lo}, {hi}]"),
-                ))
-            }
-        };
-        check("mappo.actor_lr", self.actor_lr, 0.0, 1.0, true)?;
-        check("mappo.value_lr", self.value_lr, 0.0, 1.0, true)?;
-        check("mappo.clip", self.clip, 0.0, 1.0, true)?;
-        check("mappo.gae_lambda", self.gae_lambda, 0.0, 1.0, false)?;
-        check("mappo.entropy", self.entropy, 0.0, 1.0, false)?;
-        check("mappo.log_std_init", self.log_std_init, -10.0, 2.0, false)?;
+        in_range("mappo.actor_lr", self.actor_lr, 0.0, 1.0, true)?;
+        in_range("mappo.value_lr", self.value_lr, 0.0, 1.0, true)?;
+        in_range("mappo.clip", self.clip, 0.0, 1.0, true)?;
+        in_range("mappo.gae_lambda", self.gae_lambda, 0.0, 1.0, false)?;
+        in_range("mappo.entropy", self.entropy, 0.0, 1.0, false)?;
+        in_range("mappo.log_std_init", self.log_std_init, -10.0, 2.0, false)?;
         if self.value_warmup > 1_000_000 {
             return Err(RunError::config(
                 "mappo.value_warmup",
