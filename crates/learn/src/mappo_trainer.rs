@@ -21,7 +21,7 @@ use crate::network::{Mlp, OutputActivation};
 use crate::run_config::RunConfig;
 use crate::trainer::{
     better_eval, cloned_actor, create_run_folder, crossed, eval_row, periodic_eval, prepare_restart,
-    TrainSummary,
+    resumed_state, TrainSummary,
 };
 use candle_core::{Device, Tensor};
 use pursuit_sim::{derive_seed, VecEnv};
@@ -103,20 +103,8 @@ impl MappoTrainer {
         let run = RunConfig::from_toml_str(&meta.config)?;
         check_scenario(&run)?;
         let learner = learner_from(&tensors, &meta, &run, &path)?;
-        let rng = meta
-            .rng
-            .restore()
-            .ok_or_else(|| LearnError::checkpoint(&path, "unreadable random state"))?;
-        let log = EpisodeLog::resume(dir, meta.episode)?;
-        let eval_log = EvalLog::resume(dir, meta.episode)?;
+        let (rng, log, eval_log, best_eval) = resumed_state(dir, &meta, &path)?;
         let update_log = UpdateLog::resume(dir, meta.updates)?;
-        let best_eval = match checkpoint::has_best(dir) {
-            true => {
-                let (_, best, _) = checkpoint::load_which(dir, checkpoint::Which::Best)?;
-                better_eval(meta.best_eval, best.best_eval)
-            }
-            false => meta.best_eval,
-        };
         Self::assemble(
             run,
             meta.seed,

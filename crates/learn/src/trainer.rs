@@ -245,21 +245,7 @@ impl Trainer {
         let (tensors, meta, path) = checkpoint::load(dir)?;
         let (run, algorithm, learner) = learner_from_checkpoint(&tensors, &meta, &path)?;
         check_buffer_memory(&run, &transition_layout(&run.scenario))?;
-        let rng = meta
-            .rng
-            .restore()
-            .ok_or_else(|| LearnError::checkpoint(&path, "unreadable random state"))?;
-        let log = EpisodeLog::resume(dir, meta.episode)?;
-        let eval_log = EvalLog::resume(dir, meta.episode)?;
-        // `checkpoint/best` may come from an evaluation after the last checkpoint: a resumed
-        // run replaces it only with a better one.
-        let best_eval = match checkpoint::has_best(dir) {
-            true => {
-                let (_, best, _) = checkpoint::load_which(dir, checkpoint::Which::Best)?;
-                better_eval(meta.best_eval, best.best_eval)
-            }
-            false => meta.best_eval,
-        };
+        let (rng, log, eval_log, best_eval) = resumed_state(dir, &meta, &path)?;
         let swarm = match algorithm {
             Algorithm::PsoM3ddpg => {
                 let widths = learner.actor_of(0).widths();
@@ -711,6 +697,31 @@ impl Trainer {
         };
         Ok((tensors, meta))
     }
+}
+
+/// What every learner's resume restores besides its networks: the random state, the logs cut
+/// back to the checkpoint, and the best periodic evaluation so far.
+pub(crate) fn resumed_state(
+    dir: &Path,
+    meta: &CheckpointMeta,
+    path: &Path,
+) -> Result<(ChaCha8Rng, EpisodeLog, EvalLog, Option<[f64; 2]>)> {
+    let rng = meta
+        .rng
+        .restore()
+        .ok_or_else(|| LearnError::checkpoint(path, "unreadable random state"))?;
+    let log = EpisodeLog::resume(dir, meta.episode)?;
+    let eval_log = EvalLog::resume(dir, meta.episode)?;
+    // `checkpoint/best` may come from an evaluation after the last checkpoint: a resumed run
+    // replaces it only with a better one.
+    let best_eval = match checkpoint::has_best(dir) {
+        true => {
+            let (_, best, _) = checkpoint::load_which(dir, checkpoint::Which::Best)?;
+            better_eval(meta.best_eval, best.best_eval)
+        }
+        false => meta.best_eval,
+    };
+    Ok((rng, log, eval_log, best_eval))
 }
 
 /// Creates the run folder `dir` for a fresh run: `config.toml`, `run.json` and empty logs. A
