@@ -22,7 +22,7 @@ use crate::config::{MappoConfig, TrainConfig, ValueInput};
 use crate::cpu_mlp::{MlpShape, Tape};
 use crate::error::Result;
 use crate::m3ddpg::ACTION_DIM;
-use crate::network::{Mlp, OutputActivation};
+use crate::network::{mean_and_variance, Mlp, OutputActivation};
 use crate::noise::standard_normal;
 use candle_core::Device;
 use rand::Rng;
@@ -216,6 +216,12 @@ impl Mappo {
     /// The value function as a network (for the checkpoint).
     pub fn value_network(&self) -> Result<Mlp> {
         net_from(&self.value_widths(), OutputActivation::Linear, &self.value)
+    }
+
+    /// Mean and variance over the actor's weights and biases (the paper's Fig. 15, as
+    /// `Mlp::weight_stats` gives them for the other learners).
+    pub fn actor_weight_stats(&self) -> (f64, f64) {
+        mean_and_variance(self.actor_mlp())
     }
 
     /// The log standard deviation of each action component.

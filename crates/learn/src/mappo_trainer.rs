@@ -180,8 +180,8 @@ impl MappoTrainer {
         let steps_before = self.env_steps;
         while self.episodes_done < target && !stop.load(Ordering::Relaxed) {
             self.collect(target, start, on_episode)?;
-            let last_obs = self.vec_env.observations().to_vec();
-            self.learner.finish(&mut self.rollout, &last_obs);
+            self.learner
+                .finish(&mut self.rollout, self.vec_env.observations());
             let stats = self.learner.update(&self.rollout, &mut self.rng);
             self.update_log.append(&UpdateRow {
                 update: self.learner.updates() - 1,
@@ -220,9 +220,12 @@ impl MappoTrainer {
         let n = self.learner.n();
         let envs = self.vec_env.batch();
         for _ in 0..self.run.mappo.rollout_steps {
-            let obs = self.vec_env.observations().to_vec();
-            self.learner
-                .act(&obs, &mut self.rollout, &mut self.actions, &mut self.rng);
+            self.learner.act(
+                self.vec_env.observations(),
+                &mut self.rollout,
+                &mut self.actions,
+                &mut self.rng,
+            );
             self.vec_env.step(&self.actions)?;
             self.env_steps += envs as u64;
             let v = &self.vec_env;
@@ -256,8 +259,7 @@ impl MappoTrainer {
     fn log_episode(&mut self, b: usize, start: Instant) -> Result<EpisodeRow> {
         let n = self.learner.n();
         let global: f64 = self.returns[b * n..(b + 1) * n].iter().sum();
-        let actor = &self.learner.actor_network()?;
-        let (weight_mean, weight_var) = actor.weight_stats()?;
+        let (weight_mean, weight_var) = self.learner.actor_weight_stats();
         let row = EpisodeRow {
             episode: self.episodes_done,
             env_steps: self.env_steps,

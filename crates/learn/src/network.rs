@@ -206,12 +206,16 @@ impl Mlp {
 
     /// Mean and (population) variance over all weights and biases (the paper's Fig. 15).
     pub fn weight_stats(&self) -> candle_core::Result<(f64, f64)> {
-        let flat = self.flatten()?;
-        let n = flat.len() as f64;
-        let mean = flat.iter().map(|&x| x as f64).sum::<f64>() / n;
-        let var = flat.iter().map(|&x| (x as f64 - mean).powi(2)).sum::<f64>() / n;
-        Ok((mean, var))
+        Ok(mean_and_variance(&self.flatten()?))
     }
+}
+
+/// Mean and population variance of a network's flat parameters (`Mlp::flatten`'s order).
+pub fn mean_and_variance(flat: &[f32]) -> (f64, f64) {
+    let n = flat.len() as f64;
+    let mean = flat.iter().map(|&x| x as f64).sum::<f64>() / n;
+    let var = flat.iter().map(|&x| (x as f64 - mean).powi(2)).sum::<f64>() / n;
+    (mean, var)
 }
 
 /// A (rows, cols) f32 tensor from a row-major slice.
