@@ -2,10 +2,10 @@
 //! library values they stand for. `main.rs` dispatches them.
 
 use clap::{ArgGroup, Parser, Subcommand, ValueEnum};
-use pursuit_learn::behaviour_clone::CloneConfig;
-use pursuit_learn::checkpoint::Which;
-use pursuit_learn::config::Algorithm;
+use pursuit_learn::run::checkpoint::Which;
+use pursuit_learn::tools::behaviour_clone::CloneConfig;
 use pursuit_learn::Member;
+use pursuit_runs::config::Algorithm;
 use pursuit_sim::{Baseline, StrategyChoice};
 use std::path::PathBuf;
 

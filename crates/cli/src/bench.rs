@@ -3,8 +3,8 @@
 
 use crate::scenario_file;
 use anyhow::{Context, Result};
-use pursuit_learn::config::{CriticInput, UpdateBackend};
-use pursuit_learn::Algorithm;
+use pursuit_runs::config::Algorithm;
+use pursuit_runs::config::{CriticInput, UpdateBackend};
 use pursuit_sim::{ScenarioConfig, SimError, StepPool, VecEnv};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -157,7 +157,7 @@ pub fn train(
     threads: usize,
     all_shapes: bool,
     backends: &[UpdateBackend],
-    device: &pursuit_learn::device::Device,
+    device: &pursuit_learn::nets::device::Device,
 ) -> Result<Vec<TrainBench>> {
     if algorithm == Algorithm::Mappo {
         anyhow::bail!(
@@ -187,7 +187,7 @@ pub fn train(
             train.critic_input = critic_input;
             train.update_backend = backend;
             let ms = pool.install(|| {
-                pursuit_learn::bench::ms_per_update(&file.scenario, &train, algorithm, updates, device)
+                pursuit_learn::tools::bench::ms_per_update(&file.scenario, &train, algorithm, updates, device)
             })?;
             lines.push(TrainBench {
                 algo: algorithm.name(),
@@ -197,7 +197,7 @@ pub fn train(
                 share_networks,
                 critic_input: critic_input.name(),
                 backend: backend.name(),
-                device: pursuit_learn::device::device_name(device),
+                device: pursuit_learn::nets::device::device_name(device),
                 ms_per_update: ms,
             });
         }

@@ -1,13 +1,13 @@
 //! `pursuit clone`: issue 8's behaviour-cloning diagnostic. Clones a scripted interceptor
 //! (`--teacher`) into an actor of the preset's widths (DAgger,
-//! `pursuit_learn::behaviour_clone`), then evaluates the clone and its teacher on the same
+//! `pursuit_learn::tools::behaviour_clone`), then evaluates the clone and its teacher on the same
 //! fresh episodes, per strategy: if the clone falls short of its teacher, the observation
 //! encoding or the actor's size is what limits a learner; if it matches, the reinforcement
 //! learning is.
 
 use crate::{eval, scenario_file};
 use anyhow::{ensure, Result};
-use pursuit_learn::behaviour_clone::{clone_policy, CloneConfig};
+use pursuit_learn::tools::behaviour_clone::{clone_policy, CloneConfig};
 use pursuit_learn::ActorPolicy;
 use pursuit_sim::{Baseline, EvalPlan, StrategyChoice};
 use serde_json::json;

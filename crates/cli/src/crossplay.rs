@@ -7,8 +7,8 @@
 
 use crate::eval::{self, Pursuers};
 use anyhow::{ensure, Context, Result};
-use pursuit_learn::identity::RunIdentity;
 use pursuit_learn::{ActorPolicy, Member};
+use pursuit_runs::identity::RunIdentity;
 use pursuit_sim::{Baseline, StrategyChoice};
 use pursuit_viz::report::{CrossplayGroup, CrossplayMatrix};
 use std::path::{Path, PathBuf};
@@ -19,7 +19,7 @@ pub fn run(runs: &[PathBuf], episodes: u64, seed: u64, out: &Path) -> Result<Cro
     let mut groups_of_runs = Vec::new();
     for dir in runs {
         // Each run must have trained evaders; say so before the first long evaluation.
-        ActorPolicy::team_from_run(dir, 1, pursuit_learn::checkpoint::Which::Last)
+        ActorPolicy::team_from_run(dir, 1, pursuit_learn::run::checkpoint::Which::Last)
             .with_context(|| format!("{} cannot take part in cross-play", dir.display()))?;
         let identity =
             RunIdentity::read(dir).with_context(|| format!("cannot read the run in {}", dir.display()))?;

@@ -6,10 +6,10 @@
 
 use crate::{output_file::AtomicFile, scenario_file};
 use anyhow::{bail, Context, Result};
-use pursuit_learn::checkpoint::Which;
-use pursuit_learn::crossplay::{CrossPlay, PursuerSide};
-use pursuit_learn::eval_file::write_eval_file;
+use pursuit_learn::run::checkpoint::Which;
+use pursuit_learn::tools::crossplay::{CrossPlay, PursuerSide};
 use pursuit_learn::{ActorPolicy, Member, RunPolicy};
+use pursuit_runs::eval_file::write_eval_file;
 use pursuit_sim::trajectory::TrajectoryWriter;
 use pursuit_sim::{evaluate, Baseline, EvalPlan, EvalStats, Policy, ScenarioConfig, StrategyChoice, Watch};
 use std::path::Path;
@@ -158,7 +158,7 @@ pub fn run_duel(pursuers: Pursuers<'_>, evaders_dir: &Path, episodes: u64, seed:
     let (evader_team, evader_run, _) = ActorPolicy::team_from_run(
         evaders_dir,
         1,
-        pursuit_learn::checkpoint::default_which(evaders_dir),
+        pursuit_learn::run::checkpoint::default_which(evaders_dir),
     )
     .with_context(|| format!("cannot load the evaders of {}", evaders_dir.display()))?;
     let (side, mut scenario, name) = match pursuers {
@@ -178,7 +178,7 @@ pub fn run_duel(pursuers: Pursuers<'_>, evaders_dir: &Path, episodes: u64, seed:
         Pursuers::Run {
             dir, which, config, ..
         } => {
-            let which = which.unwrap_or_else(|| pursuit_learn::checkpoint::default_which(dir));
+            let which = which.unwrap_or_else(|| pursuit_learn::run::checkpoint::default_which(dir));
             let (team, run, _) = ActorPolicy::team_from_run(dir, 0, which)
                 .with_context(|| format!("cannot load the pursuers of {}", dir.display()))?;
             let scenario = match config {

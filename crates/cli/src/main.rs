@@ -20,9 +20,9 @@ mod train;
 use anyhow::{ensure, Result};
 use args::{BackendArg, BenchCommand, Cli, Command, StepperArg};
 use clap::Parser;
-use pursuit_learn::behaviour_clone::CloneConfig;
-use pursuit_learn::config::UpdateBackend;
+use pursuit_learn::tools::behaviour_clone::CloneConfig;
 use pursuit_learn::Member;
+use pursuit_runs::config::UpdateBackend;
 
 fn all_cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
@@ -224,8 +224,8 @@ fn run(cli: Cli) -> Result<()> {
                 "--episodes and --eval-episodes must be at least 1"
             );
             let side = match side {
-                args::SideArg::Pursuers => 0,
-                args::SideArg::Evaders => 1,
+                args::SideArg::Pursuers => pursuit_learn::Side::Pursuers,
+                args::SideArg::Evaders => pursuit_learn::Side::Evaders,
             };
             let line = exploit::run(&run, side, episodes, seed, &out, eval_episodes, eval_seed)?;
             println!("{}", serde_json::to_string(&line)?);
@@ -265,11 +265,13 @@ fn run(cli: Cli) -> Result<()> {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
             let which = match checkpoint {
                 Some(which) => which.into(),
-                None if pursuit_learn::checkpoint::has_best(&run) => pursuit_learn::checkpoint::Which::Best,
-                None => pursuit_learn::checkpoint::Which::Last,
+                None if pursuit_learn::run::checkpoint::has_best(&run) => {
+                    pursuit_learn::run::checkpoint::Which::Best
+                }
+                None => pursuit_learn::run::checkpoint::Which::Last,
             };
             let check =
-                pursuit_learn::value_check::value_check(&run, which, strategy.into(), episodes, seed)?;
+                pursuit_learn::tools::value_check::value_check(&run, which, strategy.into(), episodes, seed)?;
             println!("{}", serde_json::to_string(&check)?);
             Ok(())
         }
@@ -355,7 +357,7 @@ fn run(cli: Cli) -> Result<()> {
                 BackendArg::Candle => &[UpdateBackend::Candle],
                 BackendArg::Both => &[UpdateBackend::Native, UpdateBackend::Candle],
             };
-            let device = pursuit_learn::device::parse_device(&device)?;
+            let device = pursuit_learn::nets::device::parse_device(&device)?;
             ensure!(
                 device.is_cpu() || backend == BackendArg::Candle,
                 "--backend native runs only on the CPU; use --backend candle with --device cuda"

@@ -1,12 +1,12 @@
 //! `pursuit report`: one self-contained HTML file with the training figures, the evaluation
 //! table (every run and the scripted and random baselines against each evader strategy), the
-//! configs and animated replays. The evaluation is `pursuit_learn::run_report`'s, the page
+//! configs and animated replays. The evaluation is `pursuit_learn::tools::run_report`'s, the page
 //! `pursuit_viz::report`'s; this file reads the folders and writes the file. Anything
 //! unreadable is listed in the report, not fatal.
 
 use crate::output_file::AtomicFile;
 use anyhow::{Context, Result};
-use pursuit_learn::run_report::evaluate_runs;
+use pursuit_learn::tools::run_report::evaluate_runs;
 use pursuit_viz::report::{render_html, EvalRow, Report};
 use pursuit_viz::series::RunLog;
 use std::io::Write;

@@ -1,5 +1,5 @@
 //! `pursuit reproduce`: the paper's experiment from one command. Trains MADDPG, M3DDPG and
-//! PSO-M3DDPG for K seeds on a shipped preset (`pursuit_learn::reproduce`, in parallel over
+//! PSO-M3DDPG for K seeds on a shipped preset (`pursuit_learn::tools::reproduce`, in parallel over
 //! the cores) with a progress bar, renders a trajectory of the first PSO-M3DDPG run against
 //! each evader strategy, and writes the report (which evaluates every run and the scripted
 //! and random baselines).
@@ -8,8 +8,10 @@ use crate::args::PresetArg;
 use crate::{eval::evaluate_into, report};
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use pursuit_learn::reproduce;
-use pursuit_learn::{Algorithm, Member, RunConfig, RunPolicy};
+use pursuit_learn::tools::reproduce;
+use pursuit_learn::{Member, RunPolicy};
+use pursuit_runs::config::Algorithm;
+use pursuit_runs::run_config::RunConfig;
 use pursuit_sim::{EvalPlan, StrategyChoice};
 use pursuit_viz::render::{read_trajectories, render_episode};
 use std::path::{Path, PathBuf};

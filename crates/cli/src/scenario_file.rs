@@ -2,7 +2,7 @@
 //! `[pso]`), validated together, with the file named in every error.
 
 use anyhow::{Context, Result};
-use pursuit_learn::RunConfig;
+use pursuit_runs::run_config::RunConfig;
 use std::path::Path;
 
 /// Reads and validates `path`; errors name the file and the offending key and value.

@@ -4,9 +4,10 @@
 use crate::scenario_file;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use pursuit_learn::identity::RunIdentity;
-use pursuit_learn::logging::EpisodeRow;
-use pursuit_learn::{Algorithm, TrainSummary, Training};
+use pursuit_learn::{TrainSummary, Training};
+use pursuit_runs::config::Algorithm;
+use pursuit_runs::identity::RunIdentity;
+use pursuit_runs::logging::EpisodeRow;
 use serde::Serialize;
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -56,7 +57,7 @@ struct Finished<'a> {
 /// Runs the request until the target episode count (or Ctrl-C), the learner on `device`.
 pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result<()> {
     // Before anything is written: a device that cannot be opened loses nothing.
-    let device = pursuit_learn::device::parse_device(device)?;
+    let device = pursuit_learn::nets::device::parse_device(device)?;
     let (mut trainer, dir) = match request {
         TrainRequest::Fresh {
             config,
@@ -83,7 +84,7 @@ pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result
             let context = || format!("cannot resume the run in {}", dir.display());
             let identity = RunIdentity::read(&dir).ok().or_else(|| {
                 // Runs made before run.json existed: the checkpoint knows.
-                pursuit_learn::checkpoint::read_meta(&dir, pursuit_learn::checkpoint::Which::Last)
+                pursuit_learn::run::checkpoint::read_meta(&dir, pursuit_learn::run::checkpoint::Which::Last)
                     .ok()
                     .map(|(meta, _)| RunIdentity {
                         algorithm: meta.algorithm,
@@ -106,7 +107,7 @@ pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result
                     );
                 }
             }
-            let has_checkpoint = pursuit_learn::checkpoint::load(&dir).is_ok();
+            let has_checkpoint = pursuit_learn::run::checkpoint::load(&dir).is_ok();
             let trainer = match (restart, has_checkpoint) {
                 (true, _) => Training::restart(&dir)
                     .with_context(|| format!("cannot restart the run in {}", dir.display()))?,

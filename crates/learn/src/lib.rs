@@ -1,48 +1,30 @@
-//! `pursuit-learn`: MADDPG, M3DDPG, PSO-M3DDPG (docs/model.md §7) and MAPPO for the pursuers of
-//! `pursuit-sim`, on candle and a hand-written CPU MLP. Data flows config -> environment -> learner -> run folder: the trainer collects
-//! transitions from a `VecEnv` into a replay buffer, updates the learner, and writes logs and
-//! checkpoints; evaluation loads the actors back.
+//! `pursuit-learn`: MADDPG, M3DDPG, PSO-M3DDPG (docs/model.md §7), MAPPO (§7b) and the
+//! two-sided learner (§9) for the agents of `pursuit-sim`, on candle and a hand-written CPU
+//! MLP. Data flows config -> environment -> learner -> run folder: a [`Training`] drives one
+//! learner (`learners/`) through the run every learner shares (`run/`), which writes the logs
+//! and checkpoints that evaluation loads back.
+//!
+//! The parts, one folder each:
+//! - `algorithms/`: the learners' arithmetic (the M3DDPG update, PPO, the particle swarm);
+//! - `learners/`: each algorithm's training as the run drives it, one file per learner;
+//! - `nets/`: networks, optimisers and the update backends (candle, the native CPU path);
+//! - `data/`: the replay buffer, n-step returns, noise;
+//! - `run/`: the run loop, the run folder, checkpoints, trained actors as policies;
+//! - `tools/`: behaviour cloning, the critic check, benchmarks, cross-play, exploit scoring,
+//!   the paper's reproduction, the report's evaluations.
 
 #![deny(missing_docs)]
 
-pub mod adam;
-pub mod backend;
-pub mod behaviour_clone;
-pub mod bench;
-pub mod candle_update;
-pub mod checkpoint;
-pub mod cpu_mlp;
-pub mod crossplay;
-pub mod device;
+pub mod algorithms;
+pub mod data;
 pub mod error;
-pub mod m3ddpg;
-pub mod maddpg;
-pub mod mappo;
-pub mod mappo_trainer;
-pub mod native_update;
-pub mod network;
-pub mod noise;
-pub mod nstep;
-pub mod policy;
-pub mod pso_m3ddpg;
-pub mod replay;
-pub mod reproduce;
-pub mod run_policy;
-pub mod run_report;
-pub mod swarm;
-mod train_loop;
-pub mod trainer;
-pub mod training;
-pub mod value_check;
+pub mod learners;
+pub mod nets;
+pub mod run;
+pub mod tools;
 
-// The run folder's formats live in `pursuit-runs` (no ML dependency, shared with the figures);
-// re-exported here under their old paths.
-pub use config::{Algorithm, MappoConfig, PsoConfig, TrainConfig};
 pub use error::{LearnError, Result};
-pub use m3ddpg::{M3ddpg, UpdateStats};
-pub use policy::ActorPolicy;
-pub use pursuit_runs::{config, eval_file, identity, logging, run_config};
-pub use run_config::RunConfig;
-pub use run_policy::{Member, RunPolicy};
-pub use trainer::{TrainSummary, Trainer};
-pub use training::Training;
+pub use learners::Side;
+pub use run::policy::ActorPolicy;
+pub use run::run_policy::{Member, RunPolicy};
+pub use run::training::{TrainSummary, Training};

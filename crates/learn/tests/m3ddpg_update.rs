@@ -3,11 +3,12 @@
 //! lowers the critic loss, and MADDPG is the alpha = 0 case.
 
 use candle_core::{Device, Tensor};
-use pursuit_learn::config::CriticInput;
-use pursuit_learn::m3ddpg::{critic_target, maal_actions, maal_perturbation, ACTION_DIM};
-use pursuit_learn::network::{matrix, Mlp, OutputActivation};
-use pursuit_learn::replay::{ReplayBuffer, TransitionLayout};
-use pursuit_learn::{Algorithm, M3ddpg, TrainConfig};
+use pursuit_learn::algorithms::m3ddpg::M3ddpg;
+use pursuit_learn::algorithms::m3ddpg::{critic_target, maal_actions, maal_perturbation, ACTION_DIM};
+use pursuit_learn::data::replay::{ReplayBuffer, TransitionLayout};
+use pursuit_learn::nets::network::{matrix, Mlp, OutputActivation};
+use pursuit_runs::config::CriticInput;
+use pursuit_runs::config::{Algorithm, TrainConfig};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -372,8 +373,8 @@ fn a_warm_start_sets_actor_and_target_and_refuses_other_widths() {
 #[test]
 fn an_actor_warm_up_keeps_the_actor_still_while_the_critics_learn() {
     for backend in [
-        pursuit_learn::config::UpdateBackend::Native,
-        pursuit_learn::config::UpdateBackend::Candle,
+        pursuit_runs::config::UpdateBackend::Native,
+        pursuit_runs::config::UpdateBackend::Candle,
     ] {
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let buffer = filled_buffer(&mut rng);
@@ -428,7 +429,7 @@ fn maal_moves_only_the_opponents_blocks_downhill_by_their_step() {
     let learner = M3ddpg::new(Algorithm::M3ddpg, &[0, 0, 1], OBS, &cfg, &mut rng).unwrap();
     let sets: Vec<Vec<usize>> = learner.nets().iter().map(|s| s.agents.clone()).collect();
     assert_eq!(sets, vec![vec![0, 1], vec![2]], "one shared set per team");
-    let order = pursuit_learn::m3ddpg::AgentOrder::for_sides(&[0, 0, 1]);
+    let order = pursuit_learn::algorithms::m3ddpg::AgentOrder::for_sides(&[0, 0, 1]);
     let net = critic(8);
     for (agent, opponents_slots) in [(0usize, vec![2usize]), (2, vec![1, 2])] {
         let alpha: Vec<f32> = (0..N)

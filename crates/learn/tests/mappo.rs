@@ -2,9 +2,11 @@
 //! checkpoint flies exactly like the learner, runs resume and reproduce from their seed, and
 //! what MAPPO does not do is refused by name.
 
-use pursuit_learn::checkpoint::{self, Which};
-use pursuit_learn::mappo_trainer::MappoTrainer;
-use pursuit_learn::{ActorPolicy, Algorithm, RunConfig, Trainer, Training};
+use pursuit_learn::learners::MappoLearner;
+use pursuit_learn::run::checkpoint::{self, Which};
+use pursuit_learn::{ActorPolicy, Training};
+use pursuit_runs::config::Algorithm;
+use pursuit_runs::run_config::RunConfig;
 use pursuit_sim::{evaluate, EvalPlan, Policy, PursuitEnv, RandomPolicy, StrategyChoice};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -27,8 +29,8 @@ fn small() -> RunConfig {
     run
 }
 
-fn train(run: RunConfig, dir: &Path, episodes: u64) -> MappoTrainer {
-    let mut t = MappoTrainer::new(run, 7, dir).unwrap();
+fn train(run: RunConfig, dir: &Path, episodes: u64) -> Training {
+    let mut t = Training::new(run, Algorithm::Mappo, 7, dir).unwrap();
     t.run(episodes, &AtomicBool::new(false), &mut |_| {}).unwrap();
     t
 }
@@ -74,9 +76,17 @@ fn the_checkpoint_flies_exactly_like_the_learners_mean_actor() {
     let trainer = train(run.clone(), dir.path(), 150);
     let (mut loaded, loaded_run, meta) = ActorPolicy::from_run(dir.path(), "learner", Which::Last).unwrap();
     assert_eq!(loaded_run, run);
-    assert_eq!(meta.updates, trainer.learner().updates());
+    assert_eq!(
+        meta.updates,
+        trainer.learner::<MappoLearner>().unwrap().learner().updates()
+    );
     let mut own = ActorPolicy::new(
-        vec![trainer.learner().actor_network().unwrap()],
+        vec![trainer
+            .learner::<MappoLearner>()
+            .unwrap()
+            .learner()
+            .actor_network()
+            .unwrap()],
         4,
         run.scenario.observation_dim(),
     );
@@ -111,16 +121,35 @@ fn the_same_seed_gives_the_same_run_and_a_resumed_run_continues_it() {
     // in order, and the learner keeps its optimiser's and updates' counts.
     let c = tempfile::tempdir().unwrap();
     let first = train(small(), c.path(), 120);
-    let updates = first.learner().updates();
-    let steps = first.learner().optimisers().0.t;
+    let updates = first.learner::<MappoLearner>().unwrap().learner().updates();
+    let steps = first
+        .learner::<MappoLearner>()
+        .unwrap()
+        .learner()
+        .optimisers()
+        .0
+        .t;
     drop(first);
-    let mut resumed = match Training::resume(c.path()).unwrap() {
-        Training::Mappo(t) => t,
-        Training::OffPolicy(_) => panic!("a MAPPO folder resumes as MAPPO"),
-    };
+    let mut resumed = Training::resume(c.path()).unwrap();
+    assert!(
+        resumed.learner::<MappoLearner>().is_some(),
+        "a MAPPO folder resumes as MAPPO"
+    );
     assert_eq!(resumed.episodes_done(), 120);
-    assert_eq!(resumed.learner().updates(), updates);
-    assert_eq!(resumed.learner().optimisers().0.t, steps);
+    assert_eq!(
+        resumed.learner::<MappoLearner>().unwrap().learner().updates(),
+        updates
+    );
+    assert_eq!(
+        resumed
+            .learner::<MappoLearner>()
+            .unwrap()
+            .learner()
+            .optimisers()
+            .0
+            .t,
+        steps
+    );
     resumed.run(250, &AtomicBool::new(false), &mut |_| {}).unwrap();
     let episodes: Vec<u64> = rows_without_time(c.path())
         .iter()
@@ -136,7 +165,10 @@ fn the_same_seed_gives_the_same_run_and_a_resumed_run_continues_it() {
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     let numbers: Vec<u64> = updates.iter().map(|u| u["update"].as_u64().unwrap()).collect();
-    assert_eq!(numbers, (0..resumed.learner().updates()).collect::<Vec<_>>());
+    assert_eq!(
+        numbers,
+        (0..resumed.learner::<MappoLearner>().unwrap().learner().updates()).collect::<Vec<_>>()
+    );
     assert!(updates
         .iter()
         .all(|u| u["policy_loss"].is_f64() && u["approx_kl"].as_f64().unwrap() >= 0.0));
@@ -145,7 +177,7 @@ fn the_same_seed_gives_the_same_run_and_a_resumed_run_continues_it() {
 #[test]
 fn what_mappo_does_not_do_is_refused_by_name() {
     let dir = tempfile::tempdir().unwrap();
-    let err = MappoTrainer::new(preset("duel-4v2.toml"), 1, dir.path())
+    let err = Training::new(preset("duel-4v2.toml"), Algorithm::Mappo, 1, dir.path())
         .err()
         .unwrap()
         .to_string();
@@ -155,15 +187,14 @@ fn what_mappo_does_not_do_is_refused_by_name() {
         "nothing written for a refused run"
     );
 
-    let err = Trainer::new(small(), Algorithm::Mappo, 1, dir.path())
+    train(small(), dir.path(), 20);
+    // An off-policy learner cannot be read from a MAPPO checkpoint (value-check, exploit): no
+    // critics.
+    let (tensors, meta, path) = pursuit_learn::run::checkpoint::load(dir.path()).unwrap();
+    let err = pursuit_learn::learners::learner_from_checkpoint(&tensors, &meta, &path)
         .err()
         .unwrap()
         .to_string();
-    assert!(err.contains("mappo"), "{err}");
-
-    train(small(), dir.path(), 20);
-    // The off-policy trainer cannot take a MAPPO checkpoint: no critics.
-    let err = Trainer::resume(dir.path()).err().unwrap().to_string();
     assert!(err.contains("MAPPO"), "{err}");
 
     let bad = "[mappo]\nenvs = 2\nrollout_steps = 2\nminibatches = 5\n";

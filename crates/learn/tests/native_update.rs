@@ -3,11 +3,13 @@
 //! (actors, critics, twins, targets) and every loss equal to float rounding, for each
 //! learner shape the options give.
 
-use pursuit_learn::bench::fill_with_random_play;
-use pursuit_learn::config::{CriticInput, UpdateBackend};
-use pursuit_learn::replay::{Batch, ReplayBuffer};
-use pursuit_learn::trainer::transition_layout;
-use pursuit_learn::{Algorithm, M3ddpg, RunConfig, UpdateStats};
+use pursuit_learn::algorithms::m3ddpg::{M3ddpg, UpdateStats};
+use pursuit_learn::data::replay::{Batch, ReplayBuffer};
+use pursuit_learn::learners::transition_layout;
+use pursuit_learn::tools::bench::fill_with_random_play;
+use pursuit_runs::config::Algorithm;
+use pursuit_runs::config::{CriticInput, UpdateBackend};
+use pursuit_runs::run_config::RunConfig;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 

@@ -2,9 +2,12 @@
 //! learner's copy-in, exact flatten round trips, and the same swarm for the same seed with
 //! one or two threads and across a resume.
 
-use pursuit_learn::config::PsoConfig;
-use pursuit_learn::swarm::{actors_from, learner_theta, pso_step, Member, PsoDraws, Swarm};
-use pursuit_learn::{Algorithm, RunConfig, Trainer};
+use pursuit_learn::algorithms::swarm::{actors_from, learner_theta, pso_step, Member, PsoDraws, Swarm};
+use pursuit_learn::learners::PsoM3ddpg;
+use pursuit_learn::Training;
+use pursuit_runs::config::Algorithm;
+use pursuit_runs::config::PsoConfig;
+use pursuit_runs::run_config::RunConfig;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::sync::atomic::AtomicBool;
@@ -85,8 +88,8 @@ fn members_fly_common_seeds() {
     let run = pso_config();
     let widths = {
         let trainer_dir = tempfile::tempdir().unwrap();
-        let t = Trainer::new(run.clone(), Algorithm::PsoM3ddpg, 3, trainer_dir.path()).unwrap();
-        t.learner().actor_of(0).widths()
+        let t = Training::new(run.clone(), Algorithm::PsoM3ddpg, 3, trainer_dir.path()).unwrap();
+        t.m3ddpg().unwrap().actor_of(0).widths()
     };
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     let swarm = Swarm::new(2, &widths, 1, &mut rng).unwrap();
@@ -95,7 +98,8 @@ fn members_fly_common_seeds() {
         swarm.members[0].clone(),
         swarm.members[1].clone(),
     ];
-    let flown = pursuit_learn::swarm::fly_members(&run.scenario, &members, &widths, 1, &[11, 12]).unwrap();
+    let flown = pursuit_learn::algorithms::swarm::fly_members(&run.scenario, &members, &widths, 1, &[11, 12])
+        .unwrap();
     assert_eq!(flown.len(), 3);
     assert!(flown.iter().all(|episodes| episodes.len() == 2));
     for (a, b) in flown[0].iter().zip(&flown[1]) {
@@ -169,13 +173,13 @@ fn swarm_after(threads: usize, episodes: u64) -> (Swarm, Vec<f32>) {
         .build()
         .unwrap();
     pool.install(|| {
-        let mut trainer = Trainer::new(pso_config(), Algorithm::PsoM3ddpg, 7, dir.path()).unwrap();
+        let mut trainer = Training::new(pso_config(), Algorithm::PsoM3ddpg, 7, dir.path()).unwrap();
         trainer
             .run(episodes, &AtomicBool::new(false), &mut |_| {})
             .unwrap();
         (
-            trainer.swarm().unwrap().clone(),
-            learner_theta(trainer.learner()).unwrap(),
+            trainer.learner::<PsoM3ddpg>().unwrap().swarm().clone(),
+            learner_theta(trainer.m3ddpg().unwrap()).unwrap(),
         )
     })
 }
@@ -194,12 +198,12 @@ fn same_seed_same_swarm_with_one_or_two_threads() {
 #[test]
 fn generations_log_and_resume_continue_the_swarm_exactly() {
     let dir = tempfile::tempdir().unwrap();
-    let mut trainer = Trainer::new(pso_config(), Algorithm::PsoM3ddpg, 7, dir.path()).unwrap();
+    let mut trainer = Training::new(pso_config(), Algorithm::PsoM3ddpg, 7, dir.path()).unwrap();
     trainer.run(12, &AtomicBool::new(false), &mut |_| {}).unwrap();
-    let swarm = trainer.swarm().unwrap().clone();
+    let swarm = trainer.learner::<PsoM3ddpg>().unwrap().swarm().clone();
     drop(trainer);
-    let resumed = Trainer::resume(dir.path()).unwrap();
-    let back = resumed.swarm().unwrap();
+    let resumed = Training::resume(dir.path()).unwrap();
+    let back = resumed.learner::<PsoM3ddpg>().unwrap().swarm();
     for (k, (a, b)) in back.members.iter().zip(&swarm.members).enumerate() {
         assert!(a.position == b.position, "member {k} position");
         assert!(a.velocity == b.velocity, "member {k} velocity");
@@ -254,7 +258,7 @@ fn generations_log_and_resume_continue_the_swarm_exactly() {
     let (best, _, meta) = pursuit_learn::ActorPolicy::from_run(
         dir.path(),
         "swarm.best",
-        pursuit_learn::checkpoint::Which::Last,
+        pursuit_learn::run::checkpoint::Which::Last,
     )
     .unwrap();
     assert_eq!((best.agents(), meta.algorithm.as_str()), (1, "pso-m3ddpg"));

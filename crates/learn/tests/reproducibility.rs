@@ -7,7 +7,9 @@
 //! the numbers alone must pass this test unchanged; one that changes them on purpose records
 //! new digests and says so.
 
-use pursuit_learn::{Algorithm, RunConfig, Trainer};
+use pursuit_learn::Training;
+use pursuit_runs::config::Algorithm;
+use pursuit_runs::run_config::RunConfig;
 use pursuit_sim::PursuitEnv;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -37,7 +39,7 @@ fn short_paper_run(episodes: u64) -> RunConfig {
 /// deterministic actions on the first observations of 16 fixed episodes.
 fn run_bits(algorithm: Algorithm, episodes: u64, dir: &Path) -> Vec<u64> {
     let run = short_paper_run(episodes);
-    let mut trainer = Trainer::new(run.clone(), algorithm, 1, dir).unwrap();
+    let mut trainer = Training::new(run.clone(), algorithm, 1, dir).unwrap();
     trainer
         .run(episodes, &AtomicBool::new(false), &mut |_| {})
         .unwrap();
@@ -54,7 +56,7 @@ fn run_bits(algorithm: Algorithm, episodes: u64, dir: &Path) -> Vec<u64> {
     let mut actions = vec![0.0f32; 2 * n];
     for seed in 0..16 {
         let obs = env.reset(seed).concat();
-        trainer.learner().act(&obs, 1, &mut actions).unwrap();
+        trainer.m3ddpg().unwrap().act(&obs, 1, &mut actions).unwrap();
         bits.extend(actions.iter().map(|a| u64::from(a.to_bits())));
     }
     bits

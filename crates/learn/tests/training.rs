@@ -1,8 +1,10 @@
 //! Training end to end on tiny budgets: M3DDPG learns an easy chase, checkpoints round-trip
 //! to identical actions, runs resume, and bad checkpoints are refused with a clear message.
 
-use pursuit_learn::checkpoint::{self, Which};
-use pursuit_learn::{ActorPolicy, Algorithm, RunConfig, Trainer};
+use pursuit_learn::run::checkpoint::{self, Which};
+use pursuit_learn::{ActorPolicy, Training};
+use pursuit_runs::config::Algorithm;
+use pursuit_runs::run_config::RunConfig;
 use pursuit_sim::{
     derive_seed, evaluate, EvalPlan, EvalStats, Policy, PursuitEnv, RandomPolicy, StrategyChoice,
 };
@@ -22,8 +24,8 @@ fn straight(run: &RunConfig, policy: &mut dyn Policy, episodes: u64) -> EvalStat
     evaluate(&run.scenario, StrategyChoice::Straight, policy, plan, &mut ()).unwrap()
 }
 
-fn train(run: RunConfig, algorithm: Algorithm, dir: &Path, episodes: u64) -> Trainer {
-    let mut trainer = Trainer::new(run, algorithm, 3, dir).unwrap();
+fn train(run: RunConfig, algorithm: Algorithm, dir: &Path, episodes: u64) -> Training {
+    let mut trainer = Training::new(run, algorithm, 3, dir).unwrap();
     trainer
         .run(episodes, &AtomicBool::new(false), &mut |_| {})
         .unwrap();
@@ -61,7 +63,7 @@ fn checkpoint_round_trip_gives_identical_actions() {
     for seed in 0..20 {
         let obs = env.reset(seed).concat();
         let mut expected = vec![0.0; 2];
-        trainer.learner().act(&obs, 1, &mut expected).unwrap();
+        trainer.m3ddpg().unwrap().act(&obs, 1, &mut expected).unwrap();
         let mut got = vec![0.0; 2];
         loaded.act(&env.view(), &obs, &mut got);
         assert_eq!(expected, got);
@@ -69,7 +71,8 @@ fn checkpoint_round_trip_gives_identical_actions() {
     // Two joint rows claimed for one row's observations: an error naming the buffer, no panic.
     let obs = env.reset(0).concat();
     let err = trainer
-        .learner()
+        .m3ddpg()
+        .unwrap()
         .act(&obs, 2, &mut [0.0; 4])
         .unwrap_err()
         .to_string();
@@ -85,11 +88,11 @@ fn resume_continues_the_logs_and_the_episode_count() {
     train(run, Algorithm::Maddpg, dir.path(), 25);
     let (_, meta, _) = checkpoint::load(dir.path()).unwrap();
     assert_eq!((meta.episode, meta.algorithm.as_str()), (25, "maddpg"));
-    let mut resumed = Trainer::resume(dir.path()).unwrap();
+    let mut resumed = Training::resume(dir.path()).unwrap();
     assert_eq!(resumed.episodes_done(), 25);
     let summary = resumed.run(40, &AtomicBool::new(false), &mut |_| {}).unwrap();
     assert_eq!(summary.episodes, 40);
-    let rows = pursuit_learn::logging::read_rows(&dir.path().join("episodes.jsonl")).unwrap();
+    let rows = pursuit_runs::logging::read_rows(&dir.path().join("episodes.jsonl")).unwrap();
     let episodes: Vec<u64> = rows.iter().map(|r| r.episode).collect();
     assert_eq!(episodes, (0..40).collect::<Vec<_>>());
     assert!(rows.windows(2).all(|w| w[1].env_steps >= w[0].env_steps));
@@ -99,7 +102,7 @@ fn resume_continues_the_logs_and_the_episode_count() {
         "episode,env_steps,mean_reward,global_reward,captures,outcome,weight_mean,weight_var,critic_loss,actor_loss,q_mean,wall_s"
     ));
     // A fresh run into an existing run folder is refused.
-    let err = Trainer::new(smoke_config(), Algorithm::Maddpg, 0, dir.path())
+    let err = Training::new(smoke_config(), Algorithm::Maddpg, 0, dir.path())
         .err()
         .unwrap()
         .to_string();
@@ -109,7 +112,7 @@ fn resume_continues_the_logs_and_the_episode_count() {
 #[test]
 fn stop_flag_ends_the_run_with_a_checkpoint() {
     let dir = tempfile::tempdir().unwrap();
-    let mut trainer = Trainer::new(smoke_config(), Algorithm::M3ddpg, 1, dir.path()).unwrap();
+    let mut trainer = Training::new(smoke_config(), Algorithm::M3ddpg, 1, dir.path()).unwrap();
     let summary = trainer.run(1000, &AtomicBool::new(true), &mut |_| {}).unwrap();
     assert!(summary.interrupted);
     let (_, meta, _) = checkpoint::load(dir.path()).unwrap();
@@ -136,7 +139,7 @@ fn mismatched_truncated_or_half_swapped_checkpoints() {
     let widened = original.replace("hidden = [32, 32]", "hidden = [48, 32]");
     assert_ne!(widened, original);
     std::fs::write(&meta_path, &widened).unwrap();
-    let err = Trainer::resume(dir.path()).err().unwrap().to_string();
+    let err = Training::resume(dir.path()).err().unwrap().to_string();
     assert!(
         err.contains("has shape") && err.contains("learner.net0.actor.l0.weight"),
         "{err}"
@@ -174,8 +177,8 @@ fn periodic_evaluation_keeps_the_best_checkpoint() {
     run.train.eval_episodes = 8;
     run.train.checkpoint_every = 15;
     train(run.clone(), Algorithm::M3ddpg, dir.path(), 40);
-    let evals: Vec<pursuit_learn::logging::EvalRow> =
-        pursuit_learn::logging::read_jsonl(&dir.path().join("evals.jsonl")).unwrap();
+    let evals: Vec<pursuit_runs::logging::EvalRow> =
+        pursuit_runs::logging::read_jsonl(&dir.path().join("evals.jsonl")).unwrap();
     assert_eq!(
         evals.iter().map(|e| e.episode).collect::<Vec<_>>(),
         vec![10, 20, 30, 40]
@@ -188,7 +191,7 @@ fn periodic_evaluation_keeps_the_best_checkpoint() {
     let (_, meta, _) = checkpoint::load_which(dir.path(), Which::Best).unwrap();
     assert_eq!(meta.episode, best_row.episode);
     let (mut best, _, _) = ActorPolicy::from_run(dir.path(), "learner", Which::Best).unwrap();
-    let plan = EvalPlan::new(8, pursuit_learn::trainer::PERIODIC_EVAL_SEED);
+    let plan = EvalPlan::new(8, pursuit_learn::run::evaluation::PERIODIC_EVAL_SEED);
     let kind = run.scenario.evader_strategy.kind;
     let again = evaluate(&run.scenario, kind, &mut best, plan, &mut ()).unwrap();
     assert_eq!(again.capture_rate, best_row.capture_rate);
@@ -207,11 +210,11 @@ fn periodic_evaluation_keeps_the_best_checkpoint() {
 fn a_cloned_start_flies_like_the_interceptor_before_any_update() {
     let dir = tempfile::tempdir().unwrap();
     let mut run = smoke_config();
-    run.train.actor_init = pursuit_learn::config::ActorInit::CloneInterceptor;
-    let trainer = Trainer::new(run.clone(), Algorithm::M3ddpg, 3, dir.path()).unwrap();
-    assert_eq!(trainer.learner().updates(), 0);
-    let obs_dim = trainer.learner().obs_dim();
-    let mut cloned = ActorPolicy::new(trainer.learner().actors(), 1, obs_dim);
+    run.train.actor_init = pursuit_runs::config::ActorInit::CloneInterceptor;
+    let trainer = Training::new(run.clone(), Algorithm::M3ddpg, 3, dir.path()).unwrap();
+    assert_eq!(trainer.m3ddpg().unwrap().updates(), 0);
+    let obs_dim = trainer.m3ddpg().unwrap().obs_dim();
+    let mut cloned = ActorPolicy::new(trainer.m3ddpg().unwrap().actors(), 1, obs_dim);
     let cloned = straight(&run, &mut cloned, 100);
     let scripted = straight(&run, &mut pursuit_sim::ScriptedInterceptor, 100);
     let random = straight(&run, &mut RandomPolicy::new(ChaCha8Rng::seed_from_u64(0)), 100);
@@ -231,9 +234,14 @@ fn value_check_measures_the_discounted_returns_of_the_episodes_it_flies() {
     let mut run = smoke_config();
     run.train.warmup_steps = 100;
     train(run.clone(), Algorithm::M3ddpg, dir.path(), 20);
-    let check =
-        pursuit_learn::value_check::value_check(dir.path(), Which::Last, StrategyChoice::Straight, 5, 17)
-            .unwrap();
+    let check = pursuit_learn::tools::value_check::value_check(
+        dir.path(),
+        Which::Last,
+        StrategyChoice::Straight,
+        5,
+        17,
+    )
+    .unwrap();
     // The same five episodes flown here, returns summed forward from each step.
     let (mut actors, _, _) = ActorPolicy::from_run(dir.path(), "learner", Which::Last).unwrap();
     let mut scenario = run.scenario.clone();

@@ -2,8 +2,10 @@
 //! networks in one checkpoint, per-side episode logs, periodic evaluations of the two learned
 //! teams, resume, and the refusals (PSO-M3DDPG, cloned starts, a one-sided checkpoint).
 
-use pursuit_learn::checkpoint;
-use pursuit_learn::{Algorithm, RunConfig, Trainer};
+use pursuit_learn::run::checkpoint;
+use pursuit_learn::Training;
+use pursuit_runs::config::Algorithm;
+use pursuit_runs::run_config::RunConfig;
 use pursuit_sim::SidePolicy;
 use std::sync::atomic::AtomicBool;
 
@@ -23,11 +25,12 @@ fn duel_config() -> RunConfig {
 #[test]
 fn both_sides_train_log_checkpoint_and_resume() {
     let dir = tempfile::tempdir().unwrap();
-    let mut trainer = Trainer::new(duel_config(), Algorithm::M3ddpg, 4, dir.path()).unwrap();
+    let mut trainer = Training::new(duel_config(), Algorithm::M3ddpg, 4, dir.path()).unwrap();
     trainer.run(25, &AtomicBool::new(false), &mut |_| {}).unwrap();
     // One network set per side: the two pursuers share one, the evader has its own.
     let sets: Vec<Vec<usize>> = trainer
-        .learner()
+        .m3ddpg()
+        .unwrap()
         .nets()
         .iter()
         .map(|s| s.agents.clone())
@@ -40,7 +43,7 @@ fn both_sides_train_log_checkpoint_and_resume() {
         "the evaders' actor is saved"
     );
 
-    let rows = pursuit_learn::logging::read_rows(&dir.path().join("episodes.jsonl")).unwrap();
+    let rows = pursuit_runs::logging::read_rows(&dir.path().join("episodes.jsonl")).unwrap();
     assert_eq!(rows.len(), 25);
     assert!(rows
         .iter()
@@ -57,10 +60,10 @@ fn both_sides_train_log_checkpoint_and_resume() {
     assert_eq!(evals.lines().count(), 2, "{evals}");
     assert!(!checkpoint::has_best(dir.path()), "no best of both teams");
 
-    let mut resumed = Trainer::resume(dir.path()).unwrap();
+    let mut resumed = Training::resume(dir.path()).unwrap();
     assert_eq!(resumed.episodes_done(), 25);
     resumed.run(30, &AtomicBool::new(false), &mut |_| {}).unwrap();
-    let rows = pursuit_learn::logging::read_rows(&dir.path().join("episodes.jsonl")).unwrap();
+    let rows = pursuit_runs::logging::read_rows(&dir.path().join("episodes.jsonl")).unwrap();
     assert_eq!(
         rows.iter().map(|r| r.episode).collect::<Vec<_>>(),
         (0..30).collect::<Vec<_>>()
@@ -70,14 +73,14 @@ fn both_sides_train_log_checkpoint_and_resume() {
 #[test]
 fn what_the_two_sided_game_refuses() {
     let dir = tempfile::tempdir().unwrap();
-    let err = Trainer::new(duel_config(), Algorithm::PsoM3ddpg, 0, &dir.path().join("a"))
+    let err = Training::new(duel_config(), Algorithm::PsoM3ddpg, 0, &dir.path().join("a"))
         .err()
         .unwrap()
         .to_string();
     assert!(err.contains("pso-m3ddpg") && err.contains("two-sided"), "{err}");
     let mut cloned = duel_config();
-    cloned.train.actor_init = pursuit_learn::config::ActorInit::ClonePlanner;
-    let err = Trainer::new(cloned, Algorithm::M3ddpg, 0, &dir.path().join("b"))
+    cloned.train.actor_init = pursuit_runs::config::ActorInit::ClonePlanner;
+    let err = Training::new(cloned, Algorithm::M3ddpg, 0, &dir.path().join("b"))
         .err()
         .unwrap()
         .to_string();
@@ -87,11 +90,11 @@ fn what_the_two_sided_game_refuses() {
     let mut one_sided = duel_config();
     one_sided.scenario.evaders.policy = None;
     let run_dir = dir.path().join("c");
-    let mut trainer = Trainer::new(one_sided, Algorithm::Maddpg, 0, &run_dir).unwrap();
+    let mut trainer = Training::new(one_sided, Algorithm::Maddpg, 0, &run_dir).unwrap();
     trainer.run(10, &AtomicBool::new(false), &mut |_| {}).unwrap();
     let (tensors, mut meta, path) = checkpoint::load(&run_dir).unwrap();
     meta.config = duel_config().to_toml_string();
-    let err = pursuit_learn::trainer::learner_from_checkpoint(&tensors, &meta, &path)
+    let err = pursuit_learn::learners::learner_from_checkpoint(&tensors, &meta, &path)
         .err()
         .unwrap()
         .to_string();
@@ -103,15 +106,15 @@ fn what_the_two_sided_game_refuses() {
 
 #[test]
 fn cross_play_from_the_run_folder_plays_like_the_trainer_s_own_networks() {
-    use pursuit_learn::checkpoint::Which;
-    use pursuit_learn::crossplay::{CrossPlay, PursuerSide};
+    use pursuit_learn::run::checkpoint::Which;
+    use pursuit_learn::tools::crossplay::{CrossPlay, PursuerSide};
     use pursuit_learn::ActorPolicy;
     use pursuit_sim::{evaluate_duel, EvalPlan};
     let dir = tempfile::tempdir().unwrap();
     let run = duel_config();
-    let mut trainer = Trainer::new(run.clone(), Algorithm::Maddpg, 6, dir.path()).unwrap();
+    let mut trainer = Training::new(run.clone(), Algorithm::Maddpg, 6, dir.path()).unwrap();
     trainer.run(15, &AtomicBool::new(false), &mut |_| {}).unwrap();
-    let learner = trainer.learner();
+    let learner = trainer.m3ddpg().unwrap();
     let plan = EvalPlan::new(20, 77);
     // Route 1: the learner's networks in memory, through the joint layout.
     let mut own =

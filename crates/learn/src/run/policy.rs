@@ -1,12 +1,12 @@
 //! Trained actors as a `pursuit-sim` policy: deterministic mu_i(o_i), no noise, loaded from
 //! a run folder's checkpoint for evaluation.
 
-use crate::checkpoint::{self, CheckpointMeta, Which};
+use crate::algorithms::m3ddpg::act_with;
 use crate::error::{LearnError, Result};
-use crate::m3ddpg::act_with;
-use crate::network::{Mlp, OutputActivation};
-use crate::run_config::RunConfig;
+use crate::nets::network::{Mlp, OutputActivation};
+use crate::run::checkpoint::{self, CheckpointMeta, Which};
 use candle_core::Device;
+use pursuit_runs::run_config::RunConfig;
 use pursuit_sim::{JointPolicy, Policy, StateView};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

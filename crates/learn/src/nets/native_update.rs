@@ -19,14 +19,14 @@
 //! start of an update and written back at its end, so checkpoints, PSO and acting see no
 //! difference.
 
-use crate::backend::{
+use crate::error::Result;
+use crate::nets::backend::{
     gather_own_rows_into, gather_rotated_into, maal_perturbation_into, NetSet, SetUpdate, UpdateInputs,
     ACTION_DIM,
 };
-use crate::config::CriticInput;
-use crate::cpu_mlp::{MlpShape, Tape};
-use crate::error::Result;
-use crate::network::Mlp;
+use crate::nets::cpu_mlp::{MlpShape, Tape};
+use crate::nets::network::Mlp;
+use pursuit_runs::config::CriticInput;
 use rayon::prelude::*;
 
 /// Joint transitions per chunk (4 pursuers: 256 network rows).

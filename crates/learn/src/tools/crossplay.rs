@@ -2,7 +2,7 @@
 //! pursuers, or a baseline such as the scripted interceptor) against any run's trained
 //! evaders, as one `pursuit_sim::JointPolicy` for `pursuit_sim::evaluate_duel`.
 
-use crate::policy::ActorPolicy;
+use crate::run::policy::ActorPolicy;
 use pursuit_sim::{JointPolicy, Policy, StateView};
 
 /// Who flies the pursuers in a cross-play pairing.

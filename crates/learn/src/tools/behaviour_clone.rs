@@ -9,16 +9,43 @@
 //! the teacher's normalised actions. The actor has the widths the trainer would give it
 //! (`[train] hidden`), one network shared by the pursuers.
 
-use crate::adam::Adam;
 use crate::error::{LearnError, Result};
-use crate::network::{matrix, Mlp, OutputActivation};
-use crate::policy::ActorPolicy;
+use crate::nets::adam::Adam;
+use crate::nets::network::{matrix, Mlp, OutputActivation};
+use crate::run::policy::ActorPolicy;
 use candle_core::Device;
 use pursuit_sim::{derive_seed, Policy, PursuitEnv, ScenarioConfig};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
+
+/// The actor `train.actor_init` asks a fresh run to start from: a DAgger clone of a scripted
+/// teacher (on its own seed stream, apart from the VecEnv's), or none for random weights.
+pub(crate) fn initial_actor(run: &pursuit_runs::run_config::RunConfig, seed: u64) -> Result<Option<Mlp>> {
+    use pursuit_runs::config::ActorInit;
+    let teacher: Option<Box<dyn Policy>> = match run.train.actor_init {
+        ActorInit::Random => None,
+        ActorInit::CloneInterceptor => Some(Box::new(pursuit_sim::ScriptedInterceptor)),
+        ActorInit::CloneExitAware => Some(Box::new(pursuit_sim::ExitAwareInterceptor)),
+        ActorInit::ClonePlanner => Some(Box::new(pursuit_sim::Planner)),
+    };
+    let Some(mut teacher) = teacher else {
+        return Ok(None);
+    };
+    let cfg = CloneConfig {
+        rounds: run.train.clone_rounds,
+        episodes_per_round: run.train.clone_episodes_per_round,
+        ..CloneConfig::standard(derive_seed(seed, u64::MAX))
+    };
+    let (actor, _) = clone_policy(
+        &run.scenario,
+        run.train.actor_hidden_widths(),
+        teacher.as_mut(),
+        &cfg,
+    )?;
+    Ok(Some(actor))
+}
 
 /// How much data and fitting the clone gets.
 #[derive(Debug, Clone)]

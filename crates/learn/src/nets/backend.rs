@@ -6,11 +6,11 @@
 //! (each agent's rows, the joint blocks rotated so that the agent comes first) and the MAAL
 //! perturbation of eq. 27.
 
-use crate::adam::Adam;
-use crate::config::CriticInput;
+use crate::data::replay::Batch;
 use crate::error::Result;
-use crate::network::Mlp;
-use crate::replay::Batch;
+use crate::nets::adam::Adam;
+use crate::nets::network::Mlp;
+use pursuit_runs::config::CriticInput;
 
 /// Norms below this count as a zero gradient: the MAAL step is then 0, not NaN.
 const MIN_GRADIENT_NORM: f32 = 1e-12;

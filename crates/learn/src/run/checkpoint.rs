@@ -1,12 +1,16 @@
 //! Checkpoints: every network and optimiser state in `networks.safetensors` plus
 //! `meta.json` (format version, algorithm, progress, config, random state), written into
 //! `checkpoint.partial/` and swapped in by renames, so that a kill at any moment leaves the
-//! last good checkpoint readable (`checkpoint/`, or `checkpoint.old/` mid-swap).
+//! last good checkpoint readable (`checkpoint/`, or `checkpoint.old/` mid-swap). The newest
+//! `train.checkpoint_keep` are kept, and the best periodic evaluation in `checkpoint/best/`.
+//!
+//! This is the file format only: which tensors a learner writes is its own layout, stated
+//! beside it in `learners/`. Every learner keeps its actors under `learner.net{s}.actor`
+//! ([`take_actors`]), so evaluation reads any run the same way.
 
-use crate::adam::Adam;
 use crate::error::{LearnError, Result};
-use crate::m3ddpg::M3ddpg;
-use crate::network::Mlp;
+use crate::nets::adam::Adam;
+use crate::nets::network::Mlp;
 use candle_core::{Device, Tensor};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -168,72 +172,6 @@ pub(crate) fn take_adam(
         }
     }
     adam.t = steps;
-    Ok(())
-}
-
-/// Adds every network and optimiser of `learner` under `learner.net{s}.*`.
-pub fn put_learner(map: &mut TensorMap, learner: &M3ddpg) -> Result<Vec<(u64, u64)>> {
-    let mut steps = Vec::new();
-    for (s, set) in learner.nets().iter().enumerate() {
-        let p = format!("learner.net{s}");
-        put_network(map, &format!("{p}.actor"), &set.actor)?;
-        put_network(map, &format!("{p}.critic"), &set.critic)?;
-        put_network(map, &format!("{p}.target_actor"), &set.target_actor)?;
-        put_network(map, &format!("{p}.target_critic"), &set.target_critic)?;
-        put_adam(map, &format!("{p}.actor_opt"), &set.actor_opt)?;
-        put_adam(map, &format!("{p}.critic_opt"), &set.critic_opt)?;
-        if let (Some(c2), Some(t2), Some(o2)) = (&set.critic2, &set.target_critic2, &set.critic2_opt) {
-            put_network(map, &format!("{p}.critic2"), c2)?;
-            put_network(map, &format!("{p}.target_critic2"), t2)?;
-            put_adam(map, &format!("{p}.critic2_opt"), o2)?;
-        }
-        steps.push((set.actor_opt.t, set.critic_opt.t));
-    }
-    Ok(steps)
-}
-
-/// Restores `learner` (built from the same config) from a checkpoint's tensors.
-pub fn take_learner(map: &TensorMap, meta: &CheckpointMeta, learner: &mut M3ddpg, path: &Path) -> Result<()> {
-    if meta.agents != learner.n() || meta.nets != learner.nets().len() || meta.adam_steps.len() != meta.nets {
-        return Err(LearnError::checkpoint(
-            path,
-            format!(
-                "it holds {} agents in {} network sets, the config has {} in {}",
-                meta.agents,
-                meta.nets,
-                learner.n(),
-                learner.nets().len()
-            ),
-        ));
-    }
-    learner.set_updates(meta.updates);
-    for (s, set) in learner.nets_mut().iter_mut().enumerate() {
-        let p = format!("learner.net{s}");
-        take_network(map, &format!("{p}.actor"), &set.actor, path)?;
-        take_network(map, &format!("{p}.critic"), &set.critic, path)?;
-        take_network(map, &format!("{p}.target_actor"), &set.target_actor, path)?;
-        take_network(map, &format!("{p}.target_critic"), &set.target_critic, path)?;
-        let (actor_steps, critic_steps) = meta.adam_steps[s];
-        take_adam(
-            map,
-            &format!("{p}.actor_opt"),
-            &mut set.actor_opt,
-            actor_steps,
-            path,
-        )?;
-        take_adam(
-            map,
-            &format!("{p}.critic_opt"),
-            &mut set.critic_opt,
-            critic_steps,
-            path,
-        )?;
-        if let (Some(c2), Some(t2), Some(o2)) = (&set.critic2, &set.target_critic2, &mut set.critic2_opt) {
-            take_network(map, &format!("{p}.critic2"), c2, path)?;
-            take_network(map, &format!("{p}.target_critic2"), t2, path)?;
-            take_adam(map, &format!("{p}.critic2_opt"), o2, critic_steps, path)?;
-        }
-    }
     Ok(())
 }
 
@@ -445,16 +383,4 @@ pub fn read_meta(run: &Path, which: Which) -> Result<(CheckpointMeta, PathBuf)> 
         ));
     }
     Ok((meta, dir))
-}
-
-/// Checks that a checkpoint was written by `algorithm`.
-pub fn expect_algorithm(meta: &CheckpointMeta, algorithm: &str, path: &Path) -> Result<()> {
-    if meta.algorithm == algorithm {
-        Ok(())
-    } else {
-        Err(LearnError::checkpoint(
-            path,
-            format!("it was written by {}, not {algorithm}", meta.algorithm),
-        ))
-    }
 }

@@ -4,7 +4,7 @@
 //! strategy). `pursuit-viz` draws the page; the binary only glues the two.
 
 use crate::error::{LearnError, Result};
-use crate::run_policy::{Member, RunPolicy};
+use crate::run::run_policy::{Member, RunPolicy};
 use pursuit_sim::trajectory::{Record, TrajectoryWriter};
 use pursuit_sim::{evaluate, Baseline, EvalPlan, EvalStats, Outcome, ScenarioConfig, StrategyChoice, Watch};
 use std::path::PathBuf;

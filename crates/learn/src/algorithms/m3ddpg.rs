@@ -1,5 +1,6 @@
 //! M3DDPG (Li et al., AAAI 2019) with the MAAL approximation, docs/model.md §7, eqs. 20-28.
-//! MADDPG is the same learner with every MAAL step size set to 0 (see `maddpg.rs`).
+//! MADDPG (Lowe et al., NeurIPS 2017; eqs. 20-24) is the same learner with every MAAL step
+//! size alpha = 0, so both share one tested update.
 //!
 //! Per agent i and minibatch (x, a, R, x', d), with R the (n-step) return and
 //! d = gamma^k (1 - terminated) its bootstrap factor (`replay.rs`, `nstep.rs`):
@@ -34,18 +35,18 @@
 //! al., 2018), target-action smoothing, delayed actor updates, and the critic's state input
 //! (all observations or the agent's own).
 
-use crate::adam::Adam;
-pub use crate::backend::{maal_perturbation, AgentOrder, NetSet, ACTION_DIM};
-use crate::backend::{SetUpdate, UpdateInputs};
-use crate::candle_update::{self, CandleSet};
-pub use crate::candle_update::{act_with, critic_target, maal_actions};
-use crate::config::{Algorithm, CriticInput, TrainConfig, UpdateBackend};
+use crate::data::noise::standard_normal;
+use crate::data::replay::Batch;
 use crate::error::{LearnError, Result};
-use crate::native_update::NativeSet;
-use crate::network::{Mlp, OutputActivation};
-use crate::noise::standard_normal;
-use crate::replay::Batch;
+use crate::nets::adam::Adam;
+pub use crate::nets::backend::{maal_perturbation, AgentOrder, NetSet, ACTION_DIM};
+use crate::nets::backend::{SetUpdate, UpdateInputs};
+use crate::nets::candle_update::{self, CandleSet};
+pub use crate::nets::candle_update::{act_with, critic_target, maal_actions};
+use crate::nets::native_update::NativeSet;
+use crate::nets::network::{Mlp, OutputActivation};
 use candle_core::Device;
+use pursuit_runs::config::{Algorithm, CriticInput, TrainConfig, UpdateBackend};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 

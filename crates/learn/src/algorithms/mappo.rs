@@ -17,14 +17,14 @@
 //! Both networks are the hand-written CPU MLP (`cpu_mlp.rs`); the parameters are flat vectors
 //! in `Mlp::flatten`'s order, the actor's followed by its two log standard deviations.
 
-use crate::adam::Adam;
-use crate::config::{MappoConfig, TrainConfig, ValueInput};
-use crate::cpu_mlp::{MlpShape, Tape};
+use crate::algorithms::m3ddpg::ACTION_DIM;
+use crate::data::noise::standard_normal;
 use crate::error::Result;
-use crate::m3ddpg::ACTION_DIM;
-use crate::network::{mean_and_variance, Mlp, OutputActivation};
-use crate::noise::standard_normal;
+use crate::nets::adam::Adam;
+use crate::nets::cpu_mlp::{MlpShape, Tape};
+use crate::nets::network::{mean_and_variance, Mlp, OutputActivation};
 use candle_core::Device;
+use pursuit_runs::config::{MappoConfig, TrainConfig, ValueInput};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 

@@ -6,10 +6,10 @@
 //! learner's own states is not what limits the actor; a large bias or a low correlation
 //! would point at the targets (eq. 22).
 
-use crate::checkpoint::{self, Which};
+use crate::algorithms::m3ddpg::ACTION_DIM;
 use crate::error::{LearnError, Result};
-use crate::m3ddpg::ACTION_DIM;
-use crate::trainer::learner_from_checkpoint;
+use crate::learners::learner_from_checkpoint;
+use crate::run::checkpoint::{self, Which};
 use pursuit_sim::{derive_seed, PursuitEnv, StrategyChoice};
 use serde::Serialize;
 use std::path::Path;

@@ -3,14 +3,14 @@
 //! [`SetUpdate`]; `native_update.rs` is the other, and `tests/native_update.rs` checks that
 //! they agree to float rounding.
 
-use crate::backend::{
+use crate::error::Result;
+use crate::nets::backend::{
     critic_state_rows, gather_own_rows, gather_rotated, maal_perturbation, AgentOrder, NetSet, SetUpdate,
     UpdateInputs, ACTION_DIM,
 };
-use crate::config::CriticInput;
-use crate::error::Result;
-use crate::network::{matrix, Mlp};
+use crate::nets::network::{matrix, Mlp};
 use candle_core::{Device, Tensor, Var};
+use pursuit_runs::config::CriticInput;
 
 /// One network set's update on candle, on `device`.
 pub(crate) struct CandleSet {

@@ -1,21 +1,18 @@
 //! PSO-M3DDPG's swarm (docs/model.md §7, Steps 2-4 and 7; docs/pso.md): the members, the
 //! particle-swarm step over their flattened actor parameters, their episodes for the replay
-//! buffer, and the swarm's part of a checkpoint. `pso_m3ddpg.rs` runs the generations.
+//! buffer. `learners/pso_m3ddpg.rs` runs the generations and checkpoints the swarm.
 
-use crate::checkpoint::{put_network, CheckpointMeta, TensorMap};
-use crate::config::PsoConfig;
+use crate::algorithms::m3ddpg::M3ddpg;
+use crate::data::noise::standard_normal;
 use crate::error::{LearnError, Result};
-use crate::logging::GenerationLog;
-use crate::m3ddpg::M3ddpg;
-use crate::network::{Mlp, OutputActivation};
-use crate::noise::standard_normal;
-use crate::policy::ActorPolicy;
-use candle_core::{Device, Tensor};
+use crate::nets::network::{Mlp, OutputActivation};
+use crate::run::policy::ActorPolicy;
+use candle_core::Device;
+use pursuit_runs::config::PsoConfig;
 use pursuit_sim::{play_episode, EpisodeObserver, EpisodeSummary, PursuitEnv, ScenarioConfig};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use std::path::Path;
 
 /// One particle: a policy's flat parameters (all n actors, concatenated in agent order).
 #[derive(Debug, Clone, PartialEq)]
@@ -332,103 +329,4 @@ pub fn fly_members(
         out.push(std::mem::replace(&mut flown, rest));
     }
     Ok(out)
-}
-
-/// A PSO-M3DDPG run's swarm and its bookkeeping, checkpointed with the learner.
-pub struct SwarmRun {
-    /// The swarm.
-    pub swarm: Swarm,
-    /// Widths of one actor.
-    pub actor_widths: Vec<usize>,
-    /// Distinct actors per policy (1 with shared networks).
-    pub nets: usize,
-    /// Generations finished.
-    pub generation: u64,
-    /// `generations.jsonl`.
-    pub log: GenerationLog,
-    /// The member holding the learner's latest copy.
-    pub learner_member: Option<usize>,
-    /// Generations in which that copy ended among the elites.
-    pub learner_elite_hits: u64,
-    /// Generations in which there was a copy to rank.
-    pub learner_elite_checks: u64,
-}
-
-// Checkpointing the swarm: stored beside the learner in the run's checkpoint.
-
-/// Adds the swarm (every member's position, velocity and personal best, the global best, and
-/// the global best as actors under `swarm.best.net{s}.actor` for `eval --member best`);
-/// returns the scalars for `meta.extra`. `nets` is the number of actors in a theta.
-pub fn put_swarm(
-    map: &mut TensorMap,
-    swarm: &Swarm,
-    widths: &[usize],
-    nets: usize,
-    generation: u64,
-) -> Result<serde_json::Value> {
-    let vector = |v: &[f32]| Tensor::from_slice(v, v.len(), &Device::Cpu);
-    for (k, m) in swarm.members.iter().enumerate() {
-        map.insert(format!("swarm.member{k}.position"), vector(&m.position)?);
-        map.insert(format!("swarm.member{k}.velocity"), vector(&m.velocity)?);
-        map.insert(
-            format!("swarm.member{k}.best_position"),
-            vector(&m.best_position)?,
-        );
-    }
-    map.insert("swarm.best_position".into(), vector(&swarm.best_position)?);
-    for (s, actor) in actors_from(&swarm.best_position, widths, nets)?
-        .iter()
-        .enumerate()
-    {
-        put_network(map, &format!("swarm.best.net{s}.actor"), actor)?;
-    }
-    let finite = |v: f64| {
-        if v.is_finite() {
-            serde_json::json!(v)
-        } else {
-            serde_json::Value::Null
-        }
-    };
-    Ok(serde_json::json!({
-        "generation": generation,
-        "members": swarm.members.len(),
-        "fitness": swarm.members.iter().map(|m| finite(m.fitness)).collect::<Vec<_>>(),
-        "best_fitness": swarm.members.iter().map(|m| finite(m.best_fitness)).collect::<Vec<_>>(),
-        "best_generation": swarm.members.iter().map(|m| m.best_generation).collect::<Vec<_>>(),
-        "global_best_fitness": finite(swarm.best_fitness),
-        "global_best_member": swarm.best_member,
-    }))
-}
-
-/// Restores the swarm written by [`put_swarm`].
-pub fn take_swarm(map: &TensorMap, meta: &CheckpointMeta, path: &Path) -> Result<Swarm> {
-    let extra = &meta.extra;
-    let bad = |what: &str| LearnError::checkpoint(path, format!("swarm metadata lacks {what}"));
-    let count = extra["members"].as_u64().ok_or_else(|| bad("members"))? as usize;
-    let number = |v: &serde_json::Value| v.as_f64().unwrap_or(f64::NEG_INFINITY);
-    let vector = |key: String| -> Result<Vec<f32>> {
-        let t = map
-            .get(&key)
-            .ok_or_else(|| LearnError::checkpoint(path, format!("tensor `{key}` is missing")))?;
-        Ok(t.flatten_all()?.to_vec1::<f32>()?)
-    };
-    let mut members = Vec::with_capacity(count);
-    for k in 0..count {
-        members.push(Member {
-            position: vector(format!("swarm.member{k}.position"))?,
-            velocity: vector(format!("swarm.member{k}.velocity"))?,
-            best_position: vector(format!("swarm.member{k}.best_position"))?,
-            fitness: number(&extra["fitness"][k]),
-            best_fitness: number(&extra["best_fitness"][k]),
-            best_generation: extra["best_generation"][k].as_u64().unwrap_or(0),
-        });
-    }
-    Ok(Swarm {
-        members,
-        best_position: vector("swarm.best_position".into())?,
-        best_fitness: number(&extra["global_best_fitness"]),
-        best_member: extra["global_best_member"]
-            .as_u64()
-            .ok_or_else(|| bad("global_best_member"))? as usize,
-    })
 }

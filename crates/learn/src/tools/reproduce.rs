@@ -4,10 +4,10 @@
 //! checkpoints, or from scratch for a run stopped before its first), but only if it is the
 //! same experiment.
 
-use crate::config::Algorithm;
 use crate::error::{LearnError, Result};
-use crate::run_config::RunConfig;
-use crate::trainer::Trainer;
+use crate::run::training::Training;
+use pursuit_runs::config::Algorithm;
+use pursuit_runs::run_config::RunConfig;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -55,13 +55,13 @@ pub fn train_all(
     jobs.par_iter()
         .map(|job| -> Result<()> {
             let dir = &job.dir;
-            let mut trainer = if crate::checkpoint::load(dir).is_ok() {
-                Trainer::resume(dir)?
+            let mut trainer = if crate::run::checkpoint::load(dir).is_ok() {
+                Training::resume(dir)?
             } else if dir.join("config.toml").exists() {
                 // Stopped before its first checkpoint: nothing to continue from.
-                Trainer::restart(dir)?
+                Training::restart(dir)?
             } else {
-                Trainer::new(config.clone(), job.algorithm, job.seed, dir)?
+                Training::new(config.clone(), job.algorithm, job.seed, dir)?
             };
             progress(trainer.episodes_done().min(rounds));
             trainer.run(rounds, stop, &mut |_| progress(1))?;
@@ -89,7 +89,7 @@ pub fn check_same_run(dir: &Path, config: &RunConfig, algorithm: Algorithm, seed
             dir.display()
         )));
     }
-    if let Ok(identity) = crate::identity::RunIdentity::read(dir) {
+    if let Ok(identity) = pursuit_runs::identity::RunIdentity::read(dir) {
         if identity.algorithm != algorithm.name() || identity.seed != seed {
             return Err(LearnError::Mismatch(format!(
                 "{} holds a {} run with seed {}, not {} with seed {seed}; choose another --out",

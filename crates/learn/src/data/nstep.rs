@@ -4,7 +4,7 @@
 //! pursuer, rewards times `reward_scale`; d = gamma^k, or 0 when the episode terminated.
 //! With n = 1 this is the one-step transition of eq. 22.
 
-use crate::replay::ReplayBuffer;
+use crate::data::replay::ReplayBuffer;
 use pursuit_sim::VecEnv;
 use std::collections::VecDeque;
 
@@ -34,13 +34,6 @@ impl NStepAccumulator {
             reward_scale: reward_scale as f32,
             slots: (0..slots).map(|_| VecDeque::with_capacity(n_step)).collect(),
             ret: Vec::new(),
-        }
-    }
-
-    /// Drops what every slot holds (the episodes were abandoned, e.g. on resume).
-    pub fn clear(&mut self) {
-        for q in &mut self.slots {
-            q.clear();
         }
     }
 
@@ -171,7 +164,7 @@ fn emit(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::replay::TransitionLayout;
+    use crate::data::replay::TransitionLayout;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 

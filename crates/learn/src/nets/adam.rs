@@ -2,7 +2,7 @@
 //! clipping. Written out (rather than candle-nn's AdamW with weight decay 0, the same
 //! update) so that its moments can be saved in a checkpoint and resumed exactly.
 
-use crate::network::Mlp;
+use crate::nets::network::Mlp;
 use candle_core::backprop::GradStore;
 
 /// Adam's moments and step count for one network.
@@ -109,7 +109,7 @@ impl Adam {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::network::{matrix, OutputActivation};
+    use crate::nets::network::{matrix, OutputActivation};
     use candle_core::Device;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;

@@ -3,11 +3,11 @@
 //! member), from which checkpoint (the best periodic evaluation, or the last), and on which
 //! scenario (the run's own, or another with the same team sizes).
 
-use crate::checkpoint::{self, CheckpointMeta, Which};
-use crate::config::Algorithm;
 use crate::error::{LearnError, Result};
-use crate::policy::ActorPolicy;
-use crate::run_config::RunConfig;
+use crate::run::checkpoint::{self, CheckpointMeta, Which};
+use crate::run::policy::ActorPolicy;
+use pursuit_runs::config::Algorithm;
+use pursuit_runs::run_config::RunConfig;
 use pursuit_sim::ScenarioConfig;
 use std::path::Path;
 

@@ -1,10 +1,10 @@
 //! Timing full learner updates on a filled buffer (`pursuit bench train`).
 
-use crate::config::{Algorithm, TrainConfig};
+use crate::algorithms::m3ddpg::{M3ddpg, ACTION_DIM};
+use crate::data::nstep::NStepAccumulator;
+use crate::data::replay::{Batch, ReplayBuffer};
 use crate::error::Result;
-use crate::m3ddpg::{M3ddpg, ACTION_DIM};
-use crate::nstep::NStepAccumulator;
-use crate::replay::{Batch, ReplayBuffer};
+use pursuit_runs::config::{Algorithm, TrainConfig};
 use pursuit_sim::{ScenarioConfig, VecEnv};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -52,7 +52,7 @@ pub fn ms_per_update(
 ) -> Result<f64> {
     let n = scenario.n_pursuers();
     let obs_dim = scenario.observation_dim();
-    let layout = crate::trainer::transition_layout(scenario);
+    let layout = crate::learners::transition_layout(scenario);
     let fill = train.buffer_capacity.min(20_000).max(train.batch_size);
     let mut buffer = ReplayBuffer::new(layout, fill);
     fill_with_random_play(&mut buffer, scenario, train, fill, 0)?;

@@ -1,0 +1,10 @@
+//! What is built on trained runs and the learners: behaviour cloning of a scripted teacher,
+//! the critic check, the update benchmark, cross-play and exploit scoring in the two-sided
+//! game, the paper's reproduction, and the report's evaluations.
+
+pub mod behaviour_clone;
+pub mod bench;
+pub mod crossplay;
+pub mod reproduce;
+pub mod run_report;
+pub mod value_check;
