@@ -11,4 +11,5 @@ scripts/python-env.sh
 # target directory (CARGO_TARGET_DIR when set, relative paths taken from here as cargo does).
 target_dir=${CARGO_TARGET_DIR:-target}
 [[ $target_dir = /* ]] || target_dir="$PWD/$target_dir"
+python3 scripts/layout-check.py
 PURSUIT_BIN="$target_dir/debug/pursuit" .venv/bin/python -m pytest -q crates/py/tests "$@"

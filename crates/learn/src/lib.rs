@@ -1,15 +1,16 @@
 //! `pursuit-learn`: MADDPG, M3DDPG, PSO-M3DDPG (docs/model.md §7), MAPPO (§7b) and the
 //! two-sided learner (§9) for the agents of `pursuit-sim`, on candle and a hand-written CPU
-//! MLP. Data flows config -> environment -> learner -> run folder: a [`Training`] drives one
-//! learner (`learners/`) through the run every learner shares (`run/`), which writes the logs
-//! and checkpoints that evaluation loads back.
+//! MLP. Data flows config -> environment -> learner -> run folder: a [`Training`]
+//! (`training.rs`) drives one learner (`learners/`) through the run every learner shares
+//! (`run/`), which writes the logs and checkpoints that evaluation loads back.
 //!
 //! The parts, one folder each:
 //! - `algorithms/`: the learners' arithmetic (the M3DDPG update, PPO, the particle swarm);
 //! - `learners/`: each algorithm's training as the run drives it, one file per learner;
 //! - `nets/`: networks, optimisers and the update backends (candle, the native CPU path);
 //! - `data/`: the replay buffer, n-step returns, noise;
-//! - `run/`: the run loop, the run folder, checkpoints, trained actors as policies;
+//! - `run/`: the run folder's state, the learner interface, checkpoints, trained actors as
+//!   policies;
 //! - `tools/`: behaviour cloning, the critic check, benchmarks, cross-play, exploit scoring,
 //!   the paper's reproduction, the report's evaluations.
 
@@ -22,9 +23,10 @@ pub mod learners;
 pub mod nets;
 pub mod run;
 pub mod tools;
+pub mod training;
 
 pub use error::{LearnError, Result};
 pub use learners::Side;
 pub use run::policy::ActorPolicy;
 pub use run::run_policy::{Member, RunPolicy};
-pub use run::training::{TrainSummary, Training};
+pub use training::{TrainSummary, Training};

@@ -5,6 +5,7 @@
 //! seed s is `derive_seed(s, k)`, as in [`crate::evaluate`].
 
 use crate::config::ScenarioConfig;
+use crate::dynamics::ACTION_DIM;
 use crate::env::{Outcome, PursuitEnv};
 use crate::evaluation::{episode_seed, EvalError, EvalPlan};
 use crate::state::StateView;
@@ -59,7 +60,7 @@ pub fn evaluate_duel(
     let (n, m) = (env.n(), env.m());
     let (agents, width) = (env.joint_agents(), env.joint_observation_dim());
     let mut obs = vec![0.0; agents * width];
-    let mut actions = vec![0.0; agents * 2];
+    let mut actions = vec![0.0; agents * ACTION_DIM];
     let mut rewards = vec![0.0; agents];
     let mut totals = DuelStats {
         episodes: plan.episodes as usize,

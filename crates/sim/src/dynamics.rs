@@ -2,6 +2,10 @@
 
 use crate::config::SideConfig;
 
+/// Floats in one UAV's action: (u_v, u_alpha), each normalised to [-1, 1] and scaled to
+/// the limits of eq. 2 (docs/model.md §1). Every action buffer is this many per agent.
+pub const ACTION_DIM: usize = 2;
+
 /// The state Q = (x, y, v, alpha) of one UAV (eq. 1).
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct UavState {

@@ -1,6 +1,7 @@
 //! Running whole episodes with a policy, shown step by step to an observer (a trajectory
 //! file, a replay buffer); `evaluation.rs` sums many of them up.
 
+use crate::dynamics::ACTION_DIM;
 use crate::env::{Outcome, PursuitEnv};
 use crate::policy::Policy;
 use crate::trajectory::TrajectoryWriter;
@@ -84,7 +85,7 @@ pub fn play_episode(
     let mut obs = vec![0.0f32; n * env.observation_dim()];
     let mut next = vec![0.0f32; n * env.observation_dim()];
     let mut rewards = vec![0.0f32; n];
-    let mut actions = vec![0.0f32; 2 * n];
+    let mut actions = vec![0.0f32; ACTION_DIM * n];
     env.reset_state_into(seed, &mut obs);
     observer.reset(env, episode)?;
     let mut summary = EpisodeSummary {

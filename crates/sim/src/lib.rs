@@ -3,12 +3,13 @@
 //!
 //! Data flows config -> environment: a [`ScenarioConfig`] (TOML) builds a [`PursuitEnv`]
 //! (one episode at a time, PettingZoo-style) or a [`VecEnv`] (B environments in one call);
-//! [`policy`] has the non-learning baselines and [`trajectory`] writes episodes as JSON Lines.
+//! [`baselines`] has the policies without learning and [`trajectory`] writes episodes as JSON Lines.
 //! The crate knows nothing of learning.
 
 #![deny(missing_docs)]
 
 pub mod allocation;
+pub mod baselines;
 pub mod bound;
 pub mod config;
 pub mod duel;
@@ -22,17 +23,18 @@ pub mod evaluation;
 pub mod geometry;
 pub mod observation;
 pub mod overrides;
-pub mod planner;
 pub mod policy;
 pub mod reward;
 pub mod seed;
 pub mod side;
 pub mod state;
+pub(crate) mod steering;
 pub mod step_pool;
 pub mod targets;
 pub mod trajectory;
 pub mod vec_env;
 
+pub use baselines::{Baseline, ExitAwareInterceptor, Planner, RandomPolicy, ScriptedInterceptor};
 pub use bound::{capture_bound, BoundError, CaptureBound};
 pub use config::{
     AllocationRule, CaptureCredit, DistanceShaping, DuelConfig, EvaderStrategy, ExitPenaltyScope,
@@ -40,13 +42,12 @@ pub use config::{
 };
 pub use duel::{evader_observation_dim, EvaderRewardTerms};
 pub use duel_eval::{evaluate_duel, DuelStats, JointPolicy};
-pub use dynamics::{Limits, UavState};
+pub use dynamics::{Limits, UavState, ACTION_DIM};
 pub use env::{AgentId, Outcome, PursuitEnv, Step, StepInfo};
 pub use episode::{play_episode, EpisodeObserver, EpisodeSummary, Watch};
 pub use error::{ConfigError, SimError};
 pub use evaluation::{episode_seed, evaluate, evaluate_parallel, EvalError, EvalPlan, EvalStats};
-pub use planner::Planner;
-pub use policy::{Baseline, ExitAwareInterceptor, Policy, RandomPolicy, ScriptedInterceptor};
+pub use policy::Policy;
 pub use reward::RewardTerms;
 pub use seed::derive_seed;
 pub use side::Side;

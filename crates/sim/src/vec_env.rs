@@ -9,6 +9,7 @@
 //! so that a learner sees one batch of n + m agents.
 
 use crate::config::ScenarioConfig;
+use crate::dynamics::ACTION_DIM;
 use crate::env::{Outcome, PursuitEnv};
 use crate::error::ConfigError;
 use crate::error::SimError;
@@ -308,7 +309,7 @@ impl VecEnv {
         if self.learned_evaders() {
             return Err(SimError::EvaderActionsMissing);
         }
-        let per_env = self.n * 2;
+        let per_env = self.n * ACTION_DIM;
         if actions.len() != self.slots.len() * per_env {
             return Err(SimError::Length {
                 what: "actions (batch x n x 2)",
@@ -396,7 +397,7 @@ impl VecEnv {
 
     /// Refuses a wrong-length batch or any bad action before anything moves.
     fn check(&self, actions: &[f32]) -> Result<(), SimError> {
-        let per_action = self.n * 2;
+        let per_action = self.n * ACTION_DIM;
         if actions.len() != self.batch() * per_action {
             return Err(SimError::ActionLength {
                 expected: self.batch() * per_action,
@@ -441,7 +442,7 @@ impl<'a> StepPart<'a> {
     fn split(self, envs: usize) -> (StepPart<'a>, StepPart<'a>) {
         let (n, per_obs) = (self.n, self.per_obs);
         let (slots, slots_rest) = self.slots.split_at_mut(envs);
-        let (actions, actions_rest) = self.actions.split_at(envs * n * 2);
+        let (actions, actions_rest) = self.actions.split_at(envs * n * ACTION_DIM);
         let (obs, obs_rest) = self.obs.split_at_mut(envs * per_obs);
         let (final_obs, final_rest) = self.final_obs.split_at_mut(envs * per_obs);
         let (rewards, rewards_rest) = self.rewards.split_at_mut(envs * n);
@@ -491,7 +492,7 @@ impl<'a> StepPart<'a> {
         for (b, (slot, a)) in self
             .slots
             .iter_mut()
-            .zip(self.actions.chunks_exact(n * 2))
+            .zip(self.actions.chunks_exact(n * ACTION_DIM))
             .enumerate()
         {
             slot.step(

@@ -2,8 +2,8 @@
 //! any thread count, auto-reset, and properties of spawning and motion over random inputs.
 
 use proptest::prelude::*;
-use pursuit_sim::policy::{Policy, RandomPolicy};
 use pursuit_sim::{derive_seed, EvaderStrategy, Outcome, PursuitEnv, ScenarioConfig, StepPool, VecEnv};
+use pursuit_sim::{Policy, RandomPolicy};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 

@@ -31,7 +31,7 @@
 //! `share_networks` (the default; the pursuers are identical) one actor and one critic serve
 //! every pursuer, and the n agents' rows of a minibatch go through them as one matrix; with
 //! separate networks each agent has its own, exactly MADDPG's layout. Options beyond the
-//! paper, each a `[train]` key: a twin critic whose minimum forms the target (Fujimoto et
+//! paper, each a `[train]` key (docs/model.md §7b, eqs. M1-M2): a twin critic whose minimum forms the target (Fujimoto et
 //! al., 2018), target-action smoothing, delayed actor updates, and the critic's state input
 //! (all observations or the agent's own).
 

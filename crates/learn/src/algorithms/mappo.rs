@@ -1,5 +1,5 @@
 //! MAPPO (Yu et al., "The surprising effectiveness of PPO in cooperative multi-agent games",
-//! NeurIPS 2022) for the pursuers: one stochastic actor shared by every pursuer, one value
+//! NeurIPS 2022; docs/model.md §7b, eqs. M5-M8) for the pursuers: one stochastic actor shared by every pursuer, one value
 //! function that sees every pursuer's observation (its own first), trained on-policy.
 //!
 //! Each iteration collects `rollout_steps` steps of `envs` environments; every pursuer's

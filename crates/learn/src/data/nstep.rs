@@ -2,7 +2,7 @@
 //! transition (s_t, a_t, R_t, s_{t+k}, d) is stored once k = n steps have followed it, or when
 //! the episode ends first (then k is what is left). R_t = sum_{u<k} gamma^u r_{t+u} per
 //! pursuer, rewards times `reward_scale`; d = gamma^k, or 0 when the episode terminated.
-//! With n = 1 this is the one-step transition of eq. 22.
+//! With n = 1 this is the one-step transition of eq. 22 (docs/model.md §7b, eq. M3).
 
 use crate::data::replay::ReplayBuffer;
 use pursuit_sim::VecEnv;

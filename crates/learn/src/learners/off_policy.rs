@@ -14,20 +14,21 @@
 //! `critic2_opt` with a twin critic); `learner.net{s}.actor` is where every learner keeps its
 //! actors, so evaluation reads any run the same way.
 
-use super::exploit::Side;
 use crate::algorithms::m3ddpg::{M3ddpg, ACTION_DIM};
 use crate::data::noise::standard_normal;
 use crate::data::nstep::NStepAccumulator;
 use crate::data::replay::{Batch, ReplayBuffer, TransitionLayout};
 use crate::error::{LearnError, Result};
 use crate::run::checkpoint::{put_adam, put_network, take_adam, take_network, CheckpointMeta, TensorMap};
+use crate::run::core::RunCore;
+use crate::run::core::{EpisodeEnd, LearnerMeta, Losses};
 use crate::run::evaluation::periodic_eval;
-use crate::run::learner::{EpisodeEnd, Evaluation, Learner, LearnerMeta, Losses, Pause};
-use crate::run::training::RunCore;
+use crate::run::learner::{Evaluation, Learner, Pause};
 use crate::tools::behaviour_clone::initial_actor;
 use pursuit_runs::config::Algorithm;
 use pursuit_runs::logging::EpisodeRow;
 use pursuit_runs::run_config::RunConfig;
+use pursuit_sim::Side;
 use pursuit_sim::VecEnv;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

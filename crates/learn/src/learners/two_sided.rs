@@ -1,4 +1,4 @@
-//! The two-sided game's learner (docs/model.md §9): MADDPG or M3DDPG over the joint layout of
+//! The two-sided game's learner (docs/model.md §9, §7b eq. M11): MADDPG or M3DDPG over the joint layout of
 //! n pursuers and m learned evaders, one shared network set per side, collected as
 //! `off_policy.rs` collects. Its periodic evaluation plays both learned teams against each
 //! other and logs the pursuers' caught rate (captured or by the wall) as `capture_rate` and
@@ -10,10 +10,11 @@ use super::off_policy::{check_buffer_memory, OffPolicy};
 use crate::algorithms::m3ddpg::M3ddpg;
 use crate::error::{LearnError, Result};
 use crate::run::checkpoint::{CheckpointMeta, TensorMap};
+use crate::run::core::LearnerMeta;
+use crate::run::core::RunCore;
 use crate::run::evaluation::periodic_plan;
-use crate::run::learner::{Evaluation, Learner, LearnerMeta, Pause};
+use crate::run::learner::{Evaluation, Learner, Pause};
 use crate::run::policy::ActorPolicy;
-use crate::run::training::RunCore;
 use pursuit_runs::config::ActorInit;
 use pursuit_runs::logging::EpisodeRow;
 use pursuit_runs::run_config::RunConfig;

@@ -15,8 +15,8 @@ use pursuit_runs::config::CriticInput;
 /// Norms below this count as a zero gradient: the MAAL step is then 0, not NaN.
 const MIN_GRADIENT_NORM: f32 = 1e-12;
 
-/// Action numbers per agent.
-pub const ACTION_DIM: usize = 2;
+/// Floats per agent action, the battlefield's own constant.
+pub use pursuit_sim::ACTION_DIM;
 
 /// The order in which agent i's critic sees the agents' blocks of a joint observation or
 /// action: always itself first, so that one critic can serve identical agents.

@@ -1,5 +1,5 @@
-//! The one interface between a run and the algorithm it trains. The run ([`super::training`])
-//! owns what every run folder has (seeds and random stream, counters, logs, the periodic
+//! The one interface between a run and the algorithm it trains. The run (`run/core.rs`, driven
+//! by `training.rs`) owns what every run folder has (seeds and random stream, counters, logs, the periodic
 //! evaluation and `checkpoint/best`, the checkpoint schedule, resume, restart, the stop flag);
 //! a [`Learner`] owns its networks, its data and its own logs, and knows how to collect, learn,
 //! evaluate itself and lay its state out in a checkpoint.
@@ -9,7 +9,8 @@
 //! rollout and its update, a PSO generation), where the run may also stop.
 
 use super::checkpoint::{CheckpointMeta, TensorMap};
-use super::training::RunCore;
+use super::core::LearnerMeta;
+use super::core::RunCore;
 use crate::error::{LearnError, Result};
 use pursuit_runs::logging::EpisodeRow;
 use pursuit_runs::run_config::RunConfig;
@@ -61,28 +62,6 @@ impl Pause {
     };
 }
 
-/// Critic (or value) loss, actor loss and mean Q since the last episode row.
-pub(crate) type Losses = [Option<f64>; 3];
-
-/// A finished episode as a learner reports it; the run completes the row (episode number,
-/// env steps, wall time) and logs it.
-pub(crate) struct EpisodeEnd<'a> {
-    /// Every agent's return: the pursuers', then in the two-sided game the evaders'.
-    pub returns: &'a [f64],
-    /// Evaders the pursuers captured.
-    pub captures: u32,
-    /// Evaders the wall caught (the two-sided game).
-    pub exits: u32,
-    /// How it ended.
-    pub outcome: pursuit_sim::Outcome,
-    /// Who flew it: `learner`, or `member-K` in PSO-M3DDPG.
-    pub source: &'a str,
-    /// The logged actor's weight mean and variance.
-    pub weight_stats: (f64, f64),
-    /// Critic (or value) loss, actor loss and mean Q since the last row.
-    pub losses: Losses,
-}
-
 /// A periodic evaluation's result.
 pub(crate) struct Evaluation {
     /// Episodes flown.
@@ -109,24 +88,6 @@ impl Evaluation {
             may_be_best: true,
         }
     }
-}
-
-/// The learner's part of a checkpoint's `meta.json`.
-pub(crate) struct LearnerMeta {
-    /// Agents.
-    pub agents: usize,
-    /// Network sets.
-    pub nets: usize,
-    /// Updates taken.
-    pub updates: u64,
-    /// Actor layer widths.
-    pub actor_widths: Vec<usize>,
-    /// Critic (or value) layer widths.
-    pub critic_widths: Vec<usize>,
-    /// Adam step counts per network set.
-    pub adam_steps: Vec<(u64, u64)>,
-    /// What else the learner keeps (the PSO swarm's scalars, an exploit run's frozen side).
-    pub extra: serde_json::Value,
 }
 
 /// An algorithm being trained in a run folder.

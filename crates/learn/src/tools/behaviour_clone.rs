@@ -2,7 +2,7 @@
 //! diagnostic of whether the observation encoding and the actor's size can express a policy
 //! as good as the scripted interceptor, apart from whether reinforcement learning finds it.
 //!
-//! DAgger (Ross, Gordon and Bagnell, AISTATS 2011): the first round flies the teacher; every
+//! DAgger (Ross, Gordon and Bagnell, AISTATS 2011; docs/model.md §7b, eq. M10): the first round flies the teacher; every
 //! later round flies the clone and labels each state it visits with the teacher's action, so
 //! the data covers the states the clone itself reaches. After each round the actor is fitted
 //! again on everything collected so far, by mean squared error between its tanh outputs and

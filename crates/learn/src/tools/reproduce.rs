@@ -5,7 +5,7 @@
 //! same experiment.
 
 use crate::error::{LearnError, Result};
-use crate::run::training::Training;
+use crate::training::Training;
 use pursuit_runs::config::Algorithm;
 use pursuit_runs::run_config::RunConfig;
 use rayon::prelude::*;

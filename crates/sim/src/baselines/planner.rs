@@ -17,8 +17,9 @@
 use crate::allocation::optimal_assignment;
 use crate::dynamics::UavState;
 use crate::geometry::{exit_time, interception_point, Reach};
-use crate::policy::{fly_toward, Policy};
+use crate::policy::Policy;
 use crate::state::StateView;
+use crate::steering::fly_toward;
 
 /// Advantage of a feasible pair over any infeasible one in the assignment.
 const FEASIBLE: f64 = 1e6;

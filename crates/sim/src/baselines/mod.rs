@@ -1,0 +1,74 @@
+//! Policies without learning and their registry, what `--policy` and Python's `policy=`
+//! choose: uniform random actions (`random.rs`), two scripted interceptors
+//! (`interceptor.rs`) and the planner (`planner.rs`). They sit above the steering functions
+//! (`steering.rs`) and the [`Policy`] interface (`policy.rs`).
+
+mod interceptor;
+mod planner;
+mod random;
+
+pub use interceptor::{ExitAwareInterceptor, ScriptedInterceptor};
+pub use planner::Planner;
+pub use random::RandomPolicy;
+
+use crate::policy::Policy;
+use crate::seed::derive_seed;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+/// The policies without learning, by name: what `--policy` and Python's `policy=` choose.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Baseline {
+    /// Uniform random actions ([`RandomPolicy`]).
+    Random,
+    /// Lead pursuit of the allocated evader ([`ScriptedInterceptor`]).
+    Scripted,
+    /// Lead pursuit of the evader about to leave first ([`ExitAwareInterceptor`]).
+    ScriptedExitAware,
+    /// The earliest reachable interceptions, assigned to catch the most evaders
+    /// ([`Planner`]).
+    Planner,
+}
+
+/// Index of the random policy's own stream among the seeds derived from a command's seed,
+/// kept apart from the episode seeds 0, 1, 2, ...
+const RANDOM_POLICY_STREAM: u64 = u64::MAX;
+
+impl Baseline {
+    /// Every baseline, in the order tables list them.
+    pub const ALL: [Baseline; 4] = [
+        Baseline::Random,
+        Baseline::Scripted,
+        Baseline::ScriptedExitAware,
+        Baseline::Planner,
+    ];
+
+    /// `random`, `scripted`, `scripted-exit-aware` or `planner`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Baseline::Random => "random",
+            Baseline::Scripted => "scripted",
+            Baseline::ScriptedExitAware => "scripted-exit-aware",
+            Baseline::Planner => "planner",
+        }
+    }
+
+    /// The baseline called `name`, if any.
+    pub fn parse(name: &str) -> Option<Self> {
+        Baseline::ALL.into_iter().find(|b| b.name() == name)
+    }
+
+    /// The policy; a random one draws from a stream derived from `seed` (an evaluation's
+    /// seed), apart from the episode seeds derived from it.
+    pub fn policy(self, seed: u64) -> Box<dyn Policy + Send> {
+        match self {
+            Baseline::Random => Box::new(RandomPolicy::new(ChaCha8Rng::seed_from_u64(derive_seed(
+                seed,
+                RANDOM_POLICY_STREAM,
+            )))),
+            Baseline::Scripted => Box::new(ScriptedInterceptor),
+            Baseline::ScriptedExitAware => Box::new(ExitAwareInterceptor),
+            Baseline::Planner => Box::new(Planner),
+        }
+    }
+}
