@@ -7,8 +7,8 @@
 use crate::{output_file::AtomicFile, scenario_file};
 use anyhow::{bail, Context, Result};
 use pursuit_learn::run::checkpoint::Which;
-use pursuit_learn::tools::crossplay::{CrossPlay, PursuerSide};
-use pursuit_learn::{ActorPolicy, Member, RunPolicy};
+use pursuit_learn::tools::crossplay::{duel, DuelLine, PursuerTeam};
+use pursuit_learn::{Member, RunPolicy};
 use pursuit_runs::eval_file::write_eval_file;
 use pursuit_sim::trajectory::TrajectoryWriter;
 use pursuit_sim::{evaluate, Baseline, EvalPlan, EvalStats, Policy, ScenarioConfig, StrategyChoice, Watch};
@@ -139,84 +139,27 @@ pub fn evaluate_into(
     Ok(stats)
 }
 
-/// One cross-play line: who played whom, and the two-sided game's statistics.
-#[derive(serde::Serialize)]
-pub struct DuelLine {
-    /// The pursuer side: a run folder or a baseline's name.
-    pub pursuers: String,
-    /// The evaders' run folder.
-    pub evaders: String,
-    /// The statistics.
-    #[serde(flatten)]
-    pub stats: pursuit_sim::DuelStats,
-}
-
 /// `pursuit eval --evaders RUN_B`: the pursuer side against RUN_B's trained evaders in the
-/// two-sided game, on `--config` (a baseline's; made two-sided) or the pursuers' run's own
-/// scenario, else RUN_B's. Both sides must fit the scenario's team sizes.
+/// two-sided game (`pursuit_learn::tools::crossplay::duel`), on `--config` (a baseline's;
+/// made two-sided) or the pursuers' run's own scenario.
 pub fn run_duel(pursuers: Pursuers<'_>, evaders_dir: &Path, episodes: u64, seed: u64) -> Result<DuelLine> {
-    let (evader_team, evader_run, _) = ActorPolicy::team_from_run(
-        evaders_dir,
-        1,
-        pursuit_learn::run::checkpoint::default_which(evaders_dir),
-    )
-    .with_context(|| format!("cannot load the evaders of {}", evaders_dir.display()))?;
-    let (side, mut scenario, name) = match pursuers {
+    let team = match pursuers {
         Pursuers::Baseline {
             config,
             overrides,
             baseline,
-        } => {
-            let file = scenario_file::load_with(config, overrides)?;
-            let policy = baseline.policy(seed);
-            (
-                PursuerSide::Baseline(policy),
-                file.scenario,
-                baseline.name().to_string(),
-            )
-        }
+        } => PursuerTeam::Baseline {
+            scenario: scenario_file::load_with(config, overrides)?.scenario,
+            baseline,
+        },
         Pursuers::Run {
             dir, which, config, ..
-        } => {
-            let which = which.unwrap_or_else(|| pursuit_learn::run::checkpoint::default_which(dir));
-            let (team, run, _) = ActorPolicy::team_from_run(dir, 0, which)
-                .with_context(|| format!("cannot load the pursuers of {}", dir.display()))?;
-            let scenario = match config {
-                Some(path) => scenario_file::load(path)?.scenario,
-                None => run.scenario,
-            };
-            (PursuerSide::Learned(team), scenario, dir.display().to_string())
-        }
+        } => PursuerTeam::Run {
+            dir,
+            which,
+            scenario: config.map(scenario_file::load).transpose()?.map(|f| f.scenario),
+        },
     };
-    scenario.evaders.policy = Some(pursuit_sim::SidePolicy::Learned);
-    let width = scenario.joint_observation_dim();
-    let own = &evader_run.scenario;
-    if (scenario.n_pursuers(), scenario.n_evaders()) != (own.n_pursuers(), own.n_evaders())
-        || evader_team.obs_dim() != width
-    {
-        bail!(
-            "the evaders of {} were trained with {} pursuers and {} evaders; this scenario has {} and {}",
-            evaders_dir.display(),
-            own.n_pursuers(),
-            own.n_evaders(),
-            scenario.n_pursuers(),
-            scenario.n_evaders()
-        );
-    }
-    if let PursuerSide::Learned(team) = &side {
-        if team.obs_dim() != width || team.agents() != scenario.n_pursuers() {
-            bail!(
-                "the pursuers' actors do not fit this scenario's team sizes ({} pursuers)",
-                scenario.n_pursuers()
-            );
-        }
-    }
-    let (n, od) = (scenario.n_pursuers(), scenario.observation_dim());
-    let mut play = CrossPlay::new(side, evader_team, n, width, od);
-    let stats = pursuit_sim::evaluate_duel(&scenario, &mut play, EvalPlan::new(episodes, seed))?;
-    Ok(DuelLine {
-        pursuers: name,
-        evaders: evaders_dir.display().to_string(),
-        stats,
-    })
+    duel(team, evaders_dir, episodes, seed)
+        .with_context(|| format!("cannot play the evaders of {}", evaders_dir.display()))
 }

@@ -5,9 +5,7 @@
 mod args;
 mod bench;
 mod clone;
-mod crossplay;
 mod eval;
-mod exploit;
 mod figures;
 mod interrupt;
 mod output_file;
@@ -17,7 +15,7 @@ mod rollout;
 mod scenario_file;
 mod train;
 
-use anyhow::{ensure, Result};
+use anyhow::{ensure, Context, Result};
 use args::{BackendArg, BenchCommand, Cli, Command, StepperArg};
 use clap::Parser;
 use pursuit_learn::tools::behaviour_clone::CloneConfig;
@@ -144,7 +142,6 @@ fn run(cli: Cli) -> Result<()> {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
             let matrix = crossplay
                 .map(|path| -> Result<pursuit_viz::report::CrossplayMatrix> {
-                    use anyhow::Context;
                     let text = std::fs::read_to_string(&path)
                         .with_context(|| format!("cannot read the cross-play table {}", path.display()))?;
                     serde_json::from_str(&text)
@@ -227,7 +224,18 @@ fn run(cli: Cli) -> Result<()> {
                 args::SideArg::Pursuers => pursuit_learn::Side::Pursuers,
                 args::SideArg::Evaders => pursuit_learn::Side::Evaders,
             };
-            let line = exploit::run(&run, side, episodes, seed, &out, eval_episodes, eval_seed)?;
+            let request = pursuit_learn::tools::exploit::ExploitRequest {
+                source: &run,
+                side,
+                episodes,
+                seed,
+                out: &out,
+                eval_episodes,
+                eval_seed,
+            };
+            let stop = interrupt::flag()?;
+            let line = pursuit_learn::tools::exploit::exploit(&request, &stop)
+                .with_context(|| format!("cannot exploit the {side} of {}", run.display()))?;
             println!("{}", serde_json::to_string(&line)?);
             Ok(())
         }
@@ -238,7 +246,9 @@ fn run(cli: Cli) -> Result<()> {
             out,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
-            let table = crossplay::run(&runs, episodes, seed, &out)?;
+            let stop = interrupt::flag()?;
+            let table = pursuit_learn::tools::crossplay::crossplay_matrix(&runs, episodes, seed, &stop)?;
+            table.write(&out)?;
             println!("{}", serde_json::to_string(&table)?);
             Ok(())
         }

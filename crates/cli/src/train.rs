@@ -6,7 +6,6 @@ use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use pursuit_learn::{TrainSummary, Training};
 use pursuit_runs::config::Algorithm;
-use pursuit_runs::identity::RunIdentity;
 use pursuit_runs::logging::EpisodeRow;
 use serde::Serialize;
 use std::collections::VecDeque;
@@ -81,45 +80,8 @@ pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result
             algo,
             seed,
         } => {
-            let context = || format!("cannot resume the run in {}", dir.display());
-            let identity = RunIdentity::read(&dir).ok().or_else(|| {
-                // Runs made before run.json existed: the checkpoint knows.
-                pursuit_learn::run::checkpoint::read_meta(&dir, pursuit_learn::run::checkpoint::Which::Last)
-                    .ok()
-                    .map(|(meta, _)| RunIdentity {
-                        algorithm: meta.algorithm,
-                        seed: meta.seed,
-                    })
-            });
-            if let Some(identity) = &identity {
-                if let Some(algo) = algo.map(Algorithm::name).filter(|a| *a != identity.algorithm) {
-                    bail!(
-                        "--algo {algo} conflicts with the run in {}, which trains {}; drop --algo to resume it",
-                        dir.display(),
-                        identity.algorithm
-                    );
-                }
-                if let Some(seed) = seed.filter(|s| *s != identity.seed) {
-                    bail!(
-                        "--seed {seed} conflicts with the run in {}, which has seed {}; drop --seed to resume it",
-                        dir.display(),
-                        identity.seed
-                    );
-                }
-            }
-            let has_checkpoint = pursuit_learn::run::checkpoint::load(&dir).is_ok();
-            let trainer = match (restart, has_checkpoint) {
-                (true, _) => Training::restart(&dir)
-                    .with_context(|| format!("cannot restart the run in {}", dir.display()))?,
-                (false, true) => Training::resume(&dir).with_context(context)?,
-                (false, false) if dir.join("config.toml").exists() => bail!(
-                    "the run in {} has no checkpoint yet (it stopped before its first); \
-                     `pursuit train --resume {} --restart` starts it again from episode 0",
-                    dir.display(),
-                    dir.display()
-                ),
-                (false, false) => Training::resume(&dir).with_context(context)?,
-            };
+            let trainer = Training::continue_run(&dir, restart, algo, seed)
+                .with_context(|| format!("cannot resume the run in {}", dir.display()))?;
             (trainer, dir)
         }
     };

@@ -46,6 +46,9 @@ pub enum LearnError {
     Evaluation(pursuit_sim::EvalError),
     /// A trained policy does not fit the scenario it was asked to fly.
     Mismatch(String),
+    /// A request that conflicts with the run folder it names (a resume's `--algo` or
+    /// `--seed`, a resume of a folder without a checkpoint).
+    Request(String),
     /// A `--device` that cannot be used.
     Device {
         /// The name as given.
@@ -99,6 +102,7 @@ impl fmt::Display for LearnError {
             LearnError::Run(e) => write!(f, "{e}"),
             LearnError::Evaluation(e) => write!(f, "{e}"),
             LearnError::Mismatch(why) => write!(f, "{why}"),
+            LearnError::Request(why) => write!(f, "{why}"),
             LearnError::Device { name, reason } => write!(f, "--device {name}: {reason}"),
         }
     }

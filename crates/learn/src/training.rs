@@ -159,14 +159,14 @@ impl Training {
                 .map(Algorithm::name)
                 .filter(|a| *a != identity.algorithm)
             {
-                return Err(LearnError::Mismatch(format!(
+                return Err(LearnError::Request(format!(
                     "--algo {algo} conflicts with the run in {}, which trains {}; drop --algo to resume it",
                     dir.display(),
                     identity.algorithm
                 )));
             }
             if let Some(seed) = seed.filter(|s| *s != identity.seed) {
-                return Err(LearnError::Mismatch(format!(
+                return Err(LearnError::Request(format!(
                     "--seed {seed} conflicts with the run in {}, which has seed {}; drop --seed to resume it",
                     dir.display(),
                     identity.seed
@@ -176,7 +176,7 @@ impl Training {
         let has_checkpoint = checkpoint::load(dir).is_ok();
         match (restart, has_checkpoint) {
             (true, _) => Self::restart(dir),
-            (false, false) if dir.join("config.toml").exists() => Err(LearnError::Mismatch(format!(
+            (false, false) if dir.join("config.toml").exists() => Err(LearnError::Request(format!(
                 "the run in {} has no checkpoint yet (it stopped before its first); \
                  `pursuit train --resume {} --restart` starts it again from episode 0",
                 dir.display(),

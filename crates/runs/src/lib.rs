@@ -5,11 +5,13 @@
 //! * [`run_config`]: the resolved preset (`config.toml`), with `--set` overrides;
 //! * [`logging`]: `episodes.jsonl`/`.csv`, `generations.jsonl`, `evals.jsonl`, written so
 //!   that a kill loses nothing before the last checkpoint;
-//! * [`identity`]: `run.json`, the algorithm and seed a run was created with.
+//! * [`identity`]: `run.json`, the algorithm and seed a run was created with;
+//! * [`crossplay_file`]: `pursuit crossplay`'s table.
 
 #![deny(missing_docs)]
 
 pub mod config;
+pub mod crossplay_file;
 pub mod error;
 pub mod eval_file;
 pub mod identity;

@@ -2,6 +2,8 @@
 //! configs, and animated replays (inline SVG and script, `assets/replay.js`), with no
 //! network, external script or font. What could not be read is listed, not hidden.
 
+pub use pursuit_runs::crossplay_file::{mean_interval, CrossplayGroup, CrossplayMatrix};
+
 /// One row of the evaluation table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EvalRow {
@@ -40,39 +42,6 @@ pub struct Report {
     pub missing: Vec<String>,
     /// The two-sided game's cross-play matrix (`pursuit crossplay`), when given.
     pub crossplay: Option<CrossplayMatrix>,
-}
-
-/// A cross-play matrix (`pursuit crossplay` writes it as OUT.json): pursuer sides by evader
-/// sides, with its grouped summary.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct CrossplayMatrix {
-    /// Episodes per cell.
-    pub episodes: u64,
-    /// Evaluation seed.
-    pub seed: u64,
-    /// Row names.
-    pub pursuers: Vec<String>,
-    /// Column names.
-    pub evaders: Vec<String>,
-    /// caught[row][column], in [0, 1].
-    pub caught: Vec<Vec<f64>>,
-    /// The cells grouped by algorithm.
-    pub groups: Vec<CrossplayGroup>,
-}
-
-/// One pair of groups (an algorithm, or a baseline) of a cross-play summary.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct CrossplayGroup {
-    /// The pursuers' group.
-    pub pursuers: String,
-    /// The evaders' group.
-    pub evaders: String,
-    /// Cells averaged.
-    pub cells: usize,
-    /// Mean caught rate.
-    pub mean: f64,
-    /// 95 % half-width.
-    pub interval: f64,
 }
 
 /// The heat map (a table whose cells are shaded from white, 0, to red, 1) and the grouped
@@ -128,25 +97,6 @@ pub fn escape(text: &str) -> String {
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")
-}
-
-/// Mean and half-width of a 95 % interval (Student's t over the values; 0 for one value).
-pub fn mean_interval(values: &[f64]) -> (f64, f64) {
-    let n = values.len();
-    if n == 0 {
-        return (f64::NAN, 0.0);
-    }
-    let mean = values.iter().sum::<f64>() / n as f64;
-    if n == 1 {
-        return (mean, 0.0);
-    }
-    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    // Two-sided 97.5 % quantiles of Student's t for 1..10 degrees of freedom, then normal.
-    const T: [f64; 10] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
-    ];
-    let t = T.get(n - 2).copied().unwrap_or(1.96);
-    (mean, t * (var / n as f64).sqrt())
 }
 
 /// The aggregated table (per group and strategy: mean and 95 % interval over its rows, the

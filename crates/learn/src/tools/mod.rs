@@ -5,6 +5,7 @@
 pub mod behaviour_clone;
 pub mod bench;
 pub mod crossplay;
+pub mod exploit;
 pub mod reproduce;
 pub mod run_report;
 pub mod value_check;
