@@ -1,13 +1,17 @@
-//! The `pursuit` command line: every subcommand and flag, as clap parses them, and the typed
-//! library values they stand for. `main.rs` dispatches them.
+//! The `pursuit` command line: every subcommand and flag, as clap parses them into the
+//! library's own types (their names and `FromStr`, no second copy here). `main.rs` dispatches them.
 
-use clap::{ArgGroup, Parser, Subcommand, ValueEnum};
+use clap::builder::{PossibleValuesParser, TypedValueParser};
+use clap::{ArgGroup, Parser, Subcommand};
 use pursuit_learn::run::checkpoint::Which;
 use pursuit_learn::tools::behaviour_clone::CloneConfig;
-use pursuit_learn::Member;
-use pursuit_runs::config::Algorithm;
+use pursuit_learn::tools::reproduce::PRESETS;
+use pursuit_learn::{Member, Side};
+use pursuit_runs::config::{Algorithm, UpdateBackend};
+use pursuit_sim::bench::Stepper;
 use pursuit_sim::{Baseline, StrategyChoice};
 use std::path::PathBuf;
+use std::str::FromStr;
 
 #[derive(Parser)]
 #[command(
@@ -21,188 +25,42 @@ pub struct Cli {
     pub command: Command,
 }
 
-/// `--algo`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum AlgoArg {
-    Maddpg,
-    M3ddpg,
-    PsoM3ddpg,
-    Mappo,
+/// A clap parser for a library type: `values` are its names (listed in `--help` and in the
+/// error for any other value) and the type's own `FromStr` turns the name into the value.
+fn one_of<T>(values: impl IntoIterator<Item = &'static str>) -> impl TypedValueParser<Value = T>
+where
+    T: FromStr<Err = String> + Clone + Send + Sync + 'static,
+{
+    PossibleValuesParser::new(values.into_iter().collect::<Vec<_>>()).try_map(|name| name.parse::<T>())
 }
 
-/// `--policy`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum PolicyArg {
-    Random,
-    Scripted,
-    /// The interceptor that chases the evader about to leave first (docs/experiments.md).
-    ScriptedExitAware,
-    /// Plans the earliest reachable interceptions and assigns them to catch the most evaders.
-    Planner,
+fn algorithms() -> impl TypedValueParser<Value = Algorithm> {
+    one_of(Algorithm::ALL.map(Algorithm::name))
 }
 
-/// `pursuit clone --teacher`: the scripted policies worth cloning.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum TeacherArg {
-    Scripted,
-    ScriptedExitAware,
-    Planner,
+fn baselines(among: &[Baseline]) -> impl TypedValueParser<Value = Baseline> {
+    one_of(among.iter().map(|b| b.name()).collect::<Vec<_>>())
 }
 
-/// `--strategy`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum StrategyArg {
-    Straight,
-    Curve,
-    Intelligent,
-    Mix,
+fn strategies(among: &[StrategyChoice]) -> impl TypedValueParser<Value = StrategyChoice> {
+    one_of(among.iter().map(|s| s.name()).collect::<Vec<_>>())
 }
 
-/// `--strategy` of `eval`: one strategy, or all four one after the other.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum StrategySetArg {
-    Straight,
-    Curve,
-    Intelligent,
-    Mix,
-    /// straight, curve, intelligent and mix: one line each.
-    All,
+fn checkpoints() -> impl TypedValueParser<Value = Which> {
+    one_of(Which::ALL.map(Which::name))
 }
 
-/// `reproduce --preset`: the shipped presets.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum PresetArg {
-    #[value(name = "paper-2v2")]
-    Paper2v2,
-    #[value(name = "paper-4v2")]
-    Paper4v2,
-    #[value(name = "paper-2v2-inward")]
-    Paper2v2Inward,
-    #[value(name = "paper-4v2-inward")]
-    Paper4v2Inward,
+/// `eval --strategy`: one strategy's name, or `all` (the four, one line each).
+pub fn strategy_set(name: &str) -> Vec<StrategyChoice> {
+    StrategyChoice::parse(name).map_or(StrategyChoice::ALL.to_vec(), |s| vec![s])
 }
 
-impl PresetArg {
-    /// The preset's name and its TOML text, embedded so that `reproduce` runs from any folder.
-    pub fn file(self) -> (&'static str, &'static str) {
-        match self {
-            PresetArg::Paper2v2 => ("paper-2v2", include_str!("../../../configs/paper-2v2.toml")),
-            PresetArg::Paper4v2 => ("paper-4v2", include_str!("../../../configs/paper-4v2.toml")),
-            PresetArg::Paper2v2Inward => (
-                "paper-2v2-inward",
-                include_str!("../../../configs/paper-2v2-inward.toml"),
-            ),
-            PresetArg::Paper4v2Inward => (
-                "paper-4v2-inward",
-                include_str!("../../../configs/paper-4v2-inward.toml"),
-            ),
-        }
-    }
-}
-
-/// `bound --strategy`: the manoeuvres whose paths ignore the pursuers.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum BoundStrategyArg {
-    Straight,
-    Curve,
-}
-
-impl From<BoundStrategyArg> for StrategyChoice {
-    fn from(s: BoundStrategyArg) -> Self {
-        match s {
-            BoundStrategyArg::Straight => StrategyChoice::Straight,
-            BoundStrategyArg::Curve => StrategyChoice::Curve,
-        }
-    }
-}
-
-/// `--member`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum MemberArg {
-    /// The swarm's global best member of a PSO-M3DDPG run.
-    Best,
-}
-
-/// `--checkpoint`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum CheckpointArg {
-    /// The best periodic evaluation (`checkpoint/best`).
-    Best,
-    /// The last checkpoint written.
-    Last,
-}
-
-impl From<AlgoArg> for Algorithm {
-    fn from(a: AlgoArg) -> Self {
-        match a {
-            AlgoArg::Maddpg => Algorithm::Maddpg,
-            AlgoArg::M3ddpg => Algorithm::M3ddpg,
-            AlgoArg::PsoM3ddpg => Algorithm::PsoM3ddpg,
-            AlgoArg::Mappo => Algorithm::Mappo,
-        }
-    }
-}
-
-impl From<PolicyArg> for Baseline {
-    fn from(p: PolicyArg) -> Self {
-        match p {
-            PolicyArg::Random => Baseline::Random,
-            PolicyArg::Scripted => Baseline::Scripted,
-            PolicyArg::ScriptedExitAware => Baseline::ScriptedExitAware,
-            PolicyArg::Planner => Baseline::Planner,
-        }
-    }
-}
-
-impl From<TeacherArg> for Baseline {
-    fn from(t: TeacherArg) -> Self {
-        match t {
-            TeacherArg::Scripted => Baseline::Scripted,
-            TeacherArg::ScriptedExitAware => Baseline::ScriptedExitAware,
-            TeacherArg::Planner => Baseline::Planner,
-        }
-    }
-}
-
-impl From<StrategyArg> for StrategyChoice {
-    fn from(s: StrategyArg) -> Self {
-        match s {
-            StrategyArg::Straight => StrategyChoice::Straight,
-            StrategyArg::Curve => StrategyChoice::Curve,
-            StrategyArg::Intelligent => StrategyChoice::Intelligent,
-            StrategyArg::Mix => StrategyChoice::Mix,
-        }
-    }
-}
-
-impl StrategySetArg {
-    /// The strategies it names.
-    pub fn strategies(self) -> Vec<StrategyChoice> {
-        match self {
-            StrategySetArg::Straight => vec![StrategyChoice::Straight],
-            StrategySetArg::Curve => vec![StrategyChoice::Curve],
-            StrategySetArg::Intelligent => vec![StrategyChoice::Intelligent],
-            StrategySetArg::Mix => vec![StrategyChoice::Mix],
-            StrategySetArg::All => StrategyChoice::ALL.to_vec(),
-        }
-    }
-}
-
-impl From<MemberArg> for Member {
-    fn from(m: MemberArg) -> Self {
-        match m {
-            MemberArg::Best => Member::SwarmBest,
-        }
-    }
-}
-
-impl From<CheckpointArg> for Which {
-    fn from(c: CheckpointArg) -> Self {
-        match c {
-            CheckpointArg::Best => Which::Best,
-            CheckpointArg::Last => Which::Last,
-        }
-    }
+/// `bench train --backend`: `native`, `candle`, or `both` (one after the other per shape).
+pub fn backend_set(name: &str) -> Vec<UpdateBackend> {
+    UpdateBackend::ALL
+        .into_iter()
+        .filter(|b| name == "both" || b.name() == name)
+        .collect()
 }
 
 #[derive(Subcommand)]
@@ -213,8 +71,8 @@ pub enum Command {
         #[arg(long)]
         config: PathBuf,
         /// Baseline policy.
-        #[arg(long, value_enum, default_value = "scripted")]
-        policy: PolicyArg,
+        #[arg(long, value_parser = baselines(&Baseline::ALL), default_value = "scripted")]
+        policy: Baseline,
         /// Seed of the whole rollout; episode k uses a seed derived from it.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -235,8 +93,8 @@ pub enum Command {
         #[arg(long, requires = "out", conflicts_with = "resume")]
         config: Option<PathBuf>,
         /// The learner (default: the preset's train.algorithm; one of the two is required).
-        #[arg(long, value_enum)]
-        algo: Option<AlgoArg>,
+        #[arg(long, value_parser = algorithms())]
+        algo: Option<Algorithm>,
         /// Run seed: networks, exploration and episodes all derive from it (default 0). With
         /// --resume it must match the run's own, if given.
         #[arg(long)]
@@ -270,8 +128,8 @@ pub enum Command {
         #[arg(long)]
         config: Option<PathBuf>,
         /// Baseline policy.
-        #[arg(long, value_enum, requires = "config")]
-        policy: Option<PolicyArg>,
+        #[arg(long, value_parser = baselines(&Baseline::ALL), requires = "config")]
+        policy: Option<Baseline>,
         /// A run folder: evaluate its trained actors (no exploration noise); `--pursuers` is
         /// the same (a two-sided run's pursuers).
         #[arg(long, visible_alias = "pursuers")]
@@ -281,15 +139,16 @@ pub enum Command {
         #[arg(long)]
         evaders: Option<PathBuf>,
         /// With a PSO-M3DDPG run, `best` evaluates the swarm's best member instead of the learner.
-        #[arg(long, value_enum, requires = "run")]
-        member: Option<MemberArg>,
+        #[arg(long, value_parser = one_of::<Member>([Member::SwarmBest.name()]), requires = "run")]
+        member: Option<Member>,
         /// With --run: `best` (the best periodic evaluation, `checkpoint/best`) or `last`;
         /// default: best when the run has one, else last.
-        #[arg(long, value_enum, requires = "run")]
-        checkpoint: Option<CheckpointArg>,
+        #[arg(long, value_parser = checkpoints(), requires = "run")]
+        checkpoint: Option<Which>,
         /// Evader strategy; `all` evaluates straight, curve, intelligent and mix, one line each.
-        #[arg(long, value_enum, default_value = "mix")]
-        strategy: StrategySetArg,
+        #[arg(long, default_value = "mix",
+              value_parser = PossibleValuesParser::new(StrategyChoice::ALL.map(StrategyChoice::name).into_iter().chain(["all"])))]
+        strategy: String,
         /// Number of episodes.
         #[arg(long, default_value_t = 200)]
         episodes: u64,
@@ -318,8 +177,8 @@ pub enum Command {
         #[arg(long)]
         run: PathBuf,
         /// The side to freeze.
-        #[arg(long, value_enum)]
-        side: SideArg,
+        #[arg(long, value_parser = one_of::<Side>(Side::ALL.map(Side::name)))]
+        side: Side,
         /// Training rounds of the new opponent.
         #[arg(long, default_value_t = 3000)]
         episodes: u64,
@@ -360,8 +219,8 @@ pub enum Command {
         #[arg(long)]
         config: PathBuf,
         /// Evader strategy: one whose paths ignore the pursuers.
-        #[arg(long, value_enum)]
-        strategy: BoundStrategyArg,
+        #[arg(long, value_parser = strategies(&[StrategyChoice::Straight, StrategyChoice::Curve]))]
+        strategy: StrategyChoice,
         /// Number of episodes.
         #[arg(long, default_value_t = 500)]
         episodes: u64,
@@ -385,8 +244,8 @@ pub enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// The policy cloned, and evaluated beside its clone.
-        #[arg(long, value_enum, default_value = "scripted")]
-        teacher: TeacherArg,
+        #[arg(long, value_parser = baselines(&Baseline::TEACHERS), default_value = "scripted")]
+        teacher: Baseline,
         /// DAgger rounds; the first flies the teacher, the later ones the clone.
         #[arg(long, default_value_t = CloneConfig::standard(0).rounds)]
         rounds: usize,
@@ -416,11 +275,11 @@ pub enum Command {
         #[arg(long)]
         run: PathBuf,
         /// `best` or `last`; default: best when the run has one, else last.
-        #[arg(long, value_enum)]
-        checkpoint: Option<CheckpointArg>,
+        #[arg(long, value_parser = checkpoints())]
+        checkpoint: Option<Which>,
         /// Evader strategy.
-        #[arg(long, value_enum, default_value = "mix")]
-        strategy: StrategyArg,
+        #[arg(long, value_parser = strategies(&StrategyChoice::ALL), default_value = "mix")]
+        strategy: StrategyChoice,
         /// Number of episodes.
         #[arg(long, default_value_t = 200)]
         episodes: u64,
@@ -478,8 +337,8 @@ pub enum Command {
     /// trajectory pictures and the report, from one command.
     Reproduce {
         /// `paper-2v2`, `paper-4v2` (or their `-inward` variants).
-        #[arg(long, value_enum)]
-        preset: PresetArg,
+        #[arg(long, value_parser = PossibleValuesParser::new(PRESETS.map(|(name, _)| name)))]
+        preset: String,
         /// Seeds per algorithm (1..=K).
         #[arg(long, default_value_t = 3)]
         seeds: u64,
@@ -525,8 +384,8 @@ pub enum BenchCommand {
         sizes: String,
         /// What steps the batch: `pool` (`VecEnv::step_on` a `StepPool`, whose threads spin
         /// between steps) or `rayon` (`VecEnv::step` on a rayon pool).
-        #[arg(long, value_enum, default_value = "pool")]
-        stepper: StepperArg,
+        #[arg(long, value_parser = one_of::<Stepper>(Stepper::ALL.map(Stepper::name)), default_value = "pool")]
+        stepper: Stepper,
         /// Override one scenario value, e.g. `--set observation.evader_slots=2` (repeatable;
         /// validated like the file; with --scaling, applied before each size's counts).
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -538,8 +397,8 @@ pub enum BenchCommand {
         #[arg(long)]
         config: PathBuf,
         /// The learner (pso-m3ddpg's learner update is M3DDPG's).
-        #[arg(long, value_enum, default_value = "m3ddpg")]
-        algo: AlgoArg,
+        #[arg(long, value_parser = algorithms(), default_value = "m3ddpg")]
+        algo: Algorithm,
         /// Timed updates.
         #[arg(long, default_value_t = 200)]
         updates: usize,
@@ -552,40 +411,11 @@ pub enum BenchCommand {
         all_shapes: bool,
         /// Which update code to time: `native` (hand-written, the CPU default), `candle`
         /// (the autograd reference) or `both`, timed one after the other per shape.
-        #[arg(long, value_enum, default_value = "native")]
-        backend: BackendArg,
+        #[arg(long, default_value = "native", value_parser = PossibleValuesParser::new(["native", "candle", "both"]))]
+        backend: String,
         /// `cpu`, or `cuda` / `cuda:N` in a build with `--features cuda` (the candle
         /// backend then runs there; `native` is CPU-only).
         #[arg(long, default_value = "cpu")]
         device: String,
     },
-}
-
-/// `bench env --stepper`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum StepperArg {
-    /// A `StepPool`.
-    Pool,
-    /// rayon.
-    Rayon,
-}
-
-/// `bench train --backend`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum BackendArg {
-    /// The hand-written CPU update.
-    Native,
-    /// candle's graph.
-    Candle,
-    /// Both, side by side.
-    Both,
-}
-
-/// A side of the two-sided game.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum SideArg {
-    /// The pursuers.
-    Pursuers,
-    /// The evaders.
-    Evaders,
 }

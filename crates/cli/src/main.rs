@@ -3,12 +3,9 @@
 //! file hands its typed values to the crates, which hold the logic.
 
 mod args;
-mod bench;
 mod clone;
-mod eval;
 mod figures;
 mod interrupt;
-mod output_file;
 mod report;
 mod reproduce;
 mod rollout;
@@ -16,11 +13,13 @@ mod scenario_file;
 mod train;
 
 use anyhow::{ensure, Context, Result};
-use args::{BackendArg, BenchCommand, Cli, Command, StepperArg};
+use args::{BenchCommand, Cli, Command};
 use clap::Parser;
 use pursuit_learn::tools::behaviour_clone::CloneConfig;
+use pursuit_learn::tools::bench::{bench_train, TrainBenchRequest};
+use pursuit_learn::tools::evaluate::{eval, eval_against_evaders, EvalRequest, Pursuers};
 use pursuit_learn::Member;
-use pursuit_runs::config::UpdateBackend;
+use pursuit_sim::bench::{bench_env, bench_env_scaling, parse_sizes};
 
 fn all_cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
@@ -30,9 +29,6 @@ fn all_cores() -> usize {
 /// small matrices here; parallelism comes one level up (environments, agents, swarm
 /// members). candle reads RAYON_NUM_THREADS on every product, so the global pool is built
 /// first with all cores and the variable then pins candle to one thread.
-/// Most worker threads `bench` starts.
-const MAX_THREADS: usize = 256;
-
 fn configure_threads() {
     let _ = rayon::ThreadPoolBuilder::new()
         .num_threads(all_cores())
@@ -90,7 +86,7 @@ fn run(cli: Cli) -> Result<()> {
             episodes,
             out,
             set,
-        } => rollout::run(&config, &set, policy.into(), seed, episodes, &out),
+        } => rollout::run(&config, &set, policy, seed, episodes, &out),
         Command::Train {
             config,
             algo,
@@ -106,12 +102,12 @@ fn run(cli: Cli) -> Result<()> {
                 (_, Some(dir)) => train::TrainRequest::Resume {
                     dir,
                     restart,
-                    algo: algo.map(Into::into),
+                    algo,
                     seed,
                 },
                 (Some(config), None) => train::TrainRequest::Fresh {
                     config,
-                    algo: algo.map(Into::into),
+                    algo,
                     seed: seed.unwrap_or(0),
                     out: out.expect("clap requires --out with --config"),
                     overrides: set,
@@ -129,7 +125,7 @@ fn run(cli: Cli) -> Result<()> {
             out,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
-            reproduce::run(preset, seeds, rounds, episodes, &out)
+            reproduce::run(&preset, seeds, rounds, episodes, &out)
         }
         Command::Report {
             run,
@@ -170,18 +166,19 @@ fn run(cli: Cli) -> Result<()> {
             gamma,
             set,
         } => {
-            ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
-            let pursuers = match (policy, &run) {
-                (Some(policy), None) => eval::Pursuers::Baseline {
-                    config: config.as_deref().expect("clap requires --config with --policy"),
-                    overrides: &set,
-                    baseline: policy.into(),
+            let pursuers = match (policy, run) {
+                (Some(baseline), None) => Pursuers::Baseline {
+                    run: scenario_file::load_with(config.as_deref().expect("clap requires --config"), &set)?,
+                    baseline,
                 },
-                (None, Some(dir)) => eval::Pursuers::Run {
+                (None, Some(dir)) => Pursuers::Run {
+                    other: match &config {
+                        Some(path) => Some((scenario_file::load(path)?, path.display().to_string())),
+                        None => None,
+                    },
                     dir,
-                    member: member.map_or(Member::Learner, Into::into),
-                    which: checkpoint.map(Into::into),
-                    config: config.as_deref(),
+                    member: member.unwrap_or(Member::Learner),
+                    which: checkpoint,
                 },
                 _ => anyhow::bail!("give exactly one of --policy and --run"),
             };
@@ -190,19 +187,20 @@ fn run(cli: Cli) -> Result<()> {
                     trajectories.is_none() && out.is_none(),
                     "--trajectories and --out are for the one-sided game; a cross-play line is printed"
                 );
-                let line = eval::run_duel(pursuers, &evaders, episodes, seed)?;
+                let line = eval_against_evaders(pursuers, &evaders, episodes, seed)
+                    .with_context(|| format!("cannot play the evaders of {}", evaders.display()))?;
                 println!("{}", serde_json::to_string(&line)?);
                 return Ok(());
             }
-            let request = eval::EvalRequest {
-                strategies: &strategy.strategies(),
+            let request = EvalRequest {
+                strategies: &args::strategy_set(&strategy),
                 episodes,
                 seed,
                 gamma,
                 trajectories: trajectories.as_deref(),
                 out: out.as_deref(),
             };
-            for stats in eval::run(pursuers, &request)? {
+            for stats in eval(pursuers, &request, &*interrupt::flag()?).with_context(|| "cannot evaluate")? {
                 println!("{}", serde_json::to_string(&stats)?);
             }
             Ok(())
@@ -220,10 +218,6 @@ fn run(cli: Cli) -> Result<()> {
                 episodes >= 1 && eval_episodes >= 1,
                 "--episodes and --eval-episodes must be at least 1"
             );
-            let side = match side {
-                args::SideArg::Pursuers => pursuit_learn::Side::Pursuers,
-                args::SideArg::Evaders => pursuit_learn::Side::Evaders,
-            };
             let request = pursuit_learn::tools::exploit::ExploitRequest {
                 source: &run,
                 side,
@@ -261,7 +255,7 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
             let file = scenario_file::load_with(&config, &set)?;
-            let bound = pursuit_sim::capture_bound(&file.scenario, strategy.into(), episodes, seed)?;
+            let bound = pursuit_sim::capture_bound(&file.scenario, strategy, episodes, seed)?;
             println!("{}", serde_json::to_string(&bound)?);
             Ok(())
         }
@@ -273,15 +267,9 @@ fn run(cli: Cli) -> Result<()> {
             seed,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
-            let which = match checkpoint {
-                Some(which) => which.into(),
-                None if pursuit_learn::run::checkpoint::has_best(&run) => {
-                    pursuit_learn::run::checkpoint::Which::Best
-                }
-                None => pursuit_learn::run::checkpoint::Which::Last,
-            };
+            let which = checkpoint.unwrap_or_else(|| pursuit_learn::run::checkpoint::default_which(&run));
             let check =
-                pursuit_learn::tools::value_check::value_check(&run, which, strategy.into(), episodes, seed)?;
+                pursuit_learn::tools::value_check::value_check(&run, which, strategy, episodes, seed)?;
             println!("{}", serde_json::to_string(&check)?);
             Ok(())
         }
@@ -297,10 +285,9 @@ fn run(cli: Cli) -> Result<()> {
             lr,
             eval_episodes,
             eval_seed,
-        } => clone::run(clone::CloneRequest {
-            config: &config,
-            overrides: &set,
-            teacher: teacher.into(),
+        } => clone::run(&pursuit_learn::tools::clone_diagnostic::CloneRequest {
+            run: &scenario_file::load_with(&config, &set)?,
+            teacher,
             clone: CloneConfig {
                 rounds,
                 episodes_per_round,
@@ -325,23 +312,16 @@ fn run(cli: Cli) -> Result<()> {
                     set,
                 },
         } => {
-            ensure!(envs >= 1, "--envs must be at least 1, got {envs}");
-            ensure!(steps >= 1, "--steps must be at least 1, got {steps}");
-            let threads =
-                threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-            ensure!(
-                (1..=MAX_THREADS).contains(&threads),
-                "--threads must be in 1..={MAX_THREADS}, got {threads}"
-            );
+            let scenario = scenario_file::load_with(&config, &set)?.scenario;
+            let threads = threads.unwrap_or_else(all_cores);
             if scaling {
-                for line in bench::env_scaling(&config, &set, &sizes, threads, stepper == StepperArg::Rayon)?
-                {
+                for line in bench_env_scaling(&scenario, &parse_sizes(&sizes)?, threads, stepper)? {
                     println!("{}", serde_json::to_string(&line)?);
                 }
-                return Ok(());
+            } else {
+                let line = bench_env(&scenario, envs, steps, threads, stepper)?;
+                println!("{}", serde_json::to_string(&line)?);
             }
-            let result = bench::env(&config, &set, envs, steps, threads, stepper == StepperArg::Rayon)?;
-            println!("{}", serde_json::to_string(&result)?);
             Ok(())
         }
         Command::Bench {
@@ -356,31 +336,16 @@ fn run(cli: Cli) -> Result<()> {
                     device,
                 },
         } => {
-            ensure!(updates >= 1, "--updates must be at least 1, got {updates}");
-            let threads = threads.unwrap_or_else(all_cores);
-            ensure!(
-                (1..=MAX_THREADS).contains(&threads),
-                "--threads must be in 1..={MAX_THREADS}, got {threads}"
-            );
-            let backends: &[UpdateBackend] = match backend {
-                BackendArg::Native => &[UpdateBackend::Native],
-                BackendArg::Candle => &[UpdateBackend::Candle],
-                BackendArg::Both => &[UpdateBackend::Native, UpdateBackend::Candle],
-            };
-            let device = pursuit_learn::nets::device::parse_device(&device)?;
-            ensure!(
-                device.is_cpu() || backend == BackendArg::Candle,
-                "--backend native runs only on the CPU; use --backend candle with --device cuda"
-            );
-            for line in bench::train(
-                &config,
-                algo.into(),
+            let request = TrainBenchRequest {
+                run: &scenario_file::load(&config)?,
+                algorithm: algo,
                 updates,
-                threads,
+                threads: threads.unwrap_or_else(all_cores),
                 all_shapes,
-                backends,
-                &device,
-            )? {
+                backends: &args::backend_set(&backend),
+                device: &pursuit_learn::nets::device::parse_device(&device)?,
+            };
+            for line in bench_train(&request)? {
                 println!("{}", serde_json::to_string(&line)?);
             }
             Ok(())

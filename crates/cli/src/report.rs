@@ -4,9 +4,9 @@
 //! `pursuit_viz::report`'s; this file reads the folders and writes the file. Anything
 //! unreadable is listed in the report, not fatal.
 
-use crate::output_file::AtomicFile;
 use anyhow::{Context, Result};
 use pursuit_learn::tools::run_report::evaluate_runs;
+use pursuit_runs::atomic_file::AtomicFile;
 use pursuit_viz::report::{render_html, EvalRow, Report};
 use pursuit_viz::series::RunLog;
 use std::io::Write;

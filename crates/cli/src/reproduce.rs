@@ -4,25 +4,23 @@
 //! each evader strategy, and writes the report (which evaluates every run and the scripted
 //! and random baselines).
 
-use crate::args::PresetArg;
-use crate::{eval::evaluate_into, report};
+use crate::report;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use pursuit_learn::tools::evaluate::evaluate_into;
 use pursuit_learn::tools::reproduce;
 use pursuit_learn::{Member, RunPolicy};
 use pursuit_runs::config::Algorithm;
-use pursuit_runs::run_config::RunConfig;
 use pursuit_sim::{EvalPlan, StrategyChoice};
 use pursuit_viz::render::{read_trajectories, render_episode};
 use std::path::{Path, PathBuf};
 
 /// Runs the whole experiment into `out`: `runs/ALGO-sSEED/`, `trajectories/`, `report.html`.
-pub fn run(preset: PresetArg, seeds: u64, rounds: Option<u64>, episodes: u64, out: &Path) -> Result<()> {
-    let (preset, text) = preset.file();
+pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &Path) -> Result<()> {
     if seeds == 0 {
         bail!("--seeds must be at least 1, got 0");
     }
-    let config = RunConfig::from_toml_str(text).context("in the embedded preset")?;
+    let config = reproduce::preset(preset).context("in the embedded preset")?;
     let rounds = rounds.unwrap_or(config.train.episodes);
     if rounds == 0 {
         bail!("--rounds must be at least 1, got 0");
@@ -63,6 +61,7 @@ pub fn run(preset: PresetArg, seeds: u64, rounds: Option<u64>, episodes: u64, ou
             &mut trained.policy,
             plan,
             Some(&file),
+            &stop,
         )?;
         let episodes = read_trajectories(&file)?;
         let picture_dir = traj_dir.join(strategy.name());

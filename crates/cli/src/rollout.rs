@@ -1,7 +1,8 @@
 //! `pursuit rollout`: play K episodes with a baseline policy and write them as trajectories.
 
-use crate::{output_file::AtomicFile, scenario_file};
+use crate::scenario_file;
 use anyhow::Result;
+use pursuit_runs::atomic_file::AtomicFile;
 use pursuit_sim::{episode_seed, play_episode, trajectory::TrajectoryWriter, Baseline, PursuitEnv};
 use std::path::Path;
 
@@ -32,5 +33,5 @@ pub fn run(
         )?;
     }
     writer.finish()?;
-    output.commit()
+    Ok(output.commit()?)
 }

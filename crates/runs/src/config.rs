@@ -37,15 +37,17 @@ pub enum Algorithm {
 }
 
 impl Algorithm {
+    /// Every learner, in the order the command line lists them.
+    pub const ALL: [Algorithm; 4] = [
+        Algorithm::Maddpg,
+        Algorithm::M3ddpg,
+        Algorithm::PsoM3ddpg,
+        Algorithm::Mappo,
+    ];
+
     /// Parses `maddpg`, `m3ddpg`, `pso-m3ddpg` or `mappo`.
     pub fn parse(name: &str) -> Option<Self> {
-        match name {
-            "maddpg" => Some(Algorithm::Maddpg),
-            "m3ddpg" => Some(Algorithm::M3ddpg),
-            "pso-m3ddpg" => Some(Algorithm::PsoM3ddpg),
-            "mappo" => Some(Algorithm::Mappo),
-            _ => None,
-        }
+        Algorithm::ALL.into_iter().find(|a| a.name() == name)
     }
 
     /// The name used on the command line and in run folders.
@@ -56,6 +58,15 @@ impl Algorithm {
             Algorithm::PsoM3ddpg => "pso-m3ddpg",
             Algorithm::Mappo => "mappo",
         }
+    }
+}
+
+impl std::str::FromStr for Algorithm {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        Algorithm::parse(s)
+            .ok_or_else(|| format!("unknown algorithm `{s}`: expected maddpg, m3ddpg, pso-m3ddpg or mappo"))
     }
 }
 
@@ -92,6 +103,9 @@ pub enum UpdateBackend {
 }
 
 impl UpdateBackend {
+    /// Both update codes.
+    pub const ALL: [UpdateBackend; 2] = [UpdateBackend::Native, UpdateBackend::Candle];
+
     /// The name used in config files and output.
     pub fn name(self) -> &'static str {
         match self {
@@ -663,6 +677,16 @@ mod tests {
 
     fn parse(text: &str) -> Result<TrainConfig> {
         TrainConfig::from_table(text.parse().unwrap())
+    }
+
+    #[test]
+    fn algorithm_names_parse_back_and_unknown_ones_are_named() {
+        for algo in Algorithm::ALL {
+            assert_eq!(algo.name().parse::<Algorithm>(), Ok(algo));
+            assert_eq!(serde_json::to_value(algo).unwrap(), algo.name());
+        }
+        let err = "ddpg".parse::<Algorithm>().unwrap_err();
+        assert!(err.contains("`ddpg`") && err.contains("pso-m3ddpg"), "{err}");
     }
 
     #[test]

@@ -2,11 +2,11 @@
 //! strategy (`pursuit eval --run DIR --strategy all --out DIR/eval.jsonl`), which the results
 //! tables read. Written whole and atomically: a reader sees the old file or the new one.
 
-use crate::error::{Result, RunError};
+use crate::atomic_file::write_atomically;
+use crate::error::Result;
 use crate::logging::read_jsonl;
 use pursuit_sim::EvalStats;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The file's name inside a run folder.
 pub const EVAL_FILE: &str = "eval.jsonl";
@@ -14,30 +14,12 @@ pub const EVAL_FILE: &str = "eval.jsonl";
 /// Writes `rows` to `path`, one JSON line each, through a temporary sibling renamed into
 /// place, so that an interrupted write leaves any earlier file as it was.
 pub fn write_eval_file(path: &Path, rows: &[EvalStats]) -> Result<()> {
-    let mut name = path
-        .file_name()
-        .ok_or_else(|| RunError::Folder {
-            path: path.to_path_buf(),
-            reason: "an evaluation file needs a file name".into(),
-        })?
-        .to_os_string();
-    name.push(".partial");
-    let temp: PathBuf = path.with_file_name(name);
     let mut text = String::new();
     for row in rows {
         text.push_str(&serde_json::to_string(row).expect("EvalStats serialises"));
         text.push('\n');
     }
-    let write = || -> std::io::Result<()> {
-        let mut file = std::fs::File::create(&temp)?;
-        file.write_all(text.as_bytes())?;
-        file.sync_all()
-    };
-    write().map_err(|e| {
-        let _ = std::fs::remove_file(&temp);
-        RunError::io(&temp, e)
-    })?;
-    std::fs::rename(&temp, path).map_err(|e| RunError::io(path, e))
+    write_atomically(path, text.as_bytes())
 }
 
 /// Reads an evaluation file back.

@@ -6,10 +6,12 @@
 //! * [`logging`]: `episodes.jsonl`/`.csv`, `generations.jsonl`, `evals.jsonl`, written so
 //!   that a kill loses nothing before the last checkpoint;
 //! * [`identity`]: `run.json`, the algorithm and seed a run was created with;
-//! * [`crossplay_file`]: `pursuit crossplay`'s table.
+//! * [`crossplay_file`]: `pursuit crossplay`'s table;
+//! * [`atomic_file`]: every output written whole or not at all.
 
 #![deny(missing_docs)]
 
+pub mod atomic_file;
 pub mod config;
 pub mod crossplay_file;
 pub mod error;

@@ -10,6 +10,7 @@
 
 pub mod allocation;
 pub mod baselines;
+pub mod bench;
 pub mod bound;
 pub mod config;
 pub mod duel;

@@ -315,6 +315,30 @@ pub enum Which {
     Best,
 }
 
+impl Which {
+    /// Both, in the order the command line lists them.
+    pub const ALL: [Which; 2] = [Which::Best, Which::Last];
+
+    /// `last` or `best`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Which::Last => "last",
+            Which::Best => "best",
+        }
+    }
+}
+
+impl std::str::FromStr for Which {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        Which::ALL
+            .into_iter()
+            .find(|w| w.name() == s)
+            .ok_or_else(|| format!("unknown checkpoint `{s}`: expected best or last"))
+    }
+}
+
 /// Whether the run in `run` has a best checkpoint.
 pub fn has_best(run: &Path) -> bool {
     find(run, Which::Best).is_some()

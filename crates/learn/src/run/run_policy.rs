@@ -20,6 +20,30 @@ pub enum Member {
     SwarmBest,
 }
 
+impl Member {
+    /// Both, in the order the command line lists them.
+    pub const ALL: [Member; 2] = [Member::Learner, Member::SwarmBest];
+
+    /// `learner` or `best` (the swarm's best).
+    pub fn name(self) -> &'static str {
+        match self {
+            Member::Learner => "learner",
+            Member::SwarmBest => "best",
+        }
+    }
+}
+
+impl std::str::FromStr for Member {
+    type Err = String;
+
+    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
+        Member::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| format!("unknown member `{s}`: expected learner or best"))
+    }
+}
+
 /// The trained pursuers of one run folder.
 pub struct RunPolicy {
     /// The deterministic actors.
@@ -87,5 +111,22 @@ impl RunPolicy {
                 Ok(scenario.clone())
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Member, Which};
+
+    #[test]
+    fn checkpoint_and_member_names_parse_back() {
+        for which in Which::ALL {
+            assert_eq!(which.name().parse::<Which>(), Ok(which));
+        }
+        for member in Member::ALL {
+            assert_eq!(member.name().parse::<Member>(), Ok(member));
+        }
+        assert!("first".parse::<Which>().unwrap_err().contains("`first`"));
+        assert!("worst".parse::<Member>().unwrap_err().contains("`worst`"));
     }
 }

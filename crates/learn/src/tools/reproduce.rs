@@ -12,6 +12,33 @@ use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
+/// The shipped presets `reproduce` runs, by name, with their TOML text embedded so that it
+/// runs from any folder.
+pub const PRESETS: [(&str, &str); 4] = [
+    ("paper-2v2", include_str!("../../../../configs/paper-2v2.toml")),
+    ("paper-4v2", include_str!("../../../../configs/paper-4v2.toml")),
+    (
+        "paper-2v2-inward",
+        include_str!("../../../../configs/paper-2v2-inward.toml"),
+    ),
+    (
+        "paper-4v2-inward",
+        include_str!("../../../../configs/paper-4v2-inward.toml"),
+    ),
+];
+
+/// The preset called `name`, parsed.
+pub fn preset(name: &str) -> Result<RunConfig> {
+    let (_, text) = PRESETS.iter().find(|(n, _)| *n == name).ok_or_else(|| {
+        let names: Vec<&str> = PRESETS.iter().map(|(n, _)| *n).collect();
+        LearnError::Request(format!(
+            "unknown preset `{name}`: expected one of {}",
+            names.join(", ")
+        ))
+    })?;
+    Ok(RunConfig::from_toml_str(text)?)
+}
+
 /// The learners of the experiment, in the report's order.
 pub const ALGORITHMS: [Algorithm; 3] = [Algorithm::Maddpg, Algorithm::M3ddpg, Algorithm::PsoM3ddpg];
 
@@ -123,4 +150,22 @@ fn first_difference(a: &toml::Table, b: &toml::Table, prefix: &str) -> Option<St
         }
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{preset, PRESETS};
+
+    #[test]
+    fn every_embedded_preset_parses_and_an_unknown_one_is_named() {
+        for (name, _) in PRESETS {
+            let run = preset(name).unwrap();
+            assert_eq!(run.train.episodes, 3000, "{name}");
+        }
+        let err = preset("paper-8v4").unwrap_err().to_string();
+        assert!(
+            err.contains("`paper-8v4`") && err.contains("paper-4v2-inward"),
+            "{err}"
+        );
+    }
 }

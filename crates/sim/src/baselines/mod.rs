@@ -58,6 +58,9 @@ impl Baseline {
         Baseline::ALL.into_iter().find(|b| b.name() == name)
     }
 
+    /// The scripted policies worth cloning or learning from: all but random.
+    pub const TEACHERS: [Baseline; 3] = [Baseline::Scripted, Baseline::ScriptedExitAware, Baseline::Planner];
+
     /// The policy; a random one draws from a stream derived from `seed` (an evaluation's
     /// seed), apart from the episode seeds derived from it.
     pub fn policy(self, seed: u64) -> Box<dyn Policy + Send> {
@@ -70,5 +73,37 @@ impl Baseline {
             Baseline::ScriptedExitAware => Box::new(ExitAwareInterceptor),
             Baseline::Planner => Box::new(Planner),
         }
+    }
+}
+
+impl std::str::FromStr for Baseline {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Baseline::parse(s).ok_or_else(|| {
+            format!("unknown policy `{s}`: expected random, scripted, scripted-exit-aware or planner")
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Baseline;
+    use crate::StrategyChoice;
+
+    #[test]
+    fn names_parse_back_and_unknown_ones_are_named() {
+        for b in Baseline::ALL {
+            assert_eq!(b.name().parse::<Baseline>(), Ok(b));
+        }
+        assert!(!Baseline::TEACHERS.contains(&Baseline::Random));
+        assert!("greedy".parse::<Baseline>().unwrap_err().contains("`greedy`"));
+        for s in StrategyChoice::ALL {
+            assert_eq!(s.name().parse::<StrategyChoice>(), Ok(s));
+        }
+        assert!("zigzag"
+            .parse::<StrategyChoice>()
+            .unwrap_err()
+            .contains("`zigzag`"));
     }
 }

@@ -340,6 +340,16 @@ impl StrategyChoice {
     }
 }
 
+impl std::str::FromStr for StrategyChoice {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        StrategyChoice::parse(s).ok_or_else(|| {
+            format!("unknown evader strategy `{s}`: expected straight, curve, intelligent or mix")
+        })
+    }
+}
+
 /// Evader behaviour parameters.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
