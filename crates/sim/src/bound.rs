@@ -13,12 +13,23 @@
 //!
 //! D_i(t) is the farthest a pursuer can be from its start after t steps of eq. 2 (each step
 //! moves it by its new speed times dt, and the speed grows by at most a_max dt a step up to
-//! v_max), so no pursuer policy can capture an evader that is not reachable. The bound
-//! (reachable evaders over all evaders) is an upper bound on the expected capture rate:
-//! - it ignores the turn rate, the field's edges (a pursuer may fly out to reach a point),
-//!   that one exit ends the episode, and that one pursuer cannot be in two places;
+//! v_max), so no pursuer policy can capture an evader that is not reachable.
+//!
+//! The exit rule (docs/results.md, "The reachable bound"): an evader that no pursuer can reach
+//! is never captured, so it leaves the field at the end of its path whatever the pursuers do,
+//! and its exit ends the episode (docs/model.md §1, "Failure"). So evader j counts only when it is
+//! reachable at some step t no later than its own exit and no later than the earliest exit
+//! of an unreachable evader (captures are checked before exits within a step, so a capture in
+//! that very step still counts). The bound (evaders counted over all evaders) is an upper
+//! bound on the expected capture rate:
+//! - every capture in a real episode is of an evader counted here: it happens at a step where
+//!   the evader is reachable, before the evader's exit and before the episode ends;
+//! - it ignores the turn rate, the field's edges for the pursuers (a pursuer may fly out to
+//!   reach a point), the exits of reachable evaders that are not caught, and that one pursuer
+//!   cannot be in two places, each of which only lowers the real rate;
 //! - a capture changes which random draws the other evaders' straight manoeuvres get, but
-//!   not their law: every path is distributed as it is flown here.
+//!   not the joint law of their paths (each draw is independent of the past): the paths are
+//!   distributed as they are flown here.
 //!
 //! The turn-aware estimate makes each pursuer first turn toward the evader's position at its
 //! top heading rate: the steps spent turning, ceil(|heading error| / (a_alpha_max dt)),
@@ -41,10 +52,16 @@ pub struct CaptureBound {
     pub strategy: StrategyChoice,
     /// Evaders over all episodes.
     pub evaders: u64,
-    /// The upper bound: the fraction of evaders some pursuer could reach.
+    /// The upper bound: the fraction of evaders some pursuer could reach before the evader's
+    /// own exit and before the exit of every evader no pursuer can reach.
     pub bound: f64,
     /// The turn-aware estimate: the same, each pursuer first turning toward the point.
     pub turn_aware: f64,
+    /// Evaders reachable before their own exit that the exit rule removed (reachable only
+    /// after an unreachable evader's exit has ended the episode), over all episodes.
+    pub removed_by_exit_rule: u64,
+    /// The same for the turn-aware estimate.
+    pub removed_by_exit_rule_turn_aware: u64,
 }
 
 /// Why no bound could be computed.
@@ -92,57 +109,177 @@ pub fn capture_bound(
     scenario.evader_strategy.kind = strategy;
     scenario.validate()?;
     let mut env = PursuitEnv::new(scenario)?;
-    let cfg = env.config().clone();
-    let (dt, radius) = (cfg.episode.dt, cfg.sensing.capture_radius);
-    let limits = *env.pursuer_limits();
-    let (mut evaders, mut reachable, mut turn_reachable) = (0u64, 0u64, 0u64);
+    let mut total = EpisodeCount::default();
     for k in 0..episodes {
         env.reset(derive_seed(seed, k));
-        let paths = env.evader_paths(cfg.episode.max_steps);
-        let pursuers: Vec<Reach> = env
-            .pursuers()
-            .iter()
-            .map(|p| {
-                Reach::new(
-                    p,
-                    limits.speed[1],
-                    limits.a_v[1],
-                    limits.a_alpha[1],
-                    dt,
-                    cfg.episode.max_steps as usize,
-                )
-            })
-            .collect();
-        for path in &paths {
-            evaders += 1;
-            let caught = |turning: bool| {
-                path.iter().enumerate().any(|(t, e)| {
-                    pursuers
-                        .iter()
-                        .any(|p| p.can_reach([e.x, e.y], t + 1, radius, turning))
-                })
-            };
-            reachable += caught(false) as u64;
-            turn_reachable += caught(true) as u64;
+        let one = count_episode(&env);
+        total.evaders += one.evaders;
+        for estimate in 0..2 {
+            total.counted[estimate] += one.counted[estimate];
+            total.removed[estimate] += one.removed[estimate];
         }
     }
-    let total = evaders.max(1) as f64;
+    let evaders = total.evaders.max(1) as f64;
     Ok(CaptureBound {
         episodes,
         strategy,
-        evaders,
-        bound: reachable as f64 / total,
-        turn_aware: turn_reachable as f64 / total,
+        evaders: total.evaders,
+        bound: total.counted[0] as f64 / evaders,
+        turn_aware: total.counted[1] as f64 / evaders,
+        removed_by_exit_rule: total.removed[0],
+        removed_by_exit_rule_turn_aware: total.removed[1],
     })
+}
+
+/// One episode's evaders, and per estimate (turn-free, turn-aware) those counted and those
+/// the exit rule removed.
+#[derive(Debug, Default, PartialEq)]
+struct EpisodeCount {
+    evaders: u64,
+    counted: [u64; 2],
+    removed: [u64; 2],
+}
+
+/// The counts of the episode `env` is at the start of.
+fn count_episode(env: &PursuitEnv) -> EpisodeCount {
+    let cfg = env.config();
+    let (dt, radius, max_steps) = (cfg.episode.dt, cfg.sensing.capture_radius, cfg.episode.max_steps);
+    let (width, height) = (cfg.field.width, cfg.field.height);
+    let outside = |x: f64, y: f64| !(0.0..=width).contains(&x) || !(0.0..=height).contains(&y);
+    let limits = env.pursuer_limits();
+    let paths = env.evader_paths(max_steps);
+    let pursuers: Vec<Reach> = env
+        .pursuers()
+        .iter()
+        .map(|p| {
+            Reach::new(
+                p,
+                limits.speed[1],
+                limits.a_v[1],
+                limits.a_alpha[1],
+                dt,
+                max_steps as usize,
+            )
+        })
+        .collect();
+    // A path holds the evader's positions after steps 1, 2, ...; it ends at the first
+    // position outside the field (that step is the evader's exit) or at the step limit.
+    let exits: Vec<Option<usize>> = paths
+        .iter()
+        .map(|path| path.last().filter(|e| outside(e.x, e.y)).map(|_| path.len()))
+        .collect();
+    let mut count = EpisodeCount {
+        evaders: paths.len() as u64,
+        ..EpisodeCount::default()
+    };
+    for (estimate, turning) in [false, true].into_iter().enumerate() {
+        let first_reach: Vec<Option<usize>> = paths
+            .iter()
+            .map(|path| {
+                path.iter()
+                    .enumerate()
+                    .find(|(t, e)| {
+                        pursuers
+                            .iter()
+                            .any(|p| p.can_reach([e.x, e.y], t + 1, radius, turning))
+                    })
+                    .map(|(t, _)| t + 1)
+            })
+            .collect();
+        let end = episode_end_by_unreachable_exit(&first_reach, &exits);
+        for reach in first_reach.into_iter().flatten() {
+            if end.is_none_or(|end| reach <= end) {
+                count.counted[estimate] += 1;
+            } else {
+                count.removed[estimate] += 1;
+            }
+        }
+    }
+    count
+}
+
+/// The step at which an evader that no pursuer can reach leaves the field, the earliest such
+/// exit, if any: that evader is never captured, so its exit happens whatever the pursuers do
+/// and ends the episode; captures still count in that step (the step checks captures before
+/// exits, docs/design.md).
+fn episode_end_by_unreachable_exit(first_reach: &[Option<usize>], exits: &[Option<usize>]) -> Option<usize> {
+    first_reach
+        .iter()
+        .zip(exits)
+        .filter(|(reach, _)| reach.is_none())
+        .filter_map(|(_, exit)| *exit)
+        .min()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::dynamics::UavState;
+    use std::f64::consts::FRAC_PI_2;
 
     fn uav(x: f64, y: f64, v: f64, heading: f64) -> UavState {
         UavState { x, y, v, heading }
+    }
+
+    /// One pursuer and straight evaders at constant speed, by hand: the pursuer's top speed
+    /// 10 m/s, acceleration 2 m/s^2, dt 1 s and d_E 10 m, so from 1 m/s its speeds are 3, 5,
+    /// 7, 9, 10, ... and its reach D(t) = 3, 8, 15, 24, 34, 44, ..., 84 (t = 10), 94, 104.
+    fn hand_env(pursuers: &[UavState], evaders: &[UavState]) -> PursuitEnv {
+        let mut cfg = ScenarioConfig::paper(pursuers.len(), evaders.len());
+        cfg.evader_strategy.kind = StrategyChoice::Straight;
+        cfg.evaders.a_v_range = [0.0, 0.0];
+        cfg.pursuers.speed_range = [1.0, 10.0];
+        cfg.pursuers.a_v_range = [-2.0, 2.0];
+        cfg.episode.dt = 1.0;
+        cfg.sensing.capture_radius = 10.0;
+        let mut env = PursuitEnv::new(cfg).unwrap();
+        let strategies = vec![crate::EvaderStrategy::Straight; evaders.len()];
+        env.set_states(pursuers, evaders, &strategies).unwrap();
+        env
+    }
+
+    #[test]
+    fn an_evader_counts_when_reachable_at_its_exit_step_and_not_one_step_later() {
+        // The evader flies +x at 5 m/s from x = 450: x = 500 after step 10 (still inside the
+        // closed field), 505 after step 11, its exit. From a pursuer at x0 flying +x it needs
+        // D(t) >= (450 + 5t - x0) - 10.
+        let evader = uav(450.0, 250.0, 5.0, 0.0);
+        // x0 = 402: need 38 + 5t; step 10: 88 > 84, step 11: 93 <= 94: reachable at the exit.
+        let at_exit = count_episode(&hand_env(&[uav(402.0, 250.0, 1.0, 0.0)], &[evader]));
+        assert_eq!(at_exit.counted, [1, 1]);
+        // x0 = 400: need 40 + 5t; step 11: 95 > 94, step 12: 100 <= 104: one step too late.
+        let late = count_episode(&hand_env(&[uav(400.0, 250.0, 1.0, 0.0)], &[evader]));
+        assert_eq!(late.counted, [0, 0]);
+        assert_eq!(
+            late.removed,
+            [0, 0],
+            "unreachable before its own exit, not removed"
+        );
+    }
+
+    #[test]
+    fn an_unreachable_evader_s_exit_ends_what_counts() {
+        // Evader 0 leaves at step 2 (x = 505), 395 m from the pursuer: never reachable. A
+        // second pursuer (n >= m) sits in a corner, hundreds of metres from both evaders.
+        let leaver = uav(495.0, 50.0, 5.0, 0.0);
+        let far = uav(10.0, 490.0, 1.0, 0.0);
+        // Evader 1 flies +y at 5 m/s, 13 m ahead of the pursuer in x: distance sqrt(13^2 +
+        // (5t)^2) - 10 is 3.93 > D(1) = 3 and 6.40 <= D(2) = 8: reachable at step 2, the
+        // leaver's exit step, so it counts (captures come before exits within a step).
+        let at_end = count_episode(&hand_env(
+            &[uav(100.0, 250.0, 1.0, 0.0), far],
+            &[leaver, uav(113.0, 250.0, 5.0, FRAC_PI_2)],
+        ));
+        assert_eq!(at_end.counted[0], 1);
+        assert_eq!(at_end.removed[0], 0);
+        // 25 m ahead instead: 16.9 > 8 at step 2, 19.2 > 15 at step 3, 22.0 <= 24 at step 4:
+        // reachable only after the episode has ended at step 2, so the exit rule removes it.
+        let after = count_episode(&hand_env(
+            &[uav(100.0, 250.0, 1.0, 0.0), far],
+            &[leaver, uav(125.0, 250.0, 5.0, FRAC_PI_2)],
+        ));
+        assert_eq!(after.counted[0], 0);
+        assert_eq!(after.removed[0], 1);
     }
 
     #[test]
