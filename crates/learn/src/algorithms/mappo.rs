@@ -746,6 +746,53 @@ mod tests {
     }
 
     #[test]
+    fn the_clipped_surrogate_by_hand_on_both_sides_of_the_range() {
+        // Ratios 1.5 and 0.5 (set through the recorded log-probabilities, since the first
+        // ratio is 1), each with an advantage of +1 and -1, clip 0.2. By hand, the row's loss
+        // is -min(r A, clamp(r, 0.8, 1.2) A), and the clamped term has no gradient:
+        //   r = 1.5, A = +1: -min(1.5, 1.2) = -1.2, clipped, zero gradient;
+        //   r = 1.5, A = -1: -min(-1.5, -1.2) = 1.5, unclipped, gradient -A r dlogp;
+        //   r = 0.5, A = +1: -min(0.5, 0.8) = -0.5, unclipped;
+        //   r = 0.5, A = -1: -min(-0.5, -0.8) = 0.8, clipped, zero gradient.
+        let mut rng = ChaCha8Rng::seed_from_u64(6);
+        let mut m = learner(0.0, ValueInput::Own);
+        m.cfg.clip = 0.2;
+        let mut r = rollout(&mut m, 2, &mut rng);
+        let cases = [
+            (1.5f64, 1.0f32, -1.2, false),
+            (1.5, -1.0, 1.5, true),
+            (0.5, 1.0, -0.5, true),
+            (0.5, -1.0, 0.8, false),
+        ];
+        let mut adv = vec![0.0f32; r.log_probs.len()];
+        for (row, &(ratio, a, _, _)) in cases.iter().enumerate() {
+            r.log_probs[row] -= ratio.ln() as f32;
+            adv[row] = a;
+        }
+        let p = m.actor_shape.parameter_count();
+        for (row, &(ratio, _, want, moves)) in cases.iter().enumerate() {
+            let (loss, _, clipped) = m.actor_gradient(&r, &adv, &[row]);
+            assert!(
+                (loss - want).abs() < 1e-5,
+                "ratio {ratio}, row {row}: loss {loss}, by hand {want}"
+            );
+            assert_eq!(clipped, 1.0, "|{ratio} - 1| > 0.2 counts as clipped");
+            let norm: f64 = m.grads[..p + ACTION_DIM]
+                .iter()
+                .map(|&g| (g as f64).powi(2))
+                .sum();
+            assert_eq!(norm > 0.0, moves, "row {row}: gradient norm {norm}");
+        }
+        // Inside the range nothing is clipped: ratio 1.1 with A = +1 gives -1.1.
+        r.log_probs[0] += 1.5f64.ln() as f32 - 1.1f64.ln() as f32;
+        let (loss, _, clipped) = m.actor_gradient(&r, &adv, &[0]);
+        assert!(
+            (loss + 1.1).abs() < 1e-5 && clipped == 0.0,
+            "loss {loss}, clipped {clipped}"
+        );
+    }
+
+    #[test]
     fn the_value_step_lowers_its_error_and_matches_finite_differences() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let mut m = learner(0.0, ValueInput::Global);
