@@ -1,0 +1,119 @@
+#!/usr/bin/env bash
+# Makes the raw results that the committed tables are rendered from (docs/results/data/,
+# rendered by experiments/results_tables.py): on the presets paper-4v2, paper-2v2 and
+# paper-4v2-inward, every evaluation on 500 fresh episodes per evader strategy of evaluation
+# seed 1000000 (configs/best's runs also on seed 2000000's).
+#   experiments/results-runs.sh baselines   # random, interceptors, planner: baselines.jsonl
+#   experiments/results-runs.sh bounds      # pursuit bound, straight and curve: bounds.jsonl
+#   experiments/results-runs.sh main        # M3DDPG, PSO-M3DDPG, 3000 rounds, 5 (10) seeds: runs/main.jsonl
+#   experiments/results-runs.sh best        # configs/best (MAPPO from the planner's clone): runs/best.jsonl
+#   experiments/results-runs.sh clone       # the planner's DAgger clone beside the planner: clone.jsonl
+# Run folders go under runs/ (git ignores it); finished runs are skipped, so a stopped
+# command continues where it stopped. `main` takes about 35 minutes and `best` about 45 on two
+# cores (one run per core); baselines and bounds a few minutes.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bin=${CARGO_TARGET_DIR:-target}/release/pursuit
+data=docs/results/data
+presets=(paper-4v2 paper-2v2 paper-4v2-inward)
+mkdir -p "$data/runs" runs
+tagged() { # KEY=VALUE ...: adds the keys to every JSON line of stdin
+  python3 -c 'import json, sys
+extra = dict(kv.split("=", 1) for kv in sys.argv[1:])
+for k, v in extra.items():
+    extra[k] = int(v) if v.isdigit() else v
+for line in sys.stdin:
+    d = json.loads(line); d.update(extra); print(json.dumps(d, sort_keys=True))' "$@"
+}
+case ${1:-} in
+  baselines)
+    # Seed 2000000's episodes are configs/best's second evaluation; a baseline's captures do
+    # not depend on the reward or [train] sections, the only ones configs/best changes.
+    for preset in "${presets[@]}"; do
+      for policy in random scripted scripted-exit-aware planner; do
+        for seed in 1000000 2000000; do
+          [[ $seed = 2000000 && $policy != scripted && $policy != planner ]] && continue
+          "$bin" eval --config "configs/$preset.toml" --policy "$policy" --episodes 500 --strategy all \
+            --seed "$seed" | tagged preset="$preset" policy="$policy" seed="$seed"
+        done
+      done
+      # The interceptor on the periodic evaluations' own episodes (run/evaluation.rs's
+      # PERIODIC_EVAL_SEED; 100 episodes for M3DDPG's presets, 500 for configs/best), the
+      # level experiments/results_tables.py's time-to-skill table measures against.
+      for episodes in 100 500; do
+        "$bin" eval --config "configs/$preset.toml" --policy scripted --episodes "$episodes" --strategy mix \
+          --seed 6840378087721402369 | tagged preset="$preset" policy=scripted seed=6840378087721402369
+      done
+    done > "$data/baselines.jsonl.partial"
+    mv "$data/baselines.jsonl.partial" "$data/baselines.jsonl"
+    ;;
+  bounds)
+    for preset in "${presets[@]}"; do
+      for strategy in straight curve; do
+        "$bin" bound --config "configs/$preset.toml" --strategy "$strategy" --episodes 500 \
+          --seed 1000000 | tagged preset="$preset" strategy="$strategy" seed=1000000
+      done
+      # A larger sample of other episodes on the Table 1 presets, beside the outside
+      # estimate of issue 30 (600 episodes of its own).
+      if [[ $preset != *inward ]]; then
+        "$bin" bound --config "configs/$preset.toml" --strategy straight --episodes 5000 --seed 7 |
+          tagged preset="$preset" strategy=straight seed=7
+      fi
+    done > "$data/bounds.jsonl.partial"
+    mv "$data/bounds.jsonl.partial" "$data/bounds.jsonl"
+    ;;
+  main)
+    mkdir -p runs/main
+    for s in 1 2 3 4 5; do
+      for p in paper-4v2 paper-4v2-inward; do
+        echo "runs/main/$p-m3ddpg-s$s $p m3ddpg $s"
+        echo "runs/main/$p-pso-m3ddpg-s$s $p pso-m3ddpg $s"
+      done
+      echo "runs/main/paper-2v2-m3ddpg-s$s paper-2v2 m3ddpg $s"
+    done > runs/main/presets.txt
+    # Seeds 6-10 of M3DDPG on the Table 1 presets: is it level with the interceptor?
+    for s in 6 7 8 9 10; do
+      for p in paper-4v2 paper-2v2; do echo "runs/main/$p-m3ddpg-s$s $p m3ddpg $s"; done
+    done >> runs/main/presets.txt
+    experiments/run_jobs.py runs/main/presets.txt
+    experiments/collect_runs.py runs/main/presets.txt > "$data/runs/main.jsonl.partial"
+    mv "$data/runs/main.jsonl.partial" "$data/runs/main.jsonl"
+    ;;
+  best)
+    mkdir -p runs/best
+    for preset in "${presets[@]}"; do
+      for s in 1 2 3 4 5; do echo "runs/best/$preset-s$s best/$preset mappo $s"; done
+    done > runs/best/presets.txt
+    experiments/run_jobs.py runs/best/presets.txt
+    for run in runs/best/paper-*-s*; do
+      [[ -d $run && ! -f $run/eval-fresh.jsonl ]] || continue
+      "$bin" eval --run "$run" --episodes 500 --strategy all --seed 2000000 --out "$run/eval-fresh.jsonl" >/dev/null &
+      while [ "$(jobs -r | wc -l)" -ge 2 ]; do sleep 1; done
+    done
+    wait
+    experiments/collect_runs.py runs/best/presets.txt > "$data/runs/best.jsonl.partial"
+    mv "$data/runs/best.jsonl.partial" "$data/runs/best.jsonl"
+    ;;
+  clone)
+    # The planner's DAgger clone beside its teacher (pursuit clone's defaults), seeds 1-3:
+    # one line per run, policy and strategy; two runs at a time, each into its own file.
+    mkdir -p runs/clone
+    for preset in "${presets[@]}"; do
+      for s in 1 2 3; do
+        one=runs/clone/$preset-s$s.jsonl
+        [ -f "$one" ] && continue
+        ( "$bin" clone --config "configs/$preset.toml" --teacher planner --seed "$s" --eval-episodes 500 \
+            --eval-seed 1000000 | grep '"kind":"eval"' | tagged preset="$preset" seed="$s" > "$one.partial" &&
+          mv "$one.partial" "$one" ) &
+        while [ "$(jobs -r | wc -l)" -ge 2 ]; do sleep 1; done
+      done
+    done
+    wait
+    for preset in "${presets[@]}"; do cat runs/clone/"$preset"-s{1,2,3}.jsonl; done > "$data/clone.jsonl.partial"
+    mv "$data/clone.jsonl.partial" "$data/clone.jsonl"
+    ;;
+  *)
+    echo "usage: $0 baselines|bounds|main|best|clone" >&2
+    exit 2
+    ;;
+esac

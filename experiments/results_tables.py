@@ -1,0 +1,400 @@
+#!/usr/bin/env python3
+"""Renders the results tables of README.md, docs/results.md and docs/training.md from the raw
+results committed under docs/results/data/ (experiments/results-runs.sh makes them).
+
+    experiments/results_tables.py           # rewrite every table in place
+    experiments/results_tables.py --check   # fail when a table and its data disagree
+
+A table lives in a document between two marker lines,
+
+    <!-- table: NAME (experiments/results_tables.py; do not edit by hand) -->
+    ...
+    <!-- /table -->
+
+and NAME is one of TABLES below. `--check` renders every table again and fails when one
+differs from the text between its markers, when a marker names no table, and when the prose
+of a table's own section repeats one of its rates (a number with three decimals, such as
+0.385, that is not an interval's half-width): prose cites the table instead, so that every
+number has one home.
+
+Rates are means over training seeds with the half-width of their 95 % interval (Student's t,
+stats.py); a baseline is one deterministic evaluation, so it has no interval.
+"""
+import argparse
+import json
+import os
+import re
+import sys
+
+from stats import mean_ci
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DATA = os.path.join(ROOT, "docs", "results", "data")
+DOCUMENTS = ["README.md", "docs/results.md", "docs/training.md"]
+PRESETS = ["paper-4v2", "paper-2v2", "paper-4v2-inward"]
+STRATEGIES = ["mix", "straight", "curve", "intelligent"]
+EVAL_SEED = "1000000"
+FRESH_SEED = "2000000"
+# The periodic evaluations' own episodes (crates/learn/src/run/evaluation.rs).
+PERIODIC_SEED = str(0x5EED_E7A1_0000_0001)
+INTERCEPTOR = "scripted"
+# The bars configs/best was set to pass (docs/training.md, "Five seeds, and the bars"): the
+# interceptor's capture rate on the same episodes plus this margin.
+BAR_MARGINS = {
+    ("paper-4v2", "mix"): 0.025,
+    ("paper-4v2", "straight"): 0.03,
+    ("paper-4v2-inward", "mix"): 0.07,
+    ("paper-4v2-inward", "straight"): 0.08,
+    ("paper-2v2", "mix"): 0.024,
+}
+
+START = re.compile(r"^<!-- table: ([a-z0-9-]+) \(experiments/results_tables\.py; do not edit by hand\) -->$")
+END = "<!-- /table -->"
+RATE = re.compile(r"(?<![\d.])0\.\d{3}(?!\d)")
+
+
+def read_jsonl(path):
+    with open(path) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+class Data:
+    """The committed raw results, indexed."""
+
+    def __init__(self, root=DATA):
+        self.other_bounds = []
+        self.baselines = {}
+        for d in read_jsonl(os.path.join(root, "baselines.jsonl")):
+            self.baselines[(d["preset"], d["policy"], str(d["seed"]), d["strategy"], d["episodes"])] = d
+        self.bounds = {}
+        for d in read_jsonl(os.path.join(root, "bounds.jsonl")):
+            if (d["seed"], d["episodes"]) == (int(EVAL_SEED), 500):
+                self.bounds[(d["preset"], d["strategy"])] = d
+            else:
+                self.other_bounds.append(d)
+        clone_file = os.path.join(root, "clone.jsonl")
+        self.clone = read_jsonl(clone_file) if os.path.isfile(clone_file) else []
+        self.runs = {}
+        runs_dir = os.path.join(root, "runs")
+        for name in sorted(os.listdir(runs_dir)):
+            if name.endswith(".jsonl"):
+                self.runs[name[: -len(".jsonl")]] = read_jsonl(os.path.join(runs_dir, name))
+
+    def baseline(self, preset, policy, strategy, seed=EVAL_SEED, episodes=500):
+        return self.baselines[(preset, policy, seed, strategy, episodes)]["capture_rate"]
+
+    def group(self, experiment, preset, algorithm=None, seeds=None):
+        """The runs of one preset (and algorithm), by seed."""
+        return {
+            r["seed"]: r
+            for r in self.runs[experiment]
+            if r["preset"].split("/")[-1] == preset
+            and (algorithm is None or r["algorithm"] == algorithm)
+            and (seeds is None or r["seed"] in seeds)
+        }
+
+
+def evaluation(run, strategy, seed=EVAL_SEED):
+    return next(e for e in run["evals"][seed] if e["strategy"] == strategy)
+
+
+def rates(runs, strategy, key="capture_rate", seed=EVAL_SEED):
+    return [evaluation(r, strategy, seed)[key] for _, r in sorted(runs.items())]
+
+
+def pm(values):
+    m, h = mean_ci(values)
+    return f"{m:.3f} ± {h:.3f}"
+
+
+def wall_range(runs):
+    walls = [r["wall_s"] for r in runs.values()]
+    return f"{min(walls):.0f}-{max(walls):.0f}"
+
+
+def table(header, rows):
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+FIVE = set(range(1, 6))
+
+
+def headline(d):
+    rows = []
+    names = {"paper-4v2": "paper-4v2 (Table 1)", "paper-2v2": "paper-2v2 (Table 1)",
+             "paper-4v2-inward": "paper-4v2-inward (evaders spawn inward)"}
+    for p in PRESETS:
+        pso = d.group("main", p, "pso-m3ddpg", FIVE)
+        rows.append([
+            names[p],
+            f"{d.baseline(p, 'random', 'mix'):.3f}",
+            f"{d.baseline(p, INTERCEPTOR, 'mix'):.3f}",
+            f"{d.baseline(p, 'planner', 'mix'):.3f}",
+            pm(rates(d.group("main", p, "m3ddpg", FIVE), "mix")),
+            pm(rates(pso, "mix")) if pso else "",
+            pm(rates(d.group("best", p), "mix")),
+            f"{d.bounds[(p, 'straight')]['bound']:.3f} / {d.bounds[(p, 'curve')]['bound']:.3f}",
+        ])
+    return table(["preset", "random", "scripted interceptor", "planner", "M3DDPG", "PSO-M3DDPG",
+                  "MAPPO, `configs/best`", "exit-aware bound (straight / curve)"], rows)
+
+
+def presets(d):
+    rows = []
+    for p in PRESETS:
+        for algo in ("m3ddpg", "pso-m3ddpg"):
+            runs = d.group("main", p, algo, FIVE)
+            if not runs:
+                continue
+            for s in STRATEGIES:
+                cap = rates(runs, s)
+                rnd, scr = d.baseline(p, "random", s), d.baseline(p, INTERCEPTOR, s)
+                gap = (mean_ci(cap)[0] - rnd) / (scr - rnd)
+                wall = sum(r["wall_s"] for r in runs.values()) / len(runs)
+                rows.append([p, f"{algo} ({len(runs)} seeds)", s, pm(cap), pm(rates(runs, s, "success_rate")),
+                             f"{rnd:.3f} / {scr:.3f}", f"{gap:.2f}", f"{wall:.0f}"])
+    return table(["preset", "algorithm", "strategy", "capture", "success", "random / scripted capture",
+                  "gap closed", "wall s"], rows)
+
+
+def bound(d):
+    rows = []
+    for p in PRESETS:
+        for s in ("straight", "curve"):
+            b = d.bounds[(p, s)]
+            rows.append([p, s, f"{b['bound']:.3f} / {b['turn_aware']:.3f}",
+                         f"{b['removed_by_exit_rule']} / {b['removed_by_exit_rule_turn_aware']} of {b['evaders']}",
+                         f"{d.baseline(p, INTERCEPTOR, s):.3f}", f"{d.baseline(p, 'planner', s):.3f}",
+                         pm(rates(d.group('main', p, 'm3ddpg', FIVE), s))])
+    return table(["preset", "strategy", "bound / turn-aware", "evaders the exit rule removed", "interceptor", "planner",
+                  "M3DDPG (5 seeds)"], rows)
+
+
+# The exit-aware bound as estimated outside the project (issue 30: its own 600 episodes of the
+# Table 1 spawn, straight evaders), turn-free and turn-aware.
+OUTSIDE_BOUND = {"paper-4v2": (0.501, 0.478), "paper-2v2": (0.303, 0.285)}
+
+
+def bound_samples(d):
+    rows = []
+    for b in sorted(d.other_bounds, key=lambda b: PRESETS.index(b["preset"])):
+        outside = OUTSIDE_BOUND.get(b["preset"])
+        rows.append([b["preset"], b["strategy"], b["episodes"], b["seed"], f"{b['bound']:.3f} / {b['turn_aware']:.3f}",
+                     f"{outside[0]:.3f} / {outside[1]:.3f}" if outside else ""])
+    return table(["preset", "strategy", "episodes", "seed", "bound / turn-aware", "outside estimate (600 episodes)"], rows)
+
+
+def planner(d):
+    rows = []
+    for p in PRESETS:
+        for policy, label in (("random", "random"), (INTERCEPTOR, "interceptor"),
+                              ("scripted-exit-aware", "exit-aware interceptor"), ("planner", "planner")):
+            rows.append([p, label] + [f"{d.baseline(p, policy, s):.3f}" for s in ("straight", "curve", "intelligent", "mix")])
+    return table(["preset", "policy", "straight", "curve", "intelligent", "mix"], rows)
+
+
+def ten_seeds(d):
+    rows = []
+    for p in ("paper-4v2", "paper-2v2"):
+        runs = d.group("main", p, "m3ddpg")
+        cap = rates(runs, "mix")
+        rnd, scr = d.baseline(p, "random", "mix"), d.baseline(p, INTERCEPTOR, "mix")
+        rows.append([p, ", ".join(f"{c:.3f}" for c in cap), f"{len(cap)}", pm(cap), f"{scr:.3f}",
+                     f"{(mean_ci(cap)[0] - rnd) / (scr - rnd):.2f}"])
+    return table(["preset", "M3DDPG mix capture by seed", "seeds", "mean ± interval", "interceptor", "gap closed"], rows)
+
+
+def pso_vs_m3ddpg(d):
+    """Equal rounds: the final evaluation; equal env steps: each run's best periodic evaluation
+    made within the smallest final env-step count of any run of the preset."""
+    rows = []
+    for p in ("paper-4v2", "paper-4v2-inward"):
+        runs = {a: d.group("main", p, a, FIVE) for a in ("m3ddpg", "pso-m3ddpg")}
+        budget = min(r["env_steps"] for rs in runs.values() for r in rs.values())
+        final = {a: {s: evaluation(r, "mix")["capture_rate"] for s, r in rs.items()} for a, rs in runs.items()}
+        at_budget = {a: {s: max(e["capture_rate"] for e in r["periodic"] if e["env_steps"] <= budget)
+                         for s, r in rs.items()} for a, rs in runs.items()}
+        periodic_episodes = runs["m3ddpg"][min(runs["m3ddpg"])]["periodic"][0]["episodes"]
+        for label, by in ((f"equal rounds, final eval, 500 episodes", final),
+                          (f"equal env steps ({budget}), periodic eval, {periodic_episodes} episodes", at_budget)):
+            common = sorted(set(by["m3ddpg"]) & set(by["pso-m3ddpg"]))
+            diff = mean_ci([by["pso-m3ddpg"][s] - by["m3ddpg"][s] for s in common])
+            rows.append([p, label, pm(list(by["m3ddpg"].values())), pm(list(by["pso-m3ddpg"].values())),
+                         f"{diff[0]:+.3f} ± {diff[1]:.3f}", len(common)])
+    return table(["preset", "comparison", "M3DDPG capture", "PSO-M3DDPG capture", "PSO - M3DDPG", "seeds"], rows)
+
+
+def best(d):
+    rows = []
+    for p in PRESETS:
+        runs = d.group("best", p)
+        rows.append([p] + [pm(rates(runs, s)) for s in ("straight", "curve", "intelligent", "mix")] + [
+            f"{d.baseline(p, INTERCEPTOR, 'straight'):.3f} / {d.baseline(p, INTERCEPTOR, 'mix'):.3f}",
+            f"{d.baseline(p, 'planner', 'straight'):.3f} / {d.baseline(p, 'planner', 'mix'):.3f}",
+            wall_range(runs)])
+    return table(["preset", "straight", "curve", "intelligent", "mix", "interceptor straight / mix",
+                  "planner straight / mix", "wall s per run"], rows)
+
+
+def best_bars(d):
+    rows = []
+    for p in PRESETS:
+        runs = d.group("best", p)
+        for s in ("mix", "straight"):
+            for seed in (EVAL_SEED, FRESH_SEED):
+                cap = rates(runs, s, seed=seed)
+                scr, pl = d.baseline(p, INTERCEPTOR, s, seed), d.baseline(p, "planner", s, seed)
+                margin = BAR_MARGINS.get((p, s))
+                m = mean_ci(cap)[0]
+                bar, met = ("", "") if margin is None else (f"{scr + margin:.3f}", "yes" if m >= scr + margin else "no")
+                rows.append([p, s, seed, f"{pm(cap)} ({len(cap)})", f"{scr:.3f}", f"{pl:.3f}", f"{m - scr:+.3f}", bar, met])
+    return table(["preset", "strategy", "episodes' seed", "learner (seeds)", "interceptor", "planner", "margin", "bar",
+                  "met"], rows)
+
+
+def time_to_skill(d):
+    """The first periodic evaluation at or above the interceptor's capture rate on the same
+    periodic episodes (mix), its wall time (the clone's rounds, the first episode's wall time,
+    in parentheses), and the share of the later evaluations that stay at or above it."""
+    def span(xs, fmt="{:.0f}"):
+        if not xs:
+            return "-"
+        low, high = fmt.format(min(xs)), fmt.format(max(xs))
+        return low if low == high else f"{low}-{high}"
+
+    rows = []
+    for label, experiment, algorithm in (("M3DDPG", "main", "m3ddpg"), ("MAPPO, configs/best", "best", None)):
+        for p in PRESETS:
+            runs = d.group(experiment, p, algorithm, FIVE)
+            episodes = runs[min(runs)]["periodic"][0]["episodes"]
+            level = d.baseline(p, INTERCEPTOR, "mix", PERIODIC_SEED, episodes)
+            reached, stays, clones = [], [], []
+            for r in runs.values():
+                evals = r["periodic"]
+                k = next((k for k, e in enumerate(evals) if e["capture_rate"] >= level), None)
+                if k is None:
+                    continue
+                reached.append(evals[k]["wall_s"])
+                clones.append(r["first_episode_wall_s"])
+                later = evals[k + 1:]
+                if later:
+                    stays.append(sum(e["capture_rate"] >= level for e in later) / len(later))
+            cloning = f" ({span(clones)})" if algorithm is None and reached else ""
+            rows.append([label, p, f"{level:.3f} ({episodes} episodes)", f"{len(reached)} of {len(runs)}",
+                         span(reached) + cloning, (span([100 * x for x in stays]) + " %") if stays else "-",
+                         wall_range(runs)])
+    return table(["learner", "preset", "interceptor on the periodic episodes", "reached", "wall s to reach (cloning)",
+                  "later evaluations at or above", "whole run, wall s"], rows)
+
+
+def clone(d):
+    """The planner's DAgger clone (`pursuit clone --teacher planner`), evaluated on the
+    learning table's episodes: mix per clone seed, and seed 1 per manoeuvre."""
+    def rate(preset, seed, strategy):
+        return next(c["stats"]["capture_rate"] for c in d.clone if c["preset"] == preset and c["seed"] == seed
+                    and c["policy"] == "clone" and c["stats"]["strategy"] == strategy)
+
+    rows = []
+    for p in PRESETS:
+        seeds = sorted({c["seed"] for c in d.clone if c["preset"] == p})
+        rows.append([p, ", ".join(f"{rate(p, s, 'mix'):.3f}" for s in seeds),
+                     " / ".join(f"{rate(p, seeds[0], s):.3f}" for s in ("straight", "curve", "intelligent"))])
+    return table(["preset", "clone mix (seeds 1-3)", "clone straight / curve / intelligent (seed 1)"], rows)
+
+
+TABLES = {
+    "headline": headline,
+    "presets": presets,
+    "bound": bound,
+    "bound-samples": bound_samples,
+    "planner": planner,
+    "ten-seeds": ten_seeds,
+    "pso-vs-m3ddpg": pso_vs_m3ddpg,
+    "best": best,
+    "best-bars": best_bars,
+    "time-to-skill": time_to_skill,
+    "clone": clone,
+}
+
+
+def table_numbers(rendered):
+    """The rates a table states on its own: every three-decimal number that is not an
+    interval's half-width (after ±) or a signed difference."""
+    return {m.group(0) for m in RATE.finditer(rendered)
+            if not re.search(r"(±\s*|[+-])$", rendered[max(0, m.start() - 3):m.start()])}
+
+
+def render_document(text, data, where):
+    """The document with every table rendered again, and the problems found: unknown or
+    unclosed markers, and prose (not table rows) of a table's own section (its `##` heading)
+    that repeats one of the table's rates."""
+    out, problems = [], []
+    sections = [[]]  # per section: its prose lines, then the rates of its rendered tables
+    numbers = [{}]
+    lines = text.split("\n")
+    i = 0
+    while i < len(lines):
+        line = lines[i]
+        m = START.match(line)
+        if not m:
+            if line.startswith("## "):
+                sections.append([])
+                numbers.append({})
+            elif not line.startswith("|"):
+                sections[-1].append((i + 1, line))
+            out.append(line)
+            i += 1
+            continue
+        name = m.group(1)
+        try:
+            end = lines.index(END, i + 1)
+        except ValueError:
+            problems.append(f"{where}:{i + 1}: table {name} has no `{END}` line")
+            return text, problems
+        if name not in TABLES:
+            problems.append(f"{where}:{i + 1}: no table called {name} (known: {', '.join(TABLES)})")
+            out.extend(lines[i:end + 1])
+        else:
+            rendered = TABLES[name](data)
+            for number in table_numbers(rendered):
+                numbers[-1].setdefault(number, name)
+            out.extend([line, rendered, END])
+        i = end + 1
+    for prose, own in zip(sections, numbers):
+        for lineno, line in prose:
+            for number in RATE.findall(line):
+                if number in own:
+                    problems.append(f"{where}:{lineno}: the prose repeats {number} of table {own[number]}; "
+                                    "cite the table")
+    return "\n".join(out), problems
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--check", action="store_true", help="fail when a table and its data disagree")
+    ap.add_argument("--root", default=ROOT, help="the repository (default: this one)")
+    args = ap.parse_args()
+    data = Data(os.path.join(args.root, "docs", "results", "data"))
+    failures = []
+    for doc in DOCUMENTS:
+        path = os.path.join(args.root, doc)
+        with open(path) as f:
+            text = f.read()
+        rendered, problems = render_document(text, data, doc)
+        failures += problems
+        if rendered != text:
+            if args.check:
+                failures.append(f"{doc}: a table differs from what docs/results/data renders; "
+                                "run experiments/results_tables.py")
+            else:
+                with open(path, "w") as f:
+                    f.write(rendered)
+    for f in failures:
+        print(f, file=sys.stderr)
+    sys.exit(1 if failures else 0)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""Tests of experiments/results_tables.py on a small made-up data folder: a table renders
+from its data, `--check` fails when a table and its data disagree, on an unknown or unclosed
+marker, and when a table's own section repeats one of its rates in prose (but not an
+interval's half-width, and not another section's prose).
+
+    python3 experiments/test_results_tables.py
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import results_tables  # noqa: E402
+
+MARK = "<!-- table: {} (experiments/results_tables.py; do not edit by hand) -->"
+
+
+def stats(strategy, capture):
+    return {"strategy": strategy, "capture_rate": capture, "success_rate": capture / 2, "episodes": 500}
+
+
+def make_data(root):
+    data = os.path.join(root, "docs", "results", "data")
+    os.makedirs(os.path.join(data, "runs"))
+    with open(os.path.join(data, "baselines.jsonl"), "w") as f:
+        for preset in results_tables.PRESETS:
+            for policy, base in (("random", 0.1), ("scripted", 0.4), ("scripted-exit-aware", 0.41), ("planner", 0.45)):
+                for seed in (1000000, 2000000):
+                    for k, s in enumerate(results_tables.STRATEGIES):
+                        row = stats(s, base + k / 1000)
+                        row.update(preset=preset, policy=policy, seed=seed)
+                        f.write(json.dumps(row) + "\n")
+    with open(os.path.join(data, "bounds.jsonl"), "w") as f:
+        for preset in results_tables.PRESETS:
+            for s in ("straight", "curve"):
+                f.write(json.dumps({"preset": preset, "strategy": s, "bound": 0.6, "turn_aware": 0.55, "evaders": 1000,
+                                    "seed": 1000000, "episodes": 500,
+                                    "removed_by_exit_rule": 7, "removed_by_exit_rule_turn_aware": 9}) + "\n")
+    with open(os.path.join(data, "runs", "main.jsonl"), "w") as f:
+        for preset in results_tables.PRESETS:
+            for algo in ("m3ddpg", "pso-m3ddpg"):
+                for seed in (1, 2, 3):
+                    evals = [stats(s, 0.3 + seed / 100) for s in results_tables.STRATEGIES]
+                    f.write(json.dumps({"run": f"{preset}-{algo}-s{seed}", "preset": preset, "algorithm": algo,
+                                        "seed": seed, "wall_s": 60.0 + seed, "env_steps": 1000 * seed,
+                                        "evals": {"1000000": evals},
+                                        "periodic": [{"env_steps": 500, "episodes": 100, "capture_rate": 0.2}]}) + "\n")
+    return data
+
+
+class ResultsTables(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.root = self.tmp.name
+        make_data(self.root)
+        self.write("docs/training.md", "# T\n")
+        self.write("README.md", "# R\n")
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def write(self, name, text):
+        with open(os.path.join(self.root, name), "w") as f:
+            f.write(text)
+
+    def read(self, name):
+        with open(os.path.join(self.root, name)) as f:
+            return f.read()
+
+    def run_script(self, *args):
+        return subprocess.run([sys.executable, os.path.join(HERE, "results_tables.py"), "--root", self.root, *args],
+                              capture_output=True, text=True)
+
+    def test_a_table_renders_from_its_data_and_then_checks_clean(self):
+        self.write("docs/results.md", "## Bound\n\n" + MARK.format("bound") + "\nold\n<!-- /table -->\n")
+        self.assertEqual(self.run_script().returncode, 0)
+        text = self.read("docs/results.md")
+        # The interceptor's straight capture (0.400 + 1/1000 for the second strategy) and
+        # the M3DDPG mean over seeds 1-3 (0.32), computed by hand from make_data.
+        self.assertIn("| paper-4v2 | straight | 0.600 / 0.550 | 7 / 9 of 1000 | 0.401 | 0.451 | 0.320 ± ", text)
+        self.assertEqual(self.run_script("--check").returncode, 0)
+
+    def test_an_edited_cell_fails_the_check(self):
+        self.write("docs/results.md", MARK.format("planner") + "\n<!-- /table -->\n")
+        self.run_script()
+        self.write("docs/results.md", self.read("docs/results.md").replace("0.401", "0.402", 1))
+        result = self.run_script("--check")
+        self.assertEqual(result.returncode, 1)
+        self.assertIn("a table differs", result.stderr)
+
+    def test_unknown_and_unclosed_markers_fail(self):
+        self.write("docs/results.md", MARK.format("no-such-table") + "\n<!-- /table -->\n")
+        self.assertIn("no table called no-such-table", self.run_script("--check").stderr)
+        self.write("docs/results.md", MARK.format("bound") + "\n| x |\n")
+        self.assertIn("has no `<!-- /table -->` line", self.run_script("--check").stderr)
+
+    def test_prose_of_the_tables_section_may_not_repeat_its_rates(self):
+        doc = ("## Bound\n\n" + MARK.format("bound") + "\n<!-- /table -->\n\n"
+               "The interceptor catches 0.401 of straight evaders.\n\n## Other\n\nSomething else caught 0.451.\n")
+        self.write("docs/results.md", doc)
+        self.run_script()
+        result = self.run_script("--check")
+        self.assertEqual(result.returncode, 1)
+        self.assertIn("repeats 0.401 of table bound", result.stderr)
+        self.assertNotIn("0.451", result.stderr, "another section's prose is not checked")
+
+    def test_half_widths_and_differences_are_not_rates(self):
+        self.assertEqual(results_tables.table_numbers("| 0.383 ± 0.007 | -0.008 ± 0.007 | +0.028 |"), {"0.383"})
+
+
+if __name__ == "__main__":
+    unittest.main()
