@@ -8,6 +8,7 @@
 #   experiments/results-runs.sh main        # M3DDPG, PSO-M3DDPG, 3000 rounds, 5 (10) seeds: runs/main.jsonl
 #   experiments/results-runs.sh best        # configs/best (MAPPO from the planner's clone): runs/best.jsonl
 #   experiments/results-runs.sh clone       # the planner's DAgger clone beside the planner: clone.jsonl
+#   experiments/results-runs.sh ablation    # M3DDPG, 1000 rounds, one default off at a time: runs/ablation.jsonl
 # Run folders go under runs/ (git ignores it); finished runs are skipped, so a stopped
 # command continues where it stopped. `main` takes about 35 minutes and `best` about 45 on two
 # cores (one run per core); baselines and bounds a few minutes.
@@ -112,8 +113,16 @@ case ${1:-} in
     for preset in "${presets[@]}"; do cat runs/clone/"$preset"-s{1,2,3}.jsonl; done > "$data/clone.jsonl.partial"
     mv "$data/clone.jsonl.partial" "$data/clone.jsonl"
     ;;
+  ablation)
+    # M3DDPG at 1000 rounds, seeds 1-3, each default switched off on its own and all at once
+    # (the job lines experiments/experiment-jobs.sh writes).
+    experiments/experiment-jobs.sh > /dev/null
+    experiments/run_jobs.py runs/ablation/jobs.txt
+    experiments/collect_runs.py runs/ablation/jobs.txt > "$data/runs/ablation.jsonl.partial"
+    mv "$data/runs/ablation.jsonl.partial" "$data/runs/ablation.jsonl"
+    ;;
   *)
-    echo "usage: $0 baselines|bounds|main|best|clone" >&2
+    echo "usage: $0 baselines|bounds|main|best|clone|ablation" >&2
     exit 2
     ;;
 esac
