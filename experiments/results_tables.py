@@ -133,7 +133,7 @@ def headline(d):
             f"{d.baseline(p, INTERCEPTOR, 'mix'):.3f}",
             f"{d.baseline(p, 'planner', 'mix'):.3f}",
             pm(rates(d.group("main", p, "m3ddpg", FIVE), "mix")),
-            pm(rates(pso, "mix")) if pso else "",
+            pm(rates(pso, "mix")) if pso else "-",
             pm(rates(d.group("best", p), "mix")),
             f"{d.bounds[(p, 'straight')]['bound']:.3f} / {d.bounds[(p, 'curve')]['bound']:.3f}",
         ])
@@ -304,6 +304,50 @@ def clone(d):
     return table(["preset", "clone mix (seeds 1-3)", "clone straight / curve / intelligent (seed 1)"], rows)
 
 
+ABLATION = [
+    ("all", "every change on (the preset defaults)"),
+    ("paper_obs", "Fig. 10's world-frame observation instead of the egocentric one"),
+    ("no_realloc", "no re-allocation after a capture"),
+    ("separate_nets", "one actor and critic per pursuer instead of shared"),
+    ("global_critic", "critic sees all observations, not its own"),
+    ("paper_reward_rules", "r_final to the captor only, r_bound for own exits only"),
+    ("no_danger_ramp", "d_safe = d_danger = 5 m (collision penalty only)"),
+    ("no_td3", "one critic, no target smoothing, no actor delay"),
+    ("one_step", "1-step instead of 3-step returns"),
+    ("unscaled_reward", "reward_scale 1 instead of 0.1"),
+    ("none", "all of the above off at once (the learner before the learning work, last checkpoint)"),
+]
+
+
+def ablation(d):
+    """M3DDPG at 1000 rounds, one default switched off at a time: mix capture and success,
+    the difference to `all` paired by seed, and the gap closed."""
+    rows = []
+    for p in ("paper-4v2", "paper-4v2-inward"):
+        variants = {}
+        for r in d.runs["ablation"]:
+            if r["preset"] == p:
+                variant = r["run"][len(p) + 1:].rsplit("-s", 1)[0]
+                variants.setdefault(variant, {})[r["seed"]] = r
+        rnd, scr = d.baseline(p, "random", "mix"), d.baseline(p, INTERCEPTOR, "mix")
+        reference = variants["all"]
+        for variant, what in ABLATION:
+            if what is None or variant not in variants:
+                continue
+            runs = variants[variant]
+            cap = rates(runs, "mix")
+            common = sorted(set(runs) & set(reference))
+            if variant == "all":
+                diff = "-"
+            else:
+                m, h = mean_ci([evaluation(runs[s], "mix")["capture_rate"] - evaluation(reference[s], "mix")["capture_rate"]
+                                for s in common])
+                diff = f"{m:+.3f} ± {h:.3f}"
+            rows.append([p, f"{variant}: {what}", len(runs), pm(cap), pm(rates(runs, "mix", "success_rate")), diff,
+                         f"{(mean_ci(cap)[0] - rnd) / (scr - rnd):.2f}"])
+    return table(["preset", "variant", "seeds", "mix capture", "mix success", "capture - all (paired)", "gap closed"], rows)
+
+
 TABLES = {
     "headline": headline,
     "presets": presets,
@@ -316,6 +360,7 @@ TABLES = {
     "best-bars": best_bars,
     "time-to-skill": time_to_skill,
     "clone": clone,
+    "ablation": ablation,
 }
 
 
