@@ -9,6 +9,7 @@
 #   experiments/results-runs.sh best        # configs/best (MAPPO from the planner's clone): runs/best.jsonl
 #   experiments/results-runs.sh clone       # the planner's DAgger clone beside the planner: clone.jsonl
 #   experiments/results-runs.sh ablation    # M3DDPG, 1000 rounds, one default off at a time: runs/ablation.jsonl
+#   experiments/results-runs.sh unseen      # M3DDPG and the baselines on configs/unseen: runs/unseen.jsonl
 # Run folders go under runs/ (git ignores it); finished runs are skipped, so a stopped
 # command continues where it stopped. `main` takes about 35 minutes and `best` about 45 on two
 # cores (one run per core); baselines and bounds a few minutes.
@@ -121,8 +122,35 @@ case ${1:-} in
     experiments/collect_runs.py runs/ablation/jobs.txt > "$data/runs/ablation.jsonl.partial"
     mv "$data/runs/ablation.jsonl.partial" "$data/runs/ablation.jsonl"
     ;;
+  unseen)
+    # The preset defaults on the scenarios no preset contains (configs/unseen/*.toml): M3DDPG,
+    # seeds 1-5 on g1-g3, seeds 1-3 on g4 (also with observation.evader_slots = 2), and the
+    # baselines on the same episodes (unseen-baselines.jsonl; the planner's unseen numbers
+    # come from other episodes, docs/results.md).
+    mkdir -p runs/unseen
+    {
+      for s in 1 2 3 4 5; do
+        for g in g1-6v3 g2-3v1 g3-6v2; do echo "runs/unseen/$g-m3ddpg-s$s unseen/$g m3ddpg $s"; done
+      done
+      for s in 1 2 3; do
+        echo "runs/unseen/g4-8v4-m3ddpg-s$s unseen/g4-8v4 m3ddpg $s"
+        echo "runs/unseen/g4-8v4-slots2-m3ddpg-s$s unseen/g4-8v4 m3ddpg $s --set observation.evader_slots=2"
+      done
+    } > runs/unseen/jobs.txt
+    for config in configs/unseen/*.toml; do
+      name=$(basename "$config" .toml)
+      for policy in random scripted scripted-exit-aware; do
+        "$bin" eval --config "$config" --policy "$policy" --episodes 500 --strategy all --seed 1000000 |
+          tagged preset="$name" policy="$policy" seed=1000000
+      done
+    done > "$data/unseen-baselines.jsonl.partial"
+    mv "$data/unseen-baselines.jsonl.partial" "$data/unseen-baselines.jsonl"
+    experiments/run_jobs.py runs/unseen/jobs.txt
+    experiments/collect_runs.py runs/unseen/jobs.txt > "$data/runs/unseen.jsonl.partial"
+    mv "$data/runs/unseen.jsonl.partial" "$data/runs/unseen.jsonl"
+    ;;
   *)
-    echo "usage: $0 baselines|bounds|main|best|clone|ablation" >&2
+    echo "usage: $0 baselines|bounds|main|best|clone|ablation|unseen" >&2
     exit 2
     ;;
 esac

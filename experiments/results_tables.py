@@ -64,8 +64,10 @@ class Data:
     def __init__(self, root=DATA):
         self.other_bounds = []
         self.baselines = {}
-        for d in read_jsonl(os.path.join(root, "baselines.jsonl")):
-            self.baselines[(d["preset"], d["policy"], str(d["seed"]), d["strategy"], d["episodes"])] = d
+        for name in ("baselines.jsonl", "unseen-baselines.jsonl"):
+            path = os.path.join(root, name)
+            for d in read_jsonl(path) if os.path.isfile(path) else []:
+                self.baselines[(d["preset"], d["policy"], str(d["seed"]), d["strategy"], d["episodes"])] = d
         self.bounds = {}
         for d in read_jsonl(os.path.join(root, "bounds.jsonl")):
             if (d["seed"], d["episodes"]) == (int(EVAL_SEED), 500):
@@ -348,6 +350,45 @@ def ablation(d):
     return table(["preset", "variant", "seeds", "mix capture", "mix success", "capture - all (paired)", "gap closed"], rows)
 
 
+UNSEEN = ["g1-6v3", "g2-3v1", "g3-6v2"]
+
+
+def unseen(d):
+    """The preset defaults, M3DDPG, on the scenarios no preset contains, per strategy."""
+    rows = []
+    for g in UNSEEN:
+        runs = d.group("unseen", g, "m3ddpg")
+        for s in STRATEGIES:
+            cap = rates(runs, s)
+            rnd, scr = d.baseline(g, "random", s), d.baseline(g, INTERCEPTOR, s)
+            wall = sum(r["wall_s"] for r in runs.values()) / len(runs)
+            rows.append([g, s, len(runs), pm(cap), pm(rates(runs, s, "success_rate")), f"{rnd:.3f} / {scr:.3f}",
+                         f"{(mean_ci(cap)[0] - rnd) / (scr - rnd):.2f}", f"{wall:.0f}"])
+    return table(["scenario", "strategy", "seeds", "capture", "success", "random / scripted capture", "gap closed",
+                  "wall s"], rows)
+
+
+def unseen_g4(d):
+    g = "g4-8v4"
+    # Two runs per seed (every slot, two slots): grouped by their overrides.
+    of_g4 = [r for r in d.runs["unseen"] if r["preset"].split("/")[-1] == g]
+    every = {r["seed"]: r for r in of_g4 if not r["set"]}
+    slots = {r["seed"]: r for r in of_g4 if r["set"] == ["observation.evader_slots=2"]}
+    rows = []
+    for label, group in (("M3DDPG, every evader slot", every), ("M3DDPG, `evader_slots = 2`", slots)):
+        cap = rates(group, "mix")
+        rows.append([label, f"{pm(cap)} ({', '.join(f'{c:.3f}' for c in cap)})", pm(rates(group, "mix", "success_rate")),
+                     " / ".join(f"{mean_ci(rates(group, s))[0]:.3f}" for s in ("straight", "curve", "intelligent")),
+                     wall_range(group)])
+    for policy, label in ((INTERCEPTOR, "scripted interceptor"), ("scripted-exit-aware", "scripted-exit-aware"),
+                          ("random", "random")):
+        b = {s: d.baselines[(g, policy, EVAL_SEED, s, 500)] for s in STRATEGIES}
+        rows.append([label, f"{b['mix']['capture_rate']:.3f}", f"{b['mix']['success_rate']:.3f}",
+                     " / ".join(f"{b[s]['capture_rate']:.3f}" for s in ("straight", "curve", "intelligent")), ""])
+    return table(["g4 (8v4, 700 m)", "mix capture", "mix success", "straight / curve / intelligent",
+                  "wall s (one core, two runs side by side)"], rows)
+
+
 TABLES = {
     "headline": headline,
     "presets": presets,
@@ -361,6 +402,8 @@ TABLES = {
     "time-to-skill": time_to_skill,
     "clone": clone,
     "ablation": ablation,
+    "unseen": unseen,
+    "unseen-g4": unseen_g4,
 }
 
 
