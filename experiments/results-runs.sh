@@ -10,6 +10,7 @@
 #   experiments/results-runs.sh clone       # the planner's DAgger clone beside the planner: clone.jsonl
 #   experiments/results-runs.sh ablation    # M3DDPG, 1000 rounds, one default off at a time: runs/ablation.jsonl
 #   experiments/results-runs.sh unseen      # M3DDPG and the baselines on configs/unseen: runs/unseen.jsonl
+#   experiments/results-runs.sh best-unseen # configs/best's learner on configs/unseen: runs/best-unseen.jsonl
 # Run folders go under runs/ (git ignores it); finished runs are skipped, so a stopped
 # command continues where it stopped. `main` takes about 35 minutes and `best` about 45 on two
 # cores (one run per core); baselines and bounds a few minutes.
@@ -149,8 +150,17 @@ case ${1:-} in
     experiments/collect_runs.py runs/unseen/jobs.txt > "$data/runs/unseen.jsonl.partial"
     mv "$data/runs/unseen.jsonl.partial" "$data/runs/unseen.jsonl"
     ;;
+  best-unseen)
+    # configs/best/paper-4v2's learner carried over to configs/unseen (experiments/best-jobs.sh
+    # merges the sections and scales the budget down), three seeds each.
+    experiments/best-jobs.sh > /dev/null
+    grep ' \.\./runs/best/configs/unseen-' runs/best/jobs.txt > runs/best/unseen.txt
+    experiments/run_jobs.py runs/best/unseen.txt
+    experiments/collect_runs.py runs/best/unseen.txt > "$data/runs/best-unseen.jsonl.partial"
+    mv "$data/runs/best-unseen.jsonl.partial" "$data/runs/best-unseen.jsonl"
+    ;;
   *)
-    echo "usage: $0 baselines|bounds|main|best|clone|ablation|unseen" >&2
+    echo "usage: $0 baselines|bounds|main|best|clone|ablation|unseen|best-unseen" >&2
     exit 2
     ;;
 esac

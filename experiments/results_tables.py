@@ -389,6 +389,21 @@ def unseen_g4(d):
                   "wall s (one core, two runs side by side)"], rows)
 
 
+def best_unseen(d):
+    """configs/best/paper-4v2's learner carried over to the unseen scenarios (a scaled-down
+    budget, experiments/best-jobs.sh), against the interceptor on the same mix episodes."""
+    rows = []
+    for g in UNSEEN + ["g4-8v4"]:
+        runs = d.group("best-unseen", "unseen-" + g)
+        cap = rates(runs, "mix")
+        m, h = mean_ci(cap)
+        scr = d.baseline(g, INTERCEPTOR, "mix")
+        above = "yes" if m - h > scr else ("no (mean above)" if m > scr else "no")
+        rows.append([g, f"{m:.3f} ({len(cap)})", f"[{m - h:.3f}, {m + h:.3f}]", f"{scr:.3f}", above, wall_range(runs)])
+    return table(["scenario", "learner mix (seeds)", "95 % interval", "interceptor", "interval above it",
+                  "wall s per run"], rows)
+
+
 TABLES = {
     "headline": headline,
     "presets": presets,
@@ -404,6 +419,7 @@ TABLES = {
     "ablation": ablation,
     "unseen": unseen,
     "unseen-g4": unseen_g4,
+    "best-unseen": best_unseen,
 }
 
 
