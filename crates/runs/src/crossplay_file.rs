@@ -2,7 +2,8 @@
 //! every evader side, and the cells grouped by algorithm with a mean and a 95 % interval.
 //! Written by `pursuit-learn`'s cross-play, read by the report (`pursuit-viz`).
 
-use crate::error::{Result, RunError};
+use crate::atomic_file::write_atomically;
+use crate::error::Result;
 use std::path::Path;
 
 /// A cross-play matrix (`pursuit crossplay` writes it as OUT.json): pursuer sides by evader
@@ -63,14 +64,13 @@ impl CrossplayMatrix {
     pub fn write(&self, out: &Path) -> Result<()> {
         let json = out.with_extension("json");
         let text = serde_json::to_string_pretty(self).expect("a table serialises") + "\n";
-        std::fs::write(&json, text).map_err(|e| RunError::io(&json, e))?;
+        write_atomically(&json, text.as_bytes())?;
         let mut csv = format!("pursuers,{}\n", self.evaders.join(","));
         for (name, row) in self.pursuers.iter().zip(&self.caught) {
             let cells: Vec<String> = row.iter().map(|v| format!("{v:.4}")).collect();
             csv.push_str(&format!("{name},{}\n", cells.join(",")));
         }
-        let path = out.with_extension("csv");
-        std::fs::write(&path, csv).map_err(|e| RunError::io(&path, e))
+        write_atomically(&out.with_extension("csv"), csv.as_bytes())
     }
 }
 

@@ -85,6 +85,15 @@ impl From<SimError> for BenchError {
 /// Most worker threads a benchmark starts.
 pub const MAX_THREADS: usize = 256;
 
+/// Whether `threads` is a thread count a benchmark starts: the message names `--threads`.
+pub fn check_threads(threads: usize) -> Result<(), String> {
+    if (1..=MAX_THREADS).contains(&threads) {
+        Ok(())
+    } else {
+        Err(format!("--threads must be in 1..={MAX_THREADS}, got {threads}"))
+    }
+}
+
 /// One measurement.
 #[derive(Debug, Clone, Serialize)]
 pub struct EnvBench {
@@ -148,12 +157,7 @@ fn check_counts(envs: usize, steps: u64, threads: usize) -> Result<(), BenchErro
     if steps == 0 {
         return Err(BenchError::Request("--steps must be at least 1, got 0".into()));
     }
-    if !(1..=MAX_THREADS).contains(&threads) {
-        return Err(BenchError::Request(format!(
-            "--threads must be in 1..={MAX_THREADS}, got {threads}"
-        )));
-    }
-    Ok(())
+    check_threads(threads).map_err(BenchError::Request)
 }
 
 /// Seconds for `steps` calls of `step`, after one untimed call that warms caches and threads.

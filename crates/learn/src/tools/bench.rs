@@ -8,7 +8,7 @@ use crate::error::{LearnError, Result};
 use crate::nets::device::{device_name, Device};
 use pursuit_runs::config::{Algorithm, CriticInput, TrainConfig, UpdateBackend};
 use pursuit_runs::run_config::RunConfig;
-use pursuit_sim::bench::MAX_THREADS;
+use pursuit_sim::bench::check_threads;
 use pursuit_sim::{ScenarioConfig, VecEnv};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -140,11 +140,7 @@ pub fn bench_train(request: &TrainBenchRequest<'_>) -> Result<Vec<TrainBench>> {
     if updates == 0 {
         return Err(LearnError::Request("--updates must be at least 1, got 0".into()));
     }
-    if !(1..=MAX_THREADS).contains(&threads) {
-        return Err(LearnError::Request(format!(
-            "--threads must be in 1..={MAX_THREADS}, got {threads}"
-        )));
-    }
+    check_threads(threads).map_err(LearnError::Request)?;
     if !device.is_cpu() && backends.contains(&UpdateBackend::Native) {
         return Err(LearnError::Request(
             "--backend native runs only on the CPU; use --backend candle with --device cuda".into(),
