@@ -6,7 +6,7 @@
 # fits 10 minutes: the planner's DAgger rounds cost n x m x the episode's length per step).
 # Writes the merged configs and the job list:
 #   experiments/best-jobs.sh [SEEDS] && experiments/run_jobs.py runs/best/jobs.txt
-#   experiments/best-eval.sh && experiments/best_tables.py runs/best
+#   (experiments/results-runs.sh best|best-unseen runs these and renders the tables)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seeds=${1:-5}
