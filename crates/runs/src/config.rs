@@ -131,6 +131,9 @@ pub enum ActorInit {
     /// The same with the planning baseline (`--policy planner`) as teacher.
     #[serde(rename = "clone-planner")]
     ClonePlanner,
+    /// The same with the searching planner (`--policy search`) as teacher.
+    #[serde(rename = "clone-search")]
+    CloneSearch,
 }
 
 impl ActorInit {
@@ -141,6 +144,7 @@ impl ActorInit {
             ActorInit::CloneInterceptor => "clone-interceptor",
             ActorInit::CloneExitAware => "clone-exit-aware",
             ActorInit::ClonePlanner => "clone-planner",
+            ActorInit::CloneSearch => "clone-search",
         }
     }
 }
@@ -702,6 +706,7 @@ mod tests {
             ActorInit::CloneInterceptor,
             ActorInit::CloneExitAware,
             ActorInit::ClonePlanner,
+            ActorInit::CloneSearch,
         ] {
             assert_eq!(serde_json::to_value(init).unwrap(), init.name());
         }

@@ -5,6 +5,7 @@
 use crate::allocation::Allocation;
 use crate::config::ScenarioConfig;
 use crate::dynamics::{Limits, UavState};
+use crate::evader::EvaderPlan;
 
 /// The state of one environment, borrowed.
 #[derive(Debug, Clone, Copy)]
@@ -17,6 +18,8 @@ pub struct StateView<'a> {
     pub(crate) allocation: &'a Allocation,
     pub(crate) pursuer_limits: &'a Limits,
     pub(crate) evader_limits: &'a Limits,
+    /// The evaders' plans; only their origins are public (the manoeuvre is hidden).
+    pub(crate) plans: &'a [EvaderPlan],
 }
 
 impl<'a> StateView<'a> {
@@ -58,5 +61,12 @@ impl<'a> StateView<'a> {
     /// The evaders' control and speed limits.
     pub fn evader_limits(&self) -> &'a Limits {
         self.evader_limits
+    }
+
+    /// Where evader j started its episode and its heading then: what the pursuers saw at the
+    /// first step, the start of its observed track. Its manoeuvre stays hidden.
+    pub fn evader_origin(&self, j: usize) -> ([f64; 2], f64) {
+        let plan = &self.plans[j];
+        (plan.start, plan.base_heading)
     }
 }

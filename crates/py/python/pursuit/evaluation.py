@@ -36,7 +36,7 @@ def evaluate(
     dict (capture, success, failure and truncation rates, mean steps, mean and discounted
     return), or a list of four for ``strategy="all"``.
 
-    ``policy`` is ``"random"``, ``"scripted"``, ``"scripted-exit-aware"``, ``"planner"``, or a
+    ``policy`` is ``"random"``, ``"scripted"``, ``"scripted-exit-aware"``, ``"planner"``, ``"search"``, or a
     callable that takes the observations, an (n, obs_dim) float32 array, and returns the
     actions, an (n, 2) array in [-1, 1]. An error inside the callable stops the evaluation
     with that error.

@@ -1,15 +1,19 @@
 //! Policies without learning and their registry, what `--policy` and Python's `policy=`
 //! choose: uniform random actions (`random.rs`), two scripted interceptors
-//! (`interceptor.rs`) and the planner (`planner.rs`). They sit above the steering functions
+//! (`interceptor.rs`), the planner (`planner.rs`) and the searching planner (`search.rs`, with
+//! its belief over the evaders' manoeuvres in `belief.rs`). They sit above the steering functions
 //! (`steering.rs`) and the [`Policy`] interface (`policy.rs`).
 
+mod belief;
 mod interceptor;
 mod planner;
 mod random;
+mod search;
 
 pub use interceptor::{ExitAwareInterceptor, ScriptedInterceptor};
 pub use planner::Planner;
 pub use random::RandomPolicy;
+pub use search::{Search, SearchBudget};
 
 use crate::policy::Policy;
 use crate::seed::derive_seed;
@@ -28,28 +32,36 @@ pub enum Baseline {
     /// The earliest reachable interceptions, assigned to catch the most evaders
     /// ([`Planner`]).
     Planner,
+    /// The planner's interceptions chosen by simulating the game forward under a belief
+    /// over the evaders' manoeuvres ([`Search`]).
+    Search,
 }
 
 /// Index of the random policy's own stream among the seeds derived from a command's seed,
 /// kept apart from the episode seeds 0, 1, 2, ...
 const RANDOM_POLICY_STREAM: u64 = u64::MAX;
 
+/// Index of the search's own stream, apart from the episode seeds and the random policy's.
+const SEARCH_STREAM: u64 = u64::MAX - 1;
+
 impl Baseline {
     /// Every baseline, in the order tables list them.
-    pub const ALL: [Baseline; 4] = [
+    pub const ALL: [Baseline; 5] = [
         Baseline::Random,
         Baseline::Scripted,
         Baseline::ScriptedExitAware,
         Baseline::Planner,
+        Baseline::Search,
     ];
 
-    /// `random`, `scripted`, `scripted-exit-aware` or `planner`.
+    /// `random`, `scripted`, `scripted-exit-aware`, `planner` or `search`.
     pub fn name(self) -> &'static str {
         match self {
             Baseline::Random => "random",
             Baseline::Scripted => "scripted",
             Baseline::ScriptedExitAware => "scripted-exit-aware",
             Baseline::Planner => "planner",
+            Baseline::Search => "search",
         }
     }
 
@@ -59,10 +71,15 @@ impl Baseline {
     }
 
     /// The scripted policies worth cloning or learning from: all but random.
-    pub const TEACHERS: [Baseline; 3] = [Baseline::Scripted, Baseline::ScriptedExitAware, Baseline::Planner];
+    pub const TEACHERS: [Baseline; 4] = [
+        Baseline::Scripted,
+        Baseline::ScriptedExitAware,
+        Baseline::Planner,
+        Baseline::Search,
+    ];
 
-    /// The policy; a random one draws from a stream derived from `seed` (an evaluation's
-    /// seed), apart from the episode seeds derived from it.
+    /// The policy; the random one and the search draw from streams derived from `seed` (an
+    /// evaluation's seed), apart from the episode seeds derived from it.
     pub fn policy(self, seed: u64) -> Box<dyn Policy + Send> {
         match self {
             Baseline::Random => Box::new(RandomPolicy::new(ChaCha8Rng::seed_from_u64(derive_seed(
@@ -72,6 +89,7 @@ impl Baseline {
             Baseline::Scripted => Box::new(ScriptedInterceptor),
             Baseline::ScriptedExitAware => Box::new(ExitAwareInterceptor),
             Baseline::Planner => Box::new(Planner),
+            Baseline::Search => Box::new(Search::new(derive_seed(seed, SEARCH_STREAM))),
         }
     }
 }
@@ -81,7 +99,7 @@ impl std::str::FromStr for Baseline {
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         Baseline::parse(s).ok_or_else(|| {
-            format!("unknown policy `{s}`: expected random, scripted, scripted-exit-aware or planner")
+            format!("unknown policy `{s}`: expected random, scripted, scripted-exit-aware, planner or search")
         })
     }
 }

@@ -430,6 +430,7 @@ impl PursuitEnv {
             allocation: &self.allocation,
             pursuer_limits: &self.pursuer_limits,
             evader_limits: &self.evader_limits,
+            plans: &self.plans,
         }
     }
 

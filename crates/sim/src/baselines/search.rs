@@ -1,0 +1,522 @@
+//! The searching planner (`--policy search`): the planner's interception plans, made from a
+//! belief over the evaders' manoeuvres rather than a straight-line guess, and chosen by
+//! simulating the game forward in the toolkit's own dynamics (docs/model.md §10).
+//!
+//! Every step:
+//! 1. **Belief.** Each active evader's manoeuvre is believed from its observed track
+//!    (`belief.rs`: where it started, its heading then and its state now); its hidden label
+//!    and its random stream are never read.
+//! 2. **Predicted paths.** Each evader's most probable manoeuvre, flown forward at its mean
+//!    acceleration: a curve evader's replayed sinusoid, a straight or intelligent one's line.
+//! 3. **Plans.** For every pursuer and evader the earliest step at which the pursuer can be
+//!    within the capture radius of the predicted path (`Reach`, turning first), and the
+//!    planner's exact assignment over them: the first candidate.
+//! 4. **Search.** Coordinate ascent over the pursuers: each in turn tries every evader, at
+//!    its earliest point and at points further along the path (slack against the evader's
+//!    speed), or lead pursuit; a candidate is scored by `SearchBudget::samples` rollouts of the
+//!    game (each evader's manoeuvre drawn from its belief, the straight evader's speed drawn
+//!    as eq. 10 draws it, the intelligent one reacting to the simulated pursuers; the same
+//!    draws for every candidate), counting the evaders caught before the episode would end
+//!    (any exit ends it), earlier catches a little better. The best is kept.
+//! 5. Each pursuer flies toward its chosen point with the scripted steering.
+//!
+//! The policy keeps no memory between steps: its random draws are seeded from its own seed
+//! and the state it acts on, so it flies the same whichever env or order it is called in.
+
+use super::belief::{belief, Belief};
+use crate::allocation::optimal_assignment;
+use crate::config::EvaderStrategy;
+use crate::dynamics::{step_eq2, wrap_angle, UavState, ACTION_DIM};
+use crate::evader::{evader_accelerations, EvaderContext, EvaderPlan};
+use crate::geometry::{interception_point, nearest_active, Reach};
+use crate::policy::Policy;
+use crate::seed::derive_seed;
+use crate::state::StateView;
+use crate::steering::fly_toward;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Advantage of a feasible pair over any infeasible one in the assignment.
+const FEASIBLE: f64 = 1e6;
+
+/// What a catch at rollout step k is worth: 1 - CATCH_DELAY * k, so a sooner catch wins a tie.
+const CATCH_DELAY: f64 = 1e-4;
+
+/// How much simulation the search spends on each step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SearchBudget {
+    /// Rollouts per candidate.
+    pub samples: usize,
+    /// Steps per rollout (at most those left in the episode).
+    pub horizon: usize,
+    /// Steps past a pair's earliest interception tried as later aim points.
+    pub slack: [usize; 2],
+    /// Rounds of the coordinate ascent over the pursuers.
+    pub sweeps: usize,
+}
+
+impl Default for SearchBudget {
+    /// The budget `--policy search` uses: 500 mix episodes of paper-4v2 within 2 minutes on
+    /// one core (docs/results.md, "The searching planner").
+    fn default() -> Self {
+        SearchBudget {
+            samples: 6,
+            horizon: 120,
+            slack: [8, 20],
+            sweeps: 1,
+        }
+    }
+}
+
+/// Where one pursuer flies in a candidate plan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Aim {
+    /// Toward step `k` of active evader `e`'s predicted path.
+    Point { e: usize, k: usize },
+    /// Lead pursuit of active evader `e`.
+    Lead { e: usize },
+}
+
+/// The searching planner; see the module doc.
+#[derive(Debug, Clone)]
+pub struct Search {
+    seed: u64,
+    budget: SearchBudget,
+}
+
+impl Search {
+    /// A search whose rollouts draw from streams derived from `seed`, with the default budget.
+    pub fn new(seed: u64) -> Self {
+        Search::with_budget(seed, SearchBudget::default())
+    }
+
+    /// A search with `budget`.
+    pub fn with_budget(seed: u64, budget: SearchBudget) -> Self {
+        Search { seed, budget }
+    }
+}
+
+/// One step's problem: the active evaders, their beliefs and predicted paths, and each
+/// pursuer's earliest interception of each.
+struct Problem<'v, 'a> {
+    view: &'v StateView<'a>,
+    /// Indices of the active evaders.
+    active: Vec<usize>,
+    beliefs: Vec<Belief>,
+    /// paths[k][s]: active evader k's predicted position s steps from now, up to its exit.
+    paths: Vec<Vec<[f64; 2]>>,
+    /// earliest[i][k]: pursuer i's earliest step on active evader k's path, if any.
+    earliest: Vec<Vec<Option<usize>>>,
+}
+
+impl Policy for Search {
+    fn act(&mut self, view: &StateView<'_>, _obs: &[f32], actions: &mut [f32]) {
+        let cfg = view.config();
+        let active: Vec<usize> = (0..view.evaders().len())
+            .filter(|&j| view.evader_active()[j])
+            .collect();
+        if active.is_empty() {
+            let centre = [cfg.field.width * 0.5, cfg.field.height * 0.5];
+            return fly_toward(view, actions, |_| centre);
+        }
+        let problem = Problem::new(view, active);
+        let base = problem.assignment();
+        let samples = problem.samples(self.budget.samples, derive_seed(self.seed, state_key(view)));
+        let score = |aims: &[Aim]| -> f64 {
+            samples
+                .iter()
+                .map(|(plans, seed)| problem.rollout(aims, plans, *seed, self.budget.horizon))
+                .sum::<f64>()
+        };
+        let mut best = base.clone();
+        let mut best_score = score(&best);
+        for _ in 0..self.budget.sweeps {
+            let mut improved = false;
+            for i in 0..best.len() {
+                for aim in problem.alternatives(i, self.budget.slack) {
+                    if aim == best[i] {
+                        continue;
+                    }
+                    let mut candidate = best.clone();
+                    candidate[i] = aim;
+                    let s = score(&candidate);
+                    if s > best_score + 1e-9 {
+                        best = candidate;
+                        best_score = s;
+                        improved = true;
+                    }
+                }
+            }
+            if !improved {
+                break;
+            }
+        }
+        fly_toward(view, actions, |i| problem.aim_point(best[i], &view.pursuers()[i]));
+    }
+}
+
+impl<'v, 'a> Problem<'v, 'a> {
+    fn new(view: &'v StateView<'a>, active: Vec<usize>) -> Self {
+        let cfg = view.config();
+        let dt = cfg.episode.dt;
+        let horizon = cfg.episode.max_steps.saturating_sub(view.t()).max(1) as usize;
+        let beliefs: Vec<Belief> = active.iter().map(|&j| belief(view, j)).collect();
+        let paths: Vec<Vec<[f64; 2]>> = active
+            .iter()
+            .zip(&beliefs)
+            .map(|(&j, b)| predicted_path(view, j, most_probable(b), horizon))
+            .collect();
+        let limits = view.pursuer_limits();
+        let radius = cfg.sensing.capture_radius;
+        let earliest = view
+            .pursuers()
+            .iter()
+            .map(|p| {
+                let reach = Reach::new(p, limits.speed[1], limits.a_v[1], limits.a_alpha[1], dt, horizon);
+                paths
+                    .iter()
+                    .map(|path| (1..path.len()).find(|&s| reach.can_reach(path[s], s, radius, true)))
+                    .collect()
+            })
+            .collect();
+        Problem {
+            view,
+            active,
+            beliefs,
+            paths,
+            earliest,
+        }
+    }
+
+    /// The planner's assignment on the predicted paths: as many evaders as possible get a
+    /// pursuer that can reach them, soonest first; the rest chase by lead pursuit.
+    fn assignment(&self) -> Vec<Aim> {
+        let (n, m) = (self.earliest.len(), self.active.len());
+        let pursuers = self.view.pursuers();
+        let evaders = self.view.evaders();
+        let mut advantage = vec![0.0; n * m];
+        for i in 0..n {
+            for k in 0..m {
+                advantage[i * m + k] = match self.earliest[i][k] {
+                    Some(s) => FEASIBLE - s as f64,
+                    None => {
+                        let (p, e) = (&pursuers[i], &evaders[self.active[k]]);
+                        -(e.x - p.x).hypot(e.y - p.y)
+                    }
+                };
+            }
+        }
+        optimal_assignment(&advantage, n, m)
+            .into_iter()
+            .enumerate()
+            .map(|(i, k)| match self.earliest[i][k] {
+                Some(s) => Aim::Point { e: k, k: s },
+                None => Aim::Lead { e: k },
+            })
+            .collect()
+    }
+
+    /// Pursuer i's other aims: every evader at its earliest point and `slack` steps later
+    /// (while the path lasts), or by lead pursuit.
+    fn alternatives(&self, i: usize, slack: [usize; 2]) -> Vec<Aim> {
+        let mut aims = Vec::new();
+        for (k, path) in self.paths.iter().enumerate() {
+            if let Some(s) = self.earliest[i][k] {
+                aims.push(Aim::Point { e: k, k: s });
+                for extra in slack {
+                    if s + extra < path.len() {
+                        aims.push(Aim::Point { e: k, k: s + extra });
+                    }
+                }
+            }
+            aims.push(Aim::Lead { e: k });
+        }
+        aims
+    }
+
+    /// The point pursuer `p` flies toward under `aim`.
+    fn aim_point(&self, aim: Aim, p: &UavState) -> [f64; 2] {
+        match aim {
+            Aim::Point { e, k } => self.paths[e][k],
+            Aim::Lead { e } => {
+                let top_speed = self.view.pursuer_limits().speed[1];
+                interception_point(p, top_speed, &self.view.evaders()[self.active[e]])
+            }
+        }
+    }
+
+    /// `count` draws of every active evader's manoeuvre from its belief (a constant-velocity
+    /// straight flight where the track fits none), each with the seed of its rollout's own
+    /// random stream.
+    fn samples(&self, count: usize, seed: u64) -> Vec<(Vec<EvaderPlan>, u64)> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..count)
+            .map(|_| {
+                let plans = self
+                    .active
+                    .iter()
+                    .zip(&self.beliefs)
+                    .map(|(&j, b)| {
+                        let (start, base) = self.view.evader_origin(j);
+                        let strategy = draw(b, rng.random::<f64>());
+                        EvaderPlan {
+                            strategy,
+                            start,
+                            base_heading: base,
+                        }
+                    })
+                    .collect();
+                (plans, rng.random::<u64>())
+            })
+            .collect()
+    }
+
+    /// The game simulated forward from the view for up to `horizon` steps with the
+    /// pursuers flying `aims` (lead pursuit of their evader once its planned step has
+    /// passed, of the nearest one once it is caught) and the active evaders flying `plans`:
+    /// the catches, each worth 1 - CATCH_DELAY * (its step), until any exit, the step limit
+    /// or the last catch.
+    fn rollout(&self, aims: &[Aim], plans: &[EvaderPlan], seed: u64, horizon: usize) -> f64 {
+        let view = self.view;
+        let cfg = view.config();
+        let dt = cfg.episode.dt;
+        let (width, height) = (cfg.field.width, cfg.field.height);
+        let (p_limits, e_limits) = (view.pursuer_limits(), view.evader_limits());
+        let top_speed = p_limits.speed[1];
+        let capture2 = cfg.sensing.capture_radius.powi(2);
+        let mut pursuers = view.pursuers().to_vec();
+        let mut evaders: Vec<UavState> = self.active.iter().map(|&j| view.evaders()[j]).collect();
+        let mut active = vec![true; evaders.len()];
+        let mut actions = vec![0.0f32; ACTION_DIM * pursuers.len()];
+        let mut requests = vec![(0.0, 0.0); evaders.len()];
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let steps = horizon.min(cfg.episode.max_steps.saturating_sub(view.t()) as usize);
+        let outside = |s: &UavState| !(0.0..=width).contains(&s.x) || !(0.0..=height).contains(&s.y);
+        let mut caught = 0.0;
+        for step in 1..=steps {
+            let ctx = EvaderContext {
+                pursuers: &pursuers,
+                detection_radius: cfg.sensing.detection_radius,
+                params: &cfg.evader_strategy,
+                limits: e_limits,
+                dt,
+            };
+            for k in 0..evaders.len() {
+                if active[k] {
+                    requests[k] = evader_accelerations(&plans[k], &evaders[k], &ctx, &mut rng);
+                }
+            }
+            let here = StateView {
+                config: cfg,
+                t: view.t() + step as u32 - 1,
+                pursuers: &pursuers,
+                evaders: &evaders,
+                evader_active: &active,
+                allocation: view.allocation,
+                pursuer_limits: p_limits,
+                evader_limits: e_limits,
+                plans,
+            };
+            fly_toward(&here, &mut actions, |i| {
+                let p = &pursuers[i];
+                let chase = |e: usize| interception_point(p, top_speed, &evaders[e]);
+                match aims[i] {
+                    Aim::Point { e, k } if active[e] && step <= k => self.paths[e][k],
+                    Aim::Point { e, .. } | Aim::Lead { e } if active[e] => chase(e),
+                    _ => nearest_active(p, &evaders, &active).map_or([width * 0.5, height * 0.5], chase),
+                }
+            });
+            for (i, p) in pursuers.iter_mut().enumerate() {
+                let (u_v, u_alpha) = (actions[ACTION_DIM * i] as f64, actions[ACTION_DIM * i + 1] as f64);
+                let (a_v, a_alpha) = p_limits.scale_normalised(u_v, u_alpha);
+                step_eq2(p, a_v, a_alpha, p_limits, dt);
+                p.heading = wrap_angle(p.heading);
+            }
+            for k in 0..evaders.len() {
+                if active[k] {
+                    let (a_v, a_alpha) = requests[k];
+                    step_eq2(&mut evaders[k], a_v, a_alpha, e_limits, dt);
+                    evaders[k].heading = wrap_angle(evaders[k].heading);
+                }
+            }
+            for k in 0..evaders.len() {
+                let e = evaders[k];
+                if active[k]
+                    && pursuers
+                        .iter()
+                        .any(|p| (p.x - e.x).powi(2) + (p.y - e.y).powi(2) <= capture2)
+                {
+                    active[k] = false;
+                    caught += 1.0 - CATCH_DELAY * step as f64;
+                }
+            }
+            let exit =
+                pursuers.iter().any(outside) || evaders.iter().zip(&active).any(|(e, &a)| a && outside(e));
+            if exit || !active.iter().any(|&a| a) {
+                break;
+            }
+        }
+        caught
+    }
+}
+
+/// The manoeuvre with the highest probability (straight on a tie or an empty belief).
+fn most_probable(b: &Belief) -> Option<EvaderStrategy> {
+    let (k, p) = b
+        .iter()
+        .enumerate()
+        .fold((0, 0.0), |best, (k, &p)| if p > best.1 { (k, p) } else { best });
+    (p > 0.0).then_some(EvaderStrategy::ALL[k])
+}
+
+/// The manoeuvre of belief `b` at the cumulative probability `u` in [0, 1); straight for an
+/// empty belief (the track fits none: fly on at its velocity).
+fn draw(b: &Belief, u: f64) -> EvaderStrategy {
+    let mut total = 0.0;
+    for (k, &p) in b.iter().enumerate() {
+        total += p;
+        if p > 0.0 && u < total {
+            return EvaderStrategy::ALL[k];
+        }
+    }
+    EvaderStrategy::Straight
+}
+
+/// Evader j's positions from now until it would leave the field, at most `steps` ahead,
+/// flying `strategy` at its mean acceleration: a curve replayed, anything else (straight,
+/// intelligent before it detects a pursuer, or a track that fits none) on at its heading.
+fn predicted_path(
+    view: &StateView<'_>,
+    j: usize,
+    strategy: Option<EvaderStrategy>,
+    steps: usize,
+) -> Vec<[f64; 2]> {
+    let cfg = view.config();
+    let (width, height) = (cfg.field.width, cfg.field.height);
+    let limits = view.evader_limits();
+    let dt = cfg.episode.dt;
+    let mut e = view.evaders()[j];
+    let mut path = Vec::with_capacity(steps + 1);
+    path.push([e.x, e.y]);
+    let curve = strategy == Some(EvaderStrategy::Curve);
+    let (start, base) = view.evader_origin(j);
+    let plan = EvaderPlan {
+        strategy: EvaderStrategy::Curve,
+        start,
+        base_heading: base,
+    };
+    let ctx = EvaderContext {
+        pursuers: &[],
+        detection_radius: cfg.sensing.detection_radius,
+        params: &cfg.evader_strategy,
+        limits,
+        dt,
+    };
+    let mean_a_v = 0.5 * (limits.a_v[0] + limits.a_v[1]);
+    let mut no_draws = ChaCha8Rng::seed_from_u64(0);
+    for _ in 0..steps {
+        let (a_v, a_alpha) = if curve {
+            evader_accelerations(&plan, &e, &ctx, &mut no_draws)
+        } else {
+            (mean_a_v, 0.0)
+        };
+        step_eq2(&mut e, a_v, a_alpha, limits, dt);
+        e.heading = wrap_angle(e.heading);
+        if !(0.0..=width).contains(&e.x) || !(0.0..=height).contains(&e.y) {
+            break;
+        }
+        path.push([e.x, e.y]);
+    }
+    path
+}
+
+/// A key of the state a step acts on, so that the same state gives the same draws.
+fn state_key(view: &StateView<'_>) -> u64 {
+    let mut key = derive_seed(view.t() as u64, 0);
+    for s in view.pursuers().iter().chain(view.evaders()) {
+        for value in [s.x, s.y, s.v, s.heading] {
+            key = derive_seed(key, value.to_bits());
+        }
+    }
+    key
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::ScenarioConfig;
+    use crate::env::PursuitEnv;
+
+    /// A paper-4v2 episode (seed 21) after `steps` steps of the search flying it.
+    fn flown(steps: usize) -> PursuitEnv {
+        let mut env = PursuitEnv::new(ScenarioConfig::paper(4, 2)).unwrap();
+        env.reset(21);
+        let mut search = Search::new(5);
+        let (mut actions, mut obs, mut rewards) =
+            (vec![0.0; 8], vec![0.0; 4 * env.observation_dim()], vec![0.0; 4]);
+        for _ in 0..steps {
+            search.act(&env.view(), &[], &mut actions);
+            env.step_into(&actions, &mut obs, &mut rewards).unwrap();
+        }
+        env
+    }
+
+    #[test]
+    fn swapping_the_hidden_manoeuvres_leaves_every_plan_unchanged() {
+        for steps in [0, 1, 6] {
+            let env = flown(steps);
+            let view = env.view();
+            let mut search = Search::new(5);
+            let mut told = vec![0.0; 8];
+            search.act(&view, &[], &mut told);
+            // The same track labelled with every other manoeuvre, origins kept.
+            for relabel in [
+                EvaderStrategy::Straight,
+                EvaderStrategy::Curve,
+                EvaderStrategy::Intelligent,
+            ] {
+                let plans: Vec<EvaderPlan> = view
+                    .plans
+                    .iter()
+                    .map(|p| EvaderPlan {
+                        strategy: relabel,
+                        ..*p
+                    })
+                    .collect();
+                let relabelled = StateView {
+                    plans: &plans,
+                    ..view
+                };
+                let mut actions = vec![0.0; 8];
+                search.act(&relabelled, &[], &mut actions);
+                assert_eq!(actions, told, "step {steps}, every evader labelled {relabel:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_same_state_gets_the_same_actions_whatever_came_before() {
+        let (early, late) = (flown(2), flown(9));
+        let mut search = Search::new(5);
+        let (mut first, mut other, mut again) = (vec![0.0; 8], vec![0.0; 8], vec![0.0; 8]);
+        search.act(&early.view(), &[], &mut first);
+        search.act(&late.view(), &[], &mut other);
+        search.act(&early.view(), &[], &mut again);
+        assert_eq!(first, again);
+        assert_ne!(first, other);
+        // Another seed draws other rollouts, but flies the same kind of actions.
+        Search::new(6).act(&early.view(), &[], &mut other);
+        assert!(other.iter().all(|a| (-1.0..=1.0).contains(a)));
+    }
+
+    #[test]
+    fn a_draw_follows_the_cumulative_belief() {
+        let b = [0.5, 0.0, 0.5];
+        assert_eq!(draw(&b, 0.0), EvaderStrategy::Straight);
+        assert_eq!(draw(&b, 0.49), EvaderStrategy::Straight);
+        assert_eq!(draw(&b, 0.5), EvaderStrategy::Intelligent);
+        assert_eq!(draw(&[0.0; 3], 0.3), EvaderStrategy::Straight);
+        assert_eq!(most_probable(&[0.2, 0.5, 0.3]), Some(EvaderStrategy::Curve));
+        assert_eq!(most_probable(&[0.0; 3]), None);
+    }
+}
