@@ -332,6 +332,9 @@ pub enum Command {
         /// A `pursuit crossplay` table (OUT.json) to show as a heat map and a table.
         #[arg(long)]
         crossplay: Option<PathBuf>,
+        /// A baseline evaluated beside the runs (repeatable; default: scripted and random).
+        #[arg(long = "baseline", value_parser = baselines(&Baseline::ALL))]
+        baselines: Vec<Baseline>,
     },
     /// The paper's experiment: MADDPG, M3DDPG and PSO-M3DDPG for K seeds, evaluation,
     /// trajectory pictures and the report, from one command.

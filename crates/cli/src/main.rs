@@ -20,6 +20,7 @@ use pursuit_learn::tools::bench::{bench_train, TrainBenchRequest};
 use pursuit_learn::tools::evaluate::{eval, eval_against_evaders, EvalRequest, Pursuers};
 use pursuit_learn::Member;
 use pursuit_sim::bench::{bench_env, bench_env_scaling, parse_sizes};
+use pursuit_sim::Baseline;
 
 fn all_cores() -> usize {
     std::thread::available_parallelism().map_or(1, |n| n.get())
@@ -134,6 +135,7 @@ fn run(cli: Cli) -> Result<()> {
             seed,
             note,
             crossplay,
+            baselines,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
             let matrix = crossplay
@@ -144,7 +146,12 @@ fn run(cli: Cli) -> Result<()> {
                         .with_context(|| format!("{} is not a `pursuit crossplay` table", path.display()))
                 })
                 .transpose()?;
-            report::run(&run, &out, episodes, seed, &note, matrix)
+            let baselines = if baselines.is_empty() {
+                vec![Baseline::Scripted, Baseline::Random]
+            } else {
+                baselines
+            };
+            report::run(&run, &out, episodes, seed, &note, matrix, &baselines)
         }
         Command::Render {
             trajectories,

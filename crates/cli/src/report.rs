@@ -20,6 +20,7 @@ pub fn run(
     seed: u64,
     subtitle: &str,
     crossplay: Option<pursuit_viz::report::CrossplayMatrix>,
+    baselines: &[pursuit_sim::Baseline],
 ) -> Result<()> {
     let mut report = Report {
         title: "pursuit: training report".to_string(),
@@ -55,7 +56,7 @@ pub fn run(
         }
     }
     let stop = crate::interrupt::flag()?;
-    let evaluation = evaluate_runs(runs, episodes, seed, &stop)?;
+    let evaluation = evaluate_runs(runs, baselines, episodes, seed, &stop)?;
     report.missing.extend(evaluation.missing);
     report.eval = evaluation
         .rows

@@ -75,7 +75,16 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
          made by `pursuit reproduce --preset {preset} --seeds {seeds} --rounds {rounds} --episodes {episodes}`"
     );
     let dirs: Vec<PathBuf> = jobs.into_iter().map(|j| j.dir).collect();
-    report::run(&dirs, &out.join("report.html"), episodes, 0, &note, None).map_err(|e| {
+    report::run(
+        &dirs,
+        &out.join("report.html"),
+        episodes,
+        0,
+        &note,
+        None,
+        &[pursuit_sim::Baseline::Scripted, pursuit_sim::Baseline::Random],
+    )
+    .map_err(|e| {
         if crate::interrupt::requested() {
             e.context(format!(
                 "stopped; the runs are trained, run the same command again to evaluate and report into {}",

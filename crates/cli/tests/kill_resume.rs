@@ -183,7 +183,21 @@ fn check_run_folder(run: &Path) {
         report.to_str().unwrap(),
         "--episodes",
         "2",
+        "--baseline",
+        "planner",
+        "--baseline",
+        "search",
     ]));
+    // The baselines named are evaluated beside the run, and only those.
+    let html = std::fs::read_to_string(&report).unwrap();
+    assert!(
+        html.contains(">planner<") && html.contains(">search<"),
+        "the named baselines' rows"
+    );
+    assert!(
+        !html.contains(">scripted<"),
+        "no default baseline when others are named"
+    );
 }
 
 #[test]

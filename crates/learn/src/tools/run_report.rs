@@ -37,11 +37,12 @@ pub struct ReportEvaluation {
     pub missing: Vec<String>,
 }
 
-/// Evaluates the runs in `dirs` (best checkpoint when there is one) and the baselines,
+/// Evaluates the runs in `dirs` (best checkpoint when there is one) and `baselines`,
 /// `episodes` episodes per strategy from `seed`; stops with an error between episodes once
 /// `stop` is raised. A run that cannot be loaded is listed in `missing`, not fatal.
 pub fn evaluate_runs(
     dirs: &[PathBuf],
+    baselines: &[Baseline],
     episodes: u64,
     seed: u64,
     stop: &AtomicBool,
@@ -78,7 +79,7 @@ pub fn evaluate_runs(
     };
     let plan = EvalPlan::new(episodes, seed).with_gamma(first.run.train.gamma);
     let scenario = first.run.scenario.clone();
-    for baseline in [Baseline::Scripted, Baseline::Random] {
+    for &baseline in baselines {
         // One policy across the four strategies: a random baseline's stream runs on.
         let mut policy = baseline.policy(seed);
         for strategy in StrategyChoice::ALL {
