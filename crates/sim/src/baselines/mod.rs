@@ -35,6 +35,9 @@ pub enum Baseline {
     /// The planner's interceptions chosen by simulating the game forward under a belief
     /// over the evaders' manoeuvres ([`Search`]).
     Search,
+    /// The search told every evader's hidden manoeuvre: a reference, not a policy the
+    /// pursuers could fly ([`Search::oracle`]).
+    SearchOracle,
 }
 
 /// Index of the random policy's own stream among the seeds derived from a command's seed,
@@ -46,15 +49,16 @@ const SEARCH_STREAM: u64 = u64::MAX - 1;
 
 impl Baseline {
     /// Every baseline, in the order tables list them.
-    pub const ALL: [Baseline; 5] = [
+    pub const ALL: [Baseline; 6] = [
         Baseline::Random,
         Baseline::Scripted,
         Baseline::ScriptedExitAware,
         Baseline::Planner,
         Baseline::Search,
+        Baseline::SearchOracle,
     ];
 
-    /// `random`, `scripted`, `scripted-exit-aware`, `planner` or `search`.
+    /// `random`, `scripted`, `scripted-exit-aware`, `planner`, `search` or `search-oracle`.
     pub fn name(self) -> &'static str {
         match self {
             Baseline::Random => "random",
@@ -62,6 +66,7 @@ impl Baseline {
             Baseline::ScriptedExitAware => "scripted-exit-aware",
             Baseline::Planner => "planner",
             Baseline::Search => "search",
+            Baseline::SearchOracle => "search-oracle",
         }
     }
 
@@ -90,6 +95,7 @@ impl Baseline {
             Baseline::ScriptedExitAware => Box::new(ExitAwareInterceptor),
             Baseline::Planner => Box::new(Planner),
             Baseline::Search => Box::new(Search::new(derive_seed(seed, SEARCH_STREAM))),
+            Baseline::SearchOracle => Box::new(Search::oracle(derive_seed(seed, SEARCH_STREAM))),
         }
     }
 }
@@ -99,7 +105,7 @@ impl std::str::FromStr for Baseline {
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         Baseline::parse(s).ok_or_else(|| {
-            format!("unknown policy `{s}`: expected random, scripted, scripted-exit-aware, planner or search")
+            format!("unknown policy `{s}`: expected random, scripted, scripted-exit-aware, planner, search or search-oracle")
         })
     }
 }

@@ -20,6 +20,9 @@
 //!    (any exit ends it), earlier catches a little better. The best is kept.
 //! 5. Each pursuer flies toward its chosen point with the scripted steering.
 //!
+//! `Search::oracle` (`--policy search-oracle`) is the same search told every evader's hidden
+//! manoeuvre: a reference for what the belief costs, labelled as such, never a teacher.
+//!
 //! The policy keeps no memory between steps: its random draws are seeded from its own seed
 //! and the state it acts on, so it flies the same whichever env or order it is called in.
 
@@ -82,6 +85,9 @@ enum Aim {
 pub struct Search {
     seed: u64,
     budget: SearchBudget,
+    /// Told every evader's manoeuvre instead of believing it from the track: a reference
+    /// for what the belief costs, not a policy the pursuers could fly (`search-oracle`).
+    oracle: bool,
 }
 
 impl Search {
@@ -92,7 +98,20 @@ impl Search {
 
     /// A search with `budget`.
     pub fn with_budget(seed: u64, budget: SearchBudget) -> Self {
-        Search { seed, budget }
+        Search {
+            seed,
+            budget,
+            oracle: false,
+        }
+    }
+
+    /// The reference variant that reads every evader's hidden manoeuvre (its belief is
+    /// certain); the same search otherwise. Not a policy the pursuers could fly.
+    pub fn oracle(seed: u64) -> Self {
+        Search {
+            oracle: true,
+            ..Search::new(seed)
+        }
     }
 }
 
@@ -119,7 +138,7 @@ impl Policy for Search {
             let centre = [cfg.field.width * 0.5, cfg.field.height * 0.5];
             return fly_toward(view, actions, |_| centre);
         }
-        let problem = Problem::new(view, active);
+        let problem = Problem::new(view, active, self.oracle);
         let base = problem.assignment();
         let samples = problem.samples(self.budget.samples, derive_seed(self.seed, state_key(view)));
         let score = |aims: &[Aim]| -> f64 {
@@ -156,11 +175,18 @@ impl Policy for Search {
 }
 
 impl<'v, 'a> Problem<'v, 'a> {
-    fn new(view: &'v StateView<'a>, active: Vec<usize>) -> Self {
+    fn new(view: &'v StateView<'a>, active: Vec<usize>, oracle: bool) -> Self {
         let cfg = view.config();
         let dt = cfg.episode.dt;
         let horizon = cfg.episode.max_steps.saturating_sub(view.t()).max(1) as usize;
-        let beliefs: Vec<Belief> = active.iter().map(|&j| belief(view, j)).collect();
+        let beliefs: Vec<Belief> = active
+            .iter()
+            .map(|&j| match oracle {
+                // The hidden label, read only by the labelled reference variant.
+                true => EvaderStrategy::ALL.map(|s| if s == view.plans[j].strategy { 1.0 } else { 0.0 }),
+                false => belief(view, j),
+            })
+            .collect();
         let paths: Vec<Vec<[f64; 2]>> = active
             .iter()
             .zip(&beliefs)
@@ -492,6 +518,39 @@ mod tests {
                 assert_eq!(actions, told, "step {steps}, every evader labelled {relabel:?}");
             }
         }
+        // The check can fail: the oracle, which reads the labels, flies otherwise under some.
+        let env = flown(6);
+        let view = env.view();
+        let mut oracle = Search::oracle(5);
+        let mut told = vec![0.0; 8];
+        oracle.act(&view, &[], &mut told);
+        let differs = [
+            EvaderStrategy::Straight,
+            EvaderStrategy::Curve,
+            EvaderStrategy::Intelligent,
+        ]
+        .into_iter()
+        .any(|relabel| {
+            let plans: Vec<EvaderPlan> = view
+                .plans
+                .iter()
+                .map(|p| EvaderPlan {
+                    strategy: relabel,
+                    ..*p
+                })
+                .collect();
+            let mut actions = vec![0.0; 8];
+            oracle.act(
+                &StateView {
+                    plans: &plans,
+                    ..view
+                },
+                &[],
+                &mut actions,
+            );
+            actions != told
+        });
+        assert!(differs, "the oracle should read the labels");
     }
 
     #[test]
