@@ -17,4 +17,4 @@ printf '%s\n' "${jobs[@]}" | xargs -P 2 -L 1 bash -c '
   out=runs/duel/$0-s$1
   [ -f "$out/checkpoint/meta.json" ] && exit 0
   rm -rf "$out"
-  RAYON_NUM_THREADS=1 '"$bin"' train --config configs/duel-4v2.toml --algo $0 --seed $1 --out "$out" > "$out.log" 2>&1'
+  RAYON_NUM_THREADS=1 nice '"$bin"' train --config configs/duel-4v2.toml --algo $0 --seed $1 --out "$out" > "$out.log" 2>&1'

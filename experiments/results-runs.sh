@@ -9,8 +9,12 @@
 #   experiments/results-runs.sh best        # configs/best (MAPPO from the planner's clone): runs/best.jsonl
 #   experiments/results-runs.sh clone       # the planner's DAgger clone beside the planner: clone.jsonl
 #   experiments/results-runs.sh ablation    # M3DDPG, 1000 rounds, one default off at a time: runs/ablation.jsonl
-#   experiments/results-runs.sh unseen      # M3DDPG and the baselines on configs/unseen: runs/unseen.jsonl
+#   experiments/results-runs.sh unseen      # M3DDPG on configs/unseen: runs/unseen.jsonl (and unseen-baselines)
+#   experiments/results-runs.sh unseen-baselines # the baselines on configs/unseen: unseen-baselines.jsonl
 #   experiments/results-runs.sh best-unseen # configs/best's learner on configs/unseen: runs/best-unseen.jsonl
+#   experiments/results-runs.sh clone-unseen # the planner's clone on configs/unseen: clone-unseen.jsonl
+#   experiments/results-runs.sh duel        # the two-sided game: duel-crossplay.json, duel-exploit.jsonl
+#   experiments/results-runs.sh figures     # docs/results/time-to-skill-PRESET.png from main's and best's runs
 # Run folders go under runs/ (git ignores it); finished runs are skipped, so a stopped
 # command continues where it stopped. `main` takes about 35 minutes and `best` about 45 on two
 # cores (one run per core); baselines and bounds a few minutes.
@@ -31,21 +35,32 @@ for line in sys.stdin:
 case ${1:-} in
   baselines)
     # Seed 2000000's episodes are configs/best's second evaluation; a baseline's captures do
-    # not depend on the reward or [train] sections, the only ones configs/best changes.
+    # not depend on the reward or [train] sections, the only ones configs/best changes. Each
+    # evaluation goes to its own file under runs/baselines/ (a finished one is not made
+    # again), then all of them, in this order, into the data file.
+    mkdir -p runs/baselines
+    one() { # PRESET POLICY SEED EPISODES STRATEGY
+      local f=runs/baselines/$1-$2-$3-$4-$5.jsonl
+      [ -f "$f" ] || { "$bin" eval --config "configs/$1.toml" --policy "$2" --episodes "$4" --strategy "$5" \
+        --seed "$3" | tagged preset="$1" policy="$2" seed="$3" > "$f.partial" && mv "$f.partial" "$f"; }
+      cat "$f"
+    }
     for preset in "${presets[@]}"; do
-      for policy in random scripted scripted-exit-aware planner; do
+      for policy in random scripted scripted-exit-aware planner search search-oracle; do
         for seed in 1000000 2000000; do
-          [[ $seed = 2000000 && $policy != scripted && $policy != planner ]] && continue
-          "$bin" eval --config "configs/$preset.toml" --policy "$policy" --episodes 500 --strategy all \
-            --seed "$seed" | tagged preset="$preset" policy="$policy" seed="$seed"
+          [[ $seed = 2000000 && $policy != scripted && $policy != planner && $policy != search ]] && continue
+          [[ $seed = 2000000 && $policy = search-oracle ]] && continue
+          one "$preset" "$policy" "$seed" 500 all
         done
       done
-      # The interceptor on the periodic evaluations' own episodes (run/evaluation.rs's
-      # PERIODIC_EVAL_SEED; 100 episodes for M3DDPG's presets, 500 for configs/best), the
-      # level experiments/results_tables.py's time-to-skill table measures against.
+      # The interceptor and the planner on the periodic evaluations' own episodes
+      # (run/evaluation.rs's PERIODIC_EVAL_SEED; 100 episodes for M3DDPG's presets, 500 for
+      # configs/best), the levels experiments/results_tables.py's time-to-skill table
+      # measures against.
       for episodes in 100 500; do
-        "$bin" eval --config "configs/$preset.toml" --policy scripted --episodes "$episodes" --strategy mix \
-          --seed 6840378087721402369 | tagged preset="$preset" policy=scripted seed=6840378087721402369
+        for policy in scripted planner; do
+          one "$preset" "$policy" 6840378087721402369 "$episodes" mix
+        done
       done
     done > "$data/baselines.jsonl.partial"
     mv "$data/baselines.jsonl.partial" "$data/baselines.jsonl"
@@ -63,6 +78,12 @@ case ${1:-} in
           tagged preset="$preset" strategy=straight seed=7
       fi
     done > "$data/bounds.jsonl.partial"
+    for config in configs/unseen/*.toml; do
+      for strategy in straight curve; do
+        "$bin" bound --config "$config" --strategy "$strategy" --episodes 500 --seed 1000000 |
+          tagged preset="$(basename "$config" .toml)" strategy="$strategy" seed=1000000
+      done
+    done >> "$data/bounds.jsonl.partial"
     mv "$data/bounds.jsonl.partial" "$data/bounds.jsonl"
     ;;
   main)
@@ -138,17 +159,26 @@ case ${1:-} in
         echo "runs/unseen/g4-8v4-slots2-m3ddpg-s$s unseen/g4-8v4 m3ddpg $s --set observation.evader_slots=2"
       done
     } > runs/unseen/jobs.txt
-    for config in configs/unseen/*.toml; do
-      name=$(basename "$config" .toml)
-      for policy in random scripted scripted-exit-aware; do
-        "$bin" eval --config "$config" --policy "$policy" --episodes 500 --strategy all --seed 1000000 |
-          tagged preset="$name" policy="$policy" seed=1000000
-      done
-    done > "$data/unseen-baselines.jsonl.partial"
-    mv "$data/unseen-baselines.jsonl.partial" "$data/unseen-baselines.jsonl"
+    "$0" unseen-baselines
     experiments/run_jobs.py runs/unseen/jobs.txt
     experiments/collect_runs.py runs/unseen/jobs.txt > "$data/runs/unseen.jsonl.partial"
     mv "$data/runs/unseen.jsonl.partial" "$data/runs/unseen.jsonl"
+    ;;
+  unseen-baselines)
+    # Every baseline but the search's oracle reference on the unseen scenarios, 500 episodes
+    # per strategy of seed 1000000 (the search costs minutes per scenario there), each
+    # evaluation in its own file under runs/baselines/ (a finished one is not made again).
+    mkdir -p runs/baselines
+    for config in configs/unseen/*.toml; do
+      name=$(basename "$config" .toml)
+      for policy in random scripted scripted-exit-aware planner search; do
+        f=runs/baselines/unseen-$name-$policy-1000000-500-all.jsonl
+        [ -f "$f" ] || { "$bin" eval --config "$config" --policy "$policy" --episodes 500 --strategy all \
+          --seed 1000000 | tagged preset="$name" policy="$policy" seed=1000000 > "$f.partial" && mv "$f.partial" "$f"; }
+        cat "$f"
+      done
+    done > "$data/unseen-baselines.jsonl.partial"
+    mv "$data/unseen-baselines.jsonl.partial" "$data/unseen-baselines.jsonl"
     ;;
   best-unseen)
     # configs/best/paper-4v2's learner carried over to configs/unseen (experiments/best-jobs.sh
@@ -159,8 +189,55 @@ case ${1:-} in
     experiments/collect_runs.py runs/best/unseen.txt > "$data/runs/best-unseen.jsonl.partial"
     mv "$data/runs/best-unseen.jsonl.partial" "$data/runs/best-unseen.jsonl"
     ;;
+  clone-unseen)
+    # The planner's clone (seed 1) and its teacher on each unseen scenario, 300 episodes of
+    # seed 777 per strategy.
+    mkdir -p runs/clone
+    for config in configs/unseen/*.toml; do
+      name=$(basename "$config" .toml)
+      one=runs/clone/unseen-$name-s1.jsonl
+      [ -f "$one" ] && continue
+      ( "$bin" clone --config "$config" --teacher planner --seed 1 --eval-episodes 300 --eval-seed 777 |
+          grep '"kind":"eval"' | tagged preset="$name" seed=1 > "$one.partial" && mv "$one.partial" "$one" ) &
+      while [ "$(jobs -r | wc -l)" -ge 2 ]; do sleep 1; done
+    done
+    wait
+    cat runs/clone/unseen-*-s1.jsonl > "$data/clone-unseen.jsonl.partial"
+    mv "$data/clone-unseen.jsonl.partial" "$data/clone-unseen.jsonl"
+    ;;
+  duel)
+    # configs/duel-4v2.toml (both teams learn): MADDPG and M3DDPG seeds 1-3, their cross-play
+    # matrix, and each run's worst case (600 rounds of fresh pursuers against its evaders,
+    # 3000 of fresh evaders against its pursuers). About 90 minutes on two cores.
+    experiments/duel-train.sh 3
+    experiments/duel-eval.sh 600 3000
+    cp runs/duel/crossplay.json "$data/duel-crossplay.json.partial"
+    mv "$data/duel-crossplay.json.partial" "$data/duel-crossplay.json"
+    for f in runs/duel/exploit/*/exploit.json; do
+      python3 -c 'import json, sys; print(json.dumps(json.load(open(sys.argv[1])), sort_keys=True))' "$f"
+    done > "$data/duel-exploit.jsonl.partial"
+    mv "$data/duel-exploit.jsonl.partial" "$data/duel-exploit.jsonl"
+    ;;
+  figures)
+    # The periodic evaluations of configs/best's and M3DDPG's runs (seeds 1-5) against wall
+    # time, with the interceptor's and the planner's levels on the same periodic episodes
+    # (baselines.jsonl) drawn across: the time-to-skill table's curves.
+    for preset in "${presets[@]}"; do
+      refs=$(python3 -c 'import json, sys
+for l in open(sys.argv[1]):
+    d = json.loads(l)
+    if d["preset"] == sys.argv[2] and d["seed"] == 6840378087721402369:
+        name = {"scripted": "interceptor"}.get(d["policy"], d["policy"])
+        print("--reference %s-%d=%s" % (name, d["episodes"], d["capture_rate"]))' "$data/baselines.jsonl" "$preset")
+      runs=()
+      for s in 1 2 3 4 5; do runs+=(--run "runs/best/$preset-s$s" --run "runs/main/$preset-m3ddpg-s$s"); done
+      # shellcheck disable=SC2086 # the references are separate words
+      "$bin" plot "${runs[@]}" $refs --out "runs/figures/$preset" > /dev/null
+      cp "runs/figures/$preset/eval_capture_rate_vs_wall_s.png" "docs/results/time-to-skill-$preset.png"
+    done
+    ;;
   *)
-    echo "usage: $0 baselines|bounds|main|best|clone|ablation|unseen|best-unseen" >&2
+    echo "usage: $0 baselines|bounds|main|best|clone|ablation|unseen|unseen-baselines|best-unseen|clone-unseen|duel|figures" >&2
     exit 2
     ;;
 esac

@@ -76,6 +76,14 @@ class Data:
                 self.other_bounds.append(d)
         clone_file = os.path.join(root, "clone.jsonl")
         self.clone = read_jsonl(clone_file) if os.path.isfile(clone_file) else []
+        clone_unseen_file = os.path.join(root, "clone-unseen.jsonl")
+        self.clone_unseen = read_jsonl(clone_unseen_file) if os.path.isfile(clone_unseen_file) else []
+        crossplay_file = os.path.join(root, "duel-crossplay.json")
+        self.duel_crossplay = json.load(open(crossplay_file)) if os.path.isfile(crossplay_file) else None
+        exploit_file = os.path.join(root, "duel-exploit.jsonl")
+        self.duel_exploit = read_jsonl(exploit_file) if os.path.isfile(exploit_file) else []
+        speed_file = os.path.join(root, "speed.jsonl")
+        self.speed = read_jsonl(speed_file) if os.path.isfile(speed_file) else []
         self.runs = {}
         runs_dir = os.path.join(root, "runs")
         for name in sorted(os.listdir(runs_dir)):
@@ -134,12 +142,13 @@ def headline(d):
             f"{d.baseline(p, 'random', 'mix'):.3f}",
             f"{d.baseline(p, INTERCEPTOR, 'mix'):.3f}",
             f"{d.baseline(p, 'planner', 'mix'):.3f}",
+            f"{d.baseline(p, 'search', 'mix'):.3f}",
             pm(rates(d.group("main", p, "m3ddpg", FIVE), "mix")),
             pm(rates(pso, "mix")) if pso else "-",
             pm(rates(d.group("best", p), "mix")),
             f"{d.bounds[(p, 'straight')]['bound']:.3f} / {d.bounds[(p, 'curve')]['bound']:.3f}",
         ])
-    return table(["preset", "random", "scripted interceptor", "planner", "M3DDPG", "PSO-M3DDPG",
+    return table(["preset", "random", "scripted interceptor", "planner", "search", "M3DDPG", "PSO-M3DDPG",
                   "MAPPO, `configs/best`", "exit-aware bound (straight / curve)"], rows)
 
 
@@ -169,9 +178,9 @@ def bound(d):
             rows.append([p, s, f"{b['bound']:.3f} / {b['turn_aware']:.3f}",
                          f"{b['removed_by_exit_rule']} / {b['removed_by_exit_rule_turn_aware']} of {b['evaders']}",
                          f"{d.baseline(p, INTERCEPTOR, s):.3f}", f"{d.baseline(p, 'planner', s):.3f}",
-                         pm(rates(d.group('main', p, 'm3ddpg', FIVE), s))])
+                         f"{d.baseline(p, 'search', s):.3f}", pm(rates(d.group('main', p, 'm3ddpg', FIVE), s))])
     return table(["preset", "strategy", "bound / turn-aware", "evaders the exit rule removed", "interceptor", "planner",
-                  "M3DDPG (5 seeds)"], rows)
+                  "search", "M3DDPG (5 seeds)"], rows)
 
 
 # The exit-aware bound as estimated outside the project (issue 30: its own 600 episodes of the
@@ -192,9 +201,32 @@ def planner(d):
     rows = []
     for p in PRESETS:
         for policy, label in (("random", "random"), (INTERCEPTOR, "interceptor"),
-                              ("scripted-exit-aware", "exit-aware interceptor"), ("planner", "planner")):
+                              ("scripted-exit-aware", "exit-aware interceptor"), ("planner", "planner"),
+                              ("search", "search")):
             rows.append([p, label] + [f"{d.baseline(p, policy, s):.3f}" for s in ("straight", "curve", "intelligent", "mix")])
     return table(["preset", "policy", "straight", "curve", "intelligent", "mix"], rows)
+
+
+def ceiling(d):
+    """Every scripted policy, configs/best's learner (the presets: five seeds; the unseen
+    scenarios: configs/best/paper-4v2's learner carried over, three seeds) and the exit-aware
+    bound, per scenario and strategy, on the same 500 episodes per strategy of seed 1000000."""
+    rows = []
+    strategies = ("straight", "curve", "intelligent", "mix")
+    for g in PRESETS + UNSEEN + ["g4-8v4"]:
+        for policy, label in (("random", "random"), (INTERCEPTOR, "interceptor"), ("planner", "planner"),
+                              ("search", "search"), ("search-oracle", "search told the manoeuvres (reference)")):
+            # The oracle reference is evaluated on the presets only (results-runs.sh).
+            if policy != "search-oracle" or (g, policy, EVAL_SEED, "mix", 500) in d.baselines:
+                rows.append([g, label] + [f"{d.baseline(g, policy, s):.3f}" for s in strategies])
+        runs = d.group("best", g) if g in PRESETS else d.group("best-unseen", "unseen-" + g)
+        if runs:
+            rows.append([g, f"configs/best learner ({len(runs)} seeds)"] + [pm(rates(runs, s)) for s in strategies])
+        if (g, "straight") in d.bounds:
+            rows.append([g, "exit-aware bound / turn-aware"] + [
+                f"{d.bounds[(g, s)]['bound']:.3f} / {d.bounds[(g, s)]['turn_aware']:.3f}" for s in ("straight", "curve")
+            ] + ["", ""])
+    return table(["scenario", "policy", "straight", "curve", "intelligent", "mix"], rows)
 
 
 def ten_seeds(d):
@@ -259,36 +291,44 @@ def best_bars(d):
 def time_to_skill(d):
     """The first periodic evaluation at or above the interceptor's capture rate on the same
     periodic episodes (mix), its wall time (the clone's rounds, the first episode's wall time,
-    in parentheses), and the share of the later evaluations that stay at or above it."""
+    in parentheses), and the share of the later evaluations that stay at or above it; then the
+    same for the planner's level."""
     def span(xs, fmt="{:.0f}"):
         if not xs:
             return "-"
         low, high = fmt.format(min(xs)), fmt.format(max(xs))
         return low if low == high else f"{low}-{high}"
 
+    def reach(runs, level):
+        reached, stays, clones = [], [], []
+        for r in runs.values():
+            evals = r["periodic"]
+            k = next((k for k, e in enumerate(evals) if e["capture_rate"] >= level), None)
+            if k is None:
+                continue
+            reached.append(evals[k]["wall_s"])
+            clones.append(r["first_episode_wall_s"])
+            later = evals[k + 1:]
+            if later:
+                stays.append(sum(e["capture_rate"] >= level for e in later) / len(later))
+        return reached, stays, clones
+
     rows = []
     for label, experiment, algorithm in (("M3DDPG", "main", "m3ddpg"), ("MAPPO, configs/best", "best", None)):
         for p in PRESETS:
             runs = d.group(experiment, p, algorithm, FIVE)
             episodes = runs[min(runs)]["periodic"][0]["episodes"]
-            level = d.baseline(p, INTERCEPTOR, "mix", PERIODIC_SEED, episodes)
-            reached, stays, clones = [], [], []
-            for r in runs.values():
-                evals = r["periodic"]
-                k = next((k for k, e in enumerate(evals) if e["capture_rate"] >= level), None)
-                if k is None:
-                    continue
-                reached.append(evals[k]["wall_s"])
-                clones.append(r["first_episode_wall_s"])
-                later = evals[k + 1:]
-                if later:
-                    stays.append(sum(e["capture_rate"] >= level for e in later) / len(later))
-            cloning = f" ({span(clones)})" if algorithm is None and reached else ""
-            rows.append([label, p, f"{level:.3f} ({episodes} episodes)", f"{len(reached)} of {len(runs)}",
-                         span(reached) + cloning, (span([100 * x for x in stays]) + " %") if stays else "-",
-                         wall_range(runs)])
-    return table(["learner", "preset", "interceptor on the periodic episodes", "reached", "wall s to reach (cloning)",
-                  "later evaluations at or above", "whole run, wall s"], rows)
+            row = [label, p]
+            for policy in (INTERCEPTOR, "planner"):
+                level = d.baseline(p, policy, "mix", PERIODIC_SEED, episodes)
+                reached, stays, clones = reach(runs, level)
+                cloning = f" ({span(clones)})" if algorithm is None and reached else ""
+                row += [f"{level:.3f}", f"{len(reached)} of {len(runs)}", span(reached) + cloning,
+                        (span([100 * x for x in stays]) + " %") if stays else "-"]
+            rows.append(row + [episodes, wall_range(runs)])
+    return table(["learner", "preset", "interceptor", "reached", "wall s to reach (cloning)", "later at or above",
+                  "planner", "reached", "wall s to reach (cloning)", "later at or above", "periodic episodes",
+                  "whole run, wall s"], rows)
 
 
 def clone(d):
@@ -404,12 +444,117 @@ def best_unseen(d):
                   "wall s per run"], rows)
 
 
+def clone_unseen(d):
+    """The planner's clone (seed 1) beside the planner on each unseen scenario, on the same
+    300 episodes per strategy of seed 777 (`pursuit clone`'s own evaluation)."""
+    def rate(g, policy, strategy):
+        return next(c["stats"]["capture_rate"] for c in d.clone_unseen if c["preset"] == g and c["policy"] == policy
+                    and c["stats"]["strategy"] == strategy)
+    rows = []
+    for g in UNSEEN + ["g4-8v4"]:
+        rows.append([g] + [f"{rate(g, 'clone', s):.3f} / {rate(g, 'planner', s):.3f}"
+                           for s in ("mix", "straight", "curve", "intelligent")])
+    return table(["scenario", "mix: clone / planner", "straight", "curve", "intelligent"], rows)
+
+
+DUEL_ALGORITHMS = (("maddpg", "MADDPG"), ("m3ddpg", "M3DDPG"))
+
+
+def duel_group(side):
+    """The group of a cross-play row or column: a run folder's algorithm, or a baseline."""
+    name = os.path.basename(side)
+    return name.rsplit("-s", 1)[0] if os.path.dirname(side) else name
+
+
+def duel_crossplay(d):
+    """The two-sided game's cross-play matrix (rows: pursuers, columns: evaders), each cell the
+    mean and 95 % interval over the pairs of runs of the two groups; a run against itself
+    counts once, as any other pair. The last column is each group's own pairing per run."""
+    c = d.duel_crossplay
+    rows_of, cols_of = {}, {}
+    for i, p in enumerate(c["pursuers"]):
+        rows_of.setdefault(duel_group(p), []).append(i)
+    for j, e in enumerate(c["evaders"]):
+        cols_of.setdefault(duel_group(e), []).append(j)
+    labels = dict(DUEL_ALGORITHMS, scripted="scripted interceptor", random="random", mix="scripted manoeuvres (mix)")
+    rows = []
+    for g, rs in rows_of.items():
+        cells = []
+        for h, cs in cols_of.items():
+            values = [c["caught"][i][j] for i in rs for j in cs]
+            cells.append(pm(values) if len(values) > 1 else f"{values[0]:.3f}")
+        own = [c["caught"][i][c["evaders"].index(c["pursuers"][i])] for i in rs if c["pursuers"][i] in c["evaders"]]
+        rows.append([labels.get(g, g)] + cells + [", ".join(f"{v:.3f}" for v in own)])
+    return table(["pursuers \\\\ evaders"] + [labels.get(h, h) + " evaders" if h in dict(DUEL_ALGORITHMS) else labels.get(h, h)
+                                             for h in cols_of] + ["own pairing, per run"], rows)
+
+
+def duel_worst(d):
+    """Each algorithm's worst case (`pursuit exploit`): the frozen side's share of the game
+    against its own training partner and the lowest against a fresh opponent, over its runs."""
+    rows = []
+    for side in ("evaders", "pursuers"):
+        row = [side]
+        for algo, _ in DUEL_ALGORITHMS:
+            group = [e for e in d.duel_exploit if duel_group(e["run"]) == algo and e["side"] == side]
+            rounds = sorted({e["episodes"] for e in group})
+            row.append(f"{pm([e['score_against_own_opponent'] for e in group])} / {pm([e['worst_case'] for e in group])}"
+                       f" ({len(group)} runs, {', '.join(map(str, rounds))} rounds)")
+        rows.append(row)
+    return table(["side"] + [f"{label}: own partner / worst" for _, label in DUEL_ALGORITHMS], rows)
+
+
+def speed(d):
+    """scripts/bench-speed.sh's ranges (min - max over its repeats), one row per benchmark."""
+    machine, rows_by = d.speed[0], {r["row"]: r for r in d.speed[1:]}
+
+    def rate(key):
+        r = rows_by[key]
+        scaled = lambda x: f"{x / 1e6:.2f}M" if x >= 1e6 else f"{x / 1e3:.0f}k"
+        return scaled(r["min"]) if scaled(r["min"]) == scaled(r["max"]) else f"{scaled(r['min'])} - {scaled(r['max'])}"
+
+    def ms(key):
+        r = rows_by[key]
+        return f"{r['min']:.2f}" if f"{r['min']:.2f}" == f"{r['max']:.2f}" else f"{r['min']:.2f} - {r['max']:.2f}"
+
+    sizes = [k.split()[1] for k in rows_by if k.startswith("scaling ") and k.endswith("agent-steps/s")]
+    env = "`pursuit bench env --config configs/paper-4v2.toml --envs 1024 --steps 8000 --threads N`"
+    update = "`pursuit bench train --config configs/paper-4v2.toml --updates 300 --threads N --backend both`"
+    rows = [
+        ["env-steps/s, paper-4v2, B = 1024 (`VecEnv::step_on` a `StepPool`, the default)", env,
+         rate("env 1 thread(s) env-steps/s"), rate("env 2 thread(s) env-steps/s")],
+        ["the same on rayon (`VecEnv::step`)", "same, `--stepper rayon`", rate("env rayon 1 thread(s) env-steps/s"),
+         rate("env rayon 2 thread(s) env-steps/s")],
+        [f"agent-steps/s per team size, ~4096 / n envs ({' / '.join(sizes)})",
+         "`pursuit bench env --config configs/paper-4v2.toml --scaling --threads 1`",
+         " / ".join(rate(f"scaling {z} agent-steps/s") for z in sizes), ""],
+        ["per-agent cost against 4v2's, same rows", "same",
+         " / ".join(ms(f"scaling {z} per-agent cost vs 4v2") for z in sizes), ""],
+        ["ms per M3DDPG update of the default learner (shared actor, twin critics, 4 x 128 rows), native path", update,
+         ms("update 1 thread(s) native shared=True critic=own ms"), ms("update 2 thread(s) native shared=True critic=own ms")],
+        ["the same update on candle's graph (`--backend candle`)", "same",
+         ms("update 1 thread(s) candle shared=True critic=own ms"), ms("update 2 thread(s) candle shared=True critic=own ms")],
+        ["ms per update per shape, native (shared/own, shared/global, separate/own, separate/global)",
+         "`pursuit bench train --config configs/paper-4v2.toml --updates 200 --threads 1 --all-shapes`",
+         " / ".join(ms(f"update shapes native shared={sh} critic={c} ms")
+                    for sh, c in (("True", "own"), ("True", "global"), ("False", "own"), ("False", "global"))), ""],
+    ]
+    header = [f"what ({machine['machine']}, {machine['cores']} cores, {machine['date']}, {machine['repeats']} repeats)",
+              "command", "1 thread", "2 threads"]
+    return table(header, rows)
+
+
 TABLES = {
     "headline": headline,
     "presets": presets,
     "bound": bound,
     "bound-samples": bound_samples,
     "planner": planner,
+    "ceiling": ceiling,
+    "clone-unseen": clone_unseen,
+    "speed": speed,
+    "duel-crossplay": duel_crossplay,
+    "duel-worst": duel_worst,
     "ten-seeds": ten_seeds,
     "pso-vs-m3ddpg": pso_vs_m3ddpg,
     "best": best,

@@ -29,7 +29,8 @@ def make_data(root):
     os.makedirs(os.path.join(data, "runs"))
     with open(os.path.join(data, "baselines.jsonl"), "w") as f:
         for preset in results_tables.PRESETS:
-            for policy, base in (("random", 0.1), ("scripted", 0.4), ("scripted-exit-aware", 0.41), ("planner", 0.45)):
+            for policy, base in (("random", 0.1), ("scripted", 0.4), ("scripted-exit-aware", 0.41), ("planner", 0.45),
+                                 ("search", 0.47)):
                 for seed in (1000000, 2000000):
                     for k, s in enumerate(results_tables.STRATEGIES):
                         row = stats(s, base + k / 1000)
@@ -82,7 +83,7 @@ class ResultsTables(unittest.TestCase):
         text = self.read("docs/results.md")
         # The interceptor's straight capture (0.400 + 1/1000 for the second strategy) and
         # the M3DDPG mean over seeds 1-3 (0.32), computed by hand from make_data.
-        self.assertIn("| paper-4v2 | straight | 0.600 / 0.550 | 7 / 9 of 1000 | 0.401 | 0.451 | 0.320 ± ", text)
+        self.assertIn("| paper-4v2 | straight | 0.600 / 0.550 | 7 / 9 of 1000 | 0.401 | 0.451 | 0.471 | 0.320 ± ", text)
         self.assertEqual(self.run_script("--check").returncode, 0)
 
     def test_an_edited_cell_fails_the_check(self):
@@ -108,6 +109,22 @@ class ResultsTables(unittest.TestCase):
         self.assertEqual(result.returncode, 1)
         self.assertIn("repeats 0.401 of table bound", result.stderr)
         self.assertNotIn("0.451", result.stderr, "another section's prose is not checked")
+
+    def test_the_cross_play_groups_pairs_of_runs_by_algorithm(self):
+        # Two MADDPG runs and the interceptor against the two runs' evaders and the manoeuvres.
+        with open(os.path.join(self.root, "docs", "results", "data", "duel-crossplay.json"), "w") as f:
+            json.dump({"episodes": 500, "seed": 1000000,
+                       "pursuers": ["runs/duel/maddpg-s1", "runs/duel/maddpg-s2", "scripted"],
+                       "evaders": ["runs/duel/maddpg-s1", "runs/duel/maddpg-s2", "mix"],
+                       "caught": [[0.5, 0.7, 0.3], [0.6, 0.8, 0.35], [0.9, 0.85, 0.4]]}, f)
+        self.write("docs/results.md", MARK.format("duel-crossplay") + "\n<!-- /table -->\n")
+        self.assertEqual(self.run_script().returncode, 0)
+        text = self.read("docs/results.md")
+        # By hand: the four MADDPG cells 0.5, 0.7, 0.6, 0.8 have mean 0.65 and sample sd
+        # sqrt(0.05 / 3); t(0.975, 3) = 3.182 gives 3.182 * 0.1291 / 2 = 0.205. The own
+        # pairings are the diagonal, 0.5 and 0.8; a group of one cell shows no interval.
+        self.assertIn("| MADDPG | 0.650 ± 0.205 | 0.325 ± 0.318 | 0.500, 0.800 |", text)
+        self.assertIn("| scripted interceptor | 0.875 ± 0.318 | 0.400 |  |", text)
 
     def test_half_widths_and_differences_are_not_rates(self):
         self.assertEqual(results_tables.table_numbers("| 0.383 ± 0.007 | -0.008 ± 0.007 | +0.028 |"), {"0.383"})

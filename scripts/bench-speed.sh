@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Every row of the README's speed table, REPEATS times (default 3), alternating the rows so
-# that a noisy machine hits them alike, then the range of each row as JSON. Run it with
+# Every `pursuit bench` row of docs/results.md's speed table, REPEATS times (default 3),
+# alternating the rows so that a noisy machine hits them alike, then the range of each row as
+# JSON, after a line naming the machine: printed, and written to
+# docs/results/data/speed.jsonl, which experiments/results_tables.py renders. Run it with
 # nothing else on the machine. The PyTorch comparison is scripts/bench-torch.sh, the Python
 # package's scripts/bench-python.sh.
 #   scripts/bench-speed.sh [REPEATS]
@@ -14,6 +16,7 @@ out=$(mktemp)
 for _ in $(seq "$repeats"); do
   for t in 1 2; do
     $bin bench env --config $cfg --envs 1024 --steps 8000 --threads $t | sed "s/^/{\"row\":\"env $t thread(s)\",\"line\":/; s/$/}/" >> "$out"
+    $bin bench env --config $cfg --envs 1024 --steps 8000 --threads $t --stepper rayon | sed "s/^/{\"row\":\"env rayon $t thread(s)\",\"line\":/; s/$/}/" >> "$out"
   done
   $bin bench env --config $cfg --scaling --threads 1 | sed 's/^/{"row":"scaling","line":/; s/$/}/' >> "$out"
   for t in 1 2; do
@@ -21,8 +24,12 @@ for _ in $(seq "$repeats"); do
   done
   $bin bench train --config $cfg --updates 200 --threads 1 --all-shapes | sed 's/^/{"row":"update shapes","line":/; s/$/}/' >> "$out"
 done
-python3 - "$out" <<'PY'
-import collections, json, sys
+data=docs/results/data/speed.jsonl
+python3 - "$out" "$repeats" > "$data.partial" <<'PY'
+import collections, datetime, json, os, sys
+cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "unknown")
+print(json.dumps({"machine": cpu, "cores": os.cpu_count(), "date": datetime.date.today().isoformat(),
+                  "repeats": int(sys.argv[2])}))
 ranges = collections.defaultdict(list)
 for l in open(sys.argv[1]):
     r = json.loads(l)
@@ -38,4 +45,6 @@ for l in open(sys.argv[1]):
 for key, xs in ranges.items():
     print(json.dumps({"row": key, "min": round(min(xs), 4), "max": round(max(xs), 4), "runs": len(xs)}))
 PY
+mv "$data.partial" "$data"
+cat "$data"
 rm -f "$out"
