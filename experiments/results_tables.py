@@ -84,6 +84,11 @@ class Data:
         self.duel_exploit = read_jsonl(exploit_file) if os.path.isfile(exploit_file) else []
         speed_file = os.path.join(root, "speed.jsonl")
         self.speed = read_jsonl(speed_file) if os.path.isfile(speed_file) else []
+        self.speed_compare = {}
+        for name in ("numpy", "python", "torch", "avx512", "runs"):
+            path = os.path.join(root, f"speed-{name}.json")
+            if os.path.isfile(path):
+                self.speed_compare[name] = json.load(open(path))
         self.runs = {}
         runs_dir = os.path.join(root, "runs")
         for name in sorted(os.listdir(runs_dir)):
@@ -544,6 +549,56 @@ def speed(d):
     return table(header, rows)
 
 
+def speed_compare(d):
+    """The comparisons and whole runs of the speed section, each from its own script's file
+    (scripts/bench-numpy.sh, bench-python.sh, bench-torch.sh, bench-avx512.sh, bench-runs.sh)."""
+    c = d.speed_compare
+    k = lambda x: f"{x / 1e6:.2f}M" if x >= 1e6 else (f"{x / 1e3:.0f}k" if x >= 1e4 else f"{x / 1e3:.1f}k")
+    span = lambda lo, hi, f: f(lo) if f(lo) == f(hi) else f"{f(lo)} - {f(hi)}"
+    two = lambda x: f"{x:.2f}"
+    one = lambda x: f"{x:.1f}x"
+    rows = []
+    if "numpy" in c:
+        n = c["numpy"]
+        rows.append(["env-steps/s, paper-4v2, 1024 envs, one thread each, against a numpy batched reference of the same "
+                     "game (`crates/sim/bench/numpy_env.py`, which replays the Rust env's trajectories step by step first)",
+                     "`scripts/bench-numpy.sh 3`",
+                     f"{span(*n['rust_env_steps_per_s'], k)} against {span(*n['numpy_env_steps_per_s'], k)}: "
+                     f"{span(*n['rust_over_numpy'], one)}", "", n["date"]])
+    if "python" in c:
+        p = c["python"]
+        r = lambda key, f: span(p[key]["min"], p[key]["max"], f)
+        rows.append(["Python `parallel_env` 4v2 against mpe2 `simple_tag_v3` (4 adversaries, 2 good), env-steps/s",
+                     "`scripts/bench-python.sh --repeats 5`",
+                     f"{r('parallel_env_steps_per_s', k)} against {r('simple_tag_v3_steps_per_s', k)}: "
+                     f"{r('parallel_ratio', lambda x: f'{x:.0f}x')}", "", p["date"]])
+        rows.append(["Python `vector_env` 4v2, 1024 envs, numpy arrays in and out, env-steps/s", "same",
+                     r("vector_env_1024_one_thread_env_steps_per_s", k), "", p["date"]])
+    if "torch" in c:
+        t = c["torch"]
+        rows.append(["ms per update of the default learner in PyTorch (`crates/learn/bench/torch_update.py`), side by "
+                     "side with the native and candle paths", "`scripts/bench-torch.sh 3`",
+                     f"{span(*t['ms_pytorch'], two)} (native {span(*t['ms_native'], two)}, candle "
+                     f"{span(*t['ms_candle'], two)}): native is {span(*t['pytorch_over_native'], one)} faster, candle "
+                     f"{span(*t['pytorch_over_candle'], one)}", "", t["date"]])
+    if "avx512" in c:
+        a = c["avx512"]
+        cell = lambda t: (f"{span(*a[f'avx512 {t} thread(s) ms'], two)} (default build beside it: "
+                          f"{span(*a[f'default {t} thread(s) ms'], two)})")
+        rows.append(["ms per update of the default learner built with `--features avx512` (gemm's AVX-512 kernels, off "
+                     "by default), alternated with the default build", "`scripts/bench-avx512.sh 3`", cell(1), cell(2),
+                     a["date"]])
+    if "runs" in c:
+        r = c["runs"]
+        for algo, label in (("m3ddpg", "M3DDPG"), ("pso-m3ddpg", "PSO-M3DDPG")):
+            rows.append([f"{label}, paper-4v2, 3000 rounds, seed 1, alone on the machine (wall s; env steps)",
+                         "`scripts/bench-runs.sh`", "", f"{r[algo]['wall_s']:.0f} s ({r[algo]['env_steps']} env steps)",
+                         r["date"]])
+    machine = next(iter(c.values()))
+    return table([f"what ({machine['machine']}, {machine['cores']} cores)", "command", "1 thread", "2 threads", "measured"],
+                 rows)
+
+
 TABLES = {
     "headline": headline,
     "presets": presets,
@@ -553,6 +608,7 @@ TABLES = {
     "ceiling": ceiling,
     "clone-unseen": clone_unseen,
     "speed": speed,
+    "speed-compare": speed_compare,
     "duel-crossplay": duel_crossplay,
     "duel-worst": duel_worst,
     "ten-seeds": ten_seeds,

@@ -33,11 +33,19 @@ for r in rows:
 native, candle, torch = series["native"], series["candle"], series["pytorch"]
 ratio = lambda a, b: [x / y for x, y in zip(a, b)]
 rng = lambda xs: [round(min(xs), 3), round(max(xs), 3)]
-print(json.dumps({
+summary = {
     "ms_native": rng(native), "ms_candle": rng(candle), "ms_pytorch": rng(torch),
     "pytorch_over_native": rng(ratio(torch, native)),
     "pytorch_over_candle": rng(ratio(torch, candle)),
     "candle_over_native": rng(ratio(candle, native)),
-}))
+}
+print(json.dumps(summary))
+# The summary, with the machine, for docs/results.md's speed comparisons.
+import datetime, os
+cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "unknown")
+summary.update(machine=cpu, cores=os.cpu_count(), date=datetime.date.today().isoformat(), repeats=len(native))
+with open("docs/results/data/speed-torch.json.partial", "w") as f:
+    f.write(json.dumps(summary, sort_keys=True) + "\n")
+os.replace("docs/results/data/speed-torch.json.partial", "docs/results/data/speed-torch.json")
 PY
 rm -f "$out"
