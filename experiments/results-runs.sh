@@ -32,19 +32,21 @@ for k, v in extra.items():
 for line in sys.stdin:
     d = json.loads(line); d.update(extra); print(json.dumps(d, sort_keys=True))' "$@"
 }
+baseline() { # CONFIG NAME CACHE POLICY SEED EPISODES STRATEGY: one evaluation, tagged, cached
+  # in runs/baselines/CACHE-POLICY-SEED-EPISODES-STRATEGY.jsonl (a finished one is not made again)
+  local f=runs/baselines/$3-$4-$5-$6-$7.jsonl
+  mkdir -p runs/baselines
+  [ -f "$f" ] || { "$bin" eval --config "$1" --policy "$4" --episodes "$6" --strategy "$7" --seed "$5" |
+    tagged preset="$2" policy="$4" seed="$5" > "$f.partial" && mv "$f.partial" "$f"; }
+  cat "$f"
+}
 case ${1:-} in
   baselines)
     # Seed 2000000's episodes are configs/best's second evaluation; a baseline's captures do
     # not depend on the reward or [train] sections, the only ones configs/best changes. Each
     # evaluation goes to its own file under runs/baselines/ (a finished one is not made
     # again), then all of them, in this order, into the data file.
-    mkdir -p runs/baselines
-    one() { # PRESET POLICY SEED EPISODES STRATEGY
-      local f=runs/baselines/$1-$2-$3-$4-$5.jsonl
-      [ -f "$f" ] || { "$bin" eval --config "configs/$1.toml" --policy "$2" --episodes "$4" --strategy "$5" \
-        --seed "$3" | tagged preset="$1" policy="$2" seed="$3" > "$f.partial" && mv "$f.partial" "$f"; }
-      cat "$f"
-    }
+    one() { baseline "configs/$1.toml" "$1" "$1" "${@:2}"; } # PRESET POLICY SEED EPISODES STRATEGY
     for preset in "${presets[@]}"; do
       for policy in random scripted scripted-exit-aware planner search search-oracle; do
         for seed in 1000000 2000000; do
@@ -168,14 +170,10 @@ case ${1:-} in
     # Every baseline but the search's oracle reference on the unseen scenarios, 500 episodes
     # per strategy of seed 1000000 (the search costs minutes per scenario there), each
     # evaluation in its own file under runs/baselines/ (a finished one is not made again).
-    mkdir -p runs/baselines
     for config in configs/unseen/*.toml; do
       name=$(basename "$config" .toml)
       for policy in random scripted scripted-exit-aware planner search; do
-        f=runs/baselines/unseen-$name-$policy-1000000-500-all.jsonl
-        [ -f "$f" ] || { "$bin" eval --config "$config" --policy "$policy" --episodes 500 --strategy all \
-          --seed 1000000 | tagged preset="$name" policy="$policy" seed=1000000 > "$f.partial" && mv "$f.partial" "$f"; }
-        cat "$f"
+        baseline "$config" "$name" "unseen-$name" "$policy" 1000000 500 all
       done
     done > "$data/unseen-baselines.jsonl.partial"
     mv "$data/unseen-baselines.jsonl.partial" "$data/unseen-baselines.jsonl"
