@@ -25,17 +25,16 @@ for _ in $(seq "$repeats"); do
   done
 done
 python3 - "$out" "$repeats" <<'PY'
-import collections, datetime, json, os, sys
+import collections, json, sys
+sys.path.insert(0, "scripts")
+import speed_record
 ms = collections.defaultdict(list)
 for l in open(sys.argv[1]):
     r = json.loads(l)
     ms[f'{r["build"]} {r["threads"]} thread(s) ms'].append(r["line"]["ms_per_update"])
-cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "unknown")
 summary = {k: [round(min(v), 3), round(max(v), 3)] for k, v in ms.items()}
-summary.update(machine=cpu, cores=os.cpu_count(), date=datetime.date.today().isoformat(), repeats=int(sys.argv[2]))
+summary["repeats"] = int(sys.argv[2])
 print(json.dumps(summary, sort_keys=True))
-with open("docs/results/data/speed-avx512.json.partial", "w") as f:
-    f.write(json.dumps(summary, sort_keys=True) + "\n")
-os.replace("docs/results/data/speed-avx512.json.partial", "docs/results/data/speed-avx512.json")
+speed_record.write("avx512", summary)
 PY
 rm -f "$out"

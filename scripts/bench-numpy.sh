@@ -44,11 +44,7 @@ ratio = [a / b for a, b in zip(rust, numpy)]
 summary = {"rust_env_steps_per_s": rng(rust), "numpy_env_steps_per_s": rng(numpy),
            "rust_over_numpy": [round(min(ratio), 1), round(max(ratio), 1)]}
 print(json.dumps(summary))
-# The summary, with the machine, for docs/results.md's speed comparisons.
-import datetime, os
-cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "unknown")
-summary.update(machine=cpu, cores=os.cpu_count(), date=datetime.date.today().isoformat(), repeats=len(rust))
-with open("docs/results/data/speed-numpy.json.partial", "w") as f:
-    f.write(json.dumps(summary, sort_keys=True) + "\n")
-os.replace("docs/results/data/speed-numpy.json.partial", "docs/results/data/speed-numpy.json")
+sys.path.insert(0, "scripts")
+import speed_record
+speed_record.write("numpy", {**summary, "repeats": len(rust)})
 PY

@@ -9,13 +9,5 @@ scripts/python-env.sh bench
 out=$(mktemp)
 .venv/bin/python crates/py/bench/bench_envs.py "$@" | tee "$out"
 # The last line (the ranges), with the machine, for docs/results.md's speed comparisons.
-python3 - "$out" <<'PY'
-import datetime, json, os, sys
-summary = json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])
-cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "unknown")
-summary.update(machine=cpu, cores=os.cpu_count(), date=datetime.date.today().isoformat())
-with open("docs/results/data/speed-python.json.partial", "w") as f:
-    f.write(json.dumps(summary, sort_keys=True) + "\n")
-os.replace("docs/results/data/speed-python.json.partial", "docs/results/data/speed-python.json")
-PY
+tail -n 1 "$out" | python3 scripts/speed_record.py python
 rm -f "$out"

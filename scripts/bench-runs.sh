@@ -14,14 +14,12 @@ for algo in m3ddpg pso-m3ddpg; do
   "$bin" train --config configs/paper-4v2.toml --algo "$algo" --seed 1 --out "$work/$algo" | tail -n 1 > "$work/$algo.json"
 done
 python3 - "$work" <<'PY'
-import datetime, json, os, sys
-cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "unknown")
+import json, os, sys
+sys.path.insert(0, "scripts")
+import speed_record
 summary = {algo: json.load(open(os.path.join(sys.argv[1], algo + ".json"))) for algo in ("m3ddpg", "pso-m3ddpg")}
 for line in summary.values():
     line.pop("run")  # a temporary folder
-summary.update(machine=cpu, cores=os.cpu_count(), date=datetime.date.today().isoformat())
 print(json.dumps(summary, sort_keys=True))
-with open("docs/results/data/speed-runs.json.partial", "w") as f:
-    f.write(json.dumps(summary, sort_keys=True) + "\n")
-os.replace("docs/results/data/speed-runs.json.partial", "docs/results/data/speed-runs.json")
+speed_record.write("runs", summary)
 PY

@@ -26,10 +26,10 @@ for _ in $(seq "$repeats"); do
 done
 data=docs/results/data/speed.jsonl
 python3 - "$out" "$repeats" > "$data.partial" <<'PY'
-import collections, datetime, json, os, sys
-cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "unknown")
-print(json.dumps({"machine": cpu, "cores": os.cpu_count(), "date": datetime.date.today().isoformat(),
-                  "repeats": int(sys.argv[2])}))
+import collections, json, sys
+sys.path.insert(0, "scripts")
+import speed_record
+print(json.dumps({**speed_record.machine(), "repeats": int(sys.argv[2])}))
 ranges = collections.defaultdict(list)
 for l in open(sys.argv[1]):
     r = json.loads(l)

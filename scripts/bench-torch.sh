@@ -40,12 +40,8 @@ summary = {
     "candle_over_native": rng(ratio(candle, native)),
 }
 print(json.dumps(summary))
-# The summary, with the machine, for docs/results.md's speed comparisons.
-import datetime, os
-cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "unknown")
-summary.update(machine=cpu, cores=os.cpu_count(), date=datetime.date.today().isoformat(), repeats=len(native))
-with open("docs/results/data/speed-torch.json.partial", "w") as f:
-    f.write(json.dumps(summary, sort_keys=True) + "\n")
-os.replace("docs/results/data/speed-torch.json.partial", "docs/results/data/speed-torch.json")
+sys.path.insert(0, "scripts")
+import speed_record
+speed_record.write("torch", {**summary, "repeats": len(native)})
 PY
 rm -f "$out"
