@@ -85,30 +85,56 @@ fn on_curve(view: &StateView<'_>, e: &UavState, start: [f64; 2], base: f64) -> b
 
 /// The state of a curve evader after `steps` steps from (`start`, `base`) at speed `v`.
 fn replay_curve(view: &StateView<'_>, start: [f64; 2], base: f64, v: f64, steps: u32) -> UavState {
-    let cfg = view.config();
-    let limits = view.evader_limits();
     let mut state = UavState {
         x: start[0],
         y: start[1],
         v,
         heading: base,
     };
-    let plan = EvaderPlan::new(EvaderStrategy::Curve, &state);
-    // The curve reads neither the pursuers nor the random stream.
-    let ctx = EvaderContext {
-        pursuers: &[],
-        detection_radius: cfg.sensing.detection_radius,
-        params: &cfg.evader_strategy,
-        limits,
-        dt: cfg.episode.dt,
-    };
-    let mut no_draws = ChaCha8Rng::seed_from_u64(0);
+    let mut curve = CurveFlight::new(view, start, base);
     for _ in 0..steps {
-        let (a_v, a_alpha) = evader_accelerations(&plan, &state, &ctx, &mut no_draws);
-        step_eq2(&mut state, a_v, a_alpha, limits, cfg.episode.dt);
-        state.heading = wrap_angle(state.heading);
+        curve.step(&mut state);
     }
     state
+}
+
+/// A curve evader's flight (eqs. 11-15) from its origin, a step at a time with the env's own
+/// arithmetic (eq. 2, then the heading wrapped): what the belief replays and the search
+/// predicts with.
+pub(super) struct CurveFlight<'a> {
+    plan: EvaderPlan,
+    ctx: EvaderContext<'a>,
+    /// The curve reads neither the pursuers nor the random stream; the call wants one.
+    no_draws: ChaCha8Rng,
+}
+
+impl<'a> CurveFlight<'a> {
+    /// The curve of an evader that started at `start` heading `base`, in `view`'s scenario.
+    pub(super) fn new(view: &StateView<'a>, start: [f64; 2], base: f64) -> Self {
+        let cfg = view.config();
+        CurveFlight {
+            plan: EvaderPlan {
+                strategy: EvaderStrategy::Curve,
+                start,
+                base_heading: base,
+            },
+            ctx: EvaderContext {
+                pursuers: &[],
+                detection_radius: cfg.sensing.detection_radius,
+                params: &cfg.evader_strategy,
+                limits: view.evader_limits(),
+                dt: cfg.episode.dt,
+            },
+            no_draws: ChaCha8Rng::seed_from_u64(0),
+        }
+    }
+
+    /// Moves `state` one step along the curve.
+    pub(super) fn step(&mut self, state: &mut UavState) {
+        let (a_v, a_alpha) = evader_accelerations(&self.plan, state, &self.ctx, &mut self.no_draws);
+        step_eq2(state, a_v, a_alpha, self.ctx.limits, self.ctx.dt);
+        state.heading = wrap_angle(state.heading);
+    }
 }
 
 #[cfg(test)]

@@ -45,21 +45,17 @@ impl Policy for Planner {
         let (n, m) = (pursuers.len(), active.len());
         // plans[i][k]: pursuer i's earliest interception of active evader k, if any.
         let mut plans = vec![vec![None; m]; n];
-        let mut advantage = vec![0.0; n * m];
         for (i, p) in pursuers.iter().enumerate() {
             let reach = Reach::new(p, limits.speed[1], limits.a_v[1], limits.a_alpha[1], dt, horizon);
             for (k, &j) in active.iter().enumerate() {
                 let e = &evaders[j];
                 let leaves = exit_time(e, width, height);
-                let plan = earliest_interception(&reach, e, radius, dt, horizon, leaves);
-                advantage[i * m + k] = match plan {
-                    Some((steps, _)) => FEASIBLE - steps as f64,
-                    None => -((e.x - p.x).hypot(e.y - p.y)),
-                };
-                plans[i][k] = plan;
+                plans[i][k] = earliest_interception(&reach, e, radius, dt, horizon, leaves);
             }
         }
-        let target = optimal_assignment(&advantage, n, m);
+        let target = soonest_assignment(pursuers, evaders, &active, |i, k| {
+            plans[i][k].map(|(steps, _)| steps)
+        });
         fly_toward(state, actions, |i| {
             let k = target[i];
             match plans[i][k] {
@@ -69,6 +65,31 @@ impl Policy for Planner {
             }
         })
     }
+}
+
+/// The exact assignment of the n pursuers to the active evaders (indices into `active`) that
+/// gives as many evaders as possible a pursuer that can reach them (`steps(i, k)`: pursuer
+/// i's earliest step on active evader k, if any), soonest first; a pair that cannot meet
+/// counts by its distance, so the pursuers left over join the nearest. The planner and the
+/// search (`search.rs`) assign with it.
+pub(super) fn soonest_assignment(
+    pursuers: &[UavState],
+    evaders: &[UavState],
+    active: &[usize],
+    steps: impl Fn(usize, usize) -> Option<usize>,
+) -> Vec<usize> {
+    let (n, m) = (pursuers.len(), active.len());
+    let mut advantage = vec![0.0; n * m];
+    for (i, p) in pursuers.iter().enumerate() {
+        for (k, &j) in active.iter().enumerate() {
+            let e = &evaders[j];
+            advantage[i * m + k] = match steps(i, k) {
+                Some(s) => FEASIBLE - s as f64,
+                None => -((e.x - p.x).hypot(e.y - p.y)),
+            };
+        }
+    }
+    optimal_assignment(&advantage, n, m)
 }
 
 /// The earliest step (1..=horizon) at which the pursuer of `reach` can be within `radius` of

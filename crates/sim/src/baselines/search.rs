@@ -26,8 +26,8 @@
 //! The policy keeps no memory between steps: its random draws are seeded from its own seed
 //! and the state it acts on, so it flies the same whichever env or order it is called in.
 
-use super::belief::{belief, Belief};
-use crate::allocation::optimal_assignment;
+use super::belief::{belief, Belief, CurveFlight};
+use super::planner::soonest_assignment;
 use crate::config::EvaderStrategy;
 use crate::dynamics::{step_eq2, wrap_angle, UavState, ACTION_DIM};
 use crate::evader::{evader_accelerations, EvaderContext, EvaderPlan};
@@ -38,9 +38,6 @@ use crate::state::StateView;
 use crate::steering::fly_toward;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-/// Advantage of a feasible pair over any infeasible one in the assignment.
-const FEASIBLE: f64 = 1e6;
 
 /// What a catch at rollout step k is worth: 1 - CATCH_DELAY * k, so a sooner catch wins a tie.
 const CATCH_DELAY: f64 = 1e-4;
@@ -217,29 +214,16 @@ impl<'v, 'a> Problem<'v, 'a> {
     /// The planner's assignment on the predicted paths: as many evaders as possible get a
     /// pursuer that can reach them, soonest first; the rest chase by lead pursuit.
     fn assignment(&self) -> Vec<Aim> {
-        let (n, m) = (self.earliest.len(), self.active.len());
-        let pursuers = self.view.pursuers();
-        let evaders = self.view.evaders();
-        let mut advantage = vec![0.0; n * m];
-        for i in 0..n {
-            for k in 0..m {
-                advantage[i * m + k] = match self.earliest[i][k] {
-                    Some(s) => FEASIBLE - s as f64,
-                    None => {
-                        let (p, e) = (&pursuers[i], &evaders[self.active[k]]);
-                        -(e.x - p.x).hypot(e.y - p.y)
-                    }
-                };
-            }
-        }
-        optimal_assignment(&advantage, n, m)
-            .into_iter()
-            .enumerate()
-            .map(|(i, k)| match self.earliest[i][k] {
-                Some(s) => Aim::Point { e: k, k: s },
-                None => Aim::Lead { e: k },
-            })
-            .collect()
+        soonest_assignment(self.view.pursuers(), self.view.evaders(), &self.active, |i, k| {
+            self.earliest[i][k]
+        })
+        .into_iter()
+        .enumerate()
+        .map(|(i, k)| match self.earliest[i][k] {
+            Some(s) => Aim::Point { e: k, k: s },
+            None => Aim::Lead { e: k },
+        })
+        .collect()
     }
 
     /// Pursuer i's other aims: every evader at its earliest point and `slack` steps later
@@ -424,30 +408,17 @@ fn predicted_path(
     let mut e = view.evaders()[j];
     let mut path = Vec::with_capacity(steps + 1);
     path.push([e.x, e.y]);
-    let curve = strategy == Some(EvaderStrategy::Curve);
     let (start, base) = view.evader_origin(j);
-    let plan = EvaderPlan {
-        strategy: EvaderStrategy::Curve,
-        start,
-        base_heading: base,
-    };
-    let ctx = EvaderContext {
-        pursuers: &[],
-        detection_radius: cfg.sensing.detection_radius,
-        params: &cfg.evader_strategy,
-        limits,
-        dt,
-    };
+    let mut curve = (strategy == Some(EvaderStrategy::Curve)).then(|| CurveFlight::new(view, start, base));
     let mean_a_v = 0.5 * (limits.a_v[0] + limits.a_v[1]);
-    let mut no_draws = ChaCha8Rng::seed_from_u64(0);
     for _ in 0..steps {
-        let (a_v, a_alpha) = if curve {
-            evader_accelerations(&plan, &e, &ctx, &mut no_draws)
-        } else {
-            (mean_a_v, 0.0)
-        };
-        step_eq2(&mut e, a_v, a_alpha, limits, dt);
-        e.heading = wrap_angle(e.heading);
+        match &mut curve {
+            Some(curve) => curve.step(&mut e),
+            None => {
+                step_eq2(&mut e, mean_a_v, 0.0, limits, dt);
+                e.heading = wrap_angle(e.heading);
+            }
+        }
         if !(0.0..=width).contains(&e.x) || !(0.0..=height).contains(&e.y) {
             break;
         }
@@ -487,6 +458,11 @@ mod tests {
         env
     }
 
+    /// The view's evader plans with every manoeuvre set to `strategy`, origins kept.
+    fn relabelled(view: &StateView<'_>, strategy: EvaderStrategy) -> Vec<EvaderPlan> {
+        view.plans.iter().map(|p| EvaderPlan { strategy, ..*p }).collect()
+    }
+
     #[test]
     fn swapping_the_hidden_manoeuvres_leaves_every_plan_unchanged() {
         for steps in [0, 1, 6] {
@@ -496,19 +472,8 @@ mod tests {
             let mut told = vec![0.0; 8];
             search.act(&view, &[], &mut told);
             // The same track labelled with every other manoeuvre, origins kept.
-            for relabel in [
-                EvaderStrategy::Straight,
-                EvaderStrategy::Curve,
-                EvaderStrategy::Intelligent,
-            ] {
-                let plans: Vec<EvaderPlan> = view
-                    .plans
-                    .iter()
-                    .map(|p| EvaderPlan {
-                        strategy: relabel,
-                        ..*p
-                    })
-                    .collect();
+            for relabel in EvaderStrategy::ALL {
+                let plans = relabelled(&view, relabel);
                 let relabelled = StateView {
                     plans: &plans,
                     ..view
@@ -524,21 +489,8 @@ mod tests {
         let mut oracle = Search::oracle(5);
         let mut told = vec![0.0; 8];
         oracle.act(&view, &[], &mut told);
-        let differs = [
-            EvaderStrategy::Straight,
-            EvaderStrategy::Curve,
-            EvaderStrategy::Intelligent,
-        ]
-        .into_iter()
-        .any(|relabel| {
-            let plans: Vec<EvaderPlan> = view
-                .plans
-                .iter()
-                .map(|p| EvaderPlan {
-                    strategy: relabel,
-                    ..*p
-                })
-                .collect();
+        let differs = EvaderStrategy::ALL.into_iter().any(|relabel| {
+            let plans = relabelled(&view, relabel);
             let mut actions = vec![0.0; 8];
             oracle.act(
                 &StateView {
