@@ -30,10 +30,20 @@
 //!
 //! `observation.evader_slots = K` (any encoding) replaces the m evader slots with K: the
 //! own evader, then the K - 1 nearest other active evaders, nearest first, zero-filled.
+//!
+//! `observation.evader_track = true` (any encoding) appends a track block: for every evader
+//! slot, in the same order, its offset from the line it started on (left positive) over the
+//! curve's k_c, capped at +-3, and the sine of its heading's turn from its first heading;
+//! zero for an empty slot or a captured evader. Both are 0 for a straight evader, trace the
+//! phase of the sinusoid for a curving one (eqs. 12-15), and leave the
+//! sinusoid once an intelligent evader reacts: what the search's belief reads from the
+//! track (`baselines/belief.rs`), in two numbers a network can use. 4-vs-2 egocentric with
+//! the track: 38 + 4 = 42.
 
 pub use crate::config::MAX_EVADER_SLOTS;
 use crate::config::{ObservationEncoding, ScenarioConfig};
 use crate::dynamics::{wrap_angle, UavState};
+use crate::evader::EvaderPlan;
 use std::f64::consts::PI;
 
 /// Other pursuers seen by each pursuer (docs/model.md §5).
@@ -46,6 +56,12 @@ pub const AGENT_FEATURES: usize = 4;
 pub const EGO_OWN_FEATURES: usize = 8;
 /// Numbers per neighbour or evader block of the egocentric encoding.
 pub const EGO_AGENT_FEATURES: usize = 6;
+/// Numbers per evader slot of the track block (`observation.evader_track`).
+pub const TRACK_FEATURES: usize = 2;
+/// Largest |offset| / k_c the track block writes: a curve stays within 2 (k_c (1 - cos(s /
+/// k_c)) with the presets' m_c = k_c pi / 2), and an
+/// intelligent evader that fled far from its line needs no finer number.
+const TRACK_OFFSET_CAP: f64 = 3.0;
 
 /// Evader slots in one pursuer's observation: `evader_slots` (`observation.evader_slots`)
 /// when set, else one for each of the m evaders.
@@ -57,12 +73,23 @@ pub fn evader_slot_count(evader_slots: usize, m: usize) -> usize {
 }
 
 /// Length of one pursuer's observation with `slots` evader slots (m, or
-/// `observation.evader_slots` when that is set: [`ScenarioConfig::evader_slot_count`]).
+/// `observation.evader_slots` when that is set: [`ScenarioConfig::evader_slot_count`]),
+/// without the track block ([`track_dim`]).
 ///
 /// [`ScenarioConfig::evader_slot_count`]: crate::ScenarioConfig::evader_slot_count
 pub fn observation_dim(encoding: ObservationEncoding, slots: usize) -> usize {
     let (own, agent) = block_sizes(encoding);
     own + NEIGHBOURS * agent + slots * agent
+}
+
+/// Length of the track block (`observation.evader_track`) with `slots` evader slots: 0 when
+/// it is off.
+pub fn track_dim(evader_track: bool, slots: usize) -> usize {
+    if evader_track {
+        slots * TRACK_FEATURES
+    } else {
+        0
+    }
 }
 
 impl ScenarioConfig {
@@ -71,13 +98,16 @@ impl ScenarioConfig {
         evader_slot_count(self.observation.evader_slots, self.evaders.count)
     }
 
-    /// Length of one pursuer's observation (docs/model.md §5) under this config.
+    /// Length of one pursuer's observation (docs/model.md §5) under this config, the track
+    /// block included when it is on.
     pub fn observation_dim(&self) -> usize {
-        observation_dim(self.observation.encoding, self.evader_slot_count())
+        let slots = self.evader_slot_count();
+        observation_dim(self.observation.encoding, slots) + track_dim(self.observation.evader_track, slots)
     }
 }
 
-/// Length of the global state: all n pursuers' observations, concatenated in pursuer order.
+/// Length of the global state without the track block: all n pursuers' observations,
+/// concatenated in pursuer order.
 pub fn global_state_dim(encoding: ObservationEncoding, n: usize, slots: usize) -> usize {
     n * observation_dim(encoding, slots)
 }
@@ -104,6 +134,10 @@ pub(crate) struct ObservationScale {
     pub encoding: ObservationEncoding,
     /// 0: a slot for every evader; K: the own evader and the K - 1 nearest others.
     pub evader_slots: usize,
+    /// Whether the track block follows the evader slots.
+    pub evader_track: bool,
+    /// The curve's k_c, the track offset's unit.
+    pub curve_k: f64,
 }
 
 /// What an observation is built from.
@@ -122,6 +156,9 @@ pub(crate) struct ObservationInput<'a> {
     pub pursuer_distance2: &'a [f64],
     /// (sin, cos) of every UAV's heading, pursuers then evaders (see [`heading_directions`]).
     pub directions: &'a [(f64, f64)],
+    /// Each evader's plan, read only for its origin (start and first heading), which the
+    /// pursuers saw; the manoeuvre in it stays hidden.
+    pub plans: &'a [EvaderPlan],
 }
 
 /// Fills `out` (n + m) with (sin, cos) of each pursuer's then each evader's heading: computed
@@ -147,16 +184,43 @@ pub(crate) fn pursuer_distances2(pursuers: &[UavState], out: &mut [f64]) {
     }
 }
 
-/// Writes pursuer `i`'s observation into `out` (length `observation_dim(encoding, m)`).
+/// Writes pursuer `i`'s observation into `out` (length `observation_dim(encoding, slots)`,
+/// plus `track_dim` when the track block is on).
 pub(crate) fn write_observation(
     input: &ObservationInput<'_>,
     scale: &ObservationScale,
     i: usize,
     out: &mut [f32],
 ) {
+    let slots = evader_slot_count(scale.evader_slots, input.evaders.len());
+    let base = observation_dim(scale.encoding, slots);
     match scale.encoding {
-        ObservationEncoding::Paper => write_paper(input, scale, i, out),
-        ObservationEncoding::Egocentric => write_egocentric(input, scale, i, out),
+        ObservationEncoding::Paper => write_paper(input, scale, i, &mut out[..base]),
+        ObservationEncoding::Egocentric => write_egocentric(input, scale, i, &mut out[..base]),
+    }
+    if scale.evader_track {
+        write_track(input, scale, i, &mut out[base..base + slots * TRACK_FEATURES]);
+    }
+}
+
+/// The track block: offset from the first line over k_c and sine of the turn from the
+/// first heading, per evader slot in the evader block's order. Out of line, so that the
+/// path without it stays as tight as it was.
+#[inline(never)]
+fn write_track(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize, out: &mut [f32]) {
+    let order = EvaderOrder::of(input, scale, i);
+    for (k, slot) in out.chunks_exact_mut(TRACK_FEATURES).enumerate() {
+        let j = order.at(k);
+        if j == usize::MAX || !input.evader_active[j] {
+            slot.fill(0.0);
+            continue;
+        }
+        let (e, plan) = (&input.evaders[j], &input.plans[j]);
+        let (sin_b, cos_b) = plan.base_heading.sin_cos();
+        let (dx, dy) = (e.x - plan.start[0], e.y - plan.start[1]);
+        let offset = cos_b * dy - sin_b * dx;
+        slot[0] = (offset / scale.curve_k).clamp(-TRACK_OFFSET_CAP, TRACK_OFFSET_CAP) as f32;
+        slot[1] = (e.heading - plan.base_heading).sin() as f32;
     }
 }
 
@@ -388,7 +452,7 @@ pub(crate) fn write_all_observations(
     out: &mut [f32],
 ) {
     let slots = evader_slot_count(scale.evader_slots, input.evaders.len());
-    let dim = observation_dim(scale.encoding, slots);
+    let dim = observation_dim(scale.encoding, slots) + track_dim(scale.evader_track, slots);
     for (i, chunk) in out.chunks_exact_mut(dim).enumerate().take(input.pursuers.len()) {
         write_observation(input, scale, i, chunk);
     }
@@ -437,6 +501,7 @@ mod tests {
             team: &team,
             pursuer_distance2: &d2,
             directions: &directions_of(&pursuers, &evaders),
+            plans: &[],
         };
         let scale = ObservationScale {
             width: 500.0,
@@ -445,6 +510,8 @@ mod tests {
             comm_range: 200.0,
             encoding: ObservationEncoding::Paper,
             evader_slots: 0,
+            evader_track: false,
+            curve_k: 40.0,
         };
         assert_eq!(observation_dim(ObservationEncoding::Paper, 2), 25);
         let mut out = [9.0f32; 25];
@@ -496,6 +563,7 @@ mod tests {
             team: &[false, false],
             pursuer_distance2: &d2,
             directions: &directions_of(&pursuers, &evaders),
+            plans: &[],
         };
         let scale = ObservationScale {
             width: 500.0,
@@ -504,6 +572,8 @@ mod tests {
             comm_range: 100.0,
             encoding: ObservationEncoding::Paper,
             evader_slots: 0,
+            evader_track: false,
+            curve_k: 40.0,
         };
         let mut out = vec![7.0f32; observation_dim(ObservationEncoding::Paper, 2)];
         write_observation(&input, &scale, 0, &mut out);
@@ -529,6 +599,7 @@ mod tests {
             team: &[true, true],
             pursuer_distance2: &d2,
             directions: &directions_of(&pursuers, &evaders),
+            plans: &[],
         };
         let scale = ObservationScale {
             width: 500.0,
@@ -537,6 +608,8 @@ mod tests {
             comm_range: 100.0,
             encoding: ObservationEncoding::Egocentric,
             evader_slots: 0,
+            evader_track: false,
+            curve_k: 40.0,
         };
         assert_eq!(observation_dim(ObservationEncoding::Egocentric, 2), 38);
         let mut out = vec![9.0f32; 38];
@@ -572,6 +645,8 @@ mod tests {
             comm_range: 250.0,
             encoding: ObservationEncoding::Egocentric,
             evader_slots: 0,
+            evader_track: false,
+            curve_k: 40.0,
         };
         let obs_of = |p: &[UavState], e: &[UavState]| {
             let mut d2 = vec![0.0; 4];
@@ -584,6 +659,7 @@ mod tests {
                 team: &[false, false],
                 pursuer_distance2: &d2,
                 directions: &directions_of(p, e),
+                plans: &[],
             };
             let mut out = vec![0.0f32; 38];
             write_observation(&input, &scale, 0, &mut out);
@@ -623,6 +699,7 @@ mod tests {
                 team: &team,
                 pursuer_distance2: &d2,
                 directions: &directions_of(&pursuers, &evaders),
+                plans: &[],
             };
             let scale = ObservationScale {
                 width: 300.0,
@@ -631,6 +708,8 @@ mod tests {
                 comm_range: f64::from(range_cells) * 25.0,
                 encoding: ObservationEncoding::Egocentric,
                 evader_slots: 0,
+                evader_track: false,
+                curve_k: 40.0,
             };
             for i in 0..n {
                 let range2 = scale.comm_range * scale.comm_range;
@@ -673,6 +752,7 @@ mod tests {
                 team: &[false],
                 pursuer_distance2: &[0.0],
                 directions: &directions_of(&pursuers, &evaders),
+                plans: &[],
             };
             let mut expect: Vec<(f64, usize)> = (0..m)
                 .filter(|&j| j != own && active[j])
@@ -692,6 +772,8 @@ mod tests {
                 comm_range: 100.0,
                 encoding,
                 evader_slots: 0,
+                evader_track: false,
+                curve_k: 40.0,
             };
             let (own_width, width) = block_sizes(encoding);
             let head = own_width + NEIGHBOURS * width;
@@ -712,6 +794,78 @@ mod tests {
                     proptest::prop_assert_eq!(got, &all[at..at + width], "slot {} (evader {})", slot, j);
                 }
             }
+        }
+    }
+
+    #[test]
+    fn track_block_by_hand() {
+        // Three evaders: e0 started at (100, 100) heading east and is now 20 m left of that
+        // line, turned by 0.3 rad; e1 started at the origin heading north and is 10 m to its
+        // left (west), turned right by 0.2 rad; e2 fled 200 m off its line (capped at 3).
+        // Pursuer 0 chases e1, so the slots read e1, e0, e2; with e0 captured its slot is 0.
+        let pursuers = [s(250.0, 250.0, 2.0, 1.0)];
+        let evaders = [
+            s(150.0, 120.0, 3.0, 0.3),
+            s(-10.0, 50.0, 3.0, PI / 2.0 - 0.2),
+            s(0.0, 200.0, 3.0, 2.0),
+        ];
+        let plan = |x: f64, y: f64, heading: f64| EvaderPlan {
+            strategy: crate::config::EvaderStrategy::Curve,
+            start: [x, y],
+            base_heading: heading,
+        };
+        let plans = [
+            plan(100.0, 100.0, 0.0),
+            plan(0.0, 0.0, PI / 2.0),
+            plan(0.0, 0.0, 0.0),
+        ];
+        let mut d2 = vec![0.0; 1];
+        pursuer_distances2(&pursuers, &mut d2);
+        let scale = ObservationScale {
+            width: 500.0,
+            height: 500.0,
+            top_speed: 5.0,
+            comm_range: 200.0,
+            encoding: ObservationEncoding::Egocentric,
+            evader_slots: 0,
+            evader_track: true,
+            curve_k: 40.0,
+        };
+        let base = observation_dim(ObservationEncoding::Egocentric, 3);
+        assert_eq!(track_dim(true, 3), 6);
+        assert_eq!(track_dim(false, 3), 0);
+        for (active, expect) in [
+            (
+                [true; 3],
+                [0.25, (-0.2f64).sin(), 0.5, 0.3f64.sin(), 3.0, 2.0f64.sin()],
+            ),
+            (
+                [false, true, true],
+                [0.25, (-0.2f64).sin(), 0.0, 0.0, 3.0, 2.0f64.sin()],
+            ),
+        ] {
+            let input = ObservationInput {
+                pursuers: &pursuers,
+                evaders: &evaders,
+                evader_active: &active,
+                target: &[1],
+                team: &[false],
+                pursuer_distance2: &d2,
+                directions: &directions_of(&pursuers, &evaders),
+                plans: &plans,
+            };
+            let mut out = vec![9.0f32; base + 6];
+            write_observation(&input, &scale, 0, &mut out);
+            let expect = expect.map(|v| v as f32);
+            assert_slots(&out[base..], &expect);
+            // The block leaves the rest of the observation as it was without it.
+            let mut plain = vec![9.0f32; base];
+            let off = ObservationScale {
+                evader_track: false,
+                ..scale
+            };
+            write_observation(&input, &off, 0, &mut plain);
+            assert_eq!(&out[..base], &plain[..]);
         }
     }
 }

@@ -662,3 +662,47 @@ fn evader_slots_fix_the_observation_size_for_any_m() {
         }
     }
 }
+
+#[test]
+fn evader_track_is_zero_for_straight_and_follows_the_curve() {
+    // observation.evader_track adds 2 numbers per evader slot (38 + 4 = 42 for 4-vs-2). A
+    // straight evader never leaves its line or turns, so its pair stays 0; a curving one
+    // turns to the slope cos((s - m_c) / k_c) = sin(s / k_c) (eqs. 12-15, m_c = k_c pi / 2),
+    // which takes it k_c (1 - cos(s / k_c)) off its line: the first number stays within
+    // [0, 2] on the turning side and passes 1 within 60 steps at 2-5 m/s.
+    for (strategy, straight) in [(StrategyChoice::Straight, true), (StrategyChoice::Curve, false)] {
+        let mut cfg = ScenarioConfig::paper(4, 2);
+        cfg.observation.evader_track = true;
+        cfg.evader_strategy.kind = strategy;
+        cfg.sensing.capture_radius = 1.0;
+        // A 2 km field with everyone starting in its middle 200 m: nobody leaves in 60 steps.
+        (cfg.field.width, cfg.field.height) = (2000.0, 2000.0);
+        cfg.evaders.spawn_margin = 900.0;
+        cfg.pursuers.spawn_margin = 900.0;
+        let mut env = PursuitEnv::new(cfg).unwrap();
+        assert_eq!(env.observation_dim(), 42);
+        let mut obs = env.reset(11);
+        let mut widest = 0.0f32;
+        for _ in 0..60 {
+            for o in &obs {
+                assert_eq!(o.len(), 42);
+                for &v in &o[38..42] {
+                    if straight {
+                        assert!(v.abs() < 1e-9, "{v}");
+                    } else {
+                        assert!(v.abs() <= 2.05, "{v}");
+                    }
+                }
+                widest = widest.max(o[38].abs());
+            }
+            let step = env.step(&[COAST; 4]).unwrap();
+            if step.terminated || step.truncated {
+                break;
+            }
+            obs = step.observations;
+        }
+        if !straight {
+            assert!(widest > 1.0, "widest offset {widest}");
+        }
+    }
+}

@@ -145,6 +145,10 @@ pub struct ObservationConfig {
     /// nearest first, zero-filled when fewer are left. A fixed K keeps the observation's
     /// size and cost per pursuer the same for any m.
     pub evader_slots: usize,
+    /// Adds two numbers per evader slot that describe the evader's track since its first
+    /// step (docs/model.md §5): its offset from the line it started on, over k_c, and the sine
+    /// of its heading's turn from its first heading. Off by default (the paper's observation).
+    pub evader_track: bool,
 }
 
 impl Default for ObservationConfig {
@@ -152,6 +156,7 @@ impl Default for ObservationConfig {
         ObservationConfig {
             encoding: ObservationEncoding::Egocentric,
             evader_slots: 0,
+            evader_track: false,
         }
     }
 }

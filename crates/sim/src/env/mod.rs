@@ -211,6 +211,8 @@ impl PursuitEnv {
             comm_range: config.sensing.comm_range,
             encoding: config.observation.encoding,
             evader_slots: config.observation.evader_slots,
+            evader_track: config.observation.evader_track,
+            curve_k: config.evader_strategy.curve_k,
         };
         let mut env = PursuitEnv {
             pursuer_limits: Limits::of_side(&config.pursuers),
@@ -366,6 +368,7 @@ impl PursuitEnv {
             team: &self.allocation.team,
             pursuer_distance2: &self.pursuer_distance2,
             directions: &self.directions,
+            plans: &self.plans,
         };
         write_all_observations(&input, &self.scale, obs);
     }
