@@ -593,6 +593,14 @@ pub struct MappoConfig {
     /// Rollouts at the start in which only the value function learns (the actor stays put:
     /// for an actor that starts from a clone).
     pub value_warmup: u64,
+    /// Weight of the anchor, a cloning term that keeps the actor near the actor it started
+    /// from (the clone of `train.actor_init`): the actor's objective gains `anchor` x the
+    /// mean over rows of half the squared distance between its mean action and the starting
+    /// actor's. 0 (the default) turns it off.
+    pub anchor: f64,
+    /// Actor updates over which the anchor's weight falls linearly to 0 (annealed rather
+    /// than dropped); 0 keeps it constant.
+    pub anchor_updates: u64,
 }
 
 /// What MAPPO's value function sees.
@@ -621,6 +629,8 @@ impl Default for MappoConfig {
             log_std_init: -0.5,
             value_input: ValueInput::Global,
             value_warmup: 0,
+            anchor: 0.0,
+            anchor_updates: 0,
         }
     }
 }
@@ -668,6 +678,14 @@ impl MappoConfig {
             return Err(RunError::config(
                 "mappo.value_warmup",
                 self.value_warmup,
+                "must be at most 1000000",
+            ));
+        }
+        in_range("mappo.anchor", self.anchor, 0.0, 1000.0, false)?;
+        if self.anchor_updates > 1_000_000 {
+            return Err(RunError::config(
+                "mappo.anchor_updates",
+                self.anchor_updates,
                 "must be at most 1000000",
             ));
         }

@@ -431,6 +431,9 @@ pub struct UpdateRow {
     /// The clipped surrogate loss (null while only the value function learns).
     #[serde(default, with = "number::option")]
     pub policy_loss: Option<f64>,
+    /// The anchor term, weight included (null when it is off or the actor did not move).
+    #[serde(default, with = "number::option")]
+    pub anchor_loss: Option<f64>,
     /// Half the squared error of the value function.
     #[serde(with = "number")]
     pub value_loss: f64,

@@ -10,7 +10,12 @@
 //! final observation at the step limit and from zero at a terminal step. Then `epochs` passes
 //! of `minibatches` minibatches minimise PPO's clipped surrogate (Schulman et al. 2017) for
 //! the actor and the squared error to the GAE returns for the value function, each by Adam
-//! with the run's gradient-norm clip. The deterministic policy (the mean) is the same
+//! with the run's gradient-norm clip. With `anchor` > 0 the actor's objective also holds a
+//! cloning term toward the actor it started from (the clone of `train.actor_init`, kept
+//! frozen): `anchor` x the mean over rows of half the squared distance between the two mean
+//! actions, its weight falling linearly to 0 over `anchor_updates` actor updates, so that
+//! RL improves on the clone without first forgetting it (kickstarting, Schmitt et al. 2018).
+//! The deterministic policy (the mean) is the same
 //! tanh network the other learners have, so evaluation, reports and cross-play read it
 //! unchanged.
 //!
@@ -41,6 +46,8 @@ const FRESH_OUTPUT_SCALE: f32 = 0.1;
 pub struct PpoStats {
     /// The clipped surrogate loss (0 when the actor did not move).
     pub policy_loss: f64,
+    /// The anchor term (weight included; 0 when it is off or the actor did not move).
+    pub anchor_loss: f64,
     /// Half the squared error of the value function.
     pub value_loss: f64,
     /// Mean value prediction over the rollout.
@@ -106,10 +113,13 @@ pub struct Mappo {
     actor: Vec<f32>,
     value_shape: MlpShape,
     value: Vec<f32>,
+    /// The starting actor's MLP parameters, frozen, when `anchor` > 0.
+    anchor: Option<Vec<f32>>,
     actor_opt: Adam,
     value_opt: Adam,
     updates: u64,
     actor_tape: Tape,
+    anchor_tape: Tape,
     value_tape: Tape,
     grads: Vec<f32>,
     value_grads: Vec<f32>,
@@ -156,6 +166,7 @@ impl Mappo {
         let mut actor_sizes = tensor_sizes(&actor_widths);
         actor_sizes.push(ACTION_DIM);
         let value = value_net.flatten()?;
+        let anchor = (cfg.anchor > 0.0).then(|| actor[..actor_shape.parameter_count()].to_vec());
         Ok(Mappo {
             cfg: cfg.clone(),
             gamma: train.gamma,
@@ -169,8 +180,10 @@ impl Mappo {
             actor,
             value_shape: MlpShape::new(&value_widths),
             value,
+            anchor,
             updates: 0,
             actor_tape: Tape::default(),
+            anchor_tape: Tape::default(),
             value_tape: Tape::default(),
             grads: Vec::new(),
             value_grads: Vec::new(),
@@ -252,6 +265,36 @@ impl Mappo {
             Adam::with_sizes(&actor_sizes, self.cfg.actor_lr),
             Adam::with_sizes(&tensor_sizes(&self.value_widths()), self.cfg.value_lr),
         )
+    }
+
+    /// The frozen starting actor the anchor pulls toward (None when `anchor` is 0).
+    pub fn anchor_network(&self) -> Result<Option<Mlp>> {
+        self.anchor
+            .as_ref()
+            .map(|a| net_from(&self.actor_widths(), OutputActivation::Tanh, a))
+            .transpose()
+    }
+
+    /// Replaces the anchor's parameters (a resumed run: the checkpoint keeps them); ignored
+    /// when `anchor` is 0.
+    pub fn set_anchor(&mut self, anchor: &Mlp) -> Result<()> {
+        if let Some(a) = self.anchor.as_mut() {
+            a.copy_from_slice(&anchor.flatten()?);
+        }
+        Ok(())
+    }
+
+    /// The anchor's weight in the next update: `anchor`, falling linearly to 0 over
+    /// `anchor_updates` updates of the actor (those after the value warm-up).
+    pub fn anchor_weight(&self) -> f64 {
+        if self.anchor.is_none() {
+            return 0.0;
+        }
+        let moved = self.updates.saturating_sub(self.cfg.value_warmup);
+        match self.cfg.anchor_updates {
+            0 => self.cfg.anchor,
+            span => self.cfg.anchor * (1.0 - moved as f64 / span as f64).max(0.0),
+        }
     }
 
     fn actor_mlp(&self) -> &[f32] {
@@ -387,8 +430,9 @@ impl Mappo {
             let per = rows.div_ceil(self.cfg.minibatches);
             for chunk in order.chunks(per) {
                 if move_actor {
-                    let (loss, kl, clipped, entropy) = self.actor_step(rollout, &advantages, chunk);
+                    let (loss, anchor, kl, clipped, entropy) = self.actor_step(rollout, &advantages, chunk);
                     stats.policy_loss += loss;
+                    stats.anchor_loss += anchor;
                     stats.approx_kl += kl;
                     stats.clip_fraction += clipped;
                     stats.entropy += entropy;
@@ -399,6 +443,7 @@ impl Mappo {
         }
         let b = batches.max(1) as f64;
         stats.policy_loss /= b;
+        stats.anchor_loss /= b;
         stats.value_loss /= b;
         stats.approx_kl /= b;
         stats.clip_fraction /= b;
@@ -416,23 +461,60 @@ impl Mappo {
         self.log_std().iter().map(|&s| s as f64 + 0.5 + HALF_LN_TAU).sum()
     }
 
-    /// One Adam step of the actor on the clipped surrogate over the rows `chunk`; returns
-    /// the loss, approximate KL, clipped fraction and entropy.
-    fn actor_step(&mut self, rollout: &Rollout, advantages: &[f32], chunk: &[usize]) -> (f64, f64, f64, f64) {
-        let (loss, kl, clipped) = self.actor_gradient(rollout, advantages, chunk);
+    /// One Adam step of the actor on the clipped surrogate (and the anchor) over the rows
+    /// `chunk`; returns the surrogate, the anchor term, approximate KL, clipped fraction and
+    /// entropy.
+    fn actor_step(
+        &mut self,
+        rollout: &Rollout,
+        advantages: &[f32],
+        chunk: &[usize],
+    ) -> (f64, f64, f64, f64, f64) {
+        let (loss, anchor, kl, clipped) = self.actor_gradient(rollout, advantages, chunk);
         let p = self.actor_shape.parameter_count();
         self.actor_opt
             .step_flat(&mut self.actor, &self.grads, self.max_grad_norm);
         for s in &mut self.actor[p..] {
             *s = s.clamp(LOG_STD_RANGE.0, LOG_STD_RANGE.1);
         }
-        (loss, kl, clipped, self.entropy())
+        (loss, anchor, kl, clipped, self.entropy())
     }
 
-    /// The clipped surrogate over the rows `chunk` (returned with the approximate KL and the
-    /// clipped fraction) and, in `self.grads`, the gradient of the actor's objective: the
-    /// surrogate minus `entropy` times the policy's entropy.
-    fn actor_gradient(&mut self, rollout: &Rollout, advantages: &[f32], chunk: &[usize]) -> (f64, f64, f64) {
+    /// The anchor term over the rows whose input and forward pass are on the actor's tape
+    /// (weight included; 0 when it is off), with its gradient with respect to the actor's
+    /// pre-tanh outputs added to `d_out`.
+    fn add_anchor(&mut self, rows: usize, d_out: &mut [f32]) -> f64 {
+        let weight = self.anchor_weight();
+        let Some(anchor) = self.anchor.as_ref().filter(|_| weight > 0.0) else {
+            return 0.0;
+        };
+        let obs_dim = self.obs_dim;
+        self.anchor_tape
+            .input_mut(rows, obs_dim)
+            .copy_from_slice(self.actor_tape.input(rows, obs_dim));
+        self.actor_shape.forward(anchor, &mut self.anchor_tape);
+        let inv = weight / rows as f64;
+        let mut loss = 0.0;
+        let pairs = self.actor_tape.output().iter().zip(self.anchor_tape.output());
+        for (d, (&z, &t)) in d_out.iter_mut().zip(pairs) {
+            let (mean, target) = ((z as f64).tanh(), (t as f64).tanh());
+            let diff = mean - target;
+            loss += 0.5 * diff * diff * inv;
+            *d += (inv * diff * (1.0 - mean * mean)) as f32;
+        }
+        loss
+    }
+
+    /// The clipped surrogate and the anchor term over the rows `chunk` (returned with the
+    /// approximate KL and the clipped fraction) and, in `self.grads`, the gradient of the
+    /// actor's objective: the surrogate plus the anchor minus `entropy` times the policy's
+    /// entropy.
+    fn actor_gradient(
+        &mut self,
+        rollout: &Rollout,
+        advantages: &[f32],
+        chunk: &[usize],
+    ) -> (f64, f64, f64, f64) {
         let (obs_dim, rows) = (self.obs_dim, chunk.len());
         let input = self.actor_tape.input_mut(rows, obs_dim);
         for (dst, &r) in input.chunks_exact_mut(obs_dim).zip(chunk) {
@@ -480,6 +562,7 @@ impl Mappo {
                 }
             }
         }
+        let anchor = self.add_anchor(rows, &mut d_out);
         let mut grads = std::mem::take(&mut self.grads);
         grads.resize(self.actor.len(), 0.0);
         self.actor_shape.backward(
@@ -495,7 +578,7 @@ impl Mappo {
         }
         self.grads = grads;
         self.scratch = d_out;
-        (loss, kl, clipped)
+        (loss, anchor, kl, clipped)
     }
 
     /// One Adam step of the value function on half the squared error to the returns over the

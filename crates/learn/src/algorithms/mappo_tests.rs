@@ -10,6 +10,12 @@ const OBS: usize = 3;
 const ENVS: usize = 2;
 
 fn learner(entropy: f64, value_input: ValueInput) -> Mappo {
+    learner_with(entropy, value_input, 0.0)
+}
+
+/// `learner` with an anchor of weight `anchor` on the actor it was built with (whose
+/// weights `learner_with` then redraws, so that actor and anchor differ).
+fn learner_with(entropy: f64, value_input: ValueInput, anchor: f64) -> Mappo {
     let train = TrainConfig {
         hidden: vec![5],
         max_grad_norm: 0.0,
@@ -22,6 +28,7 @@ fn learner(entropy: f64, value_input: ValueInput) -> Mappo {
         value_input,
         gae_lambda: 0.8,
         log_std_init: -0.3,
+        anchor,
         ..MappoConfig::default()
     };
     let mut rng = ChaCha8Rng::seed_from_u64(3);
@@ -97,7 +104,7 @@ fn the_recorded_log_probability_is_the_actors_so_the_first_ratio_is_one() {
     let r = rollout(&mut m, 3, &mut rng);
     let adv = vec![1.0; r.log_probs.len()];
     let rows: Vec<usize> = (0..r.log_probs.len()).collect();
-    let (loss, kl, clipped) = m.actor_gradient(&r, &adv, &rows);
+    let (loss, _, kl, clipped) = m.actor_gradient(&r, &adv, &rows);
     assert!(
         (loss + 1.0).abs() < 1e-5,
         "surrogate at ratio 1 is -mean(A) = -1, got {loss}"
@@ -112,8 +119,19 @@ fn the_recorded_log_probability_is_the_actors_so_the_first_ratio_is_one() {
 
 #[test]
 fn the_actor_gradient_matches_finite_differences_of_its_objective() {
+    actor_gradient_matches_finite_differences(0.0);
+}
+
+#[test]
+fn the_anchor_s_gradient_matches_finite_differences_of_its_objective() {
+    actor_gradient_matches_finite_differences(0.7);
+}
+
+/// The surrogate plus the anchor (weight `anchor`) minus the entropy bonus, differentiated
+/// numerically over every third parameter and the log standard deviations.
+fn actor_gradient_matches_finite_differences(anchor_weight: f64) {
     let mut rng = ChaCha8Rng::seed_from_u64(4);
-    let mut m = learner(0.05, ValueInput::Global);
+    let mut m = learner_with(0.05, ValueInput::Global, anchor_weight);
     let r = rollout(&mut m, 3, &mut rng);
     // Move the actor away from the rollout's so that some ratios are clipped.
     for w in m.actor.iter_mut() {
@@ -124,10 +142,11 @@ fn the_actor_gradient_matches_finite_differences_of_its_objective() {
         .collect();
     let rows: Vec<usize> = (0..r.log_probs.len()).collect();
     let objective = |m: &mut Mappo| {
-        let (loss, _, _) = m.actor_gradient(&r, &adv, &rows);
-        loss - 0.05 * m.log_std().iter().map(|&s| s as f64).sum::<f64>()
+        let (loss, anchor, _, _) = m.actor_gradient(&r, &adv, &rows);
+        loss + anchor - 0.05 * m.log_std().iter().map(|&s| s as f64).sum::<f64>()
     };
-    let (_, _, clipped) = m.actor_gradient(&r, &adv, &rows);
+    let (_, anchor, _, clipped) = m.actor_gradient(&r, &adv, &rows);
+    assert_eq!(anchor > 0.01, anchor_weight > 0.0, "anchor term {anchor}");
     assert!(
         clipped > 0.0 && clipped < 1.0,
         "some ratios clipped, some not: {clipped}"
@@ -182,7 +201,7 @@ fn the_clipped_surrogate_by_hand_on_both_sides_of_the_range() {
     }
     let p = m.actor_shape.parameter_count();
     for (row, &(ratio, _, want, moves)) in cases.iter().enumerate() {
-        let (loss, _, clipped) = m.actor_gradient(&r, &adv, &[row]);
+        let (loss, _, _, clipped) = m.actor_gradient(&r, &adv, &[row]);
         assert!(
             (loss - want).abs() < 1e-5,
             "ratio {ratio}, row {row}: loss {loss}, by hand {want}"
@@ -196,7 +215,7 @@ fn the_clipped_surrogate_by_hand_on_both_sides_of_the_range() {
     }
     // Inside the range nothing is clipped: ratio 1.1 with A = +1 gives -1.1.
     r.log_probs[0] += 1.5f64.ln() as f32 - 1.1f64.ln() as f32;
-    let (loss, _, clipped) = m.actor_gradient(&r, &adv, &[0]);
+    let (loss, _, _, clipped) = m.actor_gradient(&r, &adv, &[0]);
     assert!(
         (loss + 1.1).abs() < 1e-5 && clipped == 0.0,
         "loss {loss}, clipped {clipped}"
@@ -242,4 +261,56 @@ fn value_inputs_put_the_own_observation_first_then_the_others_cyclically() {
     let mut own = vec![0.0; 3 * 2];
     value_inputs(&obs, 3, 2, ValueInput::Own, &mut own);
     assert_eq!(own, obs);
+}
+
+#[test]
+fn the_anchor_by_hand_and_its_annealing() {
+    // One row, a one-layer actor whose pre-tanh outputs are set through the biases: the
+    // actor's means tanh(0.5), tanh(-0.2), the anchor's tanh(0.1), tanh(0.3). With weight
+    // 2, the term is 2 x 0.5 x sum (mean - anchor mean)^2, and its gradient with respect
+    // to output d's bias is 2 (mean_d - anchor_d) (1 - mean_d^2).
+    let train = TrainConfig {
+        hidden: vec![],
+        max_grad_norm: 0.0,
+        ..TrainConfig::default()
+    };
+    let cfg = MappoConfig {
+        anchor: 2.0,
+        anchor_updates: 10,
+        value_warmup: 4,
+        ..MappoConfig::default()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let mut m = Mappo::new(&train, &cfg, 1, 1, None, &mut rng).unwrap();
+    assert_eq!(m.actor_widths(), vec![1, ACTION_DIM]);
+    // Parameters: weight (1 x 2), then bias (2). Input 0, so the outputs are the biases.
+    m.actor[..4].copy_from_slice(&[0.0, 0.0, 0.5, -0.2]);
+    m.anchor.as_mut().unwrap()[..4].copy_from_slice(&[0.0, 0.0, 0.1, 0.3]);
+    let mut r = Rollout::default();
+    let mut actions = Vec::new();
+    m.act(&[0.0], &mut r, &mut actions, &mut rng);
+    m.observe(&mut r, &[0.0], &[true], &[false], &[0.0]);
+    m.finish(&mut r, &[0.0]);
+    let (mean, target) = ([0.5f64.tanh(), (-0.2f64).tanh()], [0.1f64.tanh(), 0.3f64.tanh()]);
+    // Before and during the value warm-up the weight is the full 2; then it falls by a
+    // tenth per actor update and stays at 0 after ten.
+    for (updates, weight) in [(0, 2.0), (4, 2.0), (5, 1.8), (9, 1.0), (14, 0.0), (40, 0.0)] {
+        m.set_updates(updates);
+        assert!(
+            (m.anchor_weight() - weight).abs() < 1e-12,
+            "{updates}: {}",
+            m.anchor_weight()
+        );
+        let (_, anchor, _, _) = m.actor_gradient(&r, &[0.0], &[0]);
+        let want = weight * 0.5 * ((mean[0] - target[0]).powi(2) + (mean[1] - target[1]).powi(2));
+        assert!((anchor - want).abs() < 1e-6, "{updates}: {anchor} vs {want}");
+        for d in 0..ACTION_DIM {
+            let g = weight * (mean[d] - target[d]) * (1.0 - mean[d] * mean[d]);
+            assert!(
+                (m.grads[2 + d] as f64 - g).abs() < 1e-6,
+                "bias {d}: {} vs {g}",
+                m.grads[2 + d]
+            );
+        }
+    }
 }

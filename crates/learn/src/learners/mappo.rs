@@ -7,8 +7,8 @@
 //!
 //! Checkpoint layout: the mean network under `learner.net0.actor` (where every other learner
 //! keeps its actor, so `pursuit eval`, `report` and `crossplay` read it unchanged), the log
-//! standard deviations under `mappo.log_std`, the value function under `mappo.value`, and
-//! both optimisers. A resumed run flies the episodes after its checkpoint anew, on the
+//! standard deviations under `mappo.log_std`, the value function under `mappo.value`, the
+//! frozen starting actor under `mappo.anchor` when `mappo.anchor` > 0, and both optimisers. A resumed run flies the episodes after its checkpoint anew, on the
 //! environment seeds a fresh run would have used there, as the other learners do.
 
 use super::two_sided::refuse_two_sided;
@@ -155,6 +155,8 @@ impl Learner for MappoLearner {
             episode: core.episodes_done,
             env_steps: core.env_steps,
             policy_loss: stats.actor_moved.then_some(stats.policy_loss),
+            anchor_loss: (stats.actor_moved && self.learner.anchor_network()?.is_some())
+                .then_some(stats.anchor_loss),
             value_loss: stats.value_loss,
             value_mean: stats.value_mean,
             approx_kl: stats.approx_kl,
@@ -177,6 +179,9 @@ impl Learner for MappoLearner {
         let learner = &self.learner;
         checkpoint::put_network(tensors, ACTOR, &learner.actor_network()?)?;
         checkpoint::put_network(tensors, VALUE, &learner.value_network()?)?;
+        if let Some(anchor) = learner.anchor_network()? {
+            checkpoint::put_network(tensors, ANCHOR, &anchor)?;
+        }
         let log_std = learner.log_std();
         tensors.insert(
             LOG_STD.into(),
@@ -219,6 +224,7 @@ impl Learner for MappoLearner {
 /// Where the checkpoint keeps each part.
 const ACTOR: &str = "learner.net0.actor";
 const VALUE: &str = "mappo.value";
+const ANCHOR: &str = "mappo.anchor";
 const LOG_STD: &str = "mappo.log_std";
 const ACTOR_OPT: &str = "mappo.actor_opt";
 const VALUE_OPT: &str = "mappo.value_opt";
@@ -267,6 +273,10 @@ fn learner_from(tensors: &TensorMap, meta: &CheckpointMeta, run: &RunConfig, pat
     checkpoint::take_adam(tensors, ACTOR_OPT, &mut actor_opt, actor_steps, path)?;
     checkpoint::take_adam(tensors, VALUE_OPT, &mut value_opt, value_steps, path)?;
     learner.restore(&actor, &log_std, &value, (actor_opt, value_opt))?;
+    if let Some(anchor) = learner.anchor_network()? {
+        checkpoint::take_network(tensors, ANCHOR, &anchor, path)?;
+        learner.set_anchor(&anchor)?;
+    }
     learner.set_updates(meta.updates);
     Ok(learner)
 }

@@ -204,6 +204,11 @@ impl Tape {
         &mut self.acts[0][..rows * width]
     }
 
+    /// The input of the last forward pass, `rows` rows of `width` numbers.
+    pub fn input(&self, rows: usize, width: usize) -> &[f32] {
+        &self.acts[0][..rows * width]
+    }
+
     /// The linear output of the last forward pass (rows x output).
     pub fn output(&self) -> &[f32] {
         self.acts.last().map_or(&[], |v| v.as_slice())
