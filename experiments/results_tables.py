@@ -212,26 +212,25 @@ def planner(d):
     return table(["preset", "policy", "straight", "curve", "intelligent", "mix"], rows)
 
 
-def ceiling(d):
+def ceiling(d, g):
     """Every scripted policy, configs/best's learner (the presets: five seeds; the unseen
     scenarios: configs/best/paper-4v2's learner carried over, three seeds) and the exit-aware
-    bound, per scenario and strategy, on the same 500 episodes per strategy of seed 1000000."""
+    bound on scenario g, per strategy, on the same 500 episodes per strategy of seed 1000000."""
     rows = []
     strategies = ("straight", "curve", "intelligent", "mix")
-    for g in PRESETS + UNSEEN + ["g4-8v4"]:
-        for policy, label in (("random", "random"), (INTERCEPTOR, "interceptor"), ("planner", "planner"),
-                              ("search", "search"), ("search-oracle", "search told the manoeuvres (reference)")):
-            # The oracle reference is evaluated on the presets only (results-runs.sh).
-            if policy != "search-oracle" or (g, policy, EVAL_SEED, "mix", 500) in d.baselines:
-                rows.append([g, label] + [f"{d.baseline(g, policy, s):.3f}" for s in strategies])
-        runs = d.group("best", g) if g in PRESETS else d.group("best-unseen", "unseen-" + g)
-        if runs:
-            rows.append([g, f"configs/best learner ({len(runs)} seeds)"] + [pm(rates(runs, s)) for s in strategies])
-        if (g, "straight") in d.bounds:
-            rows.append([g, "exit-aware bound / turn-aware"] + [
-                f"{d.bounds[(g, s)]['bound']:.3f} / {d.bounds[(g, s)]['turn_aware']:.3f}" for s in ("straight", "curve")
-            ] + ["", ""])
-    return table(["scenario", "policy", "straight", "curve", "intelligent", "mix"], rows)
+    for policy, label in (("random", "random"), (INTERCEPTOR, "interceptor"), ("planner", "planner"),
+                          ("search", "search"), ("search-oracle", "search told the manoeuvres (reference)")):
+        # The oracle reference is evaluated on the presets only (results-runs.sh).
+        if policy != "search-oracle" or (g, policy, EVAL_SEED, "mix", 500) in d.baselines:
+            rows.append([label] + [f"{d.baseline(g, policy, s):.3f}" for s in strategies])
+    runs = d.group("best", g) if g in PRESETS else d.group("best-unseen", "unseen-" + g)
+    if runs:
+        rows.append([f"configs/best learner ({len(runs)} seeds)"] + [pm(rates(runs, s)) for s in strategies])
+    if (g, "straight") in d.bounds:
+        rows.append(["exit-aware bound / turn-aware"] + [
+            f"{d.bounds[(g, s)]['bound']:.3f} / {d.bounds[(g, s)]['turn_aware']:.3f}" for s in ("straight", "curve")
+        ] + ["", ""])
+    return table(["policy", "straight", "curve", "intelligent", "mix"], rows)
 
 
 def ten_seeds(d):
@@ -599,13 +598,47 @@ def speed_compare(d):
                  rows)
 
 
+CEILING_METHODS = (
+    ("search-clone", "the search's DAgger clone alone (8 rounds of 400 episodes)"),
+    ("search-clone-track", "the same, observation.evader_track on"),
+    ("search-clone-mappo", "MAPPO (15 000 episodes) from the search's clone"),
+    ("track-anchor-mappo", "MAPPO from the track clone, annealed anchor (2, to 0 over 50 updates)"),
+)
+
+
+def learner_ablation(d):
+    """Issue 30's learner: every method tried to end above the planner (experiments/
+    ceiling-jobs.sh, data runs/ceiling.jsonl) beside configs/best's (the planner's clone, then
+    MAPPO; runs/best.jsonl) and the planner and search on the same episodes."""
+    rows = []
+    for p in PRESETS:
+        planner_mix = d.baseline(p, "planner", "mix")
+        methods = [("configs/best: MAPPO from the planner's clone (shipped)", d.group("best", p))]
+        for name, label in CEILING_METHODS:
+            runs = {r["seed"]: r for r in d.runs.get("ceiling", [])
+                    if r["preset"].split("/")[-1] == p and r["run"].rsplit("-s", 1)[0] == f"{p}-{name}"}
+            if runs:
+                methods.append((label, runs))
+        for label, runs in methods:
+            mix = rates(runs, "mix")
+            m, h = mean_ci(mix)
+            rows.append([p, label, len(mix), pm(mix) if len(mix) > 1 else f"{m:.3f}",
+                         " / ".join(f"{sum(rates(runs, s)) / len(mix):.3f}" for s in ("straight", "curve", "intelligent")),
+                         f"{m - planner_mix:+.3f}", wall_range(runs)])
+        rows.append([p, "planner / search (the teachers)", "", f"{planner_mix:.3f} / {d.baseline(p, 'search', 'mix'):.3f}",
+                     " / ".join(f"{d.baseline(p, 'planner', s):.3f}" for s in ("straight", "curve", "intelligent")),
+                     "", ""])
+    return table(["preset", "method", "seeds", "mix", "straight / curve / intelligent", "mix - planner", "wall s"], rows)
+
+
 TABLES = {
     "headline": headline,
     "presets": presets,
     "bound": bound,
     "bound-samples": bound_samples,
     "planner": planner,
-    "ceiling": ceiling,
+    **{f"ceiling-{g}": (lambda d, g=g: ceiling(d, g)) for g in PRESETS + UNSEEN + ["g4-8v4"]},
+    "learner-ablation": learner_ablation,
     "clone-unseen": clone_unseen,
     "speed": speed,
     "speed-compare": speed_compare,
