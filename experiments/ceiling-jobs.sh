@@ -5,9 +5,9 @@
 #   search-clone            the search's DAgger clone alone (one value-only rollout: the
 #                           actor never moves), 8 rounds of 400 episodes
 #   search-clone-track      the same with observation.evader_track (the belief's inputs)
-#   search-clone-mappo      configs/best's MAPPO from the search's clone, 15 000 episodes
+#   search-clone-mappo      configs/best's MAPPO from the search's clone, 60 000 episodes
 #   track-anchor-mappo      MAPPO from the track clone, with the annealed anchor
-#                           (mappo.anchor = 2, to 0 over 50 actor updates)
+#                           (mappo.anchor = 2, to 0 over 100 actor updates)
 # configs/best itself (the planner's clone, then MAPPO) is experiments/results-runs.sh best.
 #   experiments/ceiling-jobs.sh [SEEDS] > runs/ceiling/jobs.txt
 set -euo pipefail
@@ -16,8 +16,8 @@ seeds=${1:-1}
 clone="--set train.actor_init=clone-search --set train.clone_rounds=8"
 track="--set observation.evader_track=true"
 alone="--set train.episodes=1"
-mappo="--set train.episodes=15000"
-anchor="--set mappo.anchor=2.0 --set mappo.anchor_updates=50"
+mappo="--set train.episodes=60000"
+anchor="--set mappo.anchor=2.0 --set mappo.anchor_updates=100"
 for preset in paper-4v2 paper-2v2 paper-4v2-inward; do
   for s in $(seq 1 "$seeds"); do
     echo "runs/ceiling/$preset-search-clone-s$s best/$preset mappo $s $clone $alone"

@@ -601,8 +601,8 @@ def speed_compare(d):
 CEILING_METHODS = (
     ("search-clone", "the search's DAgger clone alone (8 rounds of 400 episodes)"),
     ("search-clone-track", "the same, observation.evader_track on"),
-    ("search-clone-mappo", "MAPPO (15 000 episodes) from the search's clone"),
-    ("track-anchor-mappo", "MAPPO from the track clone, annealed anchor (2, to 0 over 50 updates)"),
+    ("search-clone-mappo", "MAPPO (60 000 episodes) from the search's clone"),
+    ("track-anchor-mappo", "MAPPO from the track clone, annealed anchor (2, to 0 over 100 updates)"),
 )
 
 

@@ -205,3 +205,44 @@ fn what_mappo_does_not_do_is_refused_by_name() {
         .to_string();
     assert!(err.contains("mappo.clip") && err.contains("-0.1"), "{err}");
 }
+
+#[test]
+fn the_anchor_is_the_starting_actor_and_survives_a_resume() {
+    // mappo.anchor = 1 over 3 actor updates on a one-round interceptor clone: the anchor is
+    // the actor the run started from, the term is logged (positive while its weight is, 0
+    // after), and a resumed run pulls toward the same, checkpointed, anchor.
+    let mut run = small();
+    run.train.actor_init = pursuit_runs::config::ActorInit::CloneInterceptor;
+    run.train.clone_rounds = 1;
+    run.train.clone_episodes_per_round = 4;
+    run.mappo.anchor = 1.0;
+    run.mappo.anchor_updates = 3;
+    let dir = tempfile::tempdir().unwrap();
+    let first = train(run, dir.path(), 120);
+    let weights = |net: pursuit_learn::nets::network::Mlp| net.flatten().unwrap();
+    let mappo = first.learner::<MappoLearner>().unwrap().learner();
+    let anchor = weights(mappo.anchor_network().unwrap().expect("an anchor"));
+    assert_ne!(
+        anchor,
+        weights(mappo.actor_network().unwrap()),
+        "the actor has moved"
+    );
+    drop(first);
+    let resumed = Training::resume(dir.path()).unwrap();
+    let again = resumed.learner::<MappoLearner>().unwrap().learner();
+    assert_eq!(weights(again.anchor_network().unwrap().unwrap()), anchor);
+    let losses: Vec<f64> = std::fs::read_to_string(dir.path().join("updates.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["anchor_loss"]
+                .as_f64()
+                .unwrap()
+        })
+        .collect();
+    assert!(losses.len() > 4, "{losses:?}");
+    // Weights 1, 2/3 and 1/3 in the first three actor updates (the first starts at the
+    // anchor and leaves it within its minibatches), 0 from the fourth on.
+    assert!(losses[1] > 0.0 && losses[2] > 0.0, "{losses:?}");
+    assert!(losses[3..].iter().all(|&l| l == 0.0), "{losses:?}");
+}

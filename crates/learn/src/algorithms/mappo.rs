@@ -267,6 +267,11 @@ impl Mappo {
         )
     }
 
+    /// Whether the actor's objective holds the anchor (`anchor` > 0).
+    pub fn has_anchor(&self) -> bool {
+        self.anchor.is_some()
+    }
+
     /// The frozen starting actor the anchor pulls toward (None when `anchor` is 0).
     pub fn anchor_network(&self) -> Result<Option<Mlp>> {
         self.anchor

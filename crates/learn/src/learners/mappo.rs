@@ -155,8 +155,7 @@ impl Learner for MappoLearner {
             episode: core.episodes_done,
             env_steps: core.env_steps,
             policy_loss: stats.actor_moved.then_some(stats.policy_loss),
-            anchor_loss: (stats.actor_moved && self.learner.anchor_network()?.is_some())
-                .then_some(stats.anchor_loss),
+            anchor_loss: (stats.actor_moved && self.learner.has_anchor()).then_some(stats.anchor_loss),
             value_loss: stats.value_loss,
             value_mean: stats.value_mean,
             approx_kl: stats.approx_kl,
