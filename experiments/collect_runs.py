@@ -8,7 +8,8 @@ the run's folder name, preset, algorithm, seed and overrides, its training wall 
 and env steps (the last checkpoint's meta.json), the wall time of its first episode (a
 clone's rounds included), and its evaluations: `evals` maps an
 evaluation seed to the EvalStats lines of OUT/eval.jsonl (seed 1000000) and, when present,
-OUT/eval-fresh.jsonl (seed 2000000); `periodic` holds the periodic evaluations
+OUT/eval-fresh.jsonl (seed 2000000) and OUT/eval-last.jsonl (seed 1000000, the last
+checkpoint rather than the best); `periodic` holds the periodic evaluations
 (evals.jsonl). The tables are rendered from these lines alone
 (experiments/results_tables.py), so the run folders themselves need not be kept.
 """
@@ -17,7 +18,7 @@ import os
 import shlex
 import sys
 
-EVAL_FILES = {"1000000": "eval.jsonl", "2000000": "eval-fresh.jsonl"}
+EVAL_FILES = {"1000000": "eval.jsonl", "2000000": "eval-fresh.jsonl", "1000000-last": "eval-last.jsonl"}
 
 
 def read_jsonl(path):

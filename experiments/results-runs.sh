@@ -8,6 +8,7 @@
 #   experiments/results-runs.sh main        # M3DDPG, PSO-M3DDPG, 3000 rounds, 5 (10) seeds: runs/main.jsonl
 #   experiments/results-runs.sh best        # configs/best (MAPPO from the planner's clone): runs/best.jsonl
 #   experiments/results-runs.sh clone       # the planner's DAgger clone beside the planner: clone.jsonl
+#   experiments/results-runs.sh ceiling     # issue 30's learner methods (ceiling-jobs.sh): runs/ceiling.jsonl
 #   experiments/results-runs.sh ablation    # M3DDPG, 1000 rounds, one default off at a time: runs/ablation.jsonl
 #   experiments/results-runs.sh unseen      # M3DDPG on configs/unseen: runs/unseen.jsonl (and unseen-baselines)
 #   experiments/results-runs.sh unseen-baselines # the baselines on configs/unseen: unseen-baselines.jsonl
@@ -48,7 +49,7 @@ case ${1:-} in
     # again), then all of them, in this order, into the data file.
     one() { baseline "configs/$1.toml" "$1" "$1" "${@:2}"; } # PRESET POLICY SEED EPISODES STRATEGY
     for preset in "${presets[@]}"; do
-      for policy in random scripted scripted-exit-aware planner search search-oracle; do
+      for policy in random scripted scripted-exit-aware planner belief-planner search search-oracle; do
         for seed in 1000000 2000000; do
           [[ $seed = 2000000 && $policy != scripted && $policy != planner && $policy != search ]] && continue
           [[ $seed = 2000000 && $policy = search-oracle ]] && continue
@@ -120,6 +121,22 @@ case ${1:-} in
     experiments/collect_runs.py runs/best/presets.txt > "$data/runs/best.jsonl.partial"
     mv "$data/runs/best.jsonl.partial" "$data/runs/best.jsonl"
     ;;
+  ceiling)
+    # Every learner method tried to end above the planner, one training seed per preset
+    # (experiments/ceiling-jobs.sh); the MAPPO runs also evaluated at their last checkpoint.
+    mkdir -p runs/ceiling
+    experiments/ceiling-jobs.sh 1 > runs/ceiling/jobs.txt
+    experiments/run_jobs.py runs/ceiling/jobs.txt
+    for run in runs/ceiling/*-mappo-s*; do
+      [[ -d $run && ! -f $run/eval-last.jsonl ]] || continue
+      "$bin" eval --run "$run" --checkpoint last --episodes 500 --strategy all --seed 1000000 \
+        --out "$run/eval-last.jsonl" >/dev/null &
+      while [ "$(jobs -r | wc -l)" -ge 2 ]; do sleep 1; done
+    done
+    wait
+    experiments/collect_runs.py runs/ceiling/jobs.txt > "$data/runs/ceiling.jsonl.partial"
+    mv "$data/runs/ceiling.jsonl.partial" "$data/runs/ceiling.jsonl"
+    ;;
   clone)
     # The planner's DAgger clone beside its teacher (pursuit clone's defaults), seeds 1-3:
     # one line per run, policy and strategy; two runs at a time, each into its own file.
@@ -172,7 +189,7 @@ case ${1:-} in
     # evaluation in its own file under runs/baselines/ (a finished one is not made again).
     for config in configs/unseen/*.toml; do
       name=$(basename "$config" .toml)
-      for policy in random scripted scripted-exit-aware planner search; do
+      for policy in random scripted scripted-exit-aware planner belief-planner search; do
         baseline "$config" "$name" "unseen-$name" "$policy" 1000000 500 all
       done
     done > "$data/unseen-baselines.jsonl.partial"

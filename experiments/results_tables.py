@@ -219,6 +219,7 @@ def ceiling(d, g):
     rows = []
     strategies = ("straight", "curve", "intelligent", "mix")
     for policy, label in (("random", "random"), (INTERCEPTOR, "interceptor"), ("planner", "planner"),
+                          ("belief-planner", "belief planner (the search's first candidate)"),
                           ("search", "search"), ("search-oracle", "search told the manoeuvres (reference)")):
         # The oracle reference is evaluated on the presets only (results-runs.sh).
         if policy != "search-oracle" or (g, policy, EVAL_SEED, "mix", 500) in d.baselines:
@@ -603,6 +604,8 @@ CEILING_METHODS = (
     ("search-clone-track", "the same, observation.evader_track on"),
     ("search-clone-mappo", "MAPPO (60 000 episodes) from the search's clone"),
     ("track-anchor-mappo", "MAPPO from the track clone, annealed anchor (2, to 0 over 100 updates)"),
+    ("belief-clone-track", "the belief planner's clone alone, observation.evader_track on"),
+    ("belief-anchor-mappo", "MAPPO from it, annealed anchor"),
 )
 
 
@@ -622,13 +625,18 @@ def learner_ablation(d):
         for label, runs in methods:
             mix = rates(runs, "mix")
             m, h = mean_ci(mix)
+            last = [evaluation(r, "mix", "1000000-last")["capture_rate"]
+                    for _, r in sorted(runs.items()) if "1000000-last" in r["evals"]]
             rows.append([p, label, len(mix), pm(mix) if len(mix) > 1 else f"{m:.3f}",
                          " / ".join(f"{sum(rates(runs, s)) / len(mix):.3f}" for s in ("straight", "curve", "intelligent")),
-                         f"{m - planner_mix:+.3f}", wall_range(runs)])
-        rows.append([p, "planner / search (the teachers)", "", f"{planner_mix:.3f} / {d.baseline(p, 'search', 'mix'):.3f}",
+                         f"{m - planner_mix:+.3f}", f"{sum(last) / len(last):.3f}" if last else "",
+                         wall_range(runs)])
+        rows.append([p, "planner / belief planner / search (the teachers)", "",
+                     f"{planner_mix:.3f} / {d.baseline(p, 'belief-planner', 'mix'):.3f} / {d.baseline(p, 'search', 'mix'):.3f}",
                      " / ".join(f"{d.baseline(p, 'planner', s):.3f}" for s in ("straight", "curve", "intelligent")),
-                     "", ""])
-    return table(["preset", "method", "seeds", "mix", "straight / curve / intelligent", "mix - planner", "wall s"], rows)
+                     "", "", ""])
+    return table(["preset", "method", "seeds", "mix", "straight / curve / intelligent", "mix - planner",
+                  "mix, last checkpoint", "wall s"], rows)
 
 
 TABLES = {

@@ -14,7 +14,7 @@ from pursuit import _native
 
 
 def test_baselines_give_the_binary_s_lines(pursuit_bin, paper_4v2):
-    for policy in ("scripted", "random", "planner", "search"):
+    for policy in ("scripted", "random", "planner", "belief-planner", "search"):
         out = subprocess.run(
             [pursuit_bin, "eval", "--config", paper_4v2, "--policy", policy, "--strategy", "all",
              "--episodes", "20", "--seed", "7"],

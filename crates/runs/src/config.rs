@@ -131,6 +131,9 @@ pub enum ActorInit {
     /// The same with the planning baseline (`--policy planner`) as teacher.
     #[serde(rename = "clone-planner")]
     ClonePlanner,
+    /// The same with the belief planner (`--policy belief-planner`) as teacher.
+    #[serde(rename = "clone-belief-planner")]
+    CloneBeliefPlanner,
     /// The same with the searching planner (`--policy search`) as teacher.
     #[serde(rename = "clone-search")]
     CloneSearch,
@@ -144,6 +147,7 @@ impl ActorInit {
             ActorInit::CloneInterceptor => "clone-interceptor",
             ActorInit::CloneExitAware => "clone-exit-aware",
             ActorInit::ClonePlanner => "clone-planner",
+            ActorInit::CloneBeliefPlanner => "clone-belief-planner",
             ActorInit::CloneSearch => "clone-search",
         }
     }

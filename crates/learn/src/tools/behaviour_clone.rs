@@ -29,6 +29,7 @@ pub(crate) fn initial_actor(run: &pursuit_runs::run_config::RunConfig, seed: u64
         ActorInit::CloneInterceptor => Some(Box::new(pursuit_sim::ScriptedInterceptor)),
         ActorInit::CloneExitAware => Some(Box::new(pursuit_sim::ExitAwareInterceptor)),
         ActorInit::ClonePlanner => Some(Box::new(pursuit_sim::Planner)),
+        ActorInit::CloneBeliefPlanner => Some(pursuit_sim::Baseline::BeliefPlanner.policy(seed)),
         ActorInit::CloneSearch => Some(pursuit_sim::Baseline::Search.policy(derive_seed(seed, u64::MAX - 1))),
     };
     let Some(mut teacher) = teacher else {

@@ -36,8 +36,8 @@ def evaluate(
     dict (capture, success, failure and truncation rates, mean steps, mean and discounted
     return), or a list of four for ``strategy="all"``.
 
-    ``policy`` is ``"random"``, ``"scripted"``, ``"scripted-exit-aware"``, ``"planner"``, ``"search"``, or a
-    callable that takes the observations, an (n, obs_dim) float32 array, and returns the
+    ``policy`` is ``"random"``, ``"scripted"``, ``"scripted-exit-aware"``, ``"planner"``,
+    ``"belief-planner"``, ``"search"``, or a callable that takes the observations, an (n, obs_dim) float32 array, and returns the
     actions, an (n, 2) array in [-1, 1]. An error inside the callable stops the evaluation
     with that error.
     """

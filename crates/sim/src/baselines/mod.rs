@@ -1,7 +1,8 @@
 //! Policies without learning and their registry, what `--policy` and Python's `policy=`
 //! choose: uniform random actions (`random.rs`), two scripted interceptors
 //! (`interceptor.rs`), the planner (`planner.rs`) and the searching planner (`search.rs`, with
-//! its belief over the evaders' manoeuvres in `belief.rs`). They sit above the steering functions
+//! its belief over the evaders' manoeuvres in `belief.rs`, and its first candidate alone, the
+//! belief planner). They sit above the steering functions
 //! (`steering.rs`) and the [`Policy`] interface (`policy.rs`).
 
 mod belief;
@@ -32,6 +33,9 @@ pub enum Baseline {
     /// The earliest reachable interceptions, assigned to catch the most evaders
     /// ([`Planner`]).
     Planner,
+    /// The planner's assignment on the paths believed from the evaders' tracks, no
+    /// rollouts ([`Search::belief_planner`]).
+    BeliefPlanner,
     /// The planner's interceptions chosen by simulating the game forward under a belief
     /// over the evaders' manoeuvres ([`Search`]).
     Search,
@@ -49,22 +53,25 @@ const SEARCH_STREAM: u64 = u64::MAX - 1;
 
 impl Baseline {
     /// Every baseline, in the order tables list them.
-    pub const ALL: [Baseline; 6] = [
+    pub const ALL: [Baseline; 7] = [
         Baseline::Random,
         Baseline::Scripted,
         Baseline::ScriptedExitAware,
         Baseline::Planner,
+        Baseline::BeliefPlanner,
         Baseline::Search,
         Baseline::SearchOracle,
     ];
 
-    /// `random`, `scripted`, `scripted-exit-aware`, `planner`, `search` or `search-oracle`.
+    /// `random`, `scripted`, `scripted-exit-aware`, `planner`, `belief-planner`, `search` or
+    /// `search-oracle`.
     pub fn name(self) -> &'static str {
         match self {
             Baseline::Random => "random",
             Baseline::Scripted => "scripted",
             Baseline::ScriptedExitAware => "scripted-exit-aware",
             Baseline::Planner => "planner",
+            Baseline::BeliefPlanner => "belief-planner",
             Baseline::Search => "search",
             Baseline::SearchOracle => "search-oracle",
         }
@@ -76,10 +83,11 @@ impl Baseline {
     }
 
     /// The scripted policies worth cloning or learning from: all but random.
-    pub const TEACHERS: [Baseline; 4] = [
+    pub const TEACHERS: [Baseline; 5] = [
         Baseline::Scripted,
         Baseline::ScriptedExitAware,
         Baseline::Planner,
+        Baseline::BeliefPlanner,
         Baseline::Search,
     ];
 
@@ -94,6 +102,7 @@ impl Baseline {
             Baseline::Scripted => Box::new(ScriptedInterceptor),
             Baseline::ScriptedExitAware => Box::new(ExitAwareInterceptor),
             Baseline::Planner => Box::new(Planner),
+            Baseline::BeliefPlanner => Box::new(Search::belief_planner()),
             Baseline::Search => Box::new(Search::new(derive_seed(seed, SEARCH_STREAM))),
             Baseline::SearchOracle => Box::new(Search::oracle(derive_seed(seed, SEARCH_STREAM))),
         }
@@ -105,7 +114,7 @@ impl std::str::FromStr for Baseline {
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         Baseline::parse(s).ok_or_else(|| {
-            format!("unknown policy `{s}`: expected random, scripted, scripted-exit-aware, planner, search or search-oracle")
+            format!("unknown policy `{s}`: expected random, scripted, scripted-exit-aware, planner, belief-planner, search or search-oracle")
         })
     }
 }

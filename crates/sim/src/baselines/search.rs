@@ -22,6 +22,10 @@
 //!
 //! `Search::oracle` (`--policy search-oracle`) is the same search told every evader's hidden
 //! manoeuvre: a reference for what the belief costs, labelled as such, never a teacher.
+//! `Search::belief_planner` (`--policy belief-planner`) stops after step 3: the planner's
+//! exact assignment on the believed paths, no rollouts, deterministic. It splits what the
+//! search gains into what the belief brings and what the rollouts add, and is a teacher
+//! whose choices do not change from one step to the next on sampled scores.
 //!
 //! The policy keeps no memory between steps: its random draws are seeded from its own seed
 //! and the state it acts on, so it flies the same whichever env or order it is called in.
@@ -102,6 +106,18 @@ impl Search {
         }
     }
 
+    /// The search's first candidate alone (no sweeps, so no rollouts): the planner's
+    /// assignment on the believed paths.
+    pub fn belief_planner() -> Self {
+        Search::with_budget(
+            0,
+            SearchBudget {
+                sweeps: 0,
+                ..SearchBudget::default()
+            },
+        )
+    }
+
     /// The reference variant that reads every evader's hidden manoeuvre (its belief is
     /// certain); the same search otherwise. Not a policy the pursuers could fly.
     pub fn oracle(seed: u64) -> Self {
@@ -137,6 +153,9 @@ impl Policy for Search {
         }
         let problem = Problem::new(view, active, self.oracle);
         let base = problem.assignment();
+        if self.budget.sweeps == 0 {
+            return fly_toward(view, actions, |i| problem.aim_point(base[i], &view.pursuers()[i]));
+        }
         let samples = problem.samples(self.budget.samples, derive_seed(self.seed, state_key(view)));
         let score = |aims: &[Aim]| -> f64 {
             samples
@@ -465,10 +484,12 @@ mod tests {
 
     #[test]
     fn swapping_the_hidden_manoeuvres_leaves_every_plan_unchanged() {
-        for steps in [0, 1, 6] {
+        for (steps, mut search) in [0, 1, 6]
+            .into_iter()
+            .flat_map(|steps| [(steps, Search::new(5)), (steps, Search::belief_planner())])
+        {
             let env = flown(steps);
             let view = env.view();
-            let mut search = Search::new(5);
             let mut told = vec![0.0; 8];
             search.act(&view, &[], &mut told);
             // The same track labelled with every other manoeuvre, origins kept.
