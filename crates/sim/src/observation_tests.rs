@@ -8,6 +8,21 @@ fn s(x: f64, y: f64, v: f64, heading: f64) -> UavState {
     UavState { x, y, v, heading }
 }
 
+/// The scale of a field `width` x `height` with top speed 5, every evader in a slot and no
+/// track block: what the tests vary is the field, the range and the encoding.
+fn scale_of(width: f64, height: f64, comm_range: f64, encoding: ObservationEncoding) -> ObservationScale {
+    ObservationScale {
+        width,
+        height,
+        top_speed: 5.0,
+        comm_range,
+        encoding,
+        evader_slots: 0,
+        evader_track: false,
+        curve_k: 40.0,
+    }
+}
+
 /// Every number of an observation within 1e-6 of the hand-computed one.
 fn assert_slots(out: &[f32], expect: &[f32]) {
     for (k, (a, b)) in out.iter().zip(expect.iter()).enumerate() {
@@ -45,16 +60,7 @@ fn layout_of_4v2_observation_by_hand() {
         directions: &directions_of(&pursuers, &evaders),
         plans: &[],
     };
-    let scale = ObservationScale {
-        width: 500.0,
-        height: 500.0,
-        top_speed: 5.0,
-        comm_range: 200.0,
-        encoding: ObservationEncoding::Paper,
-        evader_slots: 0,
-        evader_track: false,
-        curve_k: 40.0,
-    };
+    let scale = scale_of(500.0, 500.0, 200.0, ObservationEncoding::Paper);
     assert_eq!(observation_dim(ObservationEncoding::Paper, 2), 25);
     let mut out = [9.0f32; 25];
     write_observation(&input, &scale, 0, &mut out);
@@ -107,16 +113,7 @@ fn captured_evader_and_missing_neighbours_are_zero() {
         directions: &directions_of(&pursuers, &evaders),
         plans: &[],
     };
-    let scale = ObservationScale {
-        width: 500.0,
-        height: 500.0,
-        top_speed: 5.0,
-        comm_range: 100.0,
-        encoding: ObservationEncoding::Paper,
-        evader_slots: 0,
-        evader_track: false,
-        curve_k: 40.0,
-    };
+    let scale = scale_of(500.0, 500.0, 100.0, ObservationEncoding::Paper);
     let mut out = vec![7.0f32; observation_dim(ObservationEncoding::Paper, 2)];
     write_observation(&input, &scale, 0, &mut out);
     assert!(out[5..17].iter().all(|&x| x == 0.0));
@@ -143,16 +140,7 @@ fn egocentric_features_by_hand() {
         directions: &directions_of(&pursuers, &evaders),
         plans: &[],
     };
-    let scale = ObservationScale {
-        width: 500.0,
-        height: 400.0,
-        top_speed: 5.0,
-        comm_range: 100.0,
-        encoding: ObservationEncoding::Egocentric,
-        evader_slots: 0,
-        evader_track: false,
-        curve_k: 40.0,
-    };
+    let scale = scale_of(500.0, 400.0, 100.0, ObservationEncoding::Egocentric);
     assert_eq!(observation_dim(ObservationEncoding::Egocentric, 2), 38);
     let mut out = vec![9.0f32; 38];
     write_observation(&input, &scale, 0, &mut out);
@@ -180,16 +168,7 @@ fn egocentric_encoding_does_not_depend_on_the_world_rotation() {
     let rotate = |u: UavState| s(500.0 - u.y, u.x, u.v, u.heading + PI / 2.0);
     let p = [s(120.0, 80.0, 2.0, 0.3), s(200.0, 150.0, 1.5, -2.0)];
     let e = [s(320.0, 260.0, 4.0, 2.9), s(60.0, 400.0, 2.5, -0.7)];
-    let scale = ObservationScale {
-        width: 500.0,
-        height: 500.0,
-        top_speed: 5.0,
-        comm_range: 250.0,
-        encoding: ObservationEncoding::Egocentric,
-        evader_slots: 0,
-        evader_track: false,
-        curve_k: 40.0,
-    };
+    let scale = scale_of(500.0, 500.0, 250.0, ObservationEncoding::Egocentric);
     let obs_of = |p: &[UavState], e: &[UavState]| {
         let mut d2 = vec![0.0; 4];
         pursuer_distances2(p, &mut d2);
@@ -243,16 +222,7 @@ proptest::proptest! {
             directions: &directions_of(&pursuers, &evaders),
             plans: &[],
         };
-        let scale = ObservationScale {
-            width: 300.0,
-            height: 300.0,
-            top_speed: 5.0,
-            comm_range: f64::from(range_cells) * 25.0,
-            encoding: ObservationEncoding::Egocentric,
-            evader_slots: 0,
-            evader_track: false,
-            curve_k: 40.0,
-        };
+        let scale = scale_of(300.0, 300.0, f64::from(range_cells) * 25.0, ObservationEncoding::Egocentric);
         for i in 0..n {
             let range2 = scale.comm_range * scale.comm_range;
             let mut expect: Vec<(f64, usize)> = (0..n)
@@ -307,16 +277,7 @@ proptest::proptest! {
         let order = nearest_evader_order(&input, 0, k);
         proptest::prop_assert_eq!(&order[..k], &want[..]);
 
-        let mut scale = ObservationScale {
-            width: 320.0,
-            height: 320.0,
-            top_speed: 5.0,
-            comm_range: 100.0,
-            encoding,
-            evader_slots: 0,
-            evader_track: false,
-            curve_k: 40.0,
-        };
+        let mut scale = scale_of(320.0, 320.0, 100.0, encoding);
         let (own_width, width) = block_sizes(encoding);
         let head = own_width + NEIGHBOURS * width;
         let mut all = vec![9.0f32; observation_dim(encoding, m)];
@@ -364,14 +325,8 @@ fn track_block_by_hand() {
     let mut d2 = vec![0.0; 1];
     pursuer_distances2(&pursuers, &mut d2);
     let scale = ObservationScale {
-        width: 500.0,
-        height: 500.0,
-        top_speed: 5.0,
-        comm_range: 200.0,
-        encoding: ObservationEncoding::Egocentric,
-        evader_slots: 0,
         evader_track: true,
-        curve_k: 40.0,
+        ..scale_of(500.0, 500.0, 200.0, ObservationEncoding::Egocentric)
     };
     let base = observation_dim(ObservationEncoding::Egocentric, 3);
     assert_eq!(track_dim(true, 3), 6);
