@@ -74,21 +74,25 @@ class Data:
                 self.bounds[(d["preset"], d["strategy"])] = d
             else:
                 self.other_bounds.append(d)
-        clone_file = os.path.join(root, "clone.jsonl")
-        self.clone = read_jsonl(clone_file) if os.path.isfile(clone_file) else []
-        clone_unseen_file = os.path.join(root, "clone-unseen.jsonl")
-        self.clone_unseen = read_jsonl(clone_unseen_file) if os.path.isfile(clone_unseen_file) else []
-        crossplay_file = os.path.join(root, "duel-crossplay.json")
-        self.duel_crossplay = json.load(open(crossplay_file)) if os.path.isfile(crossplay_file) else None
-        exploit_file = os.path.join(root, "duel-exploit.jsonl")
-        self.duel_exploit = read_jsonl(exploit_file) if os.path.isfile(exploit_file) else []
-        speed_file = os.path.join(root, "speed.jsonl")
-        self.speed = read_jsonl(speed_file) if os.path.isfile(speed_file) else []
+        def optional(name, load=read_jsonl, missing=()):
+            """A data file's contents, or `missing` where no step has written it yet."""
+            path = os.path.join(root, name)
+            return load(path) if os.path.isfile(path) else missing
+
+        def load_json(path):
+            with open(path) as f:
+                return json.load(f)
+
+        self.clone = optional("clone.jsonl")
+        self.clone_unseen = optional("clone-unseen.jsonl")
+        self.duel_crossplay = optional("duel-crossplay.json", load_json, None)
+        self.duel_exploit = optional("duel-exploit.jsonl")
+        self.speed = optional("speed.jsonl")
         self.speed_compare = {}
         for name in ("numpy", "python", "torch", "avx512", "runs"):
-            path = os.path.join(root, f"speed-{name}.json")
-            if os.path.isfile(path):
-                self.speed_compare[name] = json.load(open(path))
+            compare = optional(f"speed-{name}.json", load_json, None)
+            if compare is not None:
+                self.speed_compare[name] = compare
         self.runs = {}
         runs_dir = os.path.join(root, "runs")
         for name in sorted(os.listdir(runs_dir)):
@@ -618,8 +622,8 @@ def learner_ablation(d):
         planner_mix = d.baseline(p, "planner", "mix")
         methods = [("configs/best: MAPPO from the planner's clone (shipped)", d.group("best", p))]
         for name, label in CEILING_METHODS:
-            runs = {r["seed"]: r for r in d.runs.get("ceiling", [])
-                    if r["preset"].split("/")[-1] == p and r["run"].rsplit("-s", 1)[0] == f"{p}-{name}"}
+            # d.group keys by seed, and every method here has seed 1: filter the runs by name.
+            runs = {r["seed"]: r for r in d.runs["ceiling"] if r["run"].rsplit("-s", 1)[0] == f"{p}-{name}"}
             if runs:
                 methods.append((label, runs))
         for label, runs in methods:

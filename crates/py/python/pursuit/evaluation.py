@@ -37,8 +37,8 @@ def evaluate(
     return), or a list of four for ``strategy="all"``.
 
     ``policy`` is ``"random"``, ``"scripted"``, ``"scripted-exit-aware"``, ``"planner"``,
-    ``"belief-planner"``, ``"search"``, or a callable that takes the observations, an (n, obs_dim) float32 array, and returns the
-    actions, an (n, 2) array in [-1, 1]. An error inside the callable stops the evaluation
+    ``"belief-planner"``, ``"search"``, or a callable that takes the observations, an
+    (n, obs_dim) float32 array, and returns the actions, an (n, 2) array in [-1, 1]. An error inside the callable stops the evaluation
     with that error.
     """
     if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
