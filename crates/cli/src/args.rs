@@ -385,6 +385,11 @@ pub enum BenchCommand {
         /// With --scaling: the sizes, e.g. `4v2,16v8,64v32`.
         #[arg(long, requires = "scaling", default_value = "4v2,8v4,16v8,32v16,64v32,128v64")]
         sizes: String,
+        /// With --scaling: grow the field's sides and the step limit with sqrt(n / n0) (n0:
+        /// the preset's pursuers), so that every size flies the preset's density (the swarm
+        /// presets' rule); without it every size plays on the preset's field.
+        #[arg(long, requires = "scaling")]
+        keep_density: bool,
         /// What steps the batch: `pool` (`VecEnv::step_on` a `StepPool`, whose threads spin
         /// between steps) or `rayon` (`VecEnv::step` on a rayon pool).
         #[arg(long, value_parser = one_of::<Stepper>(Stepper::ALL.map(Stepper::name)), default_value = "pool")]

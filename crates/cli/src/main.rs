@@ -315,6 +315,7 @@ fn run(cli: Cli) -> Result<()> {
                     threads,
                     scaling,
                     sizes,
+                    keep_density,
                     stepper,
                     set,
                 },
@@ -322,7 +323,9 @@ fn run(cli: Cli) -> Result<()> {
             let scenario = scenario_file::load_with(&config, &set)?.scenario;
             let threads = threads.unwrap_or_else(all_cores);
             if scaling {
-                for line in bench_env_scaling(&scenario, &parse_sizes(&sizes)?, threads, stepper)? {
+                for line in
+                    bench_env_scaling(&scenario, &parse_sizes(&sizes)?, threads, stepper, keep_density)?
+                {
                     println!("{}", serde_json::to_string(&line)?);
                 }
             } else {

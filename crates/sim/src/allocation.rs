@@ -155,6 +155,125 @@ pub fn allocate_among_active(
     }
 }
 
+/// The allocation among the active pursuers and evaders only (swarm rules, docs/model.md §3):
+/// `allocate_among_active` over the pursuers still in the game, who keep "each evader at least
+/// one pursuer" while they outnumber the evaders; with fewer pursuers than evaders each takes
+/// a distinct evader (the best such matching). A pursuer out of the game keeps its entry of
+/// `previous` and counts in no team. Needs an active pursuer and an active evader.
+pub fn allocate_among(
+    rule: AllocationRule,
+    pursuers: &[([f64; 2], f64)],
+    evaders: &[([f64; 2], f64)],
+    pursuer_active: &[bool],
+    evader_active: &[bool],
+    previous: &[usize],
+) -> Allocation {
+    let (n, m) = (pursuers.len(), evaders.len());
+    let rows: Vec<usize> = (0..n).filter(|&i| pursuer_active[i]).collect();
+    let columns: Vec<usize> = (0..m).filter(|&j| evader_active[j]).collect();
+    let advantage = advantage_matrix(rule, pursuers, evaders);
+    let (r, k) = (rows.len(), columns.len());
+    let sub: Vec<f64> = rows
+        .iter()
+        .flat_map(|&i| columns.iter().map(move |&j| (i, j)))
+        .map(|(i, j)| advantage[i * m + j])
+        .collect();
+    let chosen: Vec<usize> = if r >= k {
+        optimal_assignment(&sub, r, k)
+    } else {
+        // Fewer pursuers than evaders: the matching of largest total advantage.
+        let cost: Vec<f64> = sub.iter().map(|x| -x).collect();
+        hungarian_min(&cost, r, k)
+    };
+    let mut target = previous.to_vec();
+    for (&i, c) in rows.iter().zip(chosen) {
+        target[i] = columns[c];
+    }
+    let team = active_team_flags(&target, pursuer_active, m);
+    Allocation {
+        n,
+        m,
+        advantage,
+        target,
+        team,
+    }
+}
+
+/// The local reallocation (`allocation.reallocation = "local"`, docs/model.md §3): every active
+/// pursuer whose evader left the game takes its best active evader (the largest X_ij, the
+/// first on a tie); then each active evader left without an active pursuer (a pursuer's exit)
+/// takes, of the pursuers whose evader keeps another, the one with the largest X_ij. Everyone
+/// else keeps its evader, so the cost grows with the pursuers moved times m, not with the
+/// n x m assignment. The advantage rows of the pursuers examined are brought up to date; the
+/// others stay as they were last computed.
+pub fn reallocate_local(
+    rule: AllocationRule,
+    pursuers: &[([f64; 2], f64)],
+    evaders: &[([f64; 2], f64)],
+    pursuer_active: &[bool],
+    evader_active: &[bool],
+    alloc: &mut Allocation,
+) {
+    let (n, m) = (pursuers.len(), evaders.len());
+    let x = |i: usize, j: usize| {
+        let (p, v_p) = pursuers[i];
+        let (e, v_e) = evaders[j];
+        advantage(rule, p, &apollonius_circle(p, v_p, e, v_e))
+    };
+    for i in 0..n {
+        if !pursuer_active[i] || evader_active[alloc.target[i]] {
+            continue;
+        }
+        let mut best: Option<(usize, f64)> = None;
+        for j in (0..m).filter(|&j| evader_active[j]) {
+            let v = x(i, j);
+            alloc.advantage[i * m + j] = v;
+            if best.is_none_or(|(_, b)| v > b) {
+                best = Some((j, v));
+            }
+        }
+        if let Some((j, _)) = best {
+            alloc.target[i] = j;
+        }
+    }
+    let mut count = vec![0usize; m];
+    for i in (0..n).filter(|&i| pursuer_active[i]) {
+        count[alloc.target[i]] += 1;
+    }
+    for j in 0..m {
+        if !evader_active[j] || count[j] > 0 {
+            continue;
+        }
+        let mut best: Option<(usize, f64)> = None;
+        for i in (0..n).filter(|&i| pursuer_active[i] && count[alloc.target[i]] >= 2) {
+            let v = x(i, j);
+            alloc.advantage[i * m + j] = v;
+            if best.is_none_or(|(_, b)| v > b) {
+                best = Some((i, v));
+            }
+        }
+        if let Some((i, _)) = best {
+            count[alloc.target[i]] -= 1;
+            alloc.target[i] = j;
+            count[j] += 1;
+        }
+    }
+    alloc.team = active_team_flags(&alloc.target, pursuer_active, m);
+}
+
+/// `team_flags` over the active pursuers only; an inactive pursuer is in no team.
+fn active_team_flags(target: &[usize], active: &[bool], m: usize) -> Vec<bool> {
+    let mut count = vec![0usize; m];
+    for (&j, _) in target.iter().zip(active).filter(|(_, &a)| a) {
+        count[j] += 1;
+    }
+    target
+        .iter()
+        .zip(active)
+        .map(|(&j, &a)| a && count[j] >= 2)
+        .collect()
+}
+
 /// team[i] is true when two or more pursuers share pursuer i's evader.
 pub fn team_flags(target: &[usize], m: usize) -> Vec<bool> {
     let mut count = vec![0usize; m];

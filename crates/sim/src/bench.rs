@@ -175,6 +175,10 @@ fn time_steps(steps: u64, mut step: impl FnMut() -> Result<(), SimError>) -> Res
 pub struct ScalingLine {
     /// `NvM`.
     pub size: String,
+    /// The field's side at this size (m).
+    pub field: f64,
+    /// The step limit at this size.
+    pub max_steps: u32,
     /// The measurement.
     #[serde(flatten)]
     pub bench: EnvBench,
@@ -195,19 +199,31 @@ pub fn parse_sizes(sizes: &str) -> Result<Vec<(usize, usize)>, BenchError> {
         .collect()
 }
 
-/// The per-agent rate at each team size on `scenario`'s field and settings, with about
-/// 4096 / n environments and about 2M agent-steps of work each.
+/// The per-agent rate at each team size on `scenario`'s settings, with about 4096 / n
+/// environments and about 2M agent-steps of work each. With `keep_density`, the field's
+/// sides and the step limit are scaled by sqrt(n / n0) (n0: `scenario`'s pursuers), so that
+/// the density stays the scenario's (the swarm presets' rule, docs/design.md "Swarms");
+/// without it every size plays on the scenario's field.
 pub fn bench_env_scaling(
     scenario: &ScenarioConfig,
     sizes: &[(usize, usize)],
     threads: usize,
     stepper: Stepper,
+    keep_density: bool,
 ) -> Result<Vec<ScalingLine>, BenchError> {
     let mut lines: Vec<ScalingLine> = Vec::with_capacity(sizes.len());
     for &(n, m) in sizes {
         let mut sized = scenario.clone();
         sized.pursuers.count = n;
         sized.evaders.count = m;
+        let grow = if keep_density {
+            (n as f64 / scenario.n_pursuers() as f64).sqrt()
+        } else {
+            1.0
+        };
+        sized.field.width *= grow;
+        sized.field.height *= grow;
+        sized.episode.max_steps = ((scenario.episode.max_steps as f64 * grow).round() as u32).max(1);
         sized.validate()?;
         let envs = (4096 / n.max(1)).max(1);
         let steps = (2_000_000 / (envs * (n + m))).clamp(5, 5000) as u64;
@@ -217,6 +233,8 @@ pub fn bench_env_scaling(
             .map_or(bench.agent_steps_per_s, |l| l.bench.agent_steps_per_s);
         lines.push(ScalingLine {
             size: format!("{n}v{m}"),
+            field: sized.field.width,
+            max_steps: sized.episode.max_steps,
             per_agent_cost_vs_first: first / bench.agent_steps_per_s,
             bench,
         });
@@ -257,11 +275,25 @@ mod tests {
 
     #[test]
     fn scaling_names_each_size_and_starts_at_one() {
-        let lines =
-            bench_env_scaling(&ScenarioConfig::default(), &[(4, 2), (8, 4)], 1, Stepper::Pool).unwrap();
+        let lines = bench_env_scaling(
+            &ScenarioConfig::default(),
+            &[(4, 2), (8, 4)],
+            1,
+            Stepper::Pool,
+            true,
+        )
+        .unwrap();
         assert_eq!(lines[0].size, "4v2");
         assert_eq!(lines[1].size, "8v4");
         assert_eq!(lines[0].per_agent_cost_vs_first, 1.0);
-        assert!(bench_env_scaling(&ScenarioConfig::default(), &[(0, 2)], 1, Stepper::Pool).is_err());
+        // The density is kept: four times the pursuers on twice the side.
+        assert_eq!((lines[0].field, lines[1].field), (500.0, 500.0 * 2f64.sqrt()));
+        let lines =
+            bench_env_scaling(&ScenarioConfig::default(), &[(16, 8)], 1, Stepper::Pool, true).unwrap();
+        assert_eq!((lines[0].field, lines[0].max_steps), (1000.0, 600));
+        let same =
+            bench_env_scaling(&ScenarioConfig::default(), &[(16, 8)], 1, Stepper::Pool, false).unwrap();
+        assert_eq!((same[0].field, same[0].max_steps), (500.0, 300));
+        assert!(bench_env_scaling(&ScenarioConfig::default(), &[(0, 2)], 1, Stepper::Pool, true).is_err());
     }
 }

@@ -17,6 +17,10 @@ pub struct EpisodeSummary {
     pub steps: u32,
     /// Evaders captured.
     pub captures: usize,
+    /// Evaders that escaped (swarm rules, `episode.exit_rule`; 0 under the paper's).
+    pub escapes: usize,
+    /// The step at which half the evaders (rounded up) had been captured, if it came.
+    pub steps_to_half: Option<u32>,
     /// Pursuer pairs that came within the danger distance.
     pub collisions: usize,
     /// Sum over pursuers and steps of r_i (the global return).
@@ -92,6 +96,8 @@ pub fn play_episode(
         outcome: Outcome::Running,
         steps: 0,
         captures: 0,
+        escapes: 0,
+        steps_to_half: None,
         collisions: 0,
         global_return: 0.0,
         discounted_return: 0.0,
@@ -104,6 +110,9 @@ pub fn play_episode(
             .map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))?;
         summary.steps += 1;
         summary.captures += env.captured_now().len();
+        if summary.steps_to_half.is_none() && 2 * summary.captures >= env.m() {
+            summary.steps_to_half = Some(summary.steps);
+        }
         summary.collisions += env.collisions_now();
         let reward = env.reward_terms().iter().map(|t| t.total()).sum::<f64>();
         summary.global_return += reward;
@@ -112,6 +121,7 @@ pub fn play_episode(
         observer.step(env, &obs, &actions, &rewards, &next)?;
         std::mem::swap(&mut obs, &mut next);
     }
+    summary.escapes = env.escaped();
     observer.end(episode, &summary)?;
     Ok(summary)
 }

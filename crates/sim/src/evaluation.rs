@@ -72,6 +72,16 @@ pub struct EvalStats {
     pub mean_steps_to_success: Option<f64>,
     /// Mean pursuer collisions (pairs coming within the danger distance) per episode.
     pub collisions_per_episode: f64,
+    /// Fraction of evaders that escaped (swarm rules, `episode.exit_rule`; 0 under the paper's).
+    #[serde(default)]
+    pub escape_rate: f64,
+    /// Fraction of episodes in which half the evaders (rounded up) were captured.
+    #[serde(default)]
+    pub half_caught_rate: f64,
+    /// Mean step at which half the evaders had been captured, over the episodes where that
+    /// came (null when it never did).
+    #[serde(default)]
+    pub mean_steps_to_half: Option<f64>,
     /// Mean episode length in steps.
     #[serde(default)]
     pub mean_steps: f64,
@@ -103,6 +113,10 @@ impl EvalStats {
             .filter(|s| s.outcome == Outcome::Success)
             .map(|s| s.steps as f64)
             .collect();
+        let halves: Vec<f64> = summaries
+            .iter()
+            .filter_map(|s| s.steps_to_half.map(f64::from))
+            .collect();
         EvalStats {
             episodes: summaries.len(),
             strategy,
@@ -113,6 +127,10 @@ impl EvalStats {
             mean_steps_to_success: (!successes.is_empty())
                 .then(|| successes.iter().sum::<f64>() / successes.len() as f64),
             collisions_per_episode: summaries.iter().map(|s| s.collisions).sum::<usize>() as f64 / k,
+            escape_rate: summaries.iter().map(|s| s.escapes).sum::<usize>() as f64 / (k * m as f64),
+            half_caught_rate: halves.len() as f64 / k,
+            mean_steps_to_half: (!halves.is_empty())
+                .then(|| halves.iter().sum::<f64>() / halves.len() as f64),
             mean_steps: mean(|s| s.steps as f64),
             mean_return: mean(|s| s.global_return),
             mean_discounted_return: mean(|s| s.discounted_return),

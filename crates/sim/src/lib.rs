@@ -28,6 +28,7 @@ pub mod policy;
 pub mod reward;
 pub mod seed;
 pub mod side;
+pub mod spatial;
 pub mod state;
 pub(crate) mod steering;
 pub mod step_pool;
@@ -38,8 +39,8 @@ pub mod vec_env;
 pub use baselines::{Baseline, ExitAwareInterceptor, Planner, RandomPolicy, ScriptedInterceptor};
 pub use bound::{capture_bound, BoundError, CaptureBound};
 pub use config::{
-    AllocationRule, CaptureCredit, DistanceShaping, DuelConfig, EvaderStrategy, ExitPenaltyScope,
-    ObservationEncoding, ScenarioConfig, ShapingTarget, SidePolicy, StrategyChoice,
+    AllocationRule, CaptureCredit, DistanceShaping, DuelConfig, EvaderStrategy, ExitPenaltyScope, ExitRule,
+    ObservationEncoding, Reallocation, ScenarioConfig, ShapingTarget, SidePolicy, StrategyChoice,
 };
 pub use duel::{evader_observation_dim, EvaderRewardTerms};
 pub use duel_eval::{evaluate_duel, DuelStats, JointPolicy};

@@ -44,6 +44,7 @@ pub use crate::config::MAX_EVADER_SLOTS;
 use crate::config::{ObservationEncoding, ScenarioConfig};
 use crate::dynamics::{wrap_angle, UavState};
 use crate::evader::EvaderPlan;
+use crate::spatial::SpatialGrid;
 use std::f64::consts::PI;
 
 /// Other pursuers seen by each pursuer (docs/model.md §5).
@@ -138,7 +139,14 @@ pub(crate) struct ObservationScale {
     pub evader_track: bool,
     /// The curve's k_c, the track offset's unit.
     pub curve_k: f64,
+    /// `observation.length_scale`: the egocentric encoding's length unit, with ranges and
+    /// wall distances capped at `LENGTH_CAP` of it; 0 for max(W, H), uncapped.
+    pub length_scale: f64,
 }
+
+/// The cap on ranges and wall distances, in units of `observation.length_scale`, when that
+/// is set: far is far, and a field larger than the one trained on reads like it.
+pub const LENGTH_CAP: f64 = 2.0;
 
 /// What an observation is built from.
 pub(crate) struct ObservationInput<'a> {
@@ -152,8 +160,13 @@ pub(crate) struct ObservationInput<'a> {
     pub target: &'a [usize],
     /// Each pursuer's team flag.
     pub team: &'a [bool],
-    /// Squared distances between pursuers, n x n row-major (see [`pursuer_distances2`]).
-    pub pursuer_distance2: &'a [f64],
+    /// Whether each pursuer is still in the game: one out of it sees all zeros.
+    pub pursuer_active: &'a [bool],
+    /// Each pursuer's nearest others within the communication range, nearest first,
+    /// `usize::MAX` for an empty slot (`env/neighbourhood.rs`).
+    pub neighbours: &'a [[usize; NEIGHBOURS]],
+    /// The active evaders binned for the nearest-evader slots (large teams; `None`: scan).
+    pub evader_grid: Option<&'a SpatialGrid>,
     /// (sin, cos) of every UAV's heading, pursuers then evaders (see [`heading_directions`]).
     pub directions: &'a [(f64, f64)],
     /// Each evader's plan, read only for its origin (start and first heading), which the
@@ -169,21 +182,6 @@ pub(crate) fn heading_directions(pursuers: &[UavState], evaders: &[UavState], ou
     }
 }
 
-/// Fills `out` (n x n) with the squared distances between all pursuers, computed once per
-/// step and shared by observations, the danger term and collision counting.
-pub(crate) fn pursuer_distances2(pursuers: &[UavState], out: &mut [f64]) {
-    let n = pursuers.len();
-    for a in 0..n {
-        out[a * n + a] = 0.0;
-        for b in a + 1..n {
-            let (p, q) = (&pursuers[a], &pursuers[b]);
-            let d2 = (p.x - q.x).powi(2) + (p.y - q.y).powi(2);
-            out[a * n + b] = d2;
-            out[b * n + a] = d2;
-        }
-    }
-}
-
 /// Writes pursuer `i`'s observation into `out` (length `observation_dim(encoding, slots)`,
 /// plus `track_dim` when the track block is on).
 pub(crate) fn write_observation(
@@ -194,6 +192,10 @@ pub(crate) fn write_observation(
 ) {
     let slots = evader_slot_count(scale.evader_slots, input.evaders.len());
     let base = observation_dim(scale.encoding, slots);
+    if !input.pursuer_active[i] {
+        out[..base + track_dim(scale.evader_track, slots)].fill(0.0);
+        return;
+    }
     match scale.encoding {
         ObservationEncoding::Paper => write_paper(input, scale, i, &mut out[..base]),
         ObservationEncoding::Egocentric => write_egocentric(input, scale, i, &mut out[..base]),
@@ -222,58 +224,6 @@ fn write_track(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize,
         slot[0] = (offset / scale.curve_k).clamp(-TRACK_OFFSET_CAP, TRACK_OFFSET_CAP) as f32;
         slot[1] = (e.heading - plan.base_heading).sin() as f32;
     }
-}
-
-/// The nearest `NEIGHBOURS` other pursuers within the communication range, nearest first;
-/// `usize::MAX` marks an empty slot. Kept sorted by insertion into a tiny array.
-///
-/// The empty slots start at the smallest distance beyond the range, so one comparison with
-/// the worst slot rejects both far and out-of-range pursuers: the scan over a row is one
-/// predictable branch per pursuer (a separate range test mispredicted about half the time
-/// and made this the hottest loop of a 64-vs-32 step).
-#[inline(always)]
-fn nearest_neighbours(
-    input: &ObservationInput<'_>,
-    scale: &ObservationScale,
-    i: usize,
-) -> [usize; NEIGHBOURS] {
-    let range2 = scale.comm_range * scale.comm_range;
-    let beyond = if range2.is_finite() {
-        f64::from_bits(range2.to_bits() + 1)
-    } else {
-        f64::INFINITY
-    };
-    // Three named slots rather than an array: the worst distance stays in a register
-    // instead of being reloaded from the stack after every store.
-    const _: () = assert!(NEIGHBOURS == 3, "nearest_neighbours keeps exactly three slots");
-    let (mut d0, mut d1, mut d2) = (beyond, beyond, beyond);
-    let (mut j0, mut j1, mut j2) = (usize::MAX, usize::MAX, usize::MAX);
-    let n = input.pursuers.len();
-    let row = &input.pursuer_distance2[i * n..(i + 1) * n];
-    let mut consider = |j: usize, d: f64| {
-        if d >= d2 {
-            return;
-        }
-        // Insert keeping d0 <= d1 <= d2; an equal distance goes after the ones already in.
-        if d1 > d {
-            (d2, j2) = (d1, j1);
-            if d0 > d {
-                (d1, j1) = (d0, j0);
-                (d0, j0) = (d, j);
-            } else {
-                (d1, j1) = (d, j);
-            }
-        } else {
-            (d2, j2) = (d, j);
-        }
-    };
-    for (j, &d) in row[..i].iter().enumerate() {
-        consider(j, d);
-    }
-    for (j, &d) in row[i + 1..].iter().enumerate() {
-        consider(i + 1 + j, d);
-    }
-    [j0, j1, j2]
 }
 
 /// Which evader fills each evader slot of pursuer i's observation.
@@ -317,8 +267,16 @@ fn nearest_evader_order(input: &ObservationInput<'_>, i: usize, k: usize) -> [us
     let me = &input.pursuers[i];
     let own = input.target[i];
     let mut order = [usize::MAX; MAX_EVADER_SLOTS];
-    let mut dist = [f64::INFINITY; MAX_EVADER_SLOTS];
     order[0] = own;
+    if let Some(grid) = input.evader_grid {
+        // The grid holds the active evaders only.
+        let found = grid.nearest::<MAX_EVADER_SLOTS>(me.x, me.y, f64::INFINITY, k - 1, |j| j != own);
+        for (slot, &(j, _)) in order[1..k].iter_mut().zip(&found) {
+            *slot = j;
+        }
+        return order;
+    }
+    let mut dist = [f64::INFINITY; MAX_EVADER_SLOTS];
     // order[1..=others] holds the nearest so far, ascending; `filled` of them are set.
     let others = k - 1;
     let mut filled = 0;
@@ -351,7 +309,7 @@ fn write_paper(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize,
     out[3] = (wrap_angle(me.heading) / PI) as f32;
     out[4] = if input.team[i] { 1.0 } else { 0.0 };
 
-    let nearest = nearest_neighbours(input, scale, i);
+    let nearest = input.neighbours[i];
     let neighbours = &mut out[OWN_FEATURES..OWN_FEATURES + NEIGHBOURS * AGENT_FEATURES];
     for (slot, &j) in neighbours.chunks_exact_mut(AGENT_FEATURES).zip(nearest.iter()) {
         if j == usize::MAX {
@@ -386,7 +344,11 @@ fn write_paper(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize,
 fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: usize, out: &mut [f32]) {
     let slot_width = EGO_AGENT_FEATURES;
     let me = &input.pursuers[i];
-    let inv_l = 1.0 / scale.width.max(scale.height);
+    let (inv_l, cap) = if scale.length_scale > 0.0 {
+        (1.0 / scale.length_scale, LENGTH_CAP)
+    } else {
+        (1.0 / scale.width.max(scale.height), f64::INFINITY)
+    };
     let inv_v = 1.0 / scale.top_speed;
     let n = input.pursuers.len();
     let (sin_h, cos_h) = input.directions[i];
@@ -394,10 +356,10 @@ fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: u
     out[1] = sin_h as f32;
     out[2] = (me.v * inv_v) as f32;
     out[3] = if input.team[i] { 1.0 } else { 0.0 };
-    out[4] = (me.x * inv_l) as f32;
-    out[5] = ((scale.width - me.x) * inv_l) as f32;
-    out[6] = (me.y * inv_l) as f32;
-    out[7] = ((scale.height - me.y) * inv_l) as f32;
+    out[4] = (me.x * inv_l).min(cap) as f32;
+    out[5] = ((scale.width - me.x) * inv_l).min(cap) as f32;
+    out[6] = (me.y * inv_l).min(cap) as f32;
+    out[7] = ((scale.height - me.y) * inv_l).min(cap) as f32;
 
     // Another UAV in pursuer i's frame: rotate world vectors by -heading.
     // Range and cos, sin of the bearing of the world point (x, y) in pursuer i's frame;
@@ -416,14 +378,14 @@ fn write_egocentric(input: &ObservationInput<'_>, scale: &ObservationScale, i: u
         let (range, cos_b, sin_b) = bearing(other.x, other.y);
         let (vx, vy) = (other.v * co, other.v * so);
         slot[0] = 1.0;
-        slot[1] = (range * inv_l) as f32;
+        slot[1] = (range * inv_l).min(cap) as f32;
         slot[2] = cos_b as f32;
         slot[3] = sin_b as f32;
         slot[4] = ((cos_h * vx + sin_h * vy) * inv_v) as f32;
         slot[5] = ((-sin_h * vx + cos_h * vy) * inv_v) as f32;
     };
 
-    let nearest = nearest_neighbours(input, scale, i);
+    let nearest = input.neighbours[i];
     let start = EGO_OWN_FEATURES;
     let neighbours = &mut out[start..start + NEIGHBOURS * slot_width];
     for (slot, &j) in neighbours.chunks_exact_mut(slot_width).zip(nearest.iter()) {

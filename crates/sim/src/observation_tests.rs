@@ -20,7 +20,22 @@ fn scale_of(width: f64, height: f64, comm_range: f64, encoding: ObservationEncod
         evader_slots: 0,
         evader_track: false,
         curve_k: 40.0,
+        length_scale: 0.0,
     }
+}
+
+/// Fills `d2` (n x n) with the squared distances between the pursuers, all in the game.
+fn pursuer_distances2(pursuers: &[UavState], d2: &mut [f64]) {
+    crate::env::scan_distances2(pursuers, &vec![true; pursuers.len()], d2);
+}
+
+/// Every pursuer's neighbour slots within `range` from the distance table `d2`.
+fn neighbours_of(d2: &[f64], range: f64) -> Vec<[usize; NEIGHBOURS]> {
+    let n = d2.len().isqrt();
+    let beyond = f64::from_bits((range * range).to_bits() + 1);
+    (0..n)
+        .map(|i| crate::env::scan_neighbours(&d2[i * n..(i + 1) * n], i, beyond).0)
+        .collect()
 }
 
 /// Every number of an observation within 1e-6 of the hand-computed one.
@@ -56,7 +71,9 @@ fn layout_of_4v2_observation_by_hand() {
         evader_active: &active,
         target: &target,
         team: &team,
-        pursuer_distance2: &d2,
+        pursuer_active: &[true; 64][..d2.len().isqrt()],
+        neighbours: &neighbours_of(&d2, 200.0),
+        evader_grid: None,
         directions: &directions_of(&pursuers, &evaders),
         plans: &[],
     };
@@ -109,7 +126,9 @@ fn captured_evader_and_missing_neighbours_are_zero() {
         evader_active: &active,
         target: &[0, 1],
         team: &[false, false],
-        pursuer_distance2: &d2,
+        pursuer_active: &[true; 64][..d2.len().isqrt()],
+        neighbours: &neighbours_of(&d2, 100.0),
+        evader_grid: None,
         directions: &directions_of(&pursuers, &evaders),
         plans: &[],
     };
@@ -136,7 +155,9 @@ fn egocentric_features_by_hand() {
         evader_active: &[false, true],
         target: &[1, 1],
         team: &[true, true],
-        pursuer_distance2: &d2,
+        pursuer_active: &[true; 64][..d2.len().isqrt()],
+        neighbours: &neighbours_of(&d2, 100.0),
+        evader_grid: None,
         directions: &directions_of(&pursuers, &evaders),
         plans: &[],
     };
@@ -178,7 +199,9 @@ fn egocentric_encoding_does_not_depend_on_the_world_rotation() {
             evader_active: &[true, true],
             target: &[0, 1],
             team: &[false, false],
-            pursuer_distance2: &d2,
+            pursuer_active: &[true; 64][..d2.len().isqrt()],
+            neighbours: &neighbours_of(&d2, 250.0),
+            evader_grid: None,
             directions: &directions_of(p, e),
             plans: &[],
         };
@@ -218,7 +241,9 @@ proptest::proptest! {
             evader_active: &active,
             target: &target,
             team: &team,
-            pursuer_distance2: &d2,
+            pursuer_active: &[true; 64][..d2.len().isqrt()],
+        neighbours: &neighbours_of(&d2, f64::from(range_cells) * 25.0),
+        evader_grid: None,
             directions: &directions_of(&pursuers, &evaders),
             plans: &[],
         };
@@ -234,7 +259,7 @@ proptest::proptest! {
             for (w, &(_, j)) in want.iter_mut().zip(&expect) {
                 *w = j;
             }
-            proptest::prop_assert_eq!(nearest_neighbours(&input, &scale, i), want, "pursuer {}", i);
+            proptest::prop_assert_eq!(input.neighbours[i], want, "pursuer {}", i);
         }
     }
 
@@ -262,7 +287,9 @@ proptest::proptest! {
             evader_active: &active,
             target: &[own],
             team: &[false],
-            pursuer_distance2: &[0.0],
+            pursuer_active: &[true],
+            neighbours: &[[usize::MAX; NEIGHBOURS]],
+            evader_grid: None,
             directions: &directions_of(&pursuers, &evaders),
             plans: &[],
         };
@@ -347,7 +374,9 @@ fn track_block_by_hand() {
             evader_active: &active,
             target: &[1],
             team: &[false],
-            pursuer_distance2: &d2,
+            pursuer_active: &[true; 64][..d2.len().isqrt()],
+            neighbours: &neighbours_of(&d2, 200.0),
+            evader_grid: None,
             directions: &directions_of(&pursuers, &evaders),
             plans: &plans,
         };

@@ -15,6 +15,7 @@ pub struct StateView<'a> {
     pub(crate) pursuers: &'a [UavState],
     pub(crate) evaders: &'a [UavState],
     pub(crate) evader_active: &'a [bool],
+    pub(crate) pursuer_active: &'a [bool],
     pub(crate) allocation: &'a Allocation,
     pub(crate) pursuer_limits: &'a Limits,
     pub(crate) evader_limits: &'a Limits,
@@ -46,6 +47,11 @@ impl<'a> StateView<'a> {
     /// Which evaders are still in the game.
     pub fn evader_active(&self) -> &'a [bool] {
         self.evader_active
+    }
+
+    /// Which pursuers are still in the game (all, unless swarm rules took some out).
+    pub fn pursuer_active(&self) -> &'a [bool] {
+        self.pursuer_active
     }
 
     /// The current task allocation (docs/model.md §3).

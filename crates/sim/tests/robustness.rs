@@ -183,7 +183,7 @@ proptest! {
 #[test]
 fn documented_limits_are_refused_with_key_value_and_limit() {
     for (key, value, limit) in [
-        ("pursuers.count", "100000", "512"),
+        ("pursuers.count", "100000", "2048"),
         ("field.width", "1e300", "10000000"),
         ("episode.max_steps", "1000001", "1000000"),
         ("episode.dt", "1000.0", "100"),
@@ -198,12 +198,15 @@ fn documented_limits_are_refused_with_key_value_and_limit() {
 
 #[test]
 fn the_largest_scenario_builds_and_steps() {
-    let mut config = ScenarioConfig::paper(512, 512);
+    // The most pursuers (on the spatial index's path), with as many evaders as keeps the
+    // reset's assignment (m^2 n) to a test's time.
+    let mut config = ScenarioConfig::paper(2048, 256);
     config.field.width = 1e7;
     config.field.height = 1e7;
+    config.observation.evader_slots = 4;
     let mut env = PursuitEnv::new(config).unwrap();
     env.reset(1);
-    env.step(&vec![[1.0, 1.0]; 512]).unwrap();
+    env.step(&vec![[1.0, 1.0]; 2048]).unwrap();
     assert_in_limits(&env);
 }
 

@@ -114,6 +114,11 @@ impl ActorPolicy {
             .collect()
     }
 
+    /// Whether one actor serves every pursuer (then it flies any team size).
+    pub fn shared(&self) -> bool {
+        self.actors.len() == 1
+    }
+
     /// Number of pursuers the policy drives.
     pub fn agents(&self) -> usize {
         self.net_of.len()

@@ -92,25 +92,40 @@ impl RunPolicy {
         })
     }
 
-    /// The scenario to evaluate on: the run's own, or `other` when it has the run's numbers
-    /// of pursuers and evaders (the actors' input and output sizes depend on them); `name`
-    /// says what `other` is in the error.
-    pub fn scenario(&self, other: Option<(&ScenarioConfig, &str)>) -> Result<ScenarioConfig> {
+    /// The scenario to evaluate on: the run's own, or `other` when the actors fit it: the
+    /// run's numbers of pursuers and evaders, or, for one actor shared by every pursuer, any
+    /// team size whose observation has the actor's input width (the fixed-size observation,
+    /// docs/model.md §5), the policy then driving `other`'s pursuers. `name` says what
+    /// `other` is in the error.
+    pub fn scenario(&mut self, other: Option<(&ScenarioConfig, &str)>) -> Result<ScenarioConfig> {
         let own = &self.run.scenario;
-        match other {
-            None => Ok(own.clone()),
-            Some((scenario, name)) => {
-                let (n, m) = (scenario.n_pursuers(), scenario.n_evaders());
-                if (n, m) != (own.n_pursuers(), own.n_evaders()) {
-                    return Err(LearnError::Mismatch(format!(
-                        "{name} has {n} pursuers and {m} evaders; the run was trained with {} and {}",
-                        own.n_pursuers(),
-                        own.n_evaders()
-                    )));
-                }
-                Ok(scenario.clone())
-            }
+        let Some((scenario, name)) = other else {
+            return Ok(own.clone());
+        };
+        let (n, m) = (scenario.n_pursuers(), scenario.n_evaders());
+        if (n, m) == (own.n_pursuers(), own.n_evaders()) {
+            return Ok(scenario.clone());
         }
+        let shared = self.policy.shared();
+        if shared && scenario.observation_dim() == self.policy.obs_dim() && !own.learned_evaders() {
+            self.policy = ActorPolicy::new(self.policy.actors_cloned(), n, self.policy.obs_dim());
+            return Ok(scenario.clone());
+        }
+        let why = if shared {
+            format!(
+                "its observation has {} numbers and the run's actor reads {} (give both the same observation.evader_slots and encoding)",
+                scenario.observation_dim(),
+                self.policy.obs_dim()
+            )
+        } else {
+            "the run has one actor per pursuer (train with share_networks = true to fly other team sizes)"
+                .to_string()
+        };
+        Err(LearnError::Mismatch(format!(
+            "{name} has {n} pursuers and {m} evaders; the run was trained with {} and {}, and {why}",
+            own.n_pursuers(),
+            own.n_evaders()
+        )))
     }
 }
 

@@ -273,7 +273,7 @@ fn mix_capture_rate(
     let (mut scenario, gamma, mut policy): (ScenarioConfig, f64, Box<dyn Policy>) = match team {
         PursuerTeam::Baseline { scenario, baseline } => (scenario, config.train.gamma, baseline.policy(seed)),
         PursuerTeam::Run { dir, which, .. } => {
-            let trained = RunPolicy::load(dir, Member::Learner, which)?;
+            let mut trained = RunPolicy::load(dir, Member::Learner, which)?;
             (
                 trained.scenario(None)?,
                 trained.run.train.gamma,

@@ -74,7 +74,7 @@ pub fn eval(pursuers: Pursuers, request: &EvalRequest<'_>, stop: &AtomicBool) ->
             which,
             other,
         } => {
-            let trained = RunPolicy::load(&dir, member, which)?;
+            let mut trained = RunPolicy::load(&dir, member, which)?;
             let scenario = trained.scenario(other.as_ref().map(|(r, name)| (&r.scenario, name.as_str())))?;
             (scenario, trained.run.train.gamma, None, Some(trained.policy))
         }

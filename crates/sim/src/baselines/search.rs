@@ -341,6 +341,7 @@ impl<'v, 'a> Problem<'v, 'a> {
                 pursuers: &pursuers,
                 evaders: &evaders,
                 evader_active: &active,
+                pursuer_active: view.pursuer_active,
                 allocation: view.allocation,
                 pursuer_limits: p_limits,
                 evader_limits: e_limits,

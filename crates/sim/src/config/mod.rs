@@ -16,7 +16,7 @@ mod validate;
 /// the paper's scenarios. docs/design.md lists them with the reasons.
 pub mod limits {
     /// Most pursuers, and most evaders, in one scenario.
-    pub const MAX_UAVS_PER_SIDE: usize = 512;
+    pub const MAX_UAVS_PER_SIDE: usize = 2048;
     /// Largest field side W or H (m).
     pub const MAX_FIELD_SIDE: f64 = 1e7;
     /// Most steps per episode.
@@ -149,6 +149,16 @@ pub struct ObservationConfig {
     /// step (docs/model.md §5): its offset from the line it started on, over k_c, and the sine
     /// of its heading's turn from its first heading. Off by default (the paper's observation).
     pub evader_track: bool,
+    /// The length (m) the egocentric encoding divides distances by, with every range and wall
+    /// distance capped at 2 of it: 0 (default) takes max(W, H) and caps nothing. A fixed
+    /// value makes the observation of a local scene the same on any field, so that one policy
+    /// flies every swarm size (docs/model.md §5).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub length_scale: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Default for ObservationConfig {
@@ -157,6 +167,7 @@ impl Default for ObservationConfig {
             encoding: ObservationEncoding::Egocentric,
             evader_slots: 0,
             evader_track: false,
+            length_scale: 0.0,
         }
     }
 }
@@ -232,6 +243,38 @@ pub struct EpisodeConfig {
     pub dt: f64,
     /// Steps after which an episode is truncated (not in the paper).
     pub max_steps: u32,
+    /// What a UAV's exit from the field does (docs/model.md §1): `paper` (default) ends the
+    /// episode as a failure; `swarm` takes that UAV out of the game and the episode goes on.
+    #[serde(skip_serializing_if = "ExitRule::is_paper")]
+    pub exit_rule: ExitRule,
+}
+
+/// What a UAV's exit from the field does (`episode.exit_rule`, docs/model.md §1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ExitRule {
+    /// The paper's rule: any active UAV outside the field ends the episode as a failure.
+    #[default]
+    Paper,
+    /// Swarm rules: an evader's exit is that evader's escape (it leaves the game, counted as
+    /// escaped), a pursuer's exit removes that pursuer; the episode ends when no evader (or no
+    /// pursuer) is left in the game, or at the step limit.
+    Swarm,
+}
+
+impl ExitRule {
+    /// The paper's rule (then the resolved TOML leaves the key out).
+    pub fn is_paper(&self) -> bool {
+        *self == ExitRule::Paper
+    }
+
+    /// The name used in configs.
+    pub fn name(self) -> &'static str {
+        match self {
+            ExitRule::Paper => "paper",
+            ExitRule::Swarm => "swarm",
+        }
+    }
 }
 
 /// One side's count, limits and spawn region.
@@ -399,6 +442,30 @@ pub struct AllocationConfig {
     /// Run the allocation again among the active evaders after every capture (docs/model.md §3); false
     /// keeps the reset allocation for the whole episode (the earlier rule, for comparison).
     pub reallocate_after_capture: bool,
+    /// How the allocation is run again (docs/model.md §3): `exact` (default) solves eqs. 7-8
+    /// again over every pursuer and active evader; `local` moves only the pursuers whose evader
+    /// left the game (each to its best active evader) and covers an evader left without
+    /// pursuers, so its cost grows with the pursuers affected, not n x m (the swarms').
+    #[serde(skip_serializing_if = "Reallocation::is_exact")]
+    pub reallocation: Reallocation,
+}
+
+/// How the allocation is run again after a capture or an exit (`allocation.reallocation`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Reallocation {
+    /// eqs. 7-8 solved again, exactly, over every active pursuer and evader.
+    #[default]
+    Exact,
+    /// Only the affected pursuers move (docs/model.md §3, "Local reallocation").
+    Local,
+}
+
+impl Reallocation {
+    /// The exact rule (then the resolved TOML leaves the key out).
+    pub fn is_exact(&self) -> bool {
+        *self == Reallocation::Exact
+    }
 }
 
 /// Reward weights and distances of eqs. 31-39.
@@ -452,6 +519,7 @@ impl Default for EpisodeConfig {
         EpisodeConfig {
             dt: 1.0,
             max_steps: 300,
+            exit_rule: ExitRule::Paper,
         }
     }
 }
@@ -512,6 +580,7 @@ impl Default for AllocationConfig {
         AllocationConfig {
             rule: AllocationRule::RotationInvariant,
             reallocate_after_capture: true,
+            reallocation: Reallocation::Exact,
         }
     }
 }

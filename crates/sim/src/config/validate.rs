@@ -3,8 +3,8 @@
 //! limits that keep a config from asking for more than a machine has (`limits`).
 
 use super::{
-    limits, DistanceShaping, FieldConfig, ScenarioConfig, ShapingTarget, SideConfig, StrategyChoice,
-    MAX_EVADER_SLOTS,
+    limits, DistanceShaping, ExitRule, FieldConfig, ObservationEncoding, ScenarioConfig, ShapingTarget,
+    SideConfig, StrategyChoice, MAX_EVADER_SLOTS,
 };
 use crate::error::ConfigError;
 
@@ -25,6 +25,26 @@ impl ScenarioConfig {
                 "observation.evader_slots",
                 self.observation.evader_slots,
                 &format!("must be 0 (every evader) or 1 to {}", MAX_EVADER_SLOTS),
+            ));
+        }
+        non_negative("observation.length_scale", self.observation.length_scale)?;
+        at_most(
+            "observation.length_scale",
+            self.observation.length_scale,
+            limits::MAX_DISTANCE,
+        )?;
+        if self.observation.length_scale > 0.0 && self.observation.encoding == ObservationEncoding::Paper {
+            return Err(ConfigError::invalid(
+                "observation.length_scale",
+                self.observation.length_scale,
+                "works with observation.encoding = \"egocentric\" only (the paper layout divides positions by the field's sides)",
+            ));
+        }
+        if self.episode.exit_rule == ExitRule::Swarm && self.learned_evaders() {
+            return Err(ConfigError::invalid(
+                "episode.exit_rule",
+                "\"swarm\"".to_string(),
+                "is for scripted evaders: with evaders.policy = \"learned\" the two-sided game has its own exit rule (an evader's exit is its capture by the wall)",
             ));
         }
         at_most(

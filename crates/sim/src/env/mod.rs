@@ -17,14 +17,18 @@ use crate::dynamics::{step_eq2_with_direction, wrap_angle, Limits, UavState};
 use crate::error::{ConfigError, SimError};
 use crate::evader::{evader_accelerations, EvaderContext, EvaderPlan};
 use crate::observation::{
-    heading_directions, pursuer_distances2, write_all_observations, ObservationInput, ObservationScale,
+    heading_directions, write_all_observations, ObservationInput, ObservationScale, NEIGHBOURS,
 };
 use crate::reward::RewardTerms;
+use crate::spatial::SpatialGrid;
 use crate::state::StateView;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;
 
+mod neighbourhood;
+#[cfg(test)]
+pub(crate) use neighbourhood::{scan_distances2, scan_neighbours};
 mod rewards;
 mod snapshot;
 mod step;
@@ -135,20 +139,57 @@ pub struct PursuitEnv {
     pursuers: Vec<UavState>,
     evaders: Vec<UavState>,
     evader_active: Vec<bool>,
+    /// Whether each pursuer is still in the game: always, except under
+    /// `episode.exit_rule = "swarm"`, where a pursuer's exit takes it out.
+    pursuer_active: Vec<bool>,
+    /// Evaders that escaped this episode (swarm rules: left the field while in the game).
+    escaped: usize,
     plans: Vec<EvaderPlan>,
     allocation: Allocation,
     team_formed: Vec<bool>,
-    /// Pursuer pairs (a < b, row-major upper triangle) within the danger distance.
-    close_pairs: Vec<bool>,
+    /// Pursuer pairs (a < b, ascending) within the danger distance now, and at the update
+    /// before (`neighbourhood.rs`). The fields derived from the positions (marked skip) are
+    /// left out of a snapshot and computed again when it is read (`snapshot.rs`).
+    close_pairs: Vec<(u32, u32)>,
+    #[serde(skip)]
+    close_before: Vec<(u32, u32)>,
+    /// Spatial queries through the grids below (teams of `INDEXED_FROM` pursuers or more)
+    /// rather than scans (`neighbourhood.rs`).
+    indexed: bool,
+    /// The active pursuers at their current positions (indexed teams only).
+    #[serde(skip)]
+    pursuer_grid: SpatialGrid,
+    /// The active evaders at their current positions (indexed teams only).
+    #[serde(skip)]
+    evader_grid: SpatialGrid,
+    /// Each pursuer's nearest active others within the communication range (its observation's
+    /// neighbour slots), `neighbourhood::EMPTY` for a slot left.
+    #[serde(skip)]
+    neighbours: Vec<[usize; NEIGHBOURS]>,
+    /// Each pursuer's squared distance to its nearest active other, exact below the safe
+    /// distance (all the danger term reads); infinity where none is that near.
+    #[serde(skip)]
+    nearest_other2: Vec<f64>,
     // Per-step records, reused so that a step allocates nothing.
     applied: Vec<(f64, f64)>,
     /// (sin, cos) of each pursuer's heading after the step: its velocity's direction.
     pursuer_direction: Vec<(f64, f64)>,
-    /// Squared pursuer-pursuer distances of the current state, n x n.
+    /// Squared pursuer-pursuer distances of the current state, n x n (scanning teams only;
+    /// empty for indexed ones).
+    #[serde(skip)]
     pursuer_distance2: Vec<f64>,
     /// (sin, cos) of every UAV's current heading, pursuers then evaders, for observations.
     directions: Vec<(f64, f64)>,
     evader_requests: Vec<(f64, f64)>,
+    /// The sub-teams of the current targets: evader j's active pursuers are
+    /// `members[member_start[j]..member_start[j + 1]]` (the team bonus; reused).
+    #[serde(skip)]
+    member_start: Vec<u32>,
+    #[serde(skip)]
+    members: Vec<u32>,
+    /// The pursuers an intelligent evader may detect this step (reused).
+    #[serde(skip)]
+    near_scratch: Vec<UavState>,
     distance_before: Vec<f64>,
     /// The evader r_d and r_a measure each pursuer against this step.
     shaping_target: Vec<usize>,
@@ -204,6 +245,7 @@ impl PursuitEnv {
     /// `new` for a config already validated (a clone of one that built an environment).
     pub(crate) fn new_validated(config: ScenarioConfig) -> Self {
         let (n, m) = (config.n_pursuers(), config.n_evaders());
+        let indexed = n >= neighbourhood::INDEXED_FROM;
         let scale = ObservationScale {
             width: config.field.width,
             height: config.field.height,
@@ -213,6 +255,7 @@ impl PursuitEnv {
             evader_slots: config.observation.evader_slots,
             evader_track: config.observation.evader_track,
             curve_k: config.evader_strategy.curve_k,
+            length_scale: config.observation.length_scale,
         };
         let mut env = PursuitEnv {
             pursuer_limits: Limits::of_side(&config.pursuers),
@@ -225,15 +268,26 @@ impl PursuitEnv {
             pursuers: vec![UavState::default(); n],
             evaders: vec![UavState::default(); m],
             evader_active: vec![true; m],
+            pursuer_active: vec![true; n],
+            escaped: 0,
             plans: Vec::with_capacity(m),
             allocation: Allocation::default(),
             team_formed: vec![false; m],
-            close_pairs: vec![false; n * n.saturating_sub(1) / 2],
+            close_pairs: Vec::new(),
+            close_before: Vec::new(),
+            indexed,
+            pursuer_grid: SpatialGrid::default(),
+            evader_grid: SpatialGrid::default(),
+            neighbours: vec![[neighbourhood::EMPTY; NEIGHBOURS]; n],
+            nearest_other2: vec![f64::INFINITY; n],
             applied: vec![(0.0, 0.0); n + m],
             pursuer_direction: vec![(0.0, 1.0); n],
-            pursuer_distance2: vec![0.0; n * n],
+            pursuer_distance2: if indexed { Vec::new() } else { vec![0.0; n * n] },
             directions: vec![(0.0, 1.0); n + m],
             evader_requests: vec![(0.0, 0.0); m],
+            near_scratch: Vec::new(),
+            member_start: Vec::new(),
+            members: Vec::new(),
             distance_before: vec![0.0; n],
             shaping_target: vec![0; n],
             terms: vec![RewardTerms::default(); n],
@@ -327,8 +381,9 @@ impl PursuitEnv {
             *e = spawn(&self.config.evaders, width, height, &mut self.rng);
         }
         self.evader_active.fill(true);
+        self.pursuer_active.fill(true);
+        self.escaped = 0;
         self.team_formed.fill(false);
-        self.close_pairs.fill(false);
         self.plans.clear();
         for e in &self.evaders {
             let strategy = draw_strategy(&self.config, &mut self.rng);
@@ -337,7 +392,9 @@ impl PursuitEnv {
         let pursuers: Vec<_> = self.pursuers.iter().map(|p| ([p.x, p.y], p.v)).collect();
         let evaders: Vec<_> = self.evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
         self.allocation = allocate(self.config.allocation.rule, &pursuers, &evaders);
-        pursuer_distances2(&self.pursuers, &mut self.pursuer_distance2);
+        self.update_neighbourhood();
+        // The first step counts every pair it finds close as a collision.
+        self.close_pairs.clear();
         heading_directions(&self.pursuers, &self.evaders, &mut self.directions);
         self.applied.fill((0.0, 0.0));
         self.terms.fill(RewardTerms::default());
@@ -366,7 +423,9 @@ impl PursuitEnv {
             evader_active: &self.evader_active,
             target: &self.allocation.target,
             team: &self.allocation.team,
-            pursuer_distance2: &self.pursuer_distance2,
+            pursuer_active: &self.pursuer_active,
+            neighbours: &self.neighbours,
+            evader_grid: self.indexed.then_some(&self.evader_grid),
             directions: &self.directions,
             plans: &self.plans,
         };
@@ -430,6 +489,7 @@ impl PursuitEnv {
             pursuers: &self.pursuers,
             evaders: &self.evaders,
             evader_active: &self.evader_active,
+            pursuer_active: &self.pursuer_active,
             allocation: &self.allocation,
             pursuer_limits: &self.pursuer_limits,
             evader_limits: &self.evader_limits,
@@ -465,6 +525,17 @@ impl PursuitEnv {
     /// Whether each evader is still in the game.
     pub fn evader_active(&self) -> &[bool] {
         &self.evader_active
+    }
+
+    /// Whether each pursuer is still in the game (all of them, unless swarm rules took some
+    /// out: `episode.exit_rule`).
+    pub fn pursuer_active(&self) -> &[bool] {
+        &self.pursuer_active
+    }
+
+    /// Evaders that escaped this episode (swarm rules; always 0 under the paper's).
+    pub fn escaped(&self) -> usize {
+        self.escaped
     }
 
     /// Each evader's manoeuvre this episode.
@@ -593,20 +664,4 @@ fn draw_strategy(config: &ScenarioConfig, rng: &mut ChaCha8Rng) -> EvaderStrateg
             EvaderStrategy::ALL[w.iter().rposition(|&x| x > 0.0).unwrap_or(0)]
         }
     }
-}
-
-/// The smallest value of `values` (infinity when empty), over four running minima so the
-/// loop is not one long chain of dependent `min`s. The minimum of non-NaN numbers does not
-/// depend on the order they are taken in, so the result is the sequential fold's.
-#[inline(always)]
-fn min_of(values: &[f64]) -> f64 {
-    let mut lanes = [f64::INFINITY; 4];
-    let mut chunks = values.chunks_exact(4);
-    for c in &mut chunks {
-        for (l, &v) in lanes.iter_mut().zip(c) {
-            *l = l.min(v);
-        }
-    }
-    let tail = chunks.remainder().iter().fold(f64::INFINITY, |a, &v| a.min(v));
-    lanes.iter().fold(tail, |a, &l| a.min(l))
 }

@@ -2,7 +2,7 @@
 //! eq. M9): each pursuer's terms from the step's events and `reward.rs`'s term functions,
 //! recorded whole in `RewardTerms`, and in the two-sided game the evaders' (`duel.rs`).
 
-use super::{distance, min_of, AgentId, Outcome, PursuitEnv};
+use super::{distance, AgentId, Outcome, PursuitEnv};
 use crate::config::{CaptureCredit, DistanceShaping, ExitPenaltyScope};
 use crate::duel::{evader_reward, nearest_pursuer, EvaderStepEvents};
 use crate::reward::{alignment_term, danger_term, distance_term, RewardTerms};
@@ -31,6 +31,11 @@ impl PursuitEnv {
         let cfg = &self.config.reward;
         let n = self.n();
         for i in 0..n {
+            if !self.pursuer_active[i] {
+                // Out of the game (swarm rules): nothing more to earn or pay.
+                self.terms[i] = RewardTerms::default();
+                continue;
+            }
             let target = self.allocation.target[i];
             let chased = self.shaping_target[i];
             let p = self.pursuers[i];
@@ -82,59 +87,55 @@ impl PursuitEnv {
                     }
                 }
             }
-            let row = &self.pursuer_distance2[i * n..(i + 1) * n];
-            let nearest2 = if n < 16 {
-                (0..n)
-                    .filter(|&k| k != i)
-                    .map(|k| row[k])
-                    .fold(f64::INFINITY, f64::min)
-            } else {
-                // Large teams: four running minima instead of one chain of dependent mins.
-                min_of(&row[..i]).min(min_of(&row[i + 1..]))
-            };
+            let nearest2 = self.nearest_other2[i];
             terms.danger = danger_term(cfg, nearest2.sqrt());
             self.terms[i] = terms;
         }
 
         // r_team (docs/model.md §8): once per sub-team of two or more, at the first step when all its
-        // members are within the team radius of their still-active evader.
+        // members are within the team radius of their still-active evader. The sub-teams are
+        // read from the targets by a counting sort (active pursuers only), not n per evader.
         let team2 = self.config.sensing.team_radius.powi(2);
-        for j in 0..self.m() {
+        let m = self.m();
+        let (start, members) = (&mut self.member_start, &mut self.members);
+        start.clear();
+        start.resize(m + 1, 0);
+        for i in (0..n).filter(|&i| self.pursuer_active[i]) {
+            start[self.allocation.target[i] + 1] += 1;
+        }
+        for j in 0..m {
+            start[j + 1] += start[j];
+        }
+        members.clear();
+        members.resize(start[m] as usize, 0);
+        // start[j] advances past each member placed, to start[j + 1]; shifted back after.
+        for i in (0..n).filter(|&i| self.pursuer_active[i]) {
+            let j = self.allocation.target[i];
+            members[start[j] as usize] = i as u32;
+            start[j] += 1;
+        }
+        start.copy_within(0..m, 1);
+        start[0] = 0;
+        for j in 0..m {
             if self.team_formed[j] || !self.evader_active[j] {
                 continue;
             }
             let e = self.evaders[j];
-            let mut members = 0;
-            let mut all_close = true;
-            for i in self.allocation.pursuers_of(j) {
-                members += 1;
-                let p = &self.pursuers[i];
-                all_close &= (p.x - e.x).powi(2) + (p.y - e.y).powi(2) <= team2;
-            }
-            if members >= 2 && all_close {
+            let team = &members[start[j] as usize..start[j + 1] as usize];
+            let all_close = team.iter().all(|&i| {
+                let p = &self.pursuers[i as usize];
+                (p.x - e.x).powi(2) + (p.y - e.y).powi(2) <= team2
+            });
+            if team.len() >= 2 && all_close {
                 self.team_formed[j] = true;
-                for i in 0..n {
-                    if self.allocation.target[i] == j {
-                        self.terms[i].team = cfg.team_bonus;
-                    }
+                for &i in team {
+                    self.terms[i as usize].team = cfg.team_bonus;
                 }
             }
         }
 
         // A collision is a pair of pursuers coming within the danger distance.
-        let danger2 = cfg.danger_distance.powi(2);
-        self.collisions_now = 0;
-        let mut pair = 0;
-        for a in 0..n {
-            for b in a + 1..n {
-                let close = self.pursuer_distance2[a * n + b] <= danger2;
-                if close && !self.close_pairs[pair] {
-                    self.collisions_now += 1;
-                }
-                self.close_pairs[pair] = close;
-                pair += 1;
-            }
-        }
+        self.collisions_now = self.new_close_pairs();
     }
 
     /// docs/model.md §9 for every evader; activity is still the pre-step one here.

@@ -8,7 +8,7 @@ use crate::config::EvaderStrategy;
 use crate::dynamics::UavState;
 use crate::error::{ConfigError, SimError};
 use crate::evader::EvaderPlan;
-use crate::observation::{heading_directions, pursuer_distances2};
+use crate::observation::heading_directions;
 
 impl PursuitEnv {
     /// The whole environment as JSON text: its config, the episode so far and the random
@@ -29,7 +29,7 @@ impl PursuitEnv {
     /// `self` if its config validates and its buffers, evader indices and limits fit it:
     /// what a deserialised environment must satisfy before it steps.
     pub(crate) fn checked(self) -> Result<Self, ConfigError> {
-        let env = self;
+        let mut env = self;
         let bad = |why: String| ConfigError::Parse(format!("environment snapshot: {why}"));
         env.config.validate()?;
         // Every buffer must have the length a fresh environment of the config gives it, and
@@ -45,10 +45,9 @@ impl PursuitEnv {
                 e.allocation.team.len(),
                 e.allocation.advantage.len(),
                 e.team_formed.len(),
-                e.close_pairs.len(),
+                e.pursuer_active.len(),
                 e.applied.len(),
                 e.pursuer_direction.len(),
-                e.pursuer_distance2.len(),
                 e.directions.len(),
                 e.evader_requests.len(),
                 e.distance_before.len(),
@@ -77,6 +76,21 @@ impl PursuitEnv {
         if let Some(j) = indices.copied().find(|&j| j >= m) {
             return Err(bad(format!("evader index {j} with {m} evaders")));
         }
+        let n = env.n();
+        if let Some(&(a, b)) = env.close_pairs.iter().find(|&&(a, b)| a >= b || b as usize >= n) {
+            return Err(bad(format!("close pair ({a}, {b}) with {n} pursuers")));
+        }
+        if env.indexed != fresh.indexed {
+            return Err(bad("a spatial-index setting that is not the config's".into()));
+        }
+        // What the snapshot leaves out, from the positions; the close pairs it keeps are the
+        // ones the next step compares with.
+        env.pursuer_distance2 = fresh.pursuer_distance2.clone();
+        env.neighbours = fresh.neighbours.clone();
+        env.nearest_other2 = fresh.nearest_other2.clone();
+        let close = env.close_pairs.clone();
+        env.update_neighbourhood();
+        env.close_pairs = close;
         if env.pursuer_limits != fresh.pursuer_limits
             || env.evader_limits != fresh.evader_limits
             || env.scale != fresh.scale
@@ -136,11 +150,13 @@ impl PursuitEnv {
         let p: Vec<_> = pursuers.iter().map(|p| ([p.x, p.y], p.v)).collect();
         let e: Vec<_> = evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
         self.allocation = allocate(self.config.allocation.rule, &p, &e);
-        pursuer_distances2(&self.pursuers, &mut self.pursuer_distance2);
         heading_directions(&self.pursuers, &self.evaders, &mut self.directions);
         self.evader_active.fill(true);
+        self.pursuer_active.fill(true);
+        self.escaped = 0;
+        self.update_neighbourhood();
+        self.close_pairs.clear();
         self.team_formed.fill(false);
-        self.close_pairs.fill(false);
         self.t = 0;
         self.outcome = Outcome::Running;
         Ok(())

@@ -6,14 +6,13 @@
 use super::{
     check_length, distance, first_non_finite, wrapped_direction, AgentId, Outcome, PursuitEnv, Step, StepInfo,
 };
-use crate::allocation::allocate_among_active;
-use crate::config::{DistanceShaping, ShapingTarget};
+use crate::allocation::{allocate_among, allocate_among_active, reallocate_local};
+use crate::config::{DistanceShaping, EvaderStrategy, ExitRule, Reallocation, ShapingTarget};
 use crate::duel::nearest_pursuer;
 use crate::dynamics::ACTION_DIM;
 use crate::dynamics::{step_eq2_with_direction, UavState};
 use crate::error::SimError;
 use crate::evader::{evader_accelerations, EvaderContext};
-use crate::observation::pursuer_distances2;
 use crate::targets::exit_aware_target;
 
 impl PursuitEnv {
@@ -129,14 +128,10 @@ impl PursuitEnv {
 
         // Evaders decide from the pre-step state (docs/model.md §4).
         {
-            let ctx = EvaderContext {
-                pursuers: &self.pursuers,
-                detection_radius: self.config.sensing.detection_radius,
-                params: &self.config.evader_strategy,
-                limits: &self.evader_limits,
-                dt,
-            };
             let learned = self.config.learned_evaders();
+            let detection = self.config.sensing.detection_radius;
+            let swarm_losses = self.pursuer_active.iter().any(|&a| !a);
+            let mut near = std::mem::take(&mut self.near_scratch);
             for j in 0..m {
                 self.evader_requests[j] = if !self.evader_active[j] {
                     (0.0, 0.0)
@@ -147,10 +142,29 @@ impl PursuitEnv {
                     );
                     self.evader_limits.scale_normalised(u_v, u_alpha)
                 } else {
+                    // Only an intelligent evader reads the pursuers: those it may detect. A
+                    // scanning team in full gives its slice as it is.
+                    let reacts = self.plans[j].strategy == EvaderStrategy::Intelligent;
+                    let whole = reacts && !self.indexed && !swarm_losses;
+                    if reacts && !whole {
+                        self.pursuers_near(&self.evaders[j], detection, &mut near);
+                    } else {
+                        near.clear();
+                    }
+                    let ctx = EvaderContext {
+                        pursuers: if whole { &self.pursuers } else { &near },
+                        detection_radius: detection,
+                        params: &self.config.evader_strategy,
+                        limits: &self.evader_limits,
+                        dt,
+                    };
                     evader_accelerations(&self.plans[j], &self.evaders[j], &ctx, &mut self.rng)
                 };
-                self.nearest_before[j] = nearest_pursuer(&self.evaders[j], &self.pursuers);
+                if learned {
+                    self.nearest_before[j] = nearest_pursuer(&self.evaders[j], &self.pursuers);
+                }
             }
+            self.near_scratch = near;
             self.evader_actions_given = false;
         }
         match self.config.reward.shaping_target {
@@ -172,6 +186,11 @@ impl PursuitEnv {
         // eq. 2 for every active UAV; captured evaders stay frozen. Headings are kept wrapped
         // to (-pi, pi] (eq. 2 itself does not wrap; the motion is the same).
         for i in 0..n {
+            if !self.pursuer_active[i] {
+                // Out of the game (swarm rules): it stays where it left, its action unread.
+                self.applied[i] = (0.0, 0.0);
+                continue;
+            }
             let (u_v, u_alpha) = (actions[ACTION_DIM * i] as f64, actions[ACTION_DIM * i + 1] as f64);
             let (a_v, a_alpha) = self.pursuer_limits.scale_normalised(u_v, u_alpha);
             let p = &mut self.pursuers[i];
@@ -191,21 +210,14 @@ impl PursuitEnv {
             };
         }
         self.t += 1;
-        pursuer_distances2(&self.pursuers, &mut self.pursuer_distance2);
+        self.update_neighbourhood();
 
         // Captures, then exits of those still in the game.
-        let capture2 = self.config.sensing.capture_radius.powi(2);
+        let capture_radius = self.config.sensing.capture_radius;
+        let capture2 = capture_radius.powi(2);
         self.captured_now.clear();
         for j in 0..m {
-            if !self.evader_active[j] {
-                continue;
-            }
-            let e = self.evaders[j];
-            if self
-                .pursuers
-                .iter()
-                .any(|p| (p.x - e.x).powi(2) + (p.y - e.y).powi(2) <= capture2)
-            {
+            if self.evader_active[j] && self.pursuer_within(&self.evaders[j], capture_radius) {
                 self.captured_now.push(j);
             }
         }
@@ -213,7 +225,7 @@ impl PursuitEnv {
         let outside = |s: &UavState| !(0.0..=width).contains(&s.x) || !(0.0..=height).contains(&s.y);
         self.out_now.clear();
         for i in 0..n {
-            if outside(&self.pursuers[i]) {
+            if self.pursuer_active[i] && outside(&self.pursuers[i]) {
                 self.out_now.push(AgentId::Pursuer(i));
             }
         }
@@ -237,26 +249,62 @@ impl PursuitEnv {
         for &j in self.captured_now.iter().chain(&self.exited_now) {
             self.evader_active[j] = false;
         }
+        let swarm = self.config.episode.exit_rule == ExitRule::Swarm;
+        let mut pursuer_left = false;
+        if swarm {
+            // An exit takes that UAV out of the game; the episode goes on.
+            for &who in &self.out_now {
+                match who {
+                    AgentId::Pursuer(i) => {
+                        self.pursuer_active[i] = false;
+                        pursuer_left = true;
+                    }
+                    AgentId::Evader(j) => {
+                        self.evader_active[j] = false;
+                        self.escaped += 1;
+                    }
+                }
+            }
+            if pursuer_left {
+                // Its neighbours and the pairs the next step compares with lose it.
+                self.update_neighbourhood();
+            }
+        }
+        if self.indexed {
+            // The observations' nearest evaders: only those still in the game.
+            self.rebuild_evader_grid();
+        }
         self.reallocated_now = false;
+        let changed = !(self.captured_now.is_empty() && self.exited_now.is_empty())
+            || (swarm && !self.out_now.is_empty());
         if self.config.allocation.reallocate_after_capture
-            && !(self.captured_now.is_empty() && self.exited_now.is_empty())
-            && self.out_now.is_empty()
+            && changed
+            && (swarm || self.out_now.is_empty())
             && self.evader_active.iter().any(|&a| a)
+            && self.pursuer_active.iter().any(|&a| a)
         {
             // docs/model.md §3: the sub-team whose evader is gone joins the hunt for another.
-            let pursuers: Vec<_> = self.pursuers.iter().map(|p| ([p.x, p.y], p.v)).collect();
-            let evaders: Vec<_> = self.evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
-            self.allocation = allocate_among_active(
-                self.config.allocation.rule,
-                &pursuers,
-                &evaders,
-                &self.evader_active,
-            );
+            self.reallocate();
             self.reallocated_now = true;
         }
-        self.outcome = if !self.out_now.is_empty() {
+        let evaders_left = self.evader_active.iter().any(|&a| a);
+        self.outcome = if swarm {
+            if !evaders_left {
+                if self.escaped == 0 {
+                    Outcome::Success
+                } else {
+                    Outcome::Failure
+                }
+            } else if !self.pursuer_active.iter().any(|&a| a) {
+                Outcome::Failure
+            } else if self.t >= self.config.episode.max_steps {
+                Outcome::Truncated
+            } else {
+                Outcome::Running
+            }
+        } else if !self.out_now.is_empty() {
             Outcome::Failure
-        } else if self.evader_active.iter().all(|&a| !a) {
+        } else if !evaders_left {
             Outcome::Success
         } else if self.t >= self.config.episode.max_steps {
             Outcome::Truncated
@@ -265,6 +313,37 @@ impl PursuitEnv {
         };
         if self.config.reward.distance_shaping == DistanceShaping::Potential {
             self.add_next_potential();
+        }
+    }
+
+    /// The allocation again among what is left in the game (docs/model.md §3), by
+    /// `allocation.reallocation`'s rule.
+    fn reallocate(&mut self) {
+        let pursuers: Vec<_> = self.pursuers.iter().map(|p| ([p.x, p.y], p.v)).collect();
+        let evaders: Vec<_> = self.evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
+        let rule = self.config.allocation.rule;
+        match self.config.allocation.reallocation {
+            Reallocation::Exact if self.config.episode.exit_rule == ExitRule::Paper => {
+                self.allocation = allocate_among_active(rule, &pursuers, &evaders, &self.evader_active);
+            }
+            Reallocation::Exact => {
+                self.allocation = allocate_among(
+                    rule,
+                    &pursuers,
+                    &evaders,
+                    &self.pursuer_active,
+                    &self.evader_active,
+                    &self.allocation.target,
+                );
+            }
+            Reallocation::Local => reallocate_local(
+                rule,
+                &pursuers,
+                &evaders,
+                &self.pursuer_active,
+                &self.evader_active,
+                &mut self.allocation,
+            ),
         }
     }
 }
