@@ -92,6 +92,8 @@ pub(crate) struct Reach {
     reach: Vec<f64>,
     /// The largest heading change in one step.
     turn_per_step: f64,
+    /// The fastest it flies: the top speed, or its current speed if above.
+    max_speed: f64,
 }
 
 impl Reach {
@@ -115,7 +117,18 @@ impl Reach {
             start: *start,
             reach,
             turn_per_step: max_turn.abs() * dt,
+            max_speed: top_speed.max(start.v),
         }
+    }
+
+    /// The fastest the pursuer flies (m/s): no k steps take it farther than this times k dt.
+    pub(crate) fn max_speed(&self) -> f64 {
+        self.max_speed
+    }
+
+    /// Where it starts.
+    pub(crate) fn start(&self) -> &UavState {
+        &self.start
     }
 
     /// Whether the pursuer can be within `radius` of `point` after `k` steps; with `turning`

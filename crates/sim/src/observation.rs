@@ -269,10 +269,19 @@ fn nearest_evader_order(input: &ObservationInput<'_>, i: usize, k: usize) -> [us
     let mut order = [usize::MAX; MAX_EVADER_SLOTS];
     order[0] = own;
     if let Some(grid) = input.evader_grid {
-        // The grid holds the active evaders only.
-        let found = grid.nearest::<MAX_EVADER_SLOTS>(me.x, me.y, f64::INFINITY, k - 1, |j| j != own);
-        for (slot, &(j, _)) in order[1..k].iter_mut().zip(&found) {
-            *slot = j;
+        // The grid holds the active evaders only. Few slots (the swarm presets' one other
+        // evader) take a small array: the search's cost is its slots' copies.
+        let keep = |j: usize| j != own;
+        if k <= 4 {
+            let found = grid.nearest::<3>(me.x, me.y, f64::INFINITY, k - 1, keep);
+            for (slot, &(j, _)) in order[1..k].iter_mut().zip(&found) {
+                *slot = j;
+            }
+        } else {
+            let found = grid.nearest::<MAX_EVADER_SLOTS>(me.x, me.y, f64::INFINITY, k - 1, keep);
+            for (slot, &(j, _)) in order[1..k].iter_mut().zip(&found) {
+                *slot = j;
+            }
         }
         return order;
     }

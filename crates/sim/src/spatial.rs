@@ -98,12 +98,13 @@ impl SpatialGrid {
         cy as usize * self.cols + cx as usize
     }
 
-    /// The cell column and row of (x, y), clamped to the grid.
+    /// The cell column and row of (x, y), clamped to the grid. Clamping at 0 first makes the
+    /// truncating cast a floor (a call to libm's `floor` was a tenth of a swarm's step).
+    #[inline(always)]
     fn coords(&self, x: f64, y: f64) -> (isize, isize) {
-        let cx = ((x - self.origin[0]) * self.inv_cell).floor();
-        let cy = ((y - self.origin[1]) * self.inv_cell).floor();
-        let clamp = |v: f64, n: usize| (v.max(0.0) as isize).min(n as isize - 1);
-        (clamp(cx, self.cols), clamp(cy, self.rows))
+        let cx = ((x - self.origin[0]) * self.inv_cell).max(0.0) as isize;
+        let cy = ((y - self.origin[1]) * self.inv_cell).max(0.0) as isize;
+        (cx.min(self.cols as isize - 1), cy.min(self.rows as isize - 1))
     }
 
     /// Calls `f(index, squared distance)` for every point within `radius` of (x, y)
@@ -170,11 +171,13 @@ impl SpatialGrid {
                     best[at] = (d2, i);
                 }
             };
-            for ring in 0..cols.max(rows) {
+            // The first pass takes the 3 x 3 block around the home cell whole, a row at a
+            // time (with cells of about the query's reach it is nearly always the last).
+            for ring in 1..cols.max(rows).max(2) {
                 let (x0, x1) = ((hx - ring).max(0), (hx + ring).min(cols - 1));
                 let (y0, y1) = ((hy - ring).max(0), (hy + ring).min(rows - 1));
                 for cy in y0..=y1 {
-                    if cy == hy - ring || cy == hy + ring {
+                    if ring == 1 || cy == hy - ring || cy == hy + ring {
                         // The ring's top or bottom row: all of it.
                         scan(&mut best, cy, x0, x1);
                     } else {

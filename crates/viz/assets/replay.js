@@ -39,6 +39,10 @@
     var pColors = ["#1f77b4", "#17becf", "#4144b5", "#64a0e6"], eColors = ["#d62728", "#ff7f0e", "#bc2878", "#e66e5a"];
     var trails = {}, markers = {}, rings = {}, aims = {}, colors = {}, pi = 0, ei = 0;
     var radius = (ep.header.capture_radius / W) * size;
+    // A crowd (more than 12 UAVs, as the PNG renders): marks the capture radius's size in
+    // pixels (between 1 and 5), thin trails, no rings or aim lines.
+    var crowd = ids.length > 12;
+    var mark = crowd ? Math.max(1, Math.min(5, radius)) : 5;
     // Who hunts whom: the header's allocation, replaced on the steps that re-allocate.
     var targetAt = [], target = {};
     (ep.header.pursuers || []).forEach(function (p) { target[p.id] = p.target; });
@@ -49,16 +53,16 @@
     ids.forEach(function (id) {
       var pursuer = id[0] === "p", c = pursuer ? pColors[pi++ % 4] : eColors[ei++ % 4];
       colors[id] = c;
-      if (pursuer) {
+      if (pursuer && !crowd) {
         aims[id] = el("line", { stroke: c, "stroke-width": 1, "stroke-dasharray": "4 3", opacity: 0.7, id: "aim-" + index + "-" + id }, svg);
         rings[id] = el("circle", { r: radius.toFixed(1), fill: "none", stroke: c, "stroke-width": 1, opacity: 0.45, id: "ring-" + index + "-" + id }, svg);
       }
-      trails[id] = el("polyline", { fill: "none", stroke: c, "stroke-width": 2, opacity: 0.8, id: "trail-" + index + "-" + id }, svg);
+      trails[id] = el("polyline", { fill: "none", stroke: c, "stroke-width": crowd ? 0.75 : 2, opacity: 0.8, id: "trail-" + index + "-" + id }, svg);
     });
     ids.forEach(function (id) {
       markers[id] = id[0] === "p"
-        ? el("circle", { r: 5, fill: colors[id], id: "marker-" + index + "-" + id, "class": "marker" }, svg)
-        : el("rect", { width: 10, height: 10, fill: colors[id], id: "marker-" + index + "-" + id, "class": "marker" }, svg);
+        ? el("circle", { r: mark, fill: colors[id], id: "marker-" + index + "-" + id, "class": "marker" }, svg)
+        : el("rect", { width: 2 * mark, height: 2 * mark, fill: colors[id], id: "marker-" + index + "-" + id, "class": "marker" }, svg);
     });
     var legend = document.createElement("div");
     legend.className = "replay-legend";
@@ -88,6 +92,7 @@
         if (id[0] === "p") {
           markers[id].setAttribute("cx", cx);
           markers[id].setAttribute("cy", cy);
+          if (crowd) { return markers[id].setAttribute("class", now.active ? "marker" : "marker captured crowd"); }
           rings[id].setAttribute("cx", cx);
           rings[id].setAttribute("cy", cy);
           var goal = step.agents.filter(function (x) { return x.id === targetAt[t][id]; })[0];
@@ -97,10 +102,10 @@
           aims[id].setAttribute("x2", show ? sx(goal.x).toFixed(1) : cx);
           aims[id].setAttribute("y2", show ? sy(goal.y).toFixed(1) : cy);
         } else {
-          markers[id].setAttribute("x", (sx(now.x) - 5).toFixed(1));
-          markers[id].setAttribute("y", (sy(now.y) - 5).toFixed(1));
+          markers[id].setAttribute("x", (sx(now.x) - mark).toFixed(1));
+          markers[id].setAttribute("y", (sy(now.y) - mark).toFixed(1));
         }
-        markers[id].setAttribute("class", now.active ? "marker" : "marker captured");
+        markers[id].setAttribute("class", now.active ? "marker" : crowd ? "marker captured crowd" : "marker captured");
       });
       counter.textContent = "step " + step.t + " / " + ep.steps[ep.steps.length - 1].t;
       scrub.value = t;

@@ -150,6 +150,44 @@ pub fn render_episode(episode: &EpisodeTrace, out: &Path) -> Result<Vec<PathBuf>
     Ok(vec![png, svg])
 }
 
+/// More UAVs than this make a crowd: no per-agent legend or hunt list, and marks and trails
+/// sized to the field (a swarm of hundreds stays legible).
+pub const CROWD: usize = 12;
+
+/// Pixel sizes of one figure's marks: start dot, trail width, capture cross, capture ring,
+/// exit triangle.
+struct Marks {
+    start: i32,
+    trail: u32,
+    cross: i32,
+    ring: i32,
+    exit: i32,
+}
+
+impl Marks {
+    /// The paper-sized figure's marks, or for a crowd marks that shrink with the field: the
+    /// capture radius in pixels of a 640-pixel plot, between 1 and the paper sizes.
+    fn of(ep: &EpisodeTrace) -> Marks {
+        if ep.paths.len() <= CROWD {
+            return Marks {
+                start: 5,
+                trail: 2,
+                cross: 8,
+                ring: 14,
+                exit: 9,
+            };
+        }
+        let px = (ep.capture_radius / ep.field.0.max(ep.field.1) * 640.0).clamp(1.0, 5.0);
+        Marks {
+            start: px.round().max(1.0) as i32,
+            trail: 1,
+            cross: (px * 1.6).round() as i32,
+            ring: (px * 2.8).round() as i32,
+            exit: (px * 1.8).round() as i32,
+        }
+    }
+}
+
 fn draw_episode<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     ep: &EpisodeTrace,
@@ -157,9 +195,22 @@ fn draw_episode<DB: DrawingBackend>(
     let err = |e: &dyn std::fmt::Display| e.to_string();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let (w, h) = ep.field;
-    let hunts: Vec<String> = ep.targets.iter().map(|(p, e)| format!("{p}->{e}")).collect();
+    let crowd = ep.paths.len() > CROWD;
+    let marks = Marks::of(ep);
     let outcome = ep.outcome.map_or("unfinished", Outcome::name);
-    let title = format!("episode {} ({outcome}): {}", ep.episode, hunts.join(", "));
+    let title = if crowd {
+        let evaders = ep.paths.len() - ep.targets.len();
+        format!(
+            "episode {} ({outcome}): {} pursuers (blues), {evaders} evaders (reds), {} caught (x), {} out (triangles)",
+            ep.episode,
+            ep.targets.len(),
+            ep.captures.len(),
+            ep.exits.len()
+        )
+    } else {
+        let hunts: Vec<String> = ep.targets.iter().map(|(p, e)| format!("{p}->{e}")).collect();
+        format!("episode {} ({outcome}): {}", ep.episode, hunts.join(", "))
+    };
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FAMILY, 16))
         .margin(12)
@@ -204,41 +255,56 @@ fn draw_episode<DB: DrawingBackend>(
                 format!("{id} ({strategy})")
             }
         };
-        chart
-            .draw_series(LineSeries::new(points.iter().copied(), color.stroke_width(2)))
-            .map_err(|e| err(&e))?
-            .label(label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        let style = color.stroke_width(marks.trail);
+        let series = chart
+            .draw_series(LineSeries::new(points.iter().copied(), style))
+            .map_err(|e| err(&e))?;
+        if !crowd {
+            series
+                .label(label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
         if let Some(&start) = points.first() {
             chart
-                .draw_series(std::iter::once(Circle::new(start, 5, color.filled())))
+                .draw_series(std::iter::once(Circle::new(start, marks.start, color.filled())))
                 .map_err(|e| err(&e))?;
         }
     }
+    let cross_width = if crowd { 1 } else { 3 };
     for (_, at) in &ep.captures {
         chart
-            .draw_series(std::iter::once(Cross::new(*at, 8, BLACK.stroke_width(3))))
+            .draw_series(std::iter::once(Cross::new(
+                *at,
+                marks.cross,
+                BLACK.stroke_width(cross_width),
+            )))
             .map_err(|e| err(&e))?;
         chart
-            .draw_series(std::iter::once(Circle::new(*at, 14, BLACK.stroke_width(1))))
+            .draw_series(std::iter::once(Circle::new(
+                *at,
+                marks.ring,
+                BLACK.stroke_width(1),
+            )))
             .map_err(|e| err(&e))?;
     }
     for (_, at) in &ep.exits {
         chart
             .draw_series(std::iter::once(TriangleMarker::new(
                 *at,
-                9,
+                marks.exit,
                 RGBColor(120, 120, 120).filled(),
             )))
             .map_err(|e| err(&e))?;
     }
-    chart
-        .configure_series_labels()
-        .label_font((FAMILY, 12))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(|e| err(&e))?;
+    if !crowd {
+        chart
+            .configure_series_labels()
+            .label_font((FAMILY, 12))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| err(&e))?;
+    }
     root.present().map_err(|e| err(&e))
 }

@@ -89,7 +89,7 @@ th{background:#eee}td:first-child,td:nth-child(2){text-align:left}\
 figure{margin:12px 0}figure svg{max-width:100%;height:auto}\
 .replay{display:inline-block;margin:10px;vertical-align:top;border:1px solid #ccc;padding:8px}\
 .replay-legend{font-size:12px;color:#333}.replay-legend text{font-size:12px}\
-.marker.captured{fill:none;stroke:#000;stroke-width:3;r:9}.missing{color:#a00}pre{background:#f6f6f6;padding:8px;overflow:auto;max-height:300px}";
+.marker.captured{fill:none;stroke:#000;stroke-width:3;r:9}.marker.captured.crowd{stroke-width:1;r:3}.missing{color:#a00}pre{background:#f6f6f6;padding:8px;overflow:auto;max-height:300px}";
 
 /// Escapes text for HTML.
 pub fn escape(text: &str) -> String {

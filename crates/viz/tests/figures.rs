@@ -195,3 +195,90 @@ fn a_torn_last_line_is_read_past_and_a_damaged_one_is_a_clear_error() {
     let err = RunLog::read(dir.path()).unwrap_err().to_string();
     assert!(err.contains("config.toml"), "{err}");
 }
+
+/// A swarm's picture (256 vs 128 on a 4000 m field): no legend or hunt list, thin trails and
+/// marks sized to the field, the counts in the title.
+#[test]
+fn a_swarm_picture_stays_legible() {
+    use pursuit_viz::render::EpisodeTrace;
+    let (n, m, side) = (256usize, 128usize, 4000.0);
+    let mut paths = Vec::new();
+    for i in 0..n + m {
+        let id = if i < n {
+            format!("p{i}")
+        } else {
+            format!("e{}", i - n)
+        };
+        let (x, y) = ((i % 20) as f64 * 190.0 + 50.0, (i / 20) as f64 * 190.0 + 50.0);
+        paths.push((
+            id,
+            (0..30)
+                .map(|t| (x + t as f64, y + 0.5 * t as f64))
+                .collect::<Vec<_>>(),
+        ));
+    }
+    let episode = EpisodeTrace {
+        episode: 3,
+        field: (side, side),
+        capture_radius: 30.0,
+        targets: (0..n).map(|i| (format!("p{i}"), format!("e{}", i % m))).collect(),
+        strategies: (0..m).map(|j| (format!("e{j}"), "curve".to_string())).collect(),
+        paths,
+        captures: vec![("e0".to_string(), (500.0, 500.0))],
+        exits: vec![("e1".to_string(), (4000.0, 100.0))],
+        outcome: None,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    render_episode(&episode, dir.path()).unwrap();
+    let svg = std::fs::read_to_string(dir.path().join("episode-3.svg")).unwrap();
+    assert!(!svg.contains("(hunts"), "no per-agent legend");
+    assert!(svg.contains("256 pursuers"), "the title counts the swarm");
+    // The trails are the polylines of 30 points (the mesh and the crosses have 2).
+    let trails: Vec<&str> = svg
+        .split("<polyline")
+        .skip(1)
+        .filter(|p| {
+            p.split("points=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap()
+                .split_whitespace()
+                .count()
+                == 30
+        })
+        .collect();
+    assert_eq!(trails.len(), n + m, "one trail per UAV");
+    assert!(
+        trails.iter().all(|p| p.contains("stroke-width=\"1\"")),
+        "thin trails"
+    );
+    let two_point = svg
+        .split("<polyline")
+        .skip(1)
+        .filter(|p| p.contains("stroke-width=\"2\""))
+        .count();
+    assert_eq!(two_point, 0, "no legend samples (2 px lines)");
+    // Start dots of the capture radius's size in pixels (30 m of 4000 m on 640: 5 at most).
+    let radii: Vec<f64> = svg
+        .split("<circle")
+        .skip(1)
+        .map(|c| {
+            c.split("r=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap()
+        })
+        .collect();
+    assert!(
+        radii.len() > n + m && radii.iter().all(|&r| r <= 14.0),
+        "{:?}",
+        &radii[..4]
+    );
+    assert!(radii.iter().filter(|&&r| r <= 5.0).count() >= n + m);
+}

@@ -13,6 +13,11 @@
 //! flies at full speed toward its planned interception point, with the interceptor's guard
 //! against the walls. An infeasible evader is still chased, by the nearest pursuer: the
 //! prediction may be wrong.
+//!
+//! With more than `CANDIDATES` active evaders (swarms), each pursuer plans for its
+//! `CANDIDATES` nearest only and counts the others as out of reach, by their distance: the
+//! cost per step grows with n x `CANDIDATES`, not n x m (docs/design.md, "Swarms", measures
+//! it). Up to that many evaders every pair is planned, as before.
 
 use crate::allocation::optimal_assignment;
 use crate::dynamics::UavState;
@@ -23,6 +28,9 @@ use crate::steering::fly_toward;
 
 /// Advantage of a feasible pair over any infeasible one in the assignment.
 const FEASIBLE: f64 = 1e6;
+
+/// Evaders each pursuer plans an interception for (its nearest), when more are active.
+pub const CANDIDATES: usize = 8;
 
 /// The planning baseline; it keeps no state between steps.
 #[derive(Debug, Clone, Default)]
@@ -45,15 +53,28 @@ impl Policy for Planner {
         let (n, m) = (pursuers.len(), active.len());
         // plans[i][k]: pursuer i's earliest interception of active evader k, if any.
         let mut plans = vec![vec![None; m]; n];
+        let leaves: Vec<f64> = active
+            .iter()
+            .map(|&j| exit_time(&evaders[j], width, height))
+            .collect();
+        let mut order: Vec<(f64, usize)> = Vec::with_capacity(m);
         for (i, p) in pursuers.iter().enumerate() {
             let reach = Reach::new(p, limits.speed[1], limits.a_v[1], limits.a_alpha[1], dt, horizon);
-            for (k, &j) in active.iter().enumerate() {
+            order.clear();
+            order.extend(active.iter().enumerate().map(|(k, &j)| {
                 let e = &evaders[j];
-                let leaves = exit_time(e, width, height);
-                plans[i][k] = earliest_interception(&reach, e, radius, dt, horizon, leaves);
+                ((e.x - p.x).powi(2) + (e.y - p.y).powi(2), k)
+            }));
+            if m > CANDIDATES {
+                order.select_nth_unstable_by(CANDIDATES - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+                order.truncate(CANDIDATES);
+            }
+            for &(_, k) in &order {
+                let e = &evaders[active[k]];
+                plans[i][k] = earliest_interception(&reach, e, radius, dt, horizon, leaves[k]);
             }
         }
-        let target = soonest_assignment(pursuers, evaders, &active, |i, k| {
+        let target = soonest_assignment(pursuers, state.pursuer_active(), evaders, &active, |i, k| {
             plans[i][k].map(|(steps, _)| steps)
         });
         fly_toward(state, actions, |i| {
@@ -70,10 +91,12 @@ impl Policy for Planner {
 /// The exact assignment of the n pursuers to the active evaders (indices into `active`) that
 /// gives as many evaders as possible a pursuer that can reach them (`steps(i, k)`: pursuer
 /// i's earliest step on active evader k, if any), soonest first; a pair that cannot meet
-/// counts by its distance, so the pursuers left over join the nearest. The planner and the
-/// search (`search.rs`) assign with it.
+/// counts by its distance, so the pursuers left over join the nearest. A pursuer out of the
+/// game (swarm rules) is the last choice for every evader. The planner and the search
+/// (`search.rs`) assign with it.
 pub(super) fn soonest_assignment(
     pursuers: &[UavState],
+    pursuer_active: &[bool],
     evaders: &[UavState],
     active: &[usize],
     steps: impl Fn(usize, usize) -> Option<usize>,
@@ -84,6 +107,7 @@ pub(super) fn soonest_assignment(
         for (k, &j) in active.iter().enumerate() {
             let e = &evaders[j];
             advantage[i * m + k] = match steps(i, k) {
+                _ if !pursuer_active[i] => -FEASIBLE * FEASIBLE,
                 Some(s) => FEASIBLE - s as f64,
                 None => -((e.x - p.x).hypot(e.y - p.y)),
             };
@@ -104,7 +128,18 @@ fn earliest_interception(
     leaves: f64,
 ) -> Option<(usize, [f64; 2])> {
     let (sin, cos) = e.heading.sin_cos();
-    (1..=horizon).find_map(|k| {
+    // No step before `first` can make it: the gap shrinks by at most (pursuer's top speed +
+    // evader's speed) per second, so skipping them changes no answer (less one step for
+    // rounding).
+    let p = reach.start();
+    let gap = (e.x - p.x).hypot(e.y - p.y) - radius;
+    let closing = (reach.max_speed() + e.v) * dt;
+    let first = if gap > 0.0 && closing > 0.0 {
+        ((gap / closing).floor() as usize).saturating_sub(1).max(1)
+    } else {
+        1
+    };
+    (first..=horizon).find_map(|k| {
         let t = k as f64 * dt;
         if t > leaves {
             return None;

@@ -233,9 +233,13 @@ impl<'v, 'a> Problem<'v, 'a> {
     /// The planner's assignment on the predicted paths: as many evaders as possible get a
     /// pursuer that can reach them, soonest first; the rest chase by lead pursuit.
     fn assignment(&self) -> Vec<Aim> {
-        soonest_assignment(self.view.pursuers(), self.view.evaders(), &self.active, |i, k| {
-            self.earliest[i][k]
-        })
+        soonest_assignment(
+            self.view.pursuers(),
+            self.view.pursuer_active(),
+            self.view.evaders(),
+            &self.active,
+            |i, k| self.earliest[i][k],
+        )
         .into_iter()
         .enumerate()
         .map(|(i, k)| match self.earliest[i][k] {

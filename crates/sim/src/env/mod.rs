@@ -393,6 +393,7 @@ impl PursuitEnv {
         let evaders: Vec<_> = self.evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
         self.allocation = allocate(self.config.allocation.rule, &pursuers, &evaders);
         self.update_neighbourhood();
+        self.rebuild_evader_grid();
         // The first step counts every pair it finds close as a collision.
         self.close_pairs.clear();
         heading_directions(&self.pursuers, &self.evaders, &mut self.directions);

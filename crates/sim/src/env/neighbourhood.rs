@@ -35,15 +35,17 @@ impl PursuitEnv {
         let danger2 = self.config.reward.danger_distance.powi(2);
         let n = self.n();
         if self.indexed {
-            self.rebuild_grids();
+            self.rebuild_pursuer_grid();
             let grid = &self.pursuer_grid;
-            // The danger term is 0 from the safe distance on, so nearer than that is all it needs.
+            // The danger term is 0 from the safe distance on, so nearer than that is all it
+            // needs: the nearest neighbour when the range covers it, else a query of its own.
             let near = self
                 .config
                 .reward
                 .safe_distance
                 .max(self.config.reward.danger_distance);
             let near2 = f64::from_bits(near.powi(2).to_bits() + 1);
+            let range_covers_near = self.config.sensing.comm_range >= near;
             for i in 0..n {
                 if !self.pursuer_active[i] {
                     self.neighbours[i] = [EMPTY; NEIGHBOURS];
@@ -53,17 +55,24 @@ impl PursuitEnv {
                 let p = self.pursuers[i];
                 let found = grid.nearest::<NEIGHBOURS>(p.x, p.y, beyond, NEIGHBOURS, |j| j != i);
                 self.neighbours[i] = found.map(|(j, _)| j);
-                self.nearest_other2[i] = if found[0].1 < near2 {
+                self.nearest_other2[i] = if found[0].0 == EMPTY {
+                    f64::INFINITY
+                } else if range_covers_near || found[0].1 < near2 {
                     found[0].1
                 } else {
                     grid.nearest::<1>(p.x, p.y, near2, 1, |j| j != i)[0].1
                 };
-                let close = &mut self.close_pairs;
-                grid.for_each_within(p.x, p.y, self.config.reward.danger_distance, |j, d2| {
-                    if j > i && d2 <= danger2 {
-                        close.push((i as u32, j as u32));
-                    }
-                });
+                // No pair within the danger distance unless the nearest other is: then the
+                // query (the range covers the danger distance, so the nearest is known).
+                let maybe_close = !range_covers_near || self.nearest_other2[i] <= danger2;
+                if maybe_close {
+                    let close = &mut self.close_pairs;
+                    grid.for_each_within(p.x, p.y, self.config.reward.danger_distance, |j, d2| {
+                        if j > i && d2 <= danger2 {
+                            close.push((i as u32, j as u32));
+                        }
+                    });
+                }
             }
             // Each pursuer's pairs came in grid order.
             self.close_pairs.sort_unstable();
@@ -105,20 +114,27 @@ impl PursuitEnv {
         }
     }
 
-    /// The grids over the active pursuers and the active evaders (indexed teams only).
-    fn rebuild_grids(&mut self) {
-        let cell = self.grid_cell();
+    /// The grid over the active pursuers (indexed teams only).
+    fn rebuild_pursuer_grid(&mut self) {
+        let cell = self.pursuer_cell();
         let (pursuers, active) = (&self.pursuers, &self.pursuer_active);
         let points = (0..pursuers.len())
             .filter(|&i| active[i])
             .map(|i| (i, pursuers[i].x, pursuers[i].y));
         self.pursuer_grid.rebuild(cell, points);
-        self.rebuild_evader_grid();
     }
 
-    /// The grid over the evaders still in the game (indexed teams only).
+    /// The grid over the evaders still in the game, for the observations' nearest evaders
+    /// (indexed teams only; the step rebuilds it once its captures and exits are known).
     pub(super) fn rebuild_evader_grid(&mut self) {
-        let cell = self.grid_cell();
+        if !self.indexed {
+            return;
+        }
+        // About one active evader per cell, however many have left: the nearest is then
+        // found in the first ring or two (a query has no range to stop it).
+        let area = self.config.field.width * self.config.field.height;
+        let left = self.evader_active.iter().filter(|&&a| a).count().max(1);
+        let cell = (area / left as f64).sqrt().max(1.0);
         let (evaders, active) = (&self.evaders, &self.evader_active);
         let points = (0..evaders.len())
             .filter(|&j| active[j])
@@ -126,10 +142,10 @@ impl PursuitEnv {
         self.evader_grid.rebuild(cell, points);
     }
 
-    /// The grids' cell side: the communication range, which makes the neighbour query a
-    /// 3 x 3 block of cells, but no smaller than the side that gives each pursuer a cell of
-    /// the field (a short range on a crowded field would otherwise make cells nearly empty).
-    fn grid_cell(&self) -> f64 {
+    /// The pursuer grid's cell side: the communication range, which makes the neighbour query
+    /// a 3 x 3 block of cells, but no smaller than half the side that gives each pursuer a
+    /// cell of the field (a short range would otherwise make cells nearly empty).
+    fn pursuer_cell(&self) -> f64 {
         let area = self.config.field.width * self.config.field.height;
         let per_pursuer = (area / self.n() as f64).sqrt();
         self.config.sensing.comm_range.max(per_pursuer * 0.5).max(1.0)

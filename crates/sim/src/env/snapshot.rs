@@ -90,6 +90,7 @@ impl PursuitEnv {
         env.nearest_other2 = fresh.nearest_other2.clone();
         let close = env.close_pairs.clone();
         env.update_neighbourhood();
+        env.rebuild_evader_grid();
         env.close_pairs = close;
         if env.pursuer_limits != fresh.pursuer_limits
             || env.evader_limits != fresh.evader_limits
@@ -155,6 +156,7 @@ impl PursuitEnv {
         self.pursuer_active.fill(true);
         self.escaped = 0;
         self.update_neighbourhood();
+        self.rebuild_evader_grid();
         self.close_pairs.clear();
         self.team_formed.fill(false);
         self.t = 0;

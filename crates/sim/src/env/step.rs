@@ -270,10 +270,8 @@ impl PursuitEnv {
                 self.update_neighbourhood();
             }
         }
-        if self.indexed {
-            // The observations' nearest evaders: only those still in the game.
-            self.rebuild_evader_grid();
-        }
+        // The observations' nearest evaders: only those still in the game.
+        self.rebuild_evader_grid();
         self.reallocated_now = false;
         let changed = !(self.captured_now.is_empty() && self.exited_now.is_empty())
             || (swarm && !self.out_now.is_empty());
