@@ -119,6 +119,20 @@ def policy_of(algo, policy: str = POLICY):
     return act
 
 
+def runner_sampling(algo) -> list[dict]:
+    """Each remote EnvRunner's Ray node and the env steps its process took: on a cluster,
+    which machines sampled."""
+
+    def where(_runner):
+        import pursuit.parallel
+
+        return {"node": ray.get_runtime_context().get_node_id(), "env_steps": pursuit.parallel.steps_in_process()}
+
+    if algo.env_runner_group is None or algo.env_runner_group.num_remote_env_runners() == 0:
+        return []
+    return algo.env_runner_group.foreach_env_runner(where, local_env_runner=False)
+
+
 def main(argv: list[str] | None = None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--config", default=None, help="preset TOML (default: the paper's 4-vs-2 scenario)")
@@ -151,6 +165,7 @@ def main(argv: list[str] | None = None) -> dict:
             start = time.perf_counter()
             result = algo.train()
             print(json.dumps(iteration_line(index, result, time.perf_counter() - start)), flush=True)
+        print(json.dumps({"env_runners": runner_sampling(algo)}), flush=True)
         act = policy_of(algo)
         if args.two_sided:
             rng = np.random.default_rng(args.eval_seed)

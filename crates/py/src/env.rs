@@ -252,6 +252,8 @@ impl Env {
             reward_terms.set_item("danger", terms.danger)?;
             let info = PyDict::new(py);
             info.set_item("reward_terms", reward_terms)?;
+            // Swarm rules (episode.exit_rule = "swarm"): a pursuer that left the field is out.
+            info.set_item("active", env.pursuer_active()[i])?;
             let target = allocation.target.get(i).copied();
             let target_active = target.is_some_and(|j| env.evader_active()[j]);
             info.set_item("target", if target_active { target } else { None })?;

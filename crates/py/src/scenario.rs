@@ -1,5 +1,5 @@
-//! Building a scenario from Python: a preset file (its `[train]` and `[pso]` sections belong
-//! to the trainer and are set aside) plus dotted-key overrides, validated by
+//! Building a scenario from Python: a preset file (its `[train]`, `[pso]` and `[mappo]`
+//! sections belong to the trainer and are set aside) plus dotted-key overrides, validated by
 //! `pursuit_sim` exactly as the binary validates a file and its `--set` items.
 
 use crate::errors::ConfigError;
@@ -8,7 +8,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 /// Sections of a preset file that configure training, not the battlefield.
-const TRAINER_SECTIONS: [&str; 2] = ["train", "pso"];
+const TRAINER_SECTIONS: [&str; 3] = ["train", "pso", "mappo"];
 
 /// Reads `path` (or starts from the built-in paper 4-vs-2 scenario when `None`), applies the
 /// `(dotted key, value)` overrides in order, and validates the result.
@@ -33,7 +33,7 @@ pub fn load(path: Option<&str>, overrides: &[(String, Bound<'_, PyAny>)]) -> PyR
     for (key, value) in overrides {
         if TRAINER_SECTIONS.contains(&key.split('.').next().unwrap_or_default()) {
             return Err(ConfigError::new_err(format!(
-                "override `{key}`: [train] and [pso] configure the trainer (`pursuit train --set`), not the environment"
+                "override `{key}`: [train], [pso] and [mappo] configure the trainer (`pursuit train --set`), not the environment"
             )));
         }
         let value = to_toml(value).map_err(|why| ConfigError::new_err(format!("override `{key}`: {why}")))?;

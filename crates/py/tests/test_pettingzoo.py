@@ -11,12 +11,46 @@ from pettingzoo.utils.conversions import parallel_to_aec
 import pursuit
 
 
-@pytest.mark.parametrize("preset", ["paper-4v2", "paper-2v2-inward"])
+@pytest.mark.parametrize("preset", ["paper-4v2", "paper-2v2-inward", "swarm-16v8"])
 def test_parallel_api(preset):
     from conftest import CONFIGS
 
     env = pursuit.parallel_env(config=str(CONFIGS / f"{preset}.toml"))
     parallel_api_test(env, num_cycles=1000)
+
+
+def test_every_shipped_preset_opens():
+    # Trainer sections ([train], [pso], [mappo]) are set aside, whatever a preset carries.
+    from conftest import CONFIGS
+
+    presets = sorted(CONFIGS.rglob("*.toml"))
+    assert any(p.parent.name == "best" for p in presets) and any(p.name.startswith("swarm-") for p in presets)
+    for path in presets:
+        env = pursuit.parallel_env(config=str(path))
+        env.reset(seed=0)
+        assert env.agents, path
+
+
+def test_swarm_rules_keep_a_pursuer_that_left_as_an_inactive_agent():
+    # Under the swarm rules a pursuer's exit takes it out: it stays an agent, with zeros and
+    # no reward, until the episode ends, and the episode goes on.
+    from conftest import CONFIGS
+
+    env = pursuit.parallel_env(config=str(CONFIGS / "swarm-16v8.toml"))
+    env.reset(seed=3)
+    straight = {a: np.array([1.0, 0.0], dtype=np.float32) for a in env.agents}
+    gone = set()
+    for _ in range(1000):
+        obs, rewards, terminations, truncations, infos = env.step(straight)
+        gone = {a for a, info in infos.items() if not info["active"]}
+        if gone or not env.agents:
+            break
+    assert gone, "a pursuer flying straight leaves the field"
+    if env.agents:
+        assert env.agents == env.possible_agents
+        obs, rewards, *_ = env.step(straight)
+        for a in gone:
+            assert not obs[a].any() and rewards[a] == 0.0
 
 
 def test_parallel_api_on_an_unshipped_scenario():

@@ -11,7 +11,10 @@ ends: its actions are ignored and it earns 0.
 The game is a team game: a capture of every evader (success) or any UAV leaving the field
 (failure; in the two-sided game only a pursuer's exit) terminates every agent at once, the
 step limit truncates every agent at once, and then ``agents`` is empty until the next
-``reset``.
+``reset``. Under the swarm rules (``episode.exit_rule = "swarm"``, the ``swarm-*`` presets)
+an exit takes only that UAV out and the episode ends when no evader (or no pursuer) is left;
+a pursuer out of the game stays an agent until then, as an evader does above: its actions
+are ignored, it earns 0, sees zeros, and its infos say ``active: False``.
 
 Seeds: ``reset(seed=s)`` plays episode ``s`` exactly as the Rust ``PursuitEnv::reset(s)``
 does; each later ``reset()`` without a seed plays episode ``derive_seed(s, k)`` for
@@ -32,6 +35,15 @@ from pettingzoo import ParallelEnv
 from . import _native
 from ._overrides import dotted_overrides
 from .render import HumanWindow
+
+
+_steps_in_process = 0
+
+
+def steps_in_process() -> int:
+    """Steps taken by every ``parallel_env`` of this process so far: what tells, on a Ray
+    cluster, that an EnvRunner (a process of its own) sampled."""
+    return _steps_in_process
 
 
 def parallel_env(config: str | None = None, render_mode: str | None = None, overrides: Mapping[str, Any] | None = None, **keywords: Any) -> "PursuitParallelEnv":
@@ -159,6 +171,8 @@ class PursuitParallelEnv(ParallelEnv):
             rewards = np.concatenate([rewards, self._env.evader_rewards()])
         else:
             obs, rewards, terminated, truncated = self._env.step(batch)
+        global _steps_in_process
+        _steps_in_process += 1
         infos = self._infos()
         agents = self.agents
         observations = self._observations(obs)
