@@ -27,10 +27,11 @@ import re
 import sys
 
 from stats import mean_ci
+import swarm_tables
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DATA = os.path.join(ROOT, "docs", "results", "data")
-DOCUMENTS = ["README.md", "docs/results.md", "docs/training.md"]
+DOCUMENTS = ["README.md", "docs/results.md", "docs/training.md", "docs/python.md"]
 PRESETS = ["paper-4v2", "paper-2v2", "paper-4v2-inward"]
 STRATEGIES = ["mix", "straight", "curve", "intelligent"]
 EVAL_SEED = "1000000"
@@ -93,6 +94,7 @@ class Data:
             compare = optional(f"speed-{name}.json", load_json, None)
             if compare is not None:
                 self.speed_compare[name] = compare
+        self.swarm = swarm_tables.load(root)
         self.runs = {}
         runs_dir = os.path.join(root, "runs")
         for name in sorted(os.listdir(runs_dir)):
@@ -666,6 +668,7 @@ TABLES = {
     "unseen": unseen,
     "unseen-g4": unseen_g4,
     "best-unseen": best_unseen,
+    **swarm_tables.TABLES,
 }
 
 

@@ -60,6 +60,7 @@ class ResultsTables(unittest.TestCase):
         self.root = self.tmp.name
         make_data(self.root)
         self.write("docs/training.md", "# T\n")
+        self.write("docs/python.md", "# P\n")
         self.write("README.md", "# R\n")
 
     def tearDown(self):
@@ -93,6 +94,26 @@ class ResultsTables(unittest.TestCase):
         result = self.run_script("--check")
         self.assertEqual(result.returncode, 1)
         self.assertIn("a table differs", result.stderr)
+
+    def test_the_swarm_transfer_table_sets_each_seed_beside_the_interceptor(self):
+        data = os.path.join(self.root, "docs", "results", "data")
+        base = {"reallocation": "local", "episodes": 10, "capture_rate": 0.5, "escape_rate": 0.5,
+                "mean_steps_to_half": None, "half_caught_rate": 0.0, "mean_steps": 100.0, "wall_s": 1.0}
+        with open(os.path.join(data, "swarm-baselines.jsonl"), "w") as f:
+            for preset in ("swarm-16v8", "swarm-64v32"):
+                f.write(json.dumps({**base, "preset": preset, "policy": "scripted", "capture_rate": 0.6}) + "\n")
+        with open(os.path.join(data, "swarm-transfer.jsonl"), "w") as f:
+            for seed, rate in ((1, 0.62), (2, 0.58)):
+                f.write(json.dumps({"kind": "transfer", "seed": seed, "preset": "swarm-64v32", "capture_rate": rate,
+                                    "escape_rate": 1 - rate, "train_wall_s": 100.0 + seed}) + "\n")
+        self.write("docs/results.md", MARK.format("swarm-transfer") + "\n<!-- /table -->\n" +
+                   MARK.format("swarm-python") + "\n<!-- /table -->\n")
+        self.assertEqual(self.run_script().returncode, 0)
+        text = self.read("docs/results.md")
+        # Mean 0.600, the worst seed 0.02 below the interceptor's 0.6; no Python data yet.
+        self.assertIn("| swarm-16v8 | swarm-64v32 | 2 | 0.600 ± ", text)
+        self.assertIn("| 0.620 / 0.580 | 0.600 | -0.020 | 0.400 | 101 - 102 |", text)
+        self.assertIn("(not measured yet: `scripts/bench-python.sh --swarm`)", text)
 
     def test_unknown_and_unclosed_markers_fail(self):
         self.write("docs/results.md", MARK.format("no-such-table") + "\n<!-- /table -->\n")
