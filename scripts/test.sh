@@ -3,10 +3,17 @@
 # scripts/python-env.sh) with pytest, including PettingZoo's own API, seed and render tests
 # and the Stable-Baselines3, RLlib and Ray Tune smoke tests, the layout check and the results
 # tables' check. Extra arguments go to pytest;
-# CARGO_FLAGS to cargo test.
+# CARGO_FLAGS to cargo. With cargo-nextest installed the Rust tests run through it (every
+# test binary at once: about 1.5 minutes here where `cargo test` takes about 7), then the
+# doctests, which nextest does not run; without it, `cargo test --workspace`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo test --workspace ${CARGO_FLAGS:-}
+if cargo nextest --version > /dev/null 2>&1; then
+  cargo nextest run --workspace --no-fail-fast ${CARGO_FLAGS:-}
+  cargo test --workspace --doc ${CARGO_FLAGS:-}
+else
+  cargo test --workspace ${CARGO_FLAGS:-}
+fi
 scripts/python-env.sh
 # The Python parity tests compare against the binary `cargo test` just built, in cargo's
 # target directory (CARGO_TARGET_DIR when set, relative paths taken from here as cargo does).
