@@ -160,7 +160,11 @@ impl SpatialGrid {
                 for &(i, px, py) in &self.entries[s as usize..e as usize] {
                     let i = i as usize;
                     let d2 = (px - x).powi(2) + (py - y).powi(2);
-                    if d2 >= limit2 || (d2, i) >= best[k - 1] || !keep(i) {
+                    // (d2, i) < the worst slot, spelled out: the tuple's partial order costs
+                    // branches in the hottest loop of a swarm's step.
+                    let worst = best[k - 1];
+                    let better = d2 < worst.0 || (d2 == worst.0 && i < worst.1);
+                    if d2 >= limit2 || !better || !keep(i) {
                         continue;
                     }
                     let mut at = k - 1;
