@@ -133,26 +133,9 @@ pub fn allocate_among_active(
     evaders: &[([f64; 2], f64)],
     active: &[bool],
 ) -> Allocation {
-    let (n, m) = (pursuers.len(), evaders.len());
-    let columns: Vec<usize> = (0..m).filter(|&j| active[j]).collect();
-    let advantage = advantage_matrix(rule, pursuers, evaders);
-    let k = columns.len();
-    let sub: Vec<f64> = (0..n)
-        .flat_map(|i| columns.iter().map(move |&j| (i, j)))
-        .map(|(i, j)| advantage[i * m + j])
-        .collect();
-    let target: Vec<usize> = optimal_assignment(&sub, n, k)
-        .into_iter()
-        .map(|c| columns[c])
-        .collect();
-    let team = team_flags(&target, m);
-    Allocation {
-        n,
-        m,
-        advantage,
-        target,
-        team,
-    }
+    // Every pursuer in the game: each gets a target, so no earlier one is kept.
+    let n = pursuers.len();
+    allocate_among(rule, pursuers, evaders, &vec![true; n], active, &vec![0; n])
 }
 
 /// The allocation among the active pursuers and evaders only (swarm rules, docs/model.md §3):

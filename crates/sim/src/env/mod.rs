@@ -190,6 +190,9 @@ pub struct PursuitEnv {
     /// The pursuers an intelligent evader may detect this step (reused).
     #[serde(skip)]
     near_scratch: Vec<UavState>,
+    /// Their indices on the grid path (reused).
+    #[serde(skip)]
+    near_index: Vec<usize>,
     distance_before: Vec<f64>,
     /// The evader r_d and r_a measure each pursuer against this step.
     shaping_target: Vec<usize>,
@@ -286,6 +289,7 @@ impl PursuitEnv {
             directions: vec![(0.0, 1.0); n + m],
             evader_requests: vec![(0.0, 0.0); m],
             near_scratch: Vec::new(),
+            near_index: Vec::new(),
             member_start: Vec::new(),
             members: Vec::new(),
             distance_before: vec![0.0; n],

@@ -165,12 +165,18 @@ impl PursuitEnv {
     }
 
     /// The active pursuers within `radius` of `e`, in index order, into `out` (what an
-    /// intelligent evader reacts to). The scan path gives every active pursuer and leaves the
+    /// intelligent evader reacts to); `found` is the grid path's reused index buffer. The scan path gives every active pursuer and leaves the
     /// radius test to the evader.
-    pub(super) fn pursuers_near(&self, e: &UavState, radius: f64, out: &mut Vec<UavState>) {
+    pub(super) fn pursuers_near(
+        &self,
+        e: &UavState,
+        radius: f64,
+        found: &mut Vec<usize>,
+        out: &mut Vec<UavState>,
+    ) {
         out.clear();
         if self.indexed {
-            let mut found: Vec<usize> = Vec::new();
+            found.clear();
             self.pursuer_grid
                 .for_each_within(e.x, e.y, radius, |i, _| found.push(i));
             found.sort_unstable();

@@ -6,7 +6,7 @@
 use super::{
     check_length, distance, first_non_finite, wrapped_direction, AgentId, Outcome, PursuitEnv, Step, StepInfo,
 };
-use crate::allocation::{allocate_among, allocate_among_active, reallocate_local};
+use crate::allocation::{allocate_among, reallocate_local};
 use crate::config::{DistanceShaping, EvaderStrategy, ExitRule, Reallocation, ShapingTarget};
 use crate::duel::nearest_pursuer;
 use crate::dynamics::ACTION_DIM;
@@ -132,6 +132,7 @@ impl PursuitEnv {
             let detection = self.config.sensing.detection_radius;
             let swarm_losses = self.pursuer_active.iter().any(|&a| !a);
             let mut near = std::mem::take(&mut self.near_scratch);
+            let mut near_index = std::mem::take(&mut self.near_index);
             for j in 0..m {
                 self.evader_requests[j] = if !self.evader_active[j] {
                     (0.0, 0.0)
@@ -147,7 +148,7 @@ impl PursuitEnv {
                     let reacts = self.plans[j].strategy == EvaderStrategy::Intelligent;
                     let whole = reacts && !self.indexed && !swarm_losses;
                     if reacts && !whole {
-                        self.pursuers_near(&self.evaders[j], detection, &mut near);
+                        self.pursuers_near(&self.evaders[j], detection, &mut near_index, &mut near);
                     } else {
                         near.clear();
                     }
@@ -165,6 +166,7 @@ impl PursuitEnv {
                 }
             }
             self.near_scratch = near;
+            self.near_index = near_index;
             self.evader_actions_given = false;
         }
         match self.config.reward.shaping_target {
@@ -321,9 +323,6 @@ impl PursuitEnv {
         let evaders: Vec<_> = self.evaders.iter().map(|e| ([e.x, e.y], e.v)).collect();
         let rule = self.config.allocation.rule;
         match self.config.allocation.reallocation {
-            Reallocation::Exact if self.config.episode.exit_rule == ExitRule::Paper => {
-                self.allocation = allocate_among_active(rule, &pursuers, &evaders, &self.evader_active);
-            }
             Reallocation::Exact => {
                 self.allocation = allocate_among(
                     rule,
