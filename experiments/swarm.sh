@@ -96,6 +96,15 @@ train_and_fly() {
   done
 }
 
+# Replaces the KIND lines of swarm-transfer.jsonl with DIR's fresh ones (the other kind's stay).
+merge_kind() {
+  local kind=$1 dir=$2
+  touch $data/swarm-transfer.jsonl
+  { grep -v "\"kind\": \"$kind\"" $data/swarm-transfer.jsonl || true; cat "$dir"/*.jsonl; } | sort > "$dir/all"
+  mv "$dir/all" $data/swarm-transfer.jsonl
+  rm -rf "$dir"
+}
+
 if [[ $step == transfer || $step == all ]]; then
   out=$(mktemp -d)
   for s in $(seq "$seeds"); do
@@ -103,10 +112,7 @@ if [[ $step == transfer || $step == all ]]; then
     if (( s % 2 == 0 )); then wait; fi
   done
   wait
-  touch $data/swarm-transfer.jsonl
-  { grep -v '"kind": "transfer"' $data/swarm-transfer.jsonl || true; cat "$out"/*.jsonl; } | sort > "$out/all"
-  mv "$out/all" $data/swarm-transfer.jsonl
-  rm -rf "$out"
+  merge_kind transfer "$out"
 fi
 
 if [[ $step == direct || $step == all ]]; then
@@ -115,8 +121,5 @@ if [[ $step == direct || $step == all ]]; then
     train_and_fly "runs/swarm/64v32-s$s" swarm-64v32 "$s" $((s - 1)) direct > "$out/$s.jsonl" &
   done
   wait
-  touch $data/swarm-transfer.jsonl
-  { grep -v '"kind": "direct"' $data/swarm-transfer.jsonl || true; cat "$out"/*.jsonl; } | sort > "$out/all"
-  mv "$out/all" $data/swarm-transfer.jsonl
-  rm -rf "$out"
+  merge_kind direct "$out"
 fi

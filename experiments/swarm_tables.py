@@ -96,13 +96,17 @@ def transfer(d):
             captured = [l["capture_rate"] for l in got]
             m, h = mean_ci(captured)
             interceptor = _baseline(d, preset, "scripted")["capture_rate"]
+            random = next((l["capture_rate"] for l in d.swarm["baselines"]
+                           if (l["preset"], l["policy"]) == (preset, "random")), None)
             worst = min(captured) - interceptor
             walls = [l["train_wall_s"] for l in got]
             rows.append([trained, preset, len(got), f"{m:.3f} ± {h:.3f}" if len(got) > 1 else f"{m:.3f}",
-                         " / ".join(f"{c:.3f}" for c in captured), f"{interceptor:.3f}", f"{worst:+.3f}",
+                         " / ".join(f"{c:.3f}" for c in captured), "-" if random is None else f"{random:.3f}",
+                         f"{interceptor:.3f}", f"{worst:+.3f}",
                          f"{statistics.mean(l['escape_rate'] for l in got):.3f}",
                          f"{min(walls):.0f} - {max(walls):.0f}"])
-    header = ["trained on", "flown on", "seeds", "captured", "per seed", "interceptor", "worst seed - interceptor",
+    header = ["trained on", "flown on", "seeds", "captured", "per seed", "random", "interceptor",
+              "worst seed - interceptor",
               "escaped", "training wall s"]
     return _table(header, rows)
 

@@ -112,7 +112,7 @@ class ResultsTables(unittest.TestCase):
         text = self.read("docs/results.md")
         # Mean 0.600, the worst seed 0.02 below the interceptor's 0.6; no Python data yet.
         self.assertIn("| swarm-16v8 | swarm-64v32 | 2 | 0.600 ± ", text)
-        self.assertIn("| 0.620 / 0.580 | 0.600 | -0.020 | 0.400 | 101 - 102 |", text)
+        self.assertIn("| 0.620 / 0.580 | - | 0.600 | -0.020 | 0.400 | 101 - 102 |", text)
         self.assertIn("(not measured yet: `scripts/bench-python.sh --swarm`)", text)
 
     def test_unknown_and_unclosed_markers_fail(self):
