@@ -134,8 +134,9 @@ pub enum Command {
         /// the same (a two-sided run's pursuers).
         #[arg(long, visible_alias = "pursuers")]
         run: Option<PathBuf>,
-        /// A two-sided run folder (evaders.policy = "learned"): its trained evaders play the
-        /// pursuers of --run/--pursuers or --policy in the two-sided game (cross-play).
+        /// A two-sided run folder (evaders.policy = "learned") or a league folder, or `flee`
+        /// (the scripted two-sided evader): it plays the pursuers of --run/--pursuers (a run
+        /// or a league) or --policy in the two-sided game (cross-play).
         #[arg(long)]
         evaders: Option<PathBuf>,
         /// With a PSO-M3DDPG run, `best` evaluates the swarm's best member instead of the learner.
@@ -155,7 +156,8 @@ pub enum Command {
         /// Seed of the evaluation.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Also write the episodes as trajectories to this file (one strategy only).
+        /// Also write the episodes as trajectories to this file (one strategy only; with
+        /// --evaders, the two-sided game's episodes).
         #[arg(long)]
         trajectories: Option<PathBuf>,
         /// Also write the lines to this file, replacing it whole (e.g. `RUN/eval.jsonl`, the
@@ -170,22 +172,24 @@ pub enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE", requires = "policy")]
         set: Vec<String>,
     },
-    /// The worst case of a two-sided run's side: freeze it, train a fresh opponent against
-    /// it (DDPG with a centralised critic), and report the frozen side's score as it learns.
+    /// The worst case of a side of a two-sided run or league: freeze it, train a fresh
+    /// opponent against it (DDPG with a centralised critic) until its periodic score stops
+    /// improving or the round cap, then score the frozen side against it on fresh episodes.
+    /// The same command resumes a killed exploit.
     Exploit {
-        /// The two-sided run folder.
+        /// The two-sided run folder, or a league folder (its meta-strategy is frozen).
         #[arg(long)]
         run: PathBuf,
         /// The side to freeze.
         #[arg(long, value_parser = one_of::<Side>(Side::ALL.map(Side::name)))]
         side: Side,
-        /// Training rounds of the new opponent.
+        /// The round cap of the new opponent's training.
         #[arg(long, default_value_t = 3000)]
         episodes: u64,
         /// Seed of the opponent's training.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// The exploit run folder (created).
+        /// The exploit run folder (created, or resumed).
         #[arg(long)]
         out: PathBuf,
         /// Episodes of the before and after evaluations.
@@ -194,12 +198,62 @@ pub enum Command {
         /// Seed of the before and after evaluations.
         #[arg(long, default_value_t = 1_000_000)]
         eval_seed: u64,
+        /// Rounds between the opponent's periodic evaluations (100 episodes each), which the
+        /// plateau rule reads.
+        #[arg(long, default_value_t = 100)]
+        eval_every: u64,
+        /// The plateau rule: stop after this many periodic evaluations without a gain (0:
+        /// train to the cap).
+        #[arg(long, default_value_t = pursuit_learn::tools::exploit::PATIENCE)]
+        patience: usize,
+        /// The plateau rule: the smallest gain of the opponent's best periodic score that
+        /// counts.
+        #[arg(long, default_value_t = pursuit_learn::tools::exploit::MIN_DELTA)]
+        min_delta: f64,
     },
-    /// The two-sided game's cross-play matrix: every run's trained pursuers (and the
-    /// scripted interceptor, and random) against every run's trained evaders (and the scripted
-    /// manoeuvres); writes OUT.json and OUT.csv and prints the table as JSON.
+    /// A league for the two-sided game (docs/design.md, "The league"): a self-play start,
+    /// then each iteration trains a best response of each side to the other's meta-strategy,
+    /// plays the new pairings and solves the meta-game. The same command resumes a killed
+    /// league, or extends a finished one to more iterations.
+    League {
+        /// A two-sided preset (evaders.policy = "learned").
+        #[arg(long)]
+        config: PathBuf,
+        /// The league folder (created, or resumed).
+        #[arg(long)]
+        out: PathBuf,
+        /// Iterations after the self-play start.
+        #[arg(long)]
+        iterations: u64,
+        /// Training rounds of each best response.
+        #[arg(long)]
+        episodes: u64,
+        /// Rounds of the self-play start (default: --episodes).
+        #[arg(long)]
+        init_episodes: Option<u64>,
+        /// The learner of the start and of every best response.
+        #[arg(long, default_value = "maddpg", value_parser = one_of::<Algorithm>([Algorithm::Maddpg.name(), Algorithm::M3ddpg.name()]))]
+        algo: Algorithm,
+        /// The league's seed (every member's run seed derives from it).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Episodes per payoff cell.
+        #[arg(long, default_value_t = 200)]
+        payoff_episodes: u64,
+        /// Seed of the payoff cells (keep it apart from the evaluation seeds).
+        #[arg(long, default_value_t = 3_000_000)]
+        payoff_seed: u64,
+        /// Override one value of --config (repeatable), as `train --set`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// The two-sided game's cross-play matrix: every run's or league's trained pursuers (and
+    /// the scripted interceptor, and random) against every run's or league's trained evaders
+    /// (and the scripted flee evader), all under the two-sided rules; writes OUT.json and
+    /// OUT.csv and prints the table as JSON.
     Crossplay {
-        /// A two-sided run folder (repeatable): its pursuers are a row, its evaders a column.
+        /// A two-sided run or league folder (repeatable): its pursuers are a row, its evaders
+        /// a column.
         #[arg(long = "run", required = true)]
         runs: Vec<PathBuf>,
         /// Episodes per cell.
@@ -332,6 +386,10 @@ pub enum Command {
         /// A `pursuit crossplay` table (OUT.json) to show as a heat map and a table.
         #[arg(long)]
         crossplay: Option<PathBuf>,
+        /// A `pursuit league` folder: its payoff matrix as a heat map, its exploitability
+        /// curve, and replays of its meta-strategies against each other.
+        #[arg(long)]
+        league: Option<PathBuf>,
         /// A baseline evaluated beside the runs (repeatable; default: scripted and random).
         #[arg(long = "baseline", value_parser = baselines(&Baseline::ALL))]
         baselines: Vec<Baseline>,

@@ -6,6 +6,7 @@ mod args;
 mod clone;
 mod figures;
 mod interrupt;
+mod league;
 mod report;
 mod reproduce;
 mod rollout;
@@ -17,6 +18,7 @@ use args::{BenchCommand, Cli, Command};
 use clap::Parser;
 use pursuit_learn::tools::behaviour_clone::CloneConfig;
 use pursuit_learn::tools::bench::{bench_train, TrainBenchRequest};
+use pursuit_learn::tools::crossplay::EvaderTeam;
 use pursuit_learn::tools::evaluate::{eval, eval_against_evaders, EvalRequest, Pursuers};
 use pursuit_learn::Member;
 use pursuit_sim::bench::{bench_env, bench_env_scaling, parse_sizes};
@@ -73,6 +75,7 @@ fn run(cli: Cli) -> Result<()> {
             | Command::Reproduce { .. }
             | Command::Eval { .. }
             | Command::Exploit { .. }
+            | Command::League { .. }
             | Command::Report { .. }
             | Command::Clone { .. }
             | Command::ValueCheck { .. }
@@ -135,6 +138,7 @@ fn run(cli: Cli) -> Result<()> {
             seed,
             note,
             crossplay,
+            league,
             baselines,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
@@ -151,7 +155,18 @@ fn run(cli: Cli) -> Result<()> {
             } else {
                 baselines
             };
-            report::run(&run, &out, episodes, seed, &note, matrix, &baselines)
+            report::run(
+                &run,
+                &out,
+                episodes,
+                seed,
+                &note,
+                report::TwoSided {
+                    crossplay: matrix,
+                    league: league.as_deref(),
+                },
+                &baselines,
+            )
         }
         Command::Render {
             trajectories,
@@ -191,13 +206,21 @@ fn run(cli: Cli) -> Result<()> {
             };
             if let Some(evaders) = evaders {
                 ensure!(
-                    trajectories.is_none() && out.is_none(),
-                    "--trajectories and --out are for the one-sided game; a cross-play line is printed"
+                    out.is_none(),
+                    "--out is for the one-sided game; a cross-play line is printed (--trajectories writes its episodes)"
                 );
-                let line = eval_against_evaders(pursuers, &evaders, episodes, seed)
-                    .with_context(|| format!("cannot play the evaders of {}", evaders.display()))?;
+                let team = EvaderTeam::parse(&evaders);
+                let line = eval_against_evaders(pursuers, team, episodes, seed, trajectories.as_deref())
+                    .with_context(|| format!("cannot play the evaders {}", team.name()))?;
                 println!("{}", serde_json::to_string(&line)?);
                 return Ok(());
+            }
+            if let Pursuers::Run { dir, .. } = &pursuers {
+                ensure!(
+                    !pursuit_runs::league_file::LeagueState::is_league(dir),
+                    "{} is a league: its meta-strategy plays the two-sided game; give --evaders (a two-sided run, a league, or `flee`)",
+                    dir.display()
+                );
             }
             let request = EvalRequest {
                 strategies: &args::strategy_set(&strategy),
@@ -220,10 +243,17 @@ fn run(cli: Cli) -> Result<()> {
             out,
             eval_episodes,
             eval_seed,
+            eval_every,
+            patience,
+            min_delta,
         } => {
             ensure!(
-                episodes >= 1 && eval_episodes >= 1,
-                "--episodes and --eval-episodes must be at least 1"
+                episodes >= 1 && eval_episodes >= 1 && eval_every >= 1,
+                "--episodes, --eval-episodes and --eval-every must be at least 1"
+            );
+            ensure!(
+                min_delta.is_finite() && min_delta >= 0.0,
+                "--min-delta must be a finite number at least 0, got {min_delta}"
             );
             let request = pursuit_learn::tools::exploit::ExploitRequest {
                 source: &run,
@@ -233,13 +263,47 @@ fn run(cli: Cli) -> Result<()> {
                 out: &out,
                 eval_episodes,
                 eval_seed,
+                eval_every,
+                patience,
+                min_delta,
             };
             let stop = interrupt::flag()?;
             let line = pursuit_learn::tools::exploit::exploit(&request, &stop)
                 .with_context(|| format!("cannot exploit the {side} of {}", run.display()))?;
-            println!("{}", serde_json::to_string(&line)?);
+            match line {
+                Some(line) => println!("{}", serde_json::to_string(&line)?),
+                None => eprintln!(
+                    "interrupted; the same command resumes the exploit from {}'s checkpoint",
+                    out.display()
+                ),
+            }
             Ok(())
         }
+        Command::League {
+            config,
+            out,
+            iterations,
+            episodes,
+            init_episodes,
+            algo,
+            seed,
+            payoff_episodes,
+            payoff_seed,
+            set,
+        } => league::run(
+            &config,
+            &set,
+            &out,
+            pursuit_learn::tools::league::LeagueRequest {
+                algorithm: algo.name().to_string(),
+                seed,
+                init_episodes: init_episodes.unwrap_or(episodes),
+                episodes,
+                payoff_episodes,
+                payoff_seed,
+            },
+            iterations,
+        ),
         Command::Crossplay {
             runs,
             episodes,
@@ -247,8 +311,7 @@ fn run(cli: Cli) -> Result<()> {
             out,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
-            let stop = interrupt::flag()?;
-            let table = pursuit_learn::tools::crossplay::crossplay_matrix(&runs, episodes, seed, &stop)?;
+            let table = pursuit_learn::tools::crossplay::crossplay_matrix(&runs, episodes, seed)?;
             table.write(&out)?;
             println!("{}", serde_json::to_string(&table)?);
             Ok(())

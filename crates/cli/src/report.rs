@@ -12,6 +12,15 @@ use pursuit_viz::series::RunLog;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// The two-sided game's parts of a report, when given.
+#[derive(Default)]
+pub struct TwoSided<'a> {
+    /// A cross-play table.
+    pub crossplay: Option<pursuit_viz::report::CrossplayMatrix>,
+    /// A league folder.
+    pub league: Option<&'a Path>,
+}
+
 /// Builds the report of `runs` into `out` (figures also as files in `OUT.figures/`).
 pub fn run(
     runs: &[PathBuf],
@@ -19,9 +28,10 @@ pub fn run(
     episodes: u64,
     seed: u64,
     subtitle: &str,
-    crossplay: Option<pursuit_viz::report::CrossplayMatrix>,
+    two_sided: TwoSided<'_>,
     baselines: &[pursuit_sim::Baseline],
 ) -> Result<()> {
+    let TwoSided { crossplay, league } = two_sided;
     let mut report = Report {
         title: "pursuit: training report".to_string(),
         subtitle: subtitle.to_string(),
@@ -79,9 +89,75 @@ pub fn run(
         }
     }
     report.replays = evaluation.replays;
+    // The two-sided game's own replays: the league's meta-strategies against each other, or
+    // else the first two-sided run's own pairing.
+    let two_sided = league.map(Path::to_path_buf).or_else(|| {
+        runs.iter()
+            .find(|dir| {
+                std::fs::read_to_string(dir.join("config.toml"))
+                    .ok()
+                    .and_then(|t| pursuit_runs::RunConfig::from_toml_str(&t).ok())
+                    .is_some_and(|r| r.scenario.learned_evaders())
+            })
+            .cloned()
+    });
+    if let Some(source) = two_sided {
+        std::fs::create_dir_all(&figure_dir)?;
+        match two_sided_replays(&source, &figure_dir, seed) {
+            Ok(replays) => report.replays.extend(replays),
+            Err(e) => report
+                .missing
+                .push(format!("two-sided replays of {}: {e:#}", source.display())),
+        }
+    }
+    if let Some(dir) = league {
+        let state = pursuit_runs::league_file::LeagueState::read(dir)?;
+        let rows = pursuit_learn::tools::league::read_rows(dir).unwrap_or_default();
+        report.league = Some((state, rows));
+    }
     let mut file = AtomicFile::create(out)?;
     file.writer().write_all(render_html(&report).as_bytes())?;
     file.commit()?;
     println!("{}", out.display());
     Ok(())
+}
+
+/// Two episodes of `source`'s pursuers against its own learned evaders (a run's, or a
+/// league's meta-strategies), written to `DIR/replay-two-sided.jsonl` and returned one
+/// episode per replay.
+fn two_sided_replays(source: &Path, figure_dir: &Path, seed: u64) -> Result<Vec<(String, String)>> {
+    use pursuit_learn::tools::crossplay::EvaderTeam;
+    use pursuit_learn::tools::evaluate::{eval_against_evaders, Pursuers};
+    let path = figure_dir.join("replay-two-sided.jsonl");
+    let pursuers = Pursuers::Run {
+        dir: source.to_path_buf(),
+        member: pursuit_learn::Member::Learner,
+        which: None,
+        other: None,
+    };
+    eval_against_evaders(pursuers, EvaderTeam::Run(source), 2, seed, Some(&path))?;
+    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let mut episodes: Vec<String> = Vec::new();
+    for line in text.lines() {
+        if line.contains("\"kind\":\"header\"") {
+            episodes.push(String::new());
+        }
+        if let Some(episode) = episodes.last_mut() {
+            episode.push_str(line);
+            episode.push('\n');
+        }
+    }
+    Ok(episodes
+        .into_iter()
+        .enumerate()
+        .map(|(k, e)| {
+            (
+                format!(
+                    "two-sided: the pursuers of {} against its learned evaders, episode {k}",
+                    source.display()
+                ),
+                e,
+            )
+        })
+        .collect())
 }

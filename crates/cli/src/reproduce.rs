@@ -81,7 +81,7 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
         episodes,
         0,
         &note,
-        None,
+        report::TwoSided::default(),
         &[pursuit_sim::Baseline::Scripted, pursuit_sim::Baseline::Random],
     )
     .map_err(|e| {

@@ -1,6 +1,9 @@
 //! The two-sided game from the command line: `train` on a learned-evader scenario, `eval`
 //! cross-play (`--pursuers/--evaders`, a baseline against learned evaders, learned pursuers
-//! against the manoeuvres) and the `crossplay` matrix, on two tiny runs.
+//! against the manoeuvres and against the scripted flee evader, two-sided trajectories and
+//! their pictures), the `crossplay` matrix and `exploit`, on two tiny runs; and a tiny
+//! `league`: its meta-strategy under `eval`, `crossplay` and `exploit`, its resume, and the
+//! refusals.
 
 mod common;
 
@@ -90,6 +93,58 @@ fn cross_play_of_two_tiny_runs() {
         "5",
     ]);
     assert_eq!(mix["strategy"], "mix");
+    let flee = line(&[
+        "eval",
+        "--pursuers",
+        &runs[0],
+        "--evaders",
+        "flee",
+        "--episodes",
+        "30",
+        "--seed",
+        "5",
+    ]);
+    assert_eq!(flee["evaders"], "flee");
+
+    // Two-sided trajectories: learned evaders are labelled so, and the pictures draw them.
+    let traj = tmp.path().join("duel.jsonl");
+    let traj_line = line(&[
+        "eval",
+        "--pursuers",
+        &runs[0],
+        "--evaders",
+        &runs[1],
+        "--episodes",
+        "2",
+        "--seed",
+        "5",
+        "--trajectories",
+        traj.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&traj).unwrap();
+    let records: Vec<Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let headers: Vec<&Value> = records.iter().filter(|r| r["kind"] == "header").collect();
+    assert_eq!(headers.len(), 2);
+    assert!(
+        headers.iter().all(|h| h["evaders"][0]["strategy"] == "learned"),
+        "{text}"
+    );
+    let ends: Vec<&Value> = records.iter().filter(|r| r["kind"] == "end").collect();
+    let mean_steps: f64 = ends.iter().map(|e| e["steps"].as_f64().unwrap()).sum::<f64>() / 2.0;
+    assert_eq!(
+        mean_steps,
+        traj_line["mean_steps"].as_f64().unwrap(),
+        "the file holds the line's episodes"
+    );
+    let pictures = tmp.path().join("pictures");
+    ok(&pursuit(&[
+        "render",
+        "--trajectories",
+        traj.to_str().unwrap(),
+        "--out",
+        pictures.to_str().unwrap(),
+    ]));
+    assert!(std::fs::read_dir(&pictures).unwrap().count() >= 2);
 
     let out = tmp.path().join("matrix");
     let table = line(&[
@@ -111,16 +166,17 @@ fn cross_play_of_two_tiny_runs() {
         4,
         "two runs, scripted and random"
     );
-    assert_eq!(table["evaders"].as_array().unwrap().len(), 3, "two runs and mix");
+    assert_eq!(table["evaders"].as_array().unwrap().len(), 3, "two runs and flee");
     // Each cell is the same game as the eval line of that pairing.
     assert_eq!(matrix[0][1].as_f64().unwrap(), caught);
     assert_eq!(
         matrix[2][1].as_f64().unwrap(),
         scripted["caught_rate"].as_f64().unwrap()
     );
+    // The scripted column is the two-sided game too: the flee evader's eval line.
     assert_eq!(
         matrix[0][2].as_f64().unwrap(),
-        mix["capture_rate"].as_f64().unwrap()
+        flee["caught_rate"].as_f64().unwrap()
     );
     let csv = std::fs::read_to_string(out.with_extension("csv")).unwrap();
     assert_eq!(csv.lines().count(), 5);
@@ -151,6 +207,8 @@ fn cross_play_of_two_tiny_runs() {
             "20",
             "--eval-seed",
             "9",
+            "--eval-every",
+            "5",
         ]);
         let own = line(&[
             "eval",
@@ -173,7 +231,19 @@ fn cross_play_of_two_tiny_runs() {
             (report["score_against_own_opponent"].as_f64().unwrap() - expected).abs() < 1e-12,
             "{report}"
         );
-        assert!(report["worst_case"].as_f64().unwrap() <= report["final_score"].as_f64().unwrap());
+        let rounds = report["rounds"].as_u64().unwrap();
+        assert!((5..=15).contains(&rounds), "{report}");
+        assert!(
+            ["cap", "plateau"].contains(&report["stopped_by"].as_str().unwrap()),
+            "{report}"
+        );
+        assert_eq!(
+            report["periodic"].as_array().unwrap().len() as u64,
+            rounds / 5,
+            "{report}"
+        );
+        let interval = report["final_score_interval"].as_f64().unwrap();
+        assert!(interval.is_finite() && interval >= 0.0, "{report}");
         assert!(std::path::Path::new(&out).join("exploit.json").exists());
         // The frozen side of the exploit run against the source's other side = the source itself.
         let (p, e) = if frozen_flag == "--evaders" {
@@ -226,4 +296,159 @@ fn cross_play_of_two_tiny_runs() {
         text.contains("no trained evaders") && text.contains("one"),
         "{text}"
     );
+}
+
+#[test]
+fn a_tiny_league_from_the_command_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let config = tiny_duel(tmp.path());
+    let league = tmp.path().join("league").display().to_string();
+    let grow = |iterations: &str| {
+        pursuit(&[
+            "league",
+            "--config",
+            &config,
+            "--out",
+            &league,
+            "--iterations",
+            iterations,
+            "--episodes",
+            "6",
+            "--init-episodes",
+            "10",
+            "--payoff-episodes",
+            "10",
+            "--set",
+            "train.warmup_steps=100",
+        ])
+    };
+    let first = ok(&grow("1"));
+    let rows: Vec<Value> = first.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(rows.len(), 2, "one iteration row and the state: {first}");
+    assert_eq!(rows[0]["iteration"], 1);
+    // Extending the finished league to two iterations trains only the second.
+    let second = ok(&grow("2"));
+    let state: Value = serde_json::from_str(second.lines().last().unwrap()).unwrap();
+    assert_eq!(state["iterations"], 2);
+    assert_eq!(state["payoff"].as_array().unwrap().len(), 3);
+    let log = std::fs::read_to_string(std::path::Path::new(&league).join("league.jsonl")).unwrap();
+    assert_eq!(log.lines().count(), 2);
+
+    let line = |args: &[&str]| -> Value { serde_json::from_str(ok(&pursuit(args)).trim()).unwrap() };
+    // The meta-strategy plays like a run, on either side.
+    let vs_flee = line(&[
+        "eval",
+        "--pursuers",
+        &league,
+        "--evaders",
+        "flee",
+        "--episodes",
+        "10",
+    ]);
+    assert_eq!(vs_flee["episodes"], 10);
+    let own = line(&[
+        "eval",
+        "--pursuers",
+        &league,
+        "--evaders",
+        &league,
+        "--episodes",
+        "10",
+    ]);
+    assert!((0.0..=1.0).contains(&own["caught_rate"].as_f64().unwrap()));
+    let table = line(&[
+        "crossplay",
+        "--run",
+        &league,
+        "--episodes",
+        "5",
+        "--out",
+        tmp.path().join("m").to_str().unwrap(),
+    ]);
+    assert_eq!(table["groups"][0]["pursuers"], "league");
+    let exploit = line(&[
+        "exploit",
+        "--run",
+        &league,
+        "--side",
+        "pursuers",
+        "--episodes",
+        "6",
+        "--eval-every",
+        "3",
+        "--eval-episodes",
+        "10",
+        "--out",
+        tmp.path().join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(exploit["rounds"], 6);
+
+    // The report: the payoff heat map, the exploitability curve, two-sided replays.
+    let page = tmp.path().join("report.html");
+    ok(&pursuit(&[
+        "report",
+        "--run",
+        &format!("{league}/init"),
+        "--league",
+        &league,
+        "--episodes",
+        "2",
+        "--out",
+        page.to_str().unwrap(),
+    ]));
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(
+        html.contains("<h2>League</h2>") && html.contains("pursuers-2 ("),
+        "{html}"
+    );
+    assert_eq!(html.matches("<polyline class=\"series\"").count(), 3);
+    assert!(html.contains("two-sided: the pursuers of"));
+    assert!(html.contains("\\\"strategy\\\":\\\"learned\\\"") || html.contains("\"strategy\":\"learned\""));
+
+    // Refusals, each naming the thing; nothing of the league is touched.
+    let before = std::fs::read_to_string(std::path::Path::new(&league).join("league.json")).unwrap();
+    let err = pursuit(&["eval", "--pursuers", &league, "--episodes", "3"]);
+    assert!(!err.status.success());
+    assert!(String::from_utf8_lossy(&err.stderr).contains("is a league"));
+    let other = pursuit(&[
+        "league",
+        "--config",
+        &config,
+        "--out",
+        &league,
+        "--iterations",
+        "2",
+        "--episodes",
+        "6",
+        "--init-episodes",
+        "10",
+        "--payoff-episodes",
+        "10",
+        "--set",
+        "train.warmup_steps=200",
+    ]);
+    assert!(!other.status.success());
+    assert!(
+        String::from_utf8_lossy(&other.stderr).contains("another config"),
+        "{other:?}"
+    );
+    let one_sided = pursuit(&[
+        "league",
+        "--config",
+        common::SMOKE,
+        "--out",
+        tmp.path().join("l1").to_str().unwrap(),
+        "--iterations",
+        "1",
+        "--episodes",
+        "3",
+    ]);
+    assert!(!one_sided.status.success());
+    assert!(
+        String::from_utf8_lossy(&one_sided.stderr).contains("evaders.policy"),
+        "{one_sided:?}"
+    );
+    assert!(!tmp.path().join("l1").exists(), "a refused league writes nothing");
+    let after = std::fs::read_to_string(std::path::Path::new(&league).join("league.json")).unwrap();
+    assert_eq!(before, after);
 }

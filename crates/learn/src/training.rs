@@ -6,7 +6,7 @@
 //! either way. [`kind`] is the one place learners are named.
 
 use crate::error::{LearnError, Result};
-use crate::learners::{Exploit, MappoLearner, OffPolicy, PsoM3ddpg, Side, TwoSided};
+use crate::learners::{Exploit, Frozen, MappoLearner, OffPolicy, PsoM3ddpg, Side, TwoSided};
 use crate::run::checkpoint::{self, CheckpointMeta, TensorMap};
 use crate::run::core::RunCore;
 use crate::run::evaluation::{better_eval, crossed};
@@ -18,7 +18,7 @@ use pursuit_runs::run_config::RunConfig;
 use pursuit_sim::derive_seed;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -107,16 +107,78 @@ impl Training {
 
     /// `pursuit exploit`: a fresh run in `dir` on the two-sided run `source`'s config, in
     /// which `side` flies `source`'s trained actor, fixed and without noise, while a fresh
-    /// opponent learns against it (`learners/exploit.rs`) for `episodes` rounds.
-    pub fn exploit(source: &Path, side: Side, episodes: u64, seed: u64, dir: &Path) -> Result<Self> {
-        let (run, trained) = crate::learners::exploit_source(source, episodes)?;
+    /// opponent learns against it (`learners/exploit.rs`) for `episodes` rounds, evaluated every
+    /// `eval_every` of them.
+    pub fn exploit(
+        source: &Path,
+        side: Side,
+        episodes: u64,
+        seed: u64,
+        dir: &Path,
+        eval_every: u64,
+    ) -> Result<Self> {
+        let (mut run, trained) = crate::learners::exploit_source(source, episodes)?;
+        run.train.eval_every = eval_every;
         Self::create(
             run,
             Algorithm::Maddpg,
             seed,
             dir,
             <Exploit as Learner>::check,
-            |core, init| Ok(Box::new(Exploit::against(core, init, &trained, side)?)),
+            |core, init| {
+                Ok(Box::new(Exploit::against(
+                    core,
+                    init,
+                    Frozen::Run(&trained),
+                    side,
+                    None,
+                )?))
+            },
+        )
+    }
+
+    /// A best response: a fresh run of `algorithm` (MADDPG or M3DDPG) on the two-sided `run`
+    /// in `dir`, in which `side` is flown by the mixture of `members`' teams of that side
+    /// with probabilities `weights` while the other side learns, from the networks of that
+    /// side in `warm`'s last checkpoint when given (`learners/exploit.rs`).
+    pub fn best_response(
+        run: RunConfig,
+        algorithm: Algorithm,
+        seed: u64,
+        dir: &Path,
+        frozen: (Side, &[PathBuf], &[f64]),
+        warm: Option<&Path>,
+    ) -> Result<Self> {
+        let (side, members, weights) = frozen;
+        if !matches!(algorithm, Algorithm::Maddpg | Algorithm::M3ddpg) {
+            return Err(LearnError::config(
+                "--algo",
+                algorithm.name(),
+                "a best response of the two-sided game trains with maddpg or m3ddpg",
+            ));
+        }
+        let warm = match warm {
+            Some(w) => {
+                let (tensors, meta, path) = checkpoint::load(w)?;
+                Some(crate::learners::learner_from_checkpoint(&tensors, &meta, &path)?.2)
+            }
+            None => None,
+        };
+        Self::create(
+            run,
+            algorithm,
+            seed,
+            dir,
+            <Exploit as Learner>::check,
+            |core, init| {
+                Ok(Box::new(Exploit::against(
+                    core,
+                    init,
+                    Frozen::Mixture(members, weights),
+                    side,
+                    warm.as_ref(),
+                )?))
+            },
         )
     }
 

@@ -107,7 +107,7 @@ fn what_the_two_sided_game_refuses() {
 #[test]
 fn cross_play_from_the_run_folder_plays_like_the_trainer_s_own_networks() {
     use pursuit_learn::run::checkpoint::Which;
-    use pursuit_learn::tools::crossplay::{CrossPlay, PursuerSide};
+    use pursuit_learn::tools::crossplay::{CrossPlay, EvaderSide, PursuerSide, TeamActors};
     use pursuit_learn::ActorPolicy;
     use pursuit_sim::{evaluate_duel, EvalPlan};
     let dir = tempfile::tempdir().unwrap();
@@ -138,8 +138,8 @@ fn cross_play_from_the_run_folder_plays_like_the_trainer_s_own_networks() {
         };
         let width = run.scenario.joint_observation_dim();
         let mut play = CrossPlay::new(
-            PursuerSide::Learned(p),
-            e,
+            PursuerSide::Learned(TeamActors::Run(p)),
+            EvaderSide::Learned(TeamActors::Run(e)),
             2,
             width,
             run.scenario.observation_dim(),

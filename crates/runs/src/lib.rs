@@ -7,6 +7,7 @@
 //!   that a kill loses nothing before the last checkpoint;
 //! * [`identity`]: `run.json`, the algorithm and seed a run was created with;
 //! * [`crossplay_file`]: `pursuit crossplay`'s table;
+//! * [`league_file`]: `pursuit league`'s state and iteration log;
 //! * [`atomic_file`]: every output written whole or not at all.
 
 #![deny(missing_docs)]
@@ -17,6 +18,7 @@ pub mod crossplay_file;
 pub mod error;
 pub mod eval_file;
 pub mod identity;
+pub mod league_file;
 pub mod logging;
 pub mod run_config;
 

@@ -3,7 +3,7 @@
 //! the evaders win by lasting to the step limit) live in `env.rs` beside the one-sided ones.
 
 use crate::config::{DuelConfig, ScenarioConfig};
-use crate::dynamics::UavState;
+use crate::dynamics::{wrap_angle, Limits, UavState};
 use serde::Serialize;
 
 /// The terms of one evader's reward for one step; `total()` is the reward.
@@ -58,6 +58,36 @@ pub(crate) fn evader_reward(cfg: &DuelConfig, events: &EvaderStepEvents) -> Evad
         terms.survive = cfg.survive_reward;
     }
     terms
+}
+
+/// The wall shield (docs/model.md §9): when the evader is within `margin` of a wall and its
+/// heading has a component towards that wall, its request is replaced by the full turn
+/// towards the field's centre and the full deceleration; otherwise the request stands. A
+/// shield over the learner's actions (Alshiekh et al., AAAI 2018) rather than a penalty: the
+/// two-sided learners did not learn the wall from the exit penalty alone (docs/experiments.md).
+pub(crate) fn wall_shield(
+    e: &UavState,
+    request: (f64, f64),
+    limits: &Limits,
+    (width, height): (f64, f64),
+    margin: f64,
+) -> (f64, f64) {
+    if margin <= 0.0 {
+        return request;
+    }
+    let (sin, cos) = e.heading.sin_cos();
+    // Each wall: the distance to it and the heading's component towards it.
+    let walls = [(e.x, -cos), (width - e.x, cos), (e.y, -sin), (height - e.y, sin)];
+    if !walls.iter().any(|&(d, towards)| d < margin && towards > 0.0) {
+        return request;
+    }
+    let to_centre = (0.5 * height - e.y).atan2(0.5 * width - e.x);
+    let turn = if wrap_angle(to_centre - e.heading) >= 0.0 {
+        limits.a_alpha[1]
+    } else {
+        limits.a_alpha[0]
+    };
+    (limits.a_v[0], turn)
 }
 
 /// Distance from `e` to the nearest pursuer (m).
@@ -180,6 +210,7 @@ mod tests {
             capture_penalty: 7.0,
             exit_penalty: 3.0,
             distance_weight: 0.25,
+            wall_margin: 40.0,
         }
     }
 

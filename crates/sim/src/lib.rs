@@ -36,14 +36,16 @@ pub mod targets;
 pub mod trajectory;
 pub mod vec_env;
 
-pub use baselines::{Baseline, ExitAwareInterceptor, Planner, RandomPolicy, ScriptedInterceptor};
+pub use baselines::{
+    Baseline, EvaderBaseline, ExitAwareInterceptor, FleeEvaders, Planner, RandomPolicy, ScriptedInterceptor,
+};
 pub use bound::{capture_bound, BoundError, CaptureBound};
 pub use config::{
     AllocationRule, CaptureCredit, DistanceShaping, DuelConfig, EvaderStrategy, ExitPenaltyScope, ExitRule,
     ObservationEncoding, Reallocation, ScenarioConfig, ShapingTarget, SidePolicy, StrategyChoice,
 };
 pub use duel::{evader_observation_dim, EvaderRewardTerms};
-pub use duel_eval::{evaluate_duel, DuelStats, JointPolicy};
+pub use duel_eval::{evaluate_duel, evaluate_duel_recorded, DuelStats, JointPolicy};
 pub use dynamics::{Limits, UavState, ACTION_DIM};
 pub use env::{AgentId, Outcome, PursuitEnv, Step, StepInfo};
 pub use episode::{play_episode, EpisodeObserver, EpisodeSummary, Watch};

@@ -157,12 +157,24 @@ pub struct EndRecord {
 /// Writes episodes of one environment in the trajectory format.
 pub struct TrajectoryWriter<W: Write> {
     out: W,
+    /// What the headers name learned evaders' manoeuvre (`learned`, or a scripted
+    /// two-sided side's name).
+    evader_label: String,
 }
 
 impl<W: Write> TrajectoryWriter<W> {
     /// A writer over `out` (wrap files in a `BufWriter`).
     pub fn new(out: W) -> Self {
-        TrajectoryWriter { out }
+        TrajectoryWriter {
+            out,
+            evader_label: "learned".to_string(),
+        }
+    }
+
+    /// Names the evaders of a two-sided scenario `label` in the headers (default `learned`).
+    pub fn with_evader_label(mut self, label: &str) -> Self {
+        self.evader_label = label.to_string();
+        self
     }
 
     /// The header of `episode`; call right after `reset`.
@@ -200,7 +212,12 @@ impl<W: Write> TrajectoryWriter<W> {
                     speed_range: el.speed,
                     a_v_range: el.a_v,
                     a_alpha_range: el.a_alpha,
-                    strategy: s.name().to_string(),
+                    // Learned evaders fly no manoeuvre: the header says who flew them.
+                    strategy: if cfg.learned_evaders() {
+                        self.evader_label.clone()
+                    } else {
+                        s.name().to_string()
+                    },
                 })
                 .collect(),
             advantage: alloc
@@ -243,7 +260,15 @@ impl<W: Write> TrajectoryWriter<W> {
                     .map(|&j| AgentId::Evader(j).to_string())
                     .collect(),
             ),
-            out_of_bounds: Some(env.out_of_bounds_now().iter().map(AgentId::to_string).collect()),
+            // Two-sided, an evader's exit is a catch, listed apart from the UAVs whose exit
+            // ended the episode; the pictures mark both the same way.
+            out_of_bounds: Some(
+                env.out_of_bounds_now()
+                    .iter()
+                    .map(AgentId::to_string)
+                    .chain(env.exited_now().iter().map(|&j| AgentId::Evader(j).to_string()))
+                    .collect(),
+            ),
             allocation: env.reallocated_now().then(|| {
                 let alloc = env.allocation();
                 (0..env.n())

@@ -308,10 +308,16 @@ fn the_duel_evaluation_counts_both_ways_out() {
     let mut cfg = duel(4, 2);
     cfg.duel.survive_reward = 0.0;
     cfg.duel.distance_weight = 0.0;
+    // Without the wall shield (with it, no evader flying straight leaves: exit_rate 0).
+    cfg.duel.wall_margin = 0.0;
     let stats = evaluate_duel(&cfg, &mut Straight, EvalPlan::new(60, 3)).unwrap();
     assert_eq!(stats.episodes, 60);
     assert!((stats.caught_rate - stats.capture_rate - stats.exit_rate).abs() < 1e-12);
     assert!(stats.exit_rate > 0.3, "{stats:?}");
+    assert!(
+        stats.exit_episode_rate >= stats.exit_rate && stats.exit_episode_rate <= 2.0 * stats.exit_rate,
+        "{stats:?}"
+    );
     assert!((stats.success_rate + stats.failure_rate + stats.truncated_rate - 1.0).abs() < 1e-12);
     assert!(
         (stats.evader_mean_return + 20.0 * stats.caught_rate).abs() < 1e-9,
@@ -324,4 +330,72 @@ fn the_duel_evaluation_counts_both_ways_out() {
     );
     let err = evaluate_duel(&ScenarioConfig::paper(4, 2), &mut Straight, EvalPlan::new(1, 0)).unwrap_err();
     assert!(err.to_string().contains("evaders.policy"), "{err}");
+}
+
+#[test]
+fn the_wall_shield_turns_an_evader_heading_out_towards_the_centre() {
+    use std::f64::consts::{FRAC_PI_6, PI};
+    let pursuers = [uav(400.0, 400.0, 1.0, 0.0), uav(400.0, 100.0, 1.0, 0.0)];
+    // 20 m from the left wall, flying at it: full left turn (towards the centre, whose
+    // bearing 0 is +pi from the heading), full deceleration, whatever was asked.
+    let mut env = placed(duel(2, 1), &pursuers, &[uav(20.0, 250.0, 4.0, PI)]);
+    env.set_evader_actions(&[1.0, -1.0]).unwrap();
+    env.step(&[[0.0, 0.0]; 2]).unwrap();
+    let e = env.evaders()[0];
+    assert!((e.v - 3.0).abs() < 1e-12, "{e:?}");
+    assert!((e.heading - (PI + FRAC_PI_6 - 2.0 * PI)).abs() < 1e-12, "{e:?}");
+    // Flying inward, or beyond the margin: the request stands.
+    for start in [uav(20.0, 250.0, 4.0, 0.0), uav(45.0, 250.0, 4.0, PI)] {
+        let mut env = placed(duel(2, 1), &pursuers, &[start]);
+        env.set_evader_actions(&[1.0, -1.0]).unwrap();
+        env.step(&[[0.0, 0.0]; 2]).unwrap();
+        let e = env.evaders()[0];
+        assert!((e.v - 5.0).abs() < 1e-12, "{start:?} -> {e:?}");
+        assert!(
+            (e.heading - (start.heading - FRAC_PI_6)).abs() < 1e-12,
+            "{start:?} -> {e:?}"
+        );
+    }
+    // Off (wall_margin = 0), the evader flies out as asked.
+    let mut cfg = duel(2, 1);
+    cfg.duel.wall_margin = 0.0;
+    let mut env = placed(cfg, &pursuers, &[uav(3.0, 250.0, 4.0, PI)]);
+    env.set_evader_actions(&[1.0, 0.0]).unwrap();
+    env.step(&[[0.0, 0.0]; 2]).unwrap();
+    assert_eq!(env.exited_now(), &[0]);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    /// With the shield, an evader that starts 25 m or more inside the field never leaves it,
+    /// whatever its heading, its speed and the actions it is given (docs/model.md §9's bound:
+    /// a right-angle turn at top speed moves it at most about 15 m towards a wall).
+    #[test]
+    fn a_shielded_evader_never_leaves_the_field(
+        x in 25.0f64..475.0,
+        y in 25.0f64..475.0,
+        v in 2.0f64..5.0,
+        heading in -3.2f64..3.2,
+        actions in proptest::collection::vec((-1.0f32..1.0, -1.0f32..1.0), 300),
+    ) {
+        // Two pursuers parked in a corner (no minimum speed here, a 1 m capture radius): only
+        // the evader's motion is under test.
+        let pursuers = [uav(250.0, 1.0, 0.0, 0.0), uav(251.0, 1.0, 0.0, 0.0)];
+        let mut cfg = duel(2, 1);
+        cfg.pursuers.speed_range = [0.0, 2.5];
+        cfg.sensing.capture_radius = 1.0;
+        cfg.episode.max_steps = 300;
+        let mut env = placed(cfg, &pursuers, &[uav(x, y, v, heading)]);
+        for (u_v, u_alpha) in actions {
+            env.set_evader_actions(&[u_v, u_alpha]).unwrap();
+            let step = env.step(&[[-1.0, 0.0]; 2]).unwrap();
+            proptest::prop_assert!(env.exited_now().is_empty(), "{:?}", env.evaders()[0]);
+            let e = env.evaders()[0];
+            proptest::prop_assert!((0.0..=500.0).contains(&e.x) && (0.0..=500.0).contains(&e.y), "{:?}", e);
+            if step.terminated || step.truncated {
+                break;
+            }
+        }
+    }
 }

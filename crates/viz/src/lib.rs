@@ -7,6 +7,8 @@
 pub mod curves;
 pub mod error;
 pub mod font;
+pub mod html;
+pub mod league;
 pub mod render;
 pub mod report;
 

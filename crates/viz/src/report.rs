@@ -42,13 +42,15 @@ pub struct Report {
     pub missing: Vec<String>,
     /// The two-sided game's cross-play matrix (`pursuit crossplay`), when given.
     pub crossplay: Option<CrossplayMatrix>,
+    /// A league's state and iteration log (`pursuit league`), when given.
+    pub league: Option<(crate::league::LeagueState, Vec<crate::league::LeagueRow>)>,
 }
 
 /// The heat map (a table whose cells are shaded from white, 0, to red, 1) and the grouped
 /// table of a cross-play matrix.
 fn crossplay_section(m: &CrossplayMatrix) -> String {
     let mut h = format!(
-        "<h2>Cross-play</h2>\n<p>Share of evaders caught (captured or by the wall; against <code>mix</code>, captured), {} episodes of seed {} per pairing. Rows: pursuers; columns: evaders.</p>\n<table class=\"heatmap\"><tr><th>pursuers \\ evaders</th>",
+        "<h2>Cross-play</h2>\n<p>Share of evaders caught (captured or by the wall), every cell under the two-sided rules, {} episodes of seed {} per pairing. Rows: pursuers; columns: evaders.</p>\n<table class=\"heatmap\"><tr><th>pursuers \\ evaders</th>",
         m.episodes, m.seed
     );
     for e in &m.evaders {
@@ -68,13 +70,18 @@ fn crossplay_section(m: &CrossplayMatrix) -> String {
     }
     h.push_str("</table>\n<h3>By algorithm</h3>\n<table><tr><th>pursuers</th><th>evaders</th><th>pairings</th><th>caught (mean ± 95 %)</th></tr>\n");
     for g in &m.groups {
+        // One pairing has no spread to show.
+        let interval = if g.cells > 1 {
+            format!(" ± {:.3}", g.interval)
+        } else {
+            String::new()
+        };
         h.push_str(&format!(
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3} ± {:.3}</td></tr>\n",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3}{interval}</td></tr>\n",
             escape(&g.pursuers),
             escape(&g.evaders),
             g.cells,
             g.mean,
-            g.interval
         ));
     }
     h.push_str("</table>\n");
@@ -91,13 +98,7 @@ figure{margin:12px 0}figure svg{max-width:100%;height:auto}\
 .replay-legend{font-size:12px;color:#333}.replay-legend text{font-size:12px}\
 .marker.captured{fill:none;stroke:#000;stroke-width:3;r:9}.marker.captured.crowd{stroke-width:1;r:3}.missing{color:#a00}pre{background:#f6f6f6;padding:8px;overflow:auto;max-height:300px}";
 
-/// Escapes text for HTML.
-pub fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
+pub use crate::html::escape;
 
 /// The aggregated table (per group and strategy: mean and 95 % interval over its rows, the
 /// row count) with every row folded below it.
@@ -187,6 +188,9 @@ pub fn render_html(report: &Report) -> String {
     if let Some(matrix) = &report.crossplay {
         h.push_str(&crossplay_section(matrix));
     }
+    if let Some((state, rows)) = &report.league {
+        h.push_str(&crate::league::league_section(state, rows));
+    }
     if !report.replays.is_empty() {
         h.push_str("<h2>Replays</h2>\n");
         for (caption, jsonl) in &report.replays {
@@ -244,7 +248,11 @@ mod tests {
         assert!(html.contains("rgb(255,255,255)\">0.000"), "0 is white");
         assert!(html.contains("rgb(255,0,0)\">1.000"), "1 is red");
         assert!(html.contains("rgb(255,128,128)\">0.500"));
-        assert!(html.contains("<td>m3ddpg</td><td>m3ddpg</td><td>1</td><td>0.000 ± 0.000</td>"));
+        assert!(
+            html.contains("<td>m3ddpg</td><td>m3ddpg</td><td>1</td><td>0.000</td>"),
+            "one pairing: no interval"
+        );
+        assert!(!html.contains("± 0.000"));
         assert!(!render_html(&Report::default()).contains("Cross-play"));
     }
 

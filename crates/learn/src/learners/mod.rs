@@ -12,7 +12,7 @@ mod pso_m3ddpg;
 mod two_sided;
 
 pub(crate) use exploit::exploit_source;
-pub use exploit::Exploit;
+pub use exploit::{Exploit, Frozen};
 pub use mappo::MappoLearner;
 pub use off_policy::{learner_from_checkpoint, transition_layout, OffPolicy};
 pub use pso_m3ddpg::PsoM3ddpg;

@@ -24,6 +24,7 @@ use crate::run::core::RunCore;
 use crate::run::core::{EpisodeEnd, LearnerMeta, Losses};
 use crate::run::evaluation::periodic_eval;
 use crate::run::learner::{Evaluation, Learner, Pause};
+use crate::run::mixture::Mixture;
 use crate::tools::behaviour_clone::initial_actor;
 use pursuit_runs::config::Algorithm;
 use pursuit_runs::logging::EpisodeRow;
@@ -81,6 +82,9 @@ pub struct OffPolicy {
     batch: Batch,
     /// The side an exploit run keeps fixed.
     frozen: Option<Side>,
+    /// A frozen side flown by a mixture of trained actors instead of the learner's set, and
+    /// the member each environment's episode drew (a league's best response).
+    opponent: Option<(Mixture, Vec<usize>)>,
     /// Environments whose episode ended in the current step, and how many are logged.
     ended: Vec<usize>,
     ended_done: usize,
@@ -240,6 +244,7 @@ impl OffPolicy {
             state: vec![0.0; envs * n * obs_dim],
             batch: Batch::default(),
             frozen: None,
+            opponent: None,
             ended: Vec::with_capacity(envs),
             ended_done: 0,
             mid_step: false,
@@ -261,6 +266,13 @@ impl OffPolicy {
     pub(crate) fn freeze(&mut self, side: Side) {
         self.frozen = Some(side);
         self.learner.freeze_set(side.index());
+    }
+
+    /// Flies the frozen side with `mixture` (a member drawn per episode and environment)
+    /// instead of the learner's set; call after [`OffPolicy::freeze`].
+    pub(crate) fn fly_frozen_side_with(&mut self, mut mixture: Mixture) {
+        let assigned = (0..self.vec_env.batch()).map(|_| mixture.draw()).collect();
+        self.opponent = Some((mixture, assigned));
     }
 
     /// Inside a step whose ended episodes are not all logged yet.
@@ -329,9 +341,25 @@ impl OffPolicy {
             self.learner
                 .act(self.vec_env.observations(), envs, &mut self.actions)?;
         }
+        let pursuers = core.run.scenario.n_pursuers();
+        if let (Some((mixture, assigned)), Some(side)) = (&self.opponent, self.frozen) {
+            let (agents, width) = (n, self.learner.obs_dim());
+            let rows = match side {
+                Side::Pursuers => 0..pursuers,
+                Side::Evaders => pursuers..agents,
+            };
+            let obs = self.vec_env.observations();
+            for (b, &member) in assigned.iter().enumerate() {
+                let at = b * agents;
+                mixture.act_member(
+                    member,
+                    &obs[(at + rows.start) * width..(at + rows.end) * width],
+                    &mut self.actions[(at + rows.start) * ACTION_DIM..(at + rows.end) * ACTION_DIM],
+                );
+            }
+        }
         // A frozen side flies its deterministic actions; the rest explore (the same draws,
         // in the same order, as without a frozen side).
-        let pursuers = core.run.scenario.n_pursuers();
         let frozen = |i: usize| match self.frozen {
             Some(Side::Pursuers) => i < pursuers,
             Some(Side::Evaders) => i >= pursuers,
@@ -364,6 +392,9 @@ impl OffPolicy {
             self.exits[b] += v.exits()[b];
             if v.terminated()[b] || v.truncated()[b] {
                 self.ended.push(b);
+                if let Some((mixture, assigned)) = &mut self.opponent {
+                    assigned[b] = mixture.draw();
+                }
             }
         }
         Ok(())

@@ -181,7 +181,8 @@ impl Policy for ActorPolicy {
 }
 
 impl ActorPolicy {
-    fn act_rows(&self, obs: &[f32], actions: &mut [f32]) {
+    /// The actions of every agent's row of `obs` (agents x obs_dim, already the actors' width).
+    pub(crate) fn act_rows(&self, obs: &[f32], actions: &mut [f32]) {
         act_with(
             &self.actors,
             &self.net_of,

@@ -1,35 +1,111 @@
 //! Cross-play in the two-sided game (docs/model.md §9): any pursuer side (a run's trained
-//! pursuers, or a baseline such as the scripted interceptor) against any run's trained
-//! evaders, as one `pursuit_sim::JointPolicy` for `pursuit_sim::evaluate_duel`: one pairing
-//! ([`duel`], with the checks that both sides fit the scenario's team sizes), and the matrix
-//! of every pairing of a set of runs ([`crossplay_matrix`]).
+//! pursuers, a league's meta-strategy, or a baseline such as the scripted interceptor)
+//! against any evader side (a run's trained evaders, a league's, or the scripted flee
+//! evader), all under the two-sided rules, as one `pursuit_sim::JointPolicy` for
+//! `pursuit_sim::evaluate_duel`: one pairing ([`duel`], with the checks that both sides fit
+//! the scenario's team sizes, and optionally its trajectories), and the matrix of every
+//! pairing of a set of runs and leagues ([`crossplay_matrix`]).
 
 use crate::error::{LearnError, Result};
 use crate::run::checkpoint::{self, Which};
+use crate::run::mixture::{league_team, read_config};
 use crate::run::policy::ActorPolicy;
-use crate::run::run_policy::{Member, RunPolicy};
 use pursuit_runs::crossplay_file::{mean_interval, CrossplayGroup, CrossplayMatrix};
 use pursuit_runs::identity::RunIdentity;
+use pursuit_runs::league_file::LeagueState;
 use pursuit_runs::run_config::RunConfig;
+use pursuit_sim::trajectory::TrajectoryWriter;
 use pursuit_sim::{
-    evaluate, Baseline, DuelStats, EvalPlan, JointPolicy, Policy, ScenarioConfig, SidePolicy, StateView,
-    StrategyChoice, Watch,
+    derive_seed, Baseline, DuelStats, EvaderBaseline, EvalPlan, FleeEvaders, JointPolicy, Policy,
+    ScenarioConfig, Side, SidePolicy, StateView,
 };
 use std::path::{Path, PathBuf};
-use std::sync::atomic::AtomicBool;
+
+/// A learned team: one run's actors, or a league's mixture of them.
+pub enum TeamActors {
+    /// A run's trained actors.
+    Run(ActorPolicy),
+    /// A league's meta-strategy (a member drawn per episode).
+    League(Box<crate::run::mixture::Mixture>),
+}
+
+impl TeamActors {
+    fn act(&mut self, view: &StateView<'_>, rows: &[f32], actions: &mut [f32]) {
+        match self {
+            TeamActors::Run(p) => Policy::act(p, view, rows, actions),
+            TeamActors::League(m) => Policy::act(m.as_mut(), view, rows, actions),
+        }
+    }
+
+    fn obs_dim(&self) -> usize {
+        match self {
+            TeamActors::Run(p) => p.obs_dim(),
+            TeamActors::League(m) => m.obs_dim(),
+        }
+    }
+
+    fn agents(&self) -> usize {
+        match self {
+            TeamActors::Run(p) => p.agents(),
+            TeamActors::League(m) => m.agents(),
+        }
+    }
+}
+
+/// Index of a league's draws among the seeds derived from an evaluation's seed, apart from
+/// the episode seeds 0, 1, 2, ... (one stream per side).
+const MIXTURE_STREAM: u64 = u64::MAX - 16;
+
+/// Side `side` of the run or league in `dir` as a learned team, with its config. A league
+/// draws its members from `seed`'s stream.
+pub fn learned_team(
+    dir: &Path,
+    side: Side,
+    which: Option<Which>,
+    seed: u64,
+) -> Result<(TeamActors, RunConfig)> {
+    if LeagueState::is_league(dir) {
+        let (mixture, config) =
+            league_team(dir, side, derive_seed(seed, MIXTURE_STREAM - side.index() as u64))?;
+        check_two_sided(&config, dir)?;
+        return Ok((TeamActors::League(Box::new(mixture)), config));
+    }
+    let which = which.unwrap_or_else(|| checkpoint::default_which(dir));
+    let (team, run, _) = ActorPolicy::team_from_run(dir, side.index(), which)?;
+    Ok((TeamActors::Run(team), run))
+}
+
+/// Refuses a league or run of the one-sided game where a two-sided one is needed.
+fn check_two_sided(config: &RunConfig, dir: &Path) -> Result<()> {
+    if !config.scenario.learned_evaders() {
+        return Err(LearnError::Mismatch(format!(
+            "{} plays the one-sided game (its evaders fly scripted manoeuvres); a league and a cross-play need evaders.policy = \"learned\"",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
 
 /// Who flies the pursuers in a cross-play pairing.
 pub enum PursuerSide {
-    /// A run's trained pursuers (they read the joint layout's rows).
-    Learned(ActorPolicy),
+    /// A learned team (it reads the joint layout's rows).
+    Learned(TeamActors),
     /// A baseline (it reads the pursuers' own observations, without the padding).
     Baseline(Box<dyn Policy>),
 }
 
-/// A pursuer side and a trained evader side moving one two-sided episode.
+/// Who flies the evaders in a cross-play pairing.
+pub enum EvaderSide {
+    /// A learned team.
+    Learned(TeamActors),
+    /// The scripted two-sided evaders.
+    Flee(FleeEvaders),
+}
+
+/// A pursuer side and an evader side moving one two-sided episode.
 pub struct CrossPlay {
     pursuers: PursuerSide,
-    evaders: ActorPolicy,
+    evaders: EvaderSide,
     /// Pursuers n.
     n: usize,
     /// Joint-layout row width.
@@ -45,7 +121,7 @@ impl CrossPlay {
     /// `width` wide and whose pursuer observations are `pursuer_obs_dim` long.
     pub fn new(
         pursuers: PursuerSide,
-        evaders: ActorPolicy,
+        evaders: EvaderSide,
         n: usize,
         width: usize,
         pursuer_obs_dim: usize,
@@ -67,7 +143,7 @@ impl JointPolicy for CrossPlay {
         let (pursuer_rows, evader_rows) = obs.split_at(n * width);
         let (pursuer_actions, evader_actions) = actions.split_at_mut(2 * n);
         match &mut self.pursuers {
-            PursuerSide::Learned(actors) => Policy::act(actors, view, pursuer_rows, pursuer_actions),
+            PursuerSide::Learned(team) => team.act(view, pursuer_rows, pursuer_actions),
             PursuerSide::Baseline(policy) => {
                 self.own.clear();
                 for row in pursuer_rows.chunks_exact(width) {
@@ -76,48 +152,93 @@ impl JointPolicy for CrossPlay {
                 policy.act(view, &self.own, pursuer_actions);
             }
         }
-        Policy::act(&mut self.evaders, view, evader_rows, evader_actions);
+        match &mut self.evaders {
+            EvaderSide::Learned(team) => team.act(view, evader_rows, evader_actions),
+            EvaderSide::Flee(flee) => flee.act(view, evader_actions),
+        }
     }
 }
 
 /// Who flies the pursuers of a pairing.
 pub enum PursuerTeam<'a> {
-    /// A baseline on a scenario (made two-sided for a pairing with learned evaders).
+    /// A baseline on a scenario (made two-sided).
     Baseline {
         /// The scenario.
         scenario: ScenarioConfig,
         /// The policy.
         baseline: Baseline,
     },
-    /// A run's trained pursuers, on the run's own scenario or on `scenario`.
+    /// A run's trained pursuers or a league's, on its own scenario or on `scenario`.
     Run {
-        /// The run folder.
+        /// The run or league folder.
         dir: &'a Path,
-        /// Which checkpoint (`None`: the best when there is one).
+        /// Which checkpoint of a run (`None`: the best when there is one).
         which: Option<Which>,
         /// Another scenario with the run's team sizes.
         scenario: Option<ScenarioConfig>,
     },
 }
 
+/// Who flies the evaders of a pairing.
+#[derive(Debug, Clone, Copy)]
+pub enum EvaderTeam<'a> {
+    /// A two-sided run's trained evaders, or a league's.
+    Run(&'a Path),
+    /// A scripted two-sided evader.
+    Baseline(EvaderBaseline),
+}
+
+impl EvaderTeam<'_> {
+    /// The name a table gives it: the folder, or the baseline's name.
+    pub fn name(&self) -> String {
+        match self {
+            EvaderTeam::Run(dir) => dir.display().to_string(),
+            EvaderTeam::Baseline(b) => b.name().to_string(),
+        }
+    }
+
+    /// A folder or a scripted evader's name (`flee`), as `--evaders` takes it.
+    pub fn parse(given: &Path) -> EvaderTeam<'_> {
+        match given.to_str().and_then(EvaderBaseline::parse) {
+            Some(b) if !given.exists() => EvaderTeam::Baseline(b),
+            _ => EvaderTeam::Run(given),
+        }
+    }
+}
+
 /// One pairing's result: who played whom, and the two-sided game's statistics.
 #[derive(Debug, serde::Serialize)]
 pub struct DuelLine {
-    /// The pursuer side: a run folder or a baseline's name.
+    /// The pursuer side: a run or league folder or a baseline's name.
     pub pursuers: String,
-    /// The evaders' run folder.
+    /// The evader side: a run or league folder or a scripted evader's name.
     pub evaders: String,
     /// The statistics.
     #[serde(flatten)]
     pub stats: DuelStats,
 }
 
-/// `pursuers` against the trained evaders of the run in `evaders_dir` in the two-sided game,
-/// on the baseline's scenario or the pursuers' run's (or `scenario`), made two-sided. Both
-/// sides must fit the scenario's team sizes.
-pub fn duel(pursuers: PursuerTeam<'_>, evaders_dir: &Path, episodes: u64, seed: u64) -> Result<DuelLine> {
-    let (evader_team, evader_run, _) =
-        ActorPolicy::team_from_run(evaders_dir, 1, checkpoint::default_which(evaders_dir))?;
+/// `pursuers` against `evaders` in the two-sided game, on the baseline's scenario or the
+/// pursuers' run's (or `scenario`), made two-sided. Both sides must fit the scenario's team
+/// sizes.
+pub fn duel(
+    pursuers: PursuerTeam<'_>,
+    evaders: EvaderTeam<'_>,
+    episodes: u64,
+    seed: u64,
+) -> Result<DuelLine> {
+    duel_recorded::<std::io::Sink>(pursuers, evaders, episodes, seed, None)
+}
+
+/// [`duel`], writing the episodes to `trajectories` when given (learned evaders labelled
+/// `learned`, scripted ones by their name).
+pub fn duel_recorded<W: std::io::Write>(
+    pursuers: PursuerTeam<'_>,
+    evaders: EvaderTeam<'_>,
+    episodes: u64,
+    seed: u64,
+    trajectories: Option<TrajectoryWriter<W>>,
+) -> Result<DuelLine> {
     let (side, mut scenario, name) = match pursuers {
         PursuerTeam::Baseline { scenario, baseline } => (
             PursuerSide::Baseline(baseline.policy(seed)),
@@ -125,8 +246,7 @@ pub fn duel(pursuers: PursuerTeam<'_>, evaders_dir: &Path, episodes: u64, seed: 
             baseline.name().to_string(),
         ),
         PursuerTeam::Run { dir, which, scenario } => {
-            let which = which.unwrap_or_else(|| checkpoint::default_which(dir));
-            let (team, run, _) = ActorPolicy::team_from_run(dir, 0, which)?;
+            let (team, run) = learned_team(dir, Side::Pursuers, which, seed)?;
             (
                 PursuerSide::Learned(team),
                 scenario.unwrap_or(run.scenario),
@@ -136,19 +256,26 @@ pub fn duel(pursuers: PursuerTeam<'_>, evaders_dir: &Path, episodes: u64, seed: 
     };
     scenario.evaders.policy = Some(SidePolicy::Learned);
     let width = scenario.joint_observation_dim();
-    let own = &evader_run.scenario;
-    if (scenario.n_pursuers(), scenario.n_evaders()) != (own.n_pursuers(), own.n_evaders())
-        || evader_team.obs_dim() != width
-    {
-        return Err(LearnError::Mismatch(format!(
-            "the evaders of {} were trained with {} pursuers and {} evaders; this scenario has {} and {}",
-            evaders_dir.display(),
-            own.n_pursuers(),
-            own.n_evaders(),
-            scenario.n_pursuers(),
-            scenario.n_evaders()
-        )));
-    }
+    let (evader_side, label) = match evaders {
+        EvaderTeam::Baseline(EvaderBaseline::Flee) => (EvaderSide::Flee(FleeEvaders), "flee"),
+        EvaderTeam::Run(dir) => {
+            let (team, run) = learned_team(dir, Side::Evaders, None, seed)?;
+            let own = &run.scenario;
+            if (scenario.n_pursuers(), scenario.n_evaders()) != (own.n_pursuers(), own.n_evaders())
+                || team.obs_dim() != width
+            {
+                return Err(LearnError::Mismatch(format!(
+                    "the evaders of {} were trained with {} pursuers and {} evaders; this scenario has {} and {}",
+                    dir.display(),
+                    own.n_pursuers(),
+                    own.n_evaders(),
+                    scenario.n_pursuers(),
+                    scenario.n_evaders()
+                )));
+            }
+            (EvaderSide::Learned(team), "learned")
+        }
+    };
     if let PursuerSide::Learned(team) = &side {
         if team.obs_dim() != width || team.agents() != scenario.n_pursuers() {
             return Err(LearnError::Mismatch(format!(
@@ -158,45 +285,63 @@ pub fn duel(pursuers: PursuerTeam<'_>, evaders_dir: &Path, episodes: u64, seed: 
         }
     }
     let (n, od) = (scenario.n_pursuers(), scenario.observation_dim());
-    let mut play = CrossPlay::new(side, evader_team, n, width, od);
-    let stats = pursuit_sim::evaluate_duel(&scenario, &mut play, EvalPlan::new(episodes, seed))?;
+    let mut play = CrossPlay::new(side, evader_side, n, width, od);
+    let plan = EvalPlan::new(episodes, seed);
+    let stats = match trajectories {
+        Some(writer) => {
+            let mut writer = writer.with_evader_label(label);
+            let stats = pursuit_sim::evaluate_duel_recorded(&scenario, &mut play, plan, Some(&mut writer))?;
+            writer
+                .finish()
+                .map_err(|e| LearnError::Request(format!("cannot write the trajectories: {e}")))?;
+            stats
+        }
+        None => pursuit_sim::evaluate_duel(&scenario, &mut play, plan)?,
+    };
     Ok(DuelLine {
         pursuers: name,
-        evaders: evaders_dir.display().to_string(),
+        evaders: evaders.name(),
         stats,
     })
 }
 
-/// The cross-play matrix of `runs` (two-sided run folders of one scenario's team sizes).
-/// Rows: each run's trained pursuers, then the scripted interceptor and the random policy.
-/// Columns: each run's trained evaders, then the scripted manoeuvres (`mix`, the one-sided
-/// game). A cell is the share of evaders caught (captured or by the wall; against `mix`,
-/// captured). Runs are grouped by algorithm into the table's second part: means and 95 %
-/// intervals over the cells of each pair of groups. `stop` ends the one-sided evaluations
-/// between episodes (Ctrl-C).
-pub fn crossplay_matrix(
-    runs: &[PathBuf],
-    episodes: u64,
-    seed: u64,
-    stop: &AtomicBool,
-) -> Result<CrossplayMatrix> {
+/// A column or row's group: a run's algorithm, `league` for a league.
+fn group_of_folder(dir: &Path) -> Result<String> {
+    if LeagueState::is_league(dir) {
+        check_two_sided(&read_config(dir)?, dir)?;
+        return Ok("league".to_string());
+    }
+    Ok(RunIdentity::read(dir)?.algorithm)
+}
+
+/// The cross-play matrix of `runs` (two-sided run or league folders of one scenario's team
+/// sizes), every cell under the two-sided rules. Rows: each folder's pursuers, then the
+/// scripted interceptor and the random policy. Columns: each folder's evaders, then the
+/// scripted flee evader. A cell is the share of evaders caught (captured or by the wall).
+/// Folders are grouped by algorithm (a league is `league`) into the table's second part:
+/// means and 95 % intervals over the cells of each pair of groups.
+pub fn crossplay_matrix(runs: &[PathBuf], episodes: u64, seed: u64) -> Result<CrossplayMatrix> {
     let Some(first) = runs.first() else {
         return Err(LearnError::Request("give at least one --run".into()));
     };
     let mut groups_of_runs = Vec::new();
     for dir in runs {
-        // Each run must have trained evaders; say so before the first long evaluation.
-        ActorPolicy::team_from_run(dir, 1, Which::Last)?;
-        groups_of_runs.push(RunIdentity::read(dir)?.algorithm);
+        // Each folder must have trained evaders; say so before the first long evaluation.
+        learned_team(dir, Side::Evaders, Some(Which::Last), seed)?;
+        groups_of_runs.push(group_of_folder(dir)?);
     }
     let name = |dir: &PathBuf| dir.display().to_string();
     let mut pursuers: Vec<String> = runs.iter().map(name).collect();
     pursuers.extend(["scripted".to_string(), "random".to_string()]);
     let mut evaders: Vec<String> = runs.iter().map(name).collect();
-    evaders.push("mix".to_string());
-    let config_path = first.join("config.toml");
-    let text = std::fs::read_to_string(&config_path).map_err(|e| LearnError::io(&config_path, e))?;
-    let config = RunConfig::from_toml_str(&text)?;
+    evaders.push(EvaderBaseline::Flee.name().to_string());
+    let config = if LeagueState::is_league(first) {
+        read_config(first)?
+    } else {
+        let config_path = first.join("config.toml");
+        let text = std::fs::read_to_string(&config_path).map_err(|e| LearnError::io(&config_path, e))?;
+        RunConfig::from_toml_str(&text)?
+    };
     let baseline_of = |row: usize| match row - runs.len() {
         0 => Baseline::Scripted,
         _ => Baseline::Random,
@@ -216,9 +361,17 @@ pub fn crossplay_matrix(
         };
         let mut cells = Vec::with_capacity(evaders.len());
         for dir in runs {
-            cells.push(duel(team(), dir, episodes, seed)?.stats.caught_rate);
+            cells.push(
+                duel(team(), EvaderTeam::Run(dir), episodes, seed)?
+                    .stats
+                    .caught_rate,
+            );
         }
-        cells.push(mix_capture_rate(team(), &config, episodes, seed, stop)?);
+        cells.push(
+            duel(team(), EvaderTeam::Baseline(EvaderBaseline::Flee), episodes, seed)?
+                .stats
+                .caught_rate,
+        );
         caught.push(cells);
     }
     // A run's group is its algorithm; a baseline row or column is a group of its own.
@@ -259,34 +412,4 @@ pub fn crossplay_matrix(
         caught,
         groups,
     })
-}
-
-/// The pursuer side's capture rate against the scripted manoeuvres (`mix`) in the one-sided
-/// game, as `pursuit eval` measures it.
-fn mix_capture_rate(
-    team: PursuerTeam<'_>,
-    config: &RunConfig,
-    episodes: u64,
-    seed: u64,
-    stop: &AtomicBool,
-) -> Result<f64> {
-    let (mut scenario, gamma, mut policy): (ScenarioConfig, f64, Box<dyn Policy>) = match team {
-        PursuerTeam::Baseline { scenario, baseline } => (scenario, config.train.gamma, baseline.policy(seed)),
-        PursuerTeam::Run { dir, which, .. } => {
-            let mut trained = RunPolicy::load(dir, Member::Learner, which)?;
-            (
-                trained.scenario(None)?,
-                trained.run.train.gamma,
-                Box::new(trained.policy),
-            )
-        }
-    };
-    scenario.evaders.policy = None;
-    let plan = EvalPlan::new(episodes, seed).with_gamma(gamma);
-    let mut watch = Watch::<std::io::Sink> {
-        stop: Some(stop),
-        writer: None,
-    };
-    let stats = evaluate(&scenario, StrategyChoice::Mix, &mut policy, plan, &mut watch)?;
-    Ok(stats.capture_rate)
 }

@@ -7,7 +7,7 @@
 use crate::error::{LearnError, Result};
 use crate::run::checkpoint::Which;
 use crate::run::run_policy::{Member, RunPolicy};
-use crate::tools::crossplay::{duel, DuelLine, PursuerTeam};
+use crate::tools::crossplay::{duel, duel_recorded, DuelLine, EvaderTeam, PursuerTeam};
 use pursuit_runs::atomic_file::AtomicFile;
 use pursuit_runs::eval_file::write_eval_file;
 use pursuit_runs::run_config::RunConfig;
@@ -134,14 +134,17 @@ pub fn evaluate_into(
     Ok(stats)
 }
 
-/// The pursuers against the trained evaders of the two-sided run in `evaders_dir`, in the
-/// two-sided game (one cross-play pairing): on the baseline's preset (made two-sided) or the
-/// pursuers' run's own scenario, or the other preset given with the run.
+/// The pursuers against an evader side (a two-sided run's or a league's trained evaders, or
+/// the scripted flee evader) in the two-sided game (one cross-play pairing): on the baseline's
+/// preset (made two-sided), the pursuers' run's or league's own scenario, or the other preset
+/// given with the run. With `trajectories`, the episodes are written there (whole or not at
+/// all).
 pub fn eval_against_evaders(
     pursuers: Pursuers,
-    evaders_dir: &Path,
+    evaders: EvaderTeam<'_>,
     episodes: u64,
     seed: u64,
+    trajectories: Option<&Path>,
 ) -> Result<DuelLine> {
     if episodes == 0 {
         return Err(LearnError::Request("--episodes must be at least 1, got 0".into()));
@@ -159,7 +162,19 @@ pub fn eval_against_evaders(
             scenario: other.as_ref().map(|(r, _)| r.scenario.clone()),
         },
     };
-    duel(team, evaders_dir, episodes, seed)
+    let Some(path) = trajectories else {
+        return duel(team, evaders, episodes, seed);
+    };
+    let mut file = AtomicFile::create(path)?;
+    let line = duel_recorded(
+        team,
+        evaders,
+        episodes,
+        seed,
+        Some(TrajectoryWriter::new(file.writer())),
+    )?;
+    file.commit()?;
+    Ok(line)
 }
 
 #[cfg(test)]

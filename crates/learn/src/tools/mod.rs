@@ -8,6 +8,7 @@ pub mod clone_diagnostic;
 pub mod crossplay;
 pub mod evaluate;
 pub mod exploit;
+pub mod league;
 pub mod reproduce;
 pub mod run_report;
 pub mod value_check;

@@ -6,11 +6,13 @@
 //! (`steering.rs`) and the [`Policy`] interface (`policy.rs`).
 
 mod belief;
+mod flee;
 mod interceptor;
 mod planner;
 mod random;
 mod search;
 
+pub use flee::{FleeEvaders, WALL_RANGE};
 pub use interceptor::{ExitAwareInterceptor, ScriptedInterceptor};
 pub use planner::Planner;
 pub use random::RandomPolicy;
@@ -42,6 +44,31 @@ pub enum Baseline {
     /// The search told every evader's hidden manoeuvre: a reference, not a policy the
     /// pursuers could fly ([`Search::oracle`]).
     SearchOracle,
+}
+
+/// The scripted evaders of the two-sided game, by name: what a cross-play column or
+/// `eval --evaders` names instead of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum EvaderBaseline {
+    /// Flee the pursuers, keep off the walls ([`FleeEvaders`]).
+    Flee,
+}
+
+impl EvaderBaseline {
+    /// Every evader baseline, in the order tables list them.
+    pub const ALL: [EvaderBaseline; 1] = [EvaderBaseline::Flee];
+
+    /// `flee`.
+    pub fn name(self) -> &'static str {
+        match self {
+            EvaderBaseline::Flee => "flee",
+        }
+    }
+
+    /// The evader baseline called `name`, if there is one.
+    pub fn parse(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|b| b.name() == name)
+    }
 }
 
 /// Index of the random policy's own stream among the seeds derived from a command's seed,

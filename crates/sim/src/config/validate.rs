@@ -72,6 +72,8 @@ impl ScenarioConfig {
             finite(key, value)?;
             at_most(key, value, limits::MAX_WEIGHT)?;
         }
+        non_negative("duel.wall_margin", d.wall_margin)?;
+        at_most("duel.wall_margin", d.wall_margin, limits::MAX_DISTANCE)?;
         if self.pursuers.count < self.evaders.count {
             return Err(ConfigError::invalid(
                 "pursuers.count",

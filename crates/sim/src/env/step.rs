@@ -8,7 +8,7 @@ use super::{
 };
 use crate::allocation::{allocate_among, reallocate_local};
 use crate::config::{DistanceShaping, EvaderStrategy, ExitRule, Reallocation, ShapingTarget};
-use crate::duel::nearest_pursuer;
+use crate::duel::{nearest_pursuer, wall_shield};
 use crate::dynamics::ACTION_DIM;
 use crate::dynamics::{step_eq2_with_direction, UavState};
 use crate::error::SimError;
@@ -141,7 +141,15 @@ impl PursuitEnv {
                         self.evader_actions[ACTION_DIM * j] as f64,
                         self.evader_actions[ACTION_DIM * j + 1] as f64,
                     );
-                    self.evader_limits.scale_normalised(u_v, u_alpha)
+                    let request = self.evader_limits.scale_normalised(u_v, u_alpha);
+                    let field = (self.config.field.width, self.config.field.height);
+                    wall_shield(
+                        &self.evaders[j],
+                        request,
+                        &self.evader_limits,
+                        field,
+                        self.config.duel.wall_margin,
+                    )
                 } else {
                     // Only an intelligent evader reads the pursuers: those it may detect. A
                     // scanning team in full gives its slice as it is.
