@@ -14,7 +14,7 @@
 #   experiments/results-runs.sh unseen-baselines # the baselines on configs/unseen: unseen-baselines.jsonl
 #   experiments/results-runs.sh best-unseen # configs/best's learner on configs/unseen: runs/best-unseen.jsonl
 #   experiments/results-runs.sh clone-unseen # the planner's clone on configs/unseen: clone-unseen.jsonl
-#   experiments/results-runs.sh duel        # the two-sided game: duel-crossplay.json, duel-exploit.jsonl
+#   experiments/results-runs.sh duel        # the two-sided game and the league: robustness.json
 #   experiments/results-runs.sh figures     # docs/results/time-to-skill-PRESET.png from main's and best's runs
 # Run folders go under runs/ (git ignores it); finished runs are skipped, so a stopped
 # command continues where it stopped. `main` takes about 35 minutes and `best` about 45 on two
@@ -221,17 +221,12 @@ case ${1:-} in
     mv "$data/clone-unseen.jsonl.partial" "$data/clone-unseen.jsonl"
     ;;
   duel)
-    # configs/duel-4v2.toml (both teams learn): MADDPG and M3DDPG seeds 1-3, their cross-play
-    # matrix, and each run's worst case (600 rounds of fresh pursuers against its evaders,
-    # 3000 of fresh evaders against its pursuers). About 90 minutes on two cores.
-    experiments/duel-train.sh 3
-    experiments/duel-eval.sh 600 3000
-    cp runs/duel/crossplay.json "$data/duel-crossplay.json.partial"
-    mv "$data/duel-crossplay.json.partial" "$data/duel-crossplay.json"
-    for f in runs/duel/exploit/*/exploit.json; do
-      python3 -c 'import json, sys; print(json.dumps(json.load(open(sys.argv[1])), sort_keys=True))' "$f"
-    done > "$data/duel-exploit.jsonl.partial"
-    mv "$data/duel-exploit.jsonl.partial" "$data/duel-exploit.jsonl"
+    # configs/duel-4v2.toml (both teams learn), issue 32: MADDPG and M3DDPG seeds 1-10 and
+    # M3DDPG leagues seeds 1-5 at 1000 rounds each, every run's and league's worst case under
+    # the plateau rule, the cross-play matrix, into robustness.json. About 2 hours on two cores.
+    for step in train league exploit crossplay data; do
+      experiments/robustness.sh "$step"
+    done
     ;;
   figures)
     # The periodic evaluations of configs/best's and M3DDPG's runs (seeds 1-5) against wall

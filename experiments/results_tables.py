@@ -27,6 +27,7 @@ import re
 import sys
 
 from stats import mean_ci
+import robust_tables
 import swarm_tables
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -86,8 +87,7 @@ class Data:
 
         self.clone = optional("clone.jsonl")
         self.clone_unseen = optional("clone-unseen.jsonl")
-        self.duel_crossplay = optional("duel-crossplay.json", load_json, None)
-        self.duel_exploit = optional("duel-exploit.jsonl")
+        self.robust = robust_tables.load(root)
         self.speed = optional("speed.jsonl")
         self.speed_compare = {}
         for name in ("numpy", "python", "torch", "avx512", "runs"):
@@ -468,53 +468,6 @@ def clone_unseen(d):
     return table(["scenario", "mix: clone / planner", "straight", "curve", "intelligent"], rows)
 
 
-DUEL_ALGORITHMS = (("maddpg", "MADDPG"), ("m3ddpg", "M3DDPG"))
-
-
-def duel_group(side):
-    """The group of a cross-play row or column: a run folder's algorithm, or a baseline."""
-    name = os.path.basename(side)
-    return name.rsplit("-s", 1)[0] if os.path.dirname(side) else name
-
-
-def duel_crossplay(d):
-    """The two-sided game's cross-play matrix (rows: pursuers, columns: evaders), each cell the
-    mean and 95 % interval over the pairs of runs of the two groups; a run against itself
-    counts once, as any other pair. The last column is each group's own pairing per run."""
-    c = d.duel_crossplay
-    rows_of, cols_of = {}, {}
-    for i, p in enumerate(c["pursuers"]):
-        rows_of.setdefault(duel_group(p), []).append(i)
-    for j, e in enumerate(c["evaders"]):
-        cols_of.setdefault(duel_group(e), []).append(j)
-    labels = dict(DUEL_ALGORITHMS, scripted="scripted interceptor", random="random", mix="scripted manoeuvres (mix)")
-    rows = []
-    for g, rs in rows_of.items():
-        cells = []
-        for h, cs in cols_of.items():
-            values = [c["caught"][i][j] for i in rs for j in cs]
-            cells.append(pm(values) if len(values) > 1 else f"{values[0]:.3f}")
-        own = [c["caught"][i][c["evaders"].index(c["pursuers"][i])] for i in rs if c["pursuers"][i] in c["evaders"]]
-        rows.append([labels.get(g, g)] + cells + [", ".join(f"{v:.3f}" for v in own)])
-    return table(["pursuers \\\\ evaders"] + [labels.get(h, h) + " evaders" if h in dict(DUEL_ALGORITHMS) else labels.get(h, h)
-                                             for h in cols_of] + ["own pairing, per run"], rows)
-
-
-def duel_worst(d):
-    """Each algorithm's worst case (`pursuit exploit`): the frozen side's share of the game
-    against its own training partner and the lowest against a fresh opponent, over its runs."""
-    rows = []
-    for side in ("evaders", "pursuers"):
-        row = [side]
-        for algo, _ in DUEL_ALGORITHMS:
-            group = [e for e in d.duel_exploit if duel_group(e["run"]) == algo and e["side"] == side]
-            rounds = sorted({e["episodes"] for e in group})
-            row.append(f"{pm([e['score_against_own_opponent'] for e in group])} / {pm([e['worst_case'] for e in group])}"
-                       f" ({len(group)} runs, {', '.join(map(str, rounds))} rounds)")
-        rows.append(row)
-    return table(["side"] + [f"{label}: own partner / worst" for _, label in DUEL_ALGORITHMS], rows)
-
-
 def speed(d):
     """scripts/bench-speed.sh's ranges (min - max over its repeats), one row per benchmark."""
     machine, rows_by = d.speed[0], {r["row"]: r for r in d.speed[1:]}
@@ -656,8 +609,6 @@ TABLES = {
     "clone-unseen": clone_unseen,
     "speed": speed,
     "speed-compare": speed_compare,
-    "duel-crossplay": duel_crossplay,
-    "duel-worst": duel_worst,
     "ten-seeds": ten_seeds,
     "pso-vs-m3ddpg": pso_vs_m3ddpg,
     "best": best,
@@ -669,6 +620,7 @@ TABLES = {
     "unseen-g4": unseen_g4,
     "best-unseen": best_unseen,
     **swarm_tables.TABLES,
+    **robust_tables.TABLES,
 }
 
 

@@ -3,14 +3,15 @@
 #   train    self-play MADDPG and M3DDPG, seeds 1..10, ROUNDS rounds each (the noise decays
 #            over two thirds of them, as the preset's 2000 of 3000), two at a time with one
 #            thread each, into runs/robust/{maddpg,m3ddpg}-sS
-#   crossplay  the cross-play matrix of those 20 runs (with the interceptor, random and the
-#            scripted flee evader), EPISODES per cell on seed 1000000
-#   exploit  each run's pursuers and evaders under `pursuit exploit` (plateau rule, a cap of
-#            ROUNDS rounds, the final score on 500 episodes of seed 1000000)
-#   league   `pursuit league` seeds 1..5 at the self-play runs' total budget (ROUNDS rounds:
-#            a ROUNDS/2-round self-play start, then 2 iterations of ROUNDS/8-round best
-#            responses per side), into runs/robust/league-sS, then exploit each league's sides
-#   data     the results into docs/results/data/robustness.jsonl and robust-crossplay.json
+#   crossplay  the cross-play matrix of those 20 runs and the 5 leagues (with the interceptor,
+#            random and the scripted flee evader), EPISODES per cell on seed 1000000
+#   exploit  each run's and league's pursuers and evaders under `pursuit exploit` (plateau rule
+#            on evaluations every 100 rounds, a cap of ROUNDS rounds, the final score on 500
+#            episodes of seed 1000000), into runs/robust/exploit/NAME-SIDE
+#   league   `pursuit league` (M3DDPG) seeds 1..5 at the self-play runs' total budget (ROUNDS
+#            rounds: a ROUNDS/2-round self-play start, then 2 iterations of ROUNDS/8-round best
+#            responses per side), into runs/robust/league-sS (the exploit step then takes them)
+#   data     the results into docs/results/data/robustness.json (experiments/robust_tables.py)
 # Every step skips what is already there. $PURSUIT selects the binary.
 #   experiments/robustness.sh STEP [ROUNDS=1000] [EPISODES=200]
 set -euo pipefail
@@ -35,6 +36,37 @@ train)
       RAYON_NUM_THREADS=1 nice "$bin" train --config configs/duel-4v2.toml --algo $0 --seed $1 \
         --episodes "$rounds" --set train.noise_decay_episodes=$((rounds * 2 / 3)) \
         --out "$dir" > "$dir.log" 2>&1'
+  ;;
+crossplay)
+  args=()
+  for r in "$out"/maddpg-s* "$out"/m3ddpg-s* "$out"/league-s*; do
+    [ -d "$r" ] && [[ "$r" != *.log ]] && args+=(--run "$r")
+  done
+  [ -f "$out/crossplay.json" ] ||
+    RAYON_NUM_THREADS=1 nice "$bin" crossplay "${args[@]}" --episodes "$episodes" --seed 1000000 \
+      --out "$out/crossplay" > /dev/null
+  ;;
+exploit)
+  mkdir -p "$out/exploit"
+  for r in "$out"/maddpg-s* "$out"/m3ddpg-s* "$out"/league-s*; do
+    [ -d "$r" ] || continue
+    for side in pursuers evaders; do echo "$r $side"; done
+  done | two_at_a_time '
+    dest=$out/exploit/$(basename $0)-$1
+    [ -f "$dest/exploit.json" ] && exit 0
+    RAYON_NUM_THREADS=1 nice "$bin" exploit --run $0 --side $1 --episodes "$rounds" \
+      --eval-every 100 --out "$dest" > "$dest.log" 2>&1'
+  ;;
+league)
+  for s in $(seq 1 5); do echo "$s"; done | two_at_a_time '
+    dir=$out/league-s$0
+    [ -f "$dir/league.jsonl" ] && [ "$(wc -l < "$dir/league.jsonl")" -ge 2 ] && exit 0
+    RAYON_NUM_THREADS=1 nice "$bin" league --config configs/duel-4v2.toml --algo m3ddpg --seed $0 \
+      --iterations 2 --init-episodes $((rounds / 2)) --episodes $((rounds / 8)) \
+      --out "$dir" > "$dir.log" 2>&1'
+  ;;
+data)
+  python3 experiments/robust_tables.py collect "$out" "$rounds"
   ;;
 *)
   echo "unknown step $step" >&2

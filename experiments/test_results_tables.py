@@ -132,20 +132,28 @@ class ResultsTables(unittest.TestCase):
         self.assertNotIn("0.451", result.stderr, "another section's prose is not checked")
 
     def test_the_cross_play_groups_pairs_of_runs_by_algorithm(self):
-        # Two MADDPG runs and the interceptor against the two runs' evaders and the manoeuvres.
-        with open(os.path.join(self.root, "docs", "results", "data", "duel-crossplay.json"), "w") as f:
-            json.dump({"episodes": 500, "seed": 1000000,
-                       "pursuers": ["runs/duel/maddpg-s1", "runs/duel/maddpg-s2", "scripted"],
-                       "evaders": ["runs/duel/maddpg-s1", "runs/duel/maddpg-s2", "mix"],
-                       "caught": [[0.5, 0.7, 0.3], [0.6, 0.8, 0.35], [0.9, 0.85, 0.4]]}, f)
-        self.write("docs/results.md", MARK.format("duel-crossplay") + "\n<!-- /table -->\n")
+        # Two MADDPG runs and the interceptor against the two runs' evaders and the flee evader.
+        with open(os.path.join(self.root, "docs", "results", "data", "robustness.json"), "w") as f:
+            json.dump({"rounds": 1000, "exploits": [], "leagues": {}, "crossplay": {
+                "episodes": 500, "seed": 1000000,
+                "pursuers": ["runs/robust/maddpg-s1", "runs/robust/maddpg-s2", "scripted"],
+                "evaders": ["runs/robust/maddpg-s1", "runs/robust/maddpg-s2", "flee"],
+                "caught": [[0.5, 0.7, 0.3], [0.6, 0.8, 0.35], [0.9, 0.85, 0.4]],
+                "exit_episodes": [[0.0, 0.02, 0.0], [0.01, 0.0, 0.0], [0.04, 0.0, 0.01]]}}, f)
+        self.write("docs/results.md", MARK.format("duel-crossplay") + "\n<!-- /table -->\n"
+                   + MARK.format("duel-exits") + "\n<!-- /table -->\n")
         self.assertEqual(self.run_script().returncode, 0)
         text = self.read("docs/results.md")
         # By hand: the four MADDPG cells 0.5, 0.7, 0.6, 0.8 have mean 0.65 and sample sd
         # sqrt(0.05 / 3); t(0.975, 3) = 3.182 gives 3.182 * 0.1291 / 2 = 0.205. The own
-        # pairings are the diagonal, 0.5 and 0.8; a group of one cell shows no interval.
-        self.assertIn("| MADDPG | 0.650 ± 0.205 | 0.325 ± 0.318 | 0.500, 0.800 |", text)
+        # pairings are the diagonal, 0.5 and 0.8 (mean 0.65, sd 0.2121, t(1) = 12.706:
+        # 1.906); a group of one cell shows no interval.
+        self.assertIn("| MADDPG | 0.650 ± 0.205 | 0.325 ± 0.318 | 0.650 ± 1.906 |", text)
         self.assertIn("| scripted interceptor | 0.875 ± 0.318 | 0.400 |  |", text)
+        # Exits: the most against any row is the interceptor's 0.04 on maddpg-s1; the
+        # interceptor catches both runs (0.9, 0.85) more than the flee evader (0.4).
+        self.assertIn("| MADDPG | 2 | 0.040 | 0.875 ± 0.318 | 0 |", text)
+        self.assertIn("| scripted flee evader | 1 | 0.010 | 0.400 |  |", text)
 
     def test_half_widths_and_differences_are_not_rates(self):
         self.assertEqual(results_tables.table_numbers("| 0.383 ± 0.007 | -0.008 ± 0.007 | +0.028 |"), {"0.383"})

@@ -18,6 +18,11 @@ def duel(paper_4v2, **keywords):
     return pursuit.parallel_env(config=paper_4v2, evaders_policy="learned", **keywords)
 
 
+def unshielded(paper_4v2, **keywords):
+    """The two-sided game without the wall shield, so an evader can fly out."""
+    return duel(paper_4v2, duel_wall_margin=0.0, **keywords)
+
+
 def test_parallel_api(paper_4v2):
     parallel_api_test(duel(paper_4v2), num_cycles=1000)
 
@@ -27,7 +32,7 @@ def test_parallel_seed(paper_4v2):
 
 
 def test_agents_spaces_rewards_and_infos(paper_4v2):
-    env = duel(paper_4v2)
+    env = unshielded(paper_4v2)
     assert env.possible_agents == ["pursuer_0", "pursuer_1", "pursuer_2", "pursuer_3", "evader_0", "evader_1"]
     assert env.observation_space("pursuer_0").shape == (38,)
     # 5 own + 5 per pursuer + 3 per other evader.

@@ -20,6 +20,9 @@ pub struct CrossplayMatrix {
     pub evaders: Vec<String>,
     /// caught[row][column], in [0, 1].
     pub caught: Vec<Vec<f64>>,
+    /// exit_episodes[row][column]: the share of episodes in which an evader left the field.
+    #[serde(default)]
+    pub exit_episodes: Vec<Vec<f64>>,
     /// The cells grouped by algorithm.
     pub groups: Vec<CrossplayGroup>,
 }

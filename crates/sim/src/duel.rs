@@ -60,34 +60,41 @@ pub(crate) fn evader_reward(cfg: &DuelConfig, events: &EvaderStepEvents) -> Evad
     terms
 }
 
-/// The wall shield (docs/model.md §9): when the evader is within `margin` of a wall and its
-/// heading has a component towards that wall, its request is replaced by the full turn
-/// towards the field's centre and the full deceleration; otherwise the request stands. A
-/// shield over the learner's actions (Alshiekh et al., AAAI 2018) rather than a penalty: the
-/// two-sided learners did not learn the wall from the exit penalty alone (docs/experiments.md).
+/// The wall shield (docs/model.md §9): when the evader is within `margin` of a wall and the
+/// heading its request would give it has a component towards that wall, the turn is replaced
+/// by the full turn towards the field's centre, and the speed request stands unless the
+/// evader already flies towards the wall (then the full deceleration). Inside the margin an
+/// evader can so fly along a wall but never turn towards it, and one that enters the margin
+/// flying out turns back at its full rate. A shield over the learner's actions (Alshiekh et
+/// al., AAAI 2018) rather than a penalty: the two-sided learners did not learn the wall from
+/// the exit penalty alone (docs/experiments.md).
 pub(crate) fn wall_shield(
     e: &UavState,
     request: (f64, f64),
     limits: &Limits,
     (width, height): (f64, f64),
-    margin: f64,
+    (margin, dt): (f64, f64),
 ) -> (f64, f64) {
     if margin <= 0.0 {
         return request;
     }
-    let (sin, cos) = e.heading.sin_cos();
-    // Each wall: the distance to it and the heading's component towards it.
+    let turn = request.1.clamp(limits.a_alpha[0], limits.a_alpha[1]);
+    let (sin, cos) = (e.heading + turn * dt).sin_cos();
     let walls = [(e.x, -cos), (width - e.x, cos), (e.y, -sin), (height - e.y, sin)];
     if !walls.iter().any(|&(d, towards)| d < margin && towards > 0.0) {
         return request;
     }
     let to_centre = (0.5 * height - e.y).atan2(0.5 * width - e.x);
-    let turn = if wrap_angle(to_centre - e.heading) >= 0.0 {
+    let towards_centre = if wrap_angle(to_centre - e.heading) >= 0.0 {
         limits.a_alpha[1]
     } else {
         limits.a_alpha[0]
     };
-    (limits.a_v[0], turn)
+    // Flying out already: also the full deceleration, for the tightest turn.
+    let (sin, cos) = e.heading.sin_cos();
+    let walls = [(e.x, -cos), (width - e.x, cos), (e.y, -sin), (height - e.y, sin)];
+    let flying_out = walls.iter().any(|&(d, towards)| d < margin && towards > 0.0);
+    (if flying_out { limits.a_v[0] } else { request.0 }, towards_centre)
 }
 
 /// Distance from `e` to the nearest pursuer (m).

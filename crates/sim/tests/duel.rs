@@ -333,23 +333,29 @@ fn the_duel_evaluation_counts_both_ways_out() {
 }
 
 #[test]
-fn the_wall_shield_turns_an_evader_heading_out_towards_the_centre() {
-    use std::f64::consts::{FRAC_PI_6, PI};
+fn the_wall_shield_never_lets_an_evader_turn_towards_a_near_wall() {
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_3, FRAC_PI_6, PI};
     let pursuers = [uav(400.0, 400.0, 1.0, 0.0), uav(400.0, 100.0, 1.0, 0.0)];
-    // 20 m from the left wall, flying at it: full left turn (towards the centre, whose
-    // bearing 0 is +pi from the heading), full deceleration, whatever was asked.
-    let mut env = placed(duel(2, 1), &pursuers, &[uav(20.0, 250.0, 4.0, PI)]);
-    env.set_evader_actions(&[1.0, -1.0]).unwrap();
-    env.step(&[[0.0, 0.0]; 2]).unwrap();
-    let e = env.evaders()[0];
+    let step = |start: UavState, request: [f32; 2]| {
+        let mut env = placed(duel(2, 1), &pursuers, &[start]);
+        env.set_evader_actions(&request).unwrap();
+        env.step(&[[0.0, 0.0]; 2]).unwrap();
+        env.evaders()[0]
+    };
+    // 20 m from the left wall, flying at it and asking for a right turn (still outward):
+    // the full turn towards the centre (bearing 0, +pi from the heading: a left turn), and,
+    // flying out already, the full deceleration.
+    let e = step(uav(20.0, 250.0, 4.0, PI), [1.0, -1.0]);
     assert!((e.v - 3.0).abs() < 1e-12, "{e:?}");
     assert!((e.heading - (PI + FRAC_PI_6 - 2.0 * PI)).abs() < 1e-12, "{e:?}");
+    // Flying along the wall (+y, the centre on its right) and asking to turn left, towards
+    // the wall: turned right instead.
+    let e = step(uav(20.0, 250.0, 4.0, FRAC_PI_2), [0.0, 1.0]);
+    assert!((e.heading - FRAC_PI_3).abs() < 1e-12, "{e:?}");
+    assert!((e.v - 4.0).abs() < 1e-12, "{e:?}");
     // Flying inward, or beyond the margin: the request stands.
     for start in [uav(20.0, 250.0, 4.0, 0.0), uav(45.0, 250.0, 4.0, PI)] {
-        let mut env = placed(duel(2, 1), &pursuers, &[start]);
-        env.set_evader_actions(&[1.0, -1.0]).unwrap();
-        env.step(&[[0.0, 0.0]; 2]).unwrap();
-        let e = env.evaders()[0];
+        let e = step(start, [1.0, -1.0]);
         assert!((e.v - 5.0).abs() < 1e-12, "{start:?} -> {e:?}");
         assert!(
             (e.heading - (start.heading - FRAC_PI_6)).abs() < 1e-12,
@@ -366,7 +372,7 @@ fn the_wall_shield_turns_an_evader_heading_out_towards_the_centre() {
 }
 
 proptest::proptest! {
-    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(1024))]
 
     /// With the shield, an evader that starts 25 m or more inside the field never leaves it,
     /// whatever its heading, its speed and the actions it is given (docs/model.md §9's bound:

@@ -231,8 +231,9 @@ mod tests {
                 episodes: 50,
                 seed: 7,
                 pursuers: vec!["a".into(), "scripted".into()],
-                evaders: vec!["a".into(), "mix".into()],
+                evaders: vec!["a".into(), "flee".into()],
                 caught: vec![vec![0.0, 1.0], vec![0.5, 0.25]],
+                exit_episodes: vec![vec![0.0, 0.0], vec![0.0, 0.0]],
                 groups: vec![CrossplayGroup {
                     pursuers: "m3ddpg".into(),
                     evaders: "m3ddpg".into(),

@@ -346,7 +346,7 @@ pub fn crossplay_matrix(runs: &[PathBuf], episodes: u64, seed: u64) -> Result<Cr
         0 => Baseline::Scripted,
         _ => Baseline::Random,
     };
-    let mut caught = Vec::new();
+    let (mut caught, mut exit_episodes) = (Vec::new(), Vec::new());
     for row in 0..pursuers.len() {
         let team = || match row < runs.len() {
             true => PursuerTeam::Run {
@@ -360,19 +360,18 @@ pub fn crossplay_matrix(runs: &[PathBuf], episodes: u64, seed: u64) -> Result<Cr
             },
         };
         let mut cells = Vec::with_capacity(evaders.len());
-        for dir in runs {
-            cells.push(
-                duel(team(), EvaderTeam::Run(dir), episodes, seed)?
-                    .stats
-                    .caught_rate,
-            );
+        let mut exits = Vec::with_capacity(evaders.len());
+        let columns = runs
+            .iter()
+            .map(|dir| EvaderTeam::Run(dir))
+            .chain([EvaderTeam::Baseline(EvaderBaseline::Flee)]);
+        for column in columns {
+            let stats = duel(team(), column, episodes, seed)?.stats;
+            cells.push(stats.caught_rate);
+            exits.push(stats.exit_episode_rate);
         }
-        cells.push(
-            duel(team(), EvaderTeam::Baseline(EvaderBaseline::Flee), episodes, seed)?
-                .stats
-                .caught_rate,
-        );
         caught.push(cells);
+        exit_episodes.push(exits);
     }
     // A run's group is its algorithm; a baseline row or column is a group of its own.
     let group_of = |k: usize, names: &[String]| match groups_of_runs.get(k) {
@@ -410,6 +409,7 @@ pub fn crossplay_matrix(runs: &[PathBuf], episodes: u64, seed: u64) -> Result<Cr
         pursuers,
         evaders,
         caught,
+        exit_episodes,
         groups,
     })
 }

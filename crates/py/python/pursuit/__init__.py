@@ -4,6 +4,8 @@
 * :func:`vector_env` -- N environments stepped in one call, numpy arrays in and out;
 * :func:`evaluate` -- ``pursuit eval``'s statistics of a baseline or any callable policy;
 * :func:`evaluate_duel` -- both teams' policies against each other in the two-sided game;
+* :func:`run_team`, :func:`league_team` -- a two-sided run's trained team, or a league's
+  meta-strategy, as a team policy for :func:`evaluate_duel`;
 * :func:`scenario_keys` -- every scenario key with its default.
 
 Both take ``config`` (a preset TOML file, or None for the paper's 4-vs-2 scenario) and
@@ -17,6 +19,7 @@ from __future__ import annotations
 from ._native import ActionError, ConfigError, EpisodeOverError
 from ._native import scenario_keys as _scenario_keys
 from .evaluation import evaluate, evaluate_duel
+from .league import league_team, run_team
 from .parallel import PursuitParallelEnv, parallel_env
 from .vector import PursuitVectorEnv, vector_env
 
@@ -28,7 +31,9 @@ __all__ = [
     "PursuitVectorEnv",
     "evaluate",
     "evaluate_duel",
+    "league_team",
     "parallel_env",
+    "run_team",
     "scenario_keys",
     "vector_env",
 ]

@@ -66,7 +66,8 @@ def evaluate_duel(env, pursuers: TeamPolicy, evaders: TeamPolicy, episodes: int 
     docs/model.md §9) in ``env``, a ``pursuit.parallel_env`` or any PettingZoo wrapper of one
     (SuperSuit's padding, say), episode k seeded ``derive_seed(seed, k)``. ``pursuers`` and
     ``evaders`` each take their team's observations stacked in agent order, (n, dim) and
-    (m, dim), and return the team's actions. Returns the share of evaders caught (captured or
+    (m, dim), and return the team's actions; a policy with a ``reset()`` method (a
+    :class:`pursuit.league.LeagueTeam`) has it called at each episode's start. Returns the share of evaders caught (captured or
     by the wall) and captured, the outcome rates and each team's mean return per agent."""
     if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
         raise ValueError(f"episodes={episodes!r}: expected an integer >= 1")
@@ -81,6 +82,10 @@ def evaluate_duel(env, pursuers: TeamPolicy, evaders: TeamPolicy, episodes: int 
     totals = dict.fromkeys(("caught", "captured", "success", "failure", "truncated", "pursuer", "evader"), 0.0)
     for episode in range(int(episodes)):
         obs, _ = env.reset(seed=_native.derive_seed(int(seed), episode))
+        # A mixed team (a league's meta-strategy) draws the member of this episode.
+        for policy in policies.values():
+            if hasattr(policy, "reset"):
+                policy.reset()
         while env.agents:
             actions = {}
             for team, agents in teams.items():

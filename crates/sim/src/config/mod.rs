@@ -86,8 +86,8 @@ pub struct DuelConfig {
     pub exit_penalty: f64,
     /// Per metre the distance to the nearest pursuer grew this step (shaping).
     pub distance_weight: f64,
-    /// The wall shield (m; 0: off): an evader this close to a wall and flying towards it is
-    /// turned towards the field's centre at its full rate and slowed (docs/model.md §9).
+    /// The wall shield (m; 0: off): an evader this close to a wall cannot turn towards it;
+    /// one flying towards it turns away at its full rate and slows (docs/model.md §9).
     pub wall_margin: f64,
 }
 
@@ -102,7 +102,7 @@ impl Default for DuelConfig {
             exit_penalty: 20.0,
             distance_weight: 0.05,
             // Turning a top-speed evader through a right angle moves it at most about 15 m
-            // towards the wall (docs/model.md §9); 40 m leaves room for a corner.
+            // towards a wall (docs/model.md §9); 40 m leaves room for a corner.
             wall_margin: 40.0,
         }
     }

@@ -148,7 +148,7 @@ impl PursuitEnv {
                         request,
                         &self.evader_limits,
                         field,
-                        self.config.duel.wall_margin,
+                        (self.config.duel.wall_margin, dt),
                     )
                 } else {
                     // Only an intelligent evader reads the pursuers: those it may detect. A
