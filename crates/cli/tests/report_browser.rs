@@ -1,6 +1,7 @@
 //! `pursuit report` end to end, the replay driven in a real headless Chromium: after a
 //! scripted advance (the page's `#step=N`), an agent's marker has moved and the step counter
-//! changed. A run folder with a truncated log line still gives a report that says so.
+//! changed, and a two-sided run's replay names its evaders learned. A run folder with a truncated
+//! log line still gives a report that says so.
 
 mod common;
 
@@ -163,4 +164,56 @@ fn report_on_a_damaged_run_says_what_is_missing() {
         "the damaged line is named"
     );
     assert!(page.contains("/no/such/run"), "the missing run is named");
+}
+
+#[test]
+fn a_two_sided_report_replays_learned_evaders_marked_as_such() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(common::repo_root().join(SMOKE)).unwrap();
+    let text = text
+        .replace("[pursuers]\ncount = 1", "[pursuers]\ncount = 2")
+        .replace(
+            "[evaders]\ncount = 1",
+            "[evaders]\npolicy = \"learned\"\ncount = 1",
+        );
+    let config = dir.path().join("duel.toml");
+    std::fs::write(&config, text).unwrap();
+    let run = dir.path().join("run");
+    common::ok(&pursuit(&[
+        "train",
+        "--config",
+        config.to_str().unwrap(),
+        "--algo",
+        "maddpg",
+        "--episodes",
+        "6",
+        "--out",
+        run.to_str().unwrap(),
+        "--set",
+        "train.warmup_steps=100",
+    ]));
+    let html = dir.path().join("report.html");
+    common::ok(&pursuit(&[
+        "report",
+        "--run",
+        run.to_str().unwrap(),
+        "--out",
+        html.to_str().unwrap(),
+        "--episodes",
+        "2",
+    ]));
+    let page = std::fs::read_to_string(&html).unwrap();
+    assert!(page.contains("two-sided: the pursuers of"), "no two-sided replay");
+    let Some(browser) = chromium() else {
+        return;
+    };
+    let dom = dump_dom(
+        &browser,
+        &format!("file://{}", html.display()),
+        &dir.path().join("profile"),
+    );
+    assert!(
+        dom.contains("evader (learned)"),
+        "the learned evaders are not marked in the replay legend"
+    );
 }

@@ -144,7 +144,16 @@ fn cross_play_of_two_tiny_runs() {
         "--out",
         pictures.to_str().unwrap(),
     ]));
-    assert!(std::fs::read_dir(&pictures).unwrap().count() >= 2);
+    let svg = std::fs::read_dir(&pictures)
+        .unwrap()
+        .map(|f| f.unwrap().path())
+        .find(|p| p.extension().is_some_and(|e| e == "svg"))
+        .unwrap();
+    let svg = std::fs::read_to_string(svg).unwrap();
+    assert!(
+        svg.contains("e0 (learned)"),
+        "the picture's legend marks the learned evader"
+    );
 
     let out = tmp.path().join("matrix");
     let table = line(&[

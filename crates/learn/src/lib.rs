@@ -11,7 +11,7 @@
 //! - `data/`: the replay buffer, n-step returns, noise;
 //! - `run/`: the run folder's state, the learner interface, checkpoints, trained actors as
 //!   policies;
-//! - `tools/`: behaviour cloning, the critic check, benchmarks, cross-play, exploit scoring,
+//! - `tools/`: behaviour cloning, the critic check, benchmarks, cross-play, exploit scoring, the league,
 //!   the paper's reproduction, the report's evaluations.
 
 #![deny(missing_docs)]

@@ -64,14 +64,18 @@
         ? el("circle", { r: mark, fill: colors[id], id: "marker-" + index + "-" + id, "class": "marker" }, svg)
         : el("rect", { width: 2 * mark, height: 2 * mark, fill: colors[id], id: "marker-" + index + "-" + id, "class": "marker" }, svg);
     });
+    // Two-sided episodes name who flew the evaders (`learned`, or a scripted evader's name).
+    var kinds = (ep.header.evaders || []).map(function (e) { return e.strategy; });
+    var evaderLabel = kinds.length && kinds.every(function (k) { return k === kinds[0]; }) &&
+      (kinds[0] === "learned" || kinds[0] === "flee") ? "evader (" + kinds[0] + ")" : "evader";
     var legend = document.createElement("div");
     legend.className = "replay-legend";
-    legend.innerHTML = '<svg width="460" height="22">' +
+    legend.innerHTML = '<svg width="540" height="22">' +
       '<circle cx="8" cy="11" r="5" fill="#1f77b4"/><text x="18" y="15">pursuer</text>' +
       '<circle cx="88" cy="11" r="9" fill="none" stroke="#1f77b4" opacity="0.6"/><text x="102" y="15">capture radius (' + ep.header.capture_radius + ' m)</text>' +
       '<line x1="250" y1="11" x2="272" y2="11" stroke="#1f77b4" stroke-dasharray="4 3"/><text x="277" y="15">its target</text>' +
-      '<rect x="350" y="6" width="10" height="10" fill="#d62728"/><text x="365" y="15">evader</text>' +
-      '<line x1="412" y1="11" x2="430" y2="11" stroke="#d62728" stroke-width="2"/><text x="434" y="15">trail</text>' +
+      '<rect x="350" y="6" width="10" height="10" fill="#d62728"/><text x="365" y="15" class="evader-label">' + evaderLabel + '</text>' +
+      '<line x1="472" y1="11" x2="490" y2="11" stroke="#d62728" stroke-width="2"/><text x="494" y="15">trail</text>' +
       '</svg><div>black outline: captured; solid lines: where each UAV has flown so far</div>';
     box.querySelector(".replay-canvas").appendChild(legend);
     var counter = box.querySelector(".step-counter"), scrub = box.querySelector(".scrub");

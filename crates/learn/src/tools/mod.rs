@@ -1,5 +1,5 @@
 //! What is built on trained runs and the learners: evaluation, behaviour cloning of a scripted teacher,
-//! the critic check, the update benchmark, cross-play and exploit scoring in the two-sided
+//! the critic check, the update benchmark, cross-play, exploit scoring and the league in the two-sided
 //! game, the paper's reproduction, and the report's evaluations.
 
 pub mod behaviour_clone;
