@@ -12,7 +12,8 @@
 #            rounds: a ROUNDS/2-round self-play start, then 2 iterations of ROUNDS/8-round best
 #            responses per side), into runs/robust/league-sS (the exploit step then takes them)
 #   data     the results into docs/results/data/robustness.json (experiments/robust_tables.py)
-# Every step skips what is already there. $PURSUIT selects the binary.
+# Every step skips what is already there. $PURSUIT selects the binary; $NAMES (folder globs
+# under runs/robust, e.g. "league-s*") limits the exploit step.
 #   experiments/robustness.sh STEP [ROUNDS=1000] [EPISODES=200]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -48,7 +49,8 @@ crossplay)
   ;;
 exploit)
   mkdir -p "$out/exploit"
-  for r in "$out"/maddpg-s* "$out"/m3ddpg-s* "$out"/league-s*; do
+  for name in $(cd "$out" && ls -d ${NAMES:-maddpg-s* m3ddpg-s* league-s*} 2> /dev/null); do
+    r=$out/$name
     [ -d "$r" ] || continue
     for side in pursuers evaders; do echo "$r $side"; done
   done | two_at_a_time '

@@ -9,8 +9,9 @@
 //! previous value, summed. Every stage is written before the next starts (`league.json`, the
 //! members' own checkpoints), so a killed league resumes where it stopped.
 //!
-//! Each member's noise schedule is the config's, stretched over the member's own rounds
-//! (`train.noise_decay_episodes` x rounds / `train.episodes`).
+//! The start's noise schedule is the config's, stretched over its own rounds
+//! (`train.noise_decay_episodes` x rounds / `train.episodes`); a best response continues its
+//! side's newest member, without a random warm-up and at the schedule's final noise.
 
 use super::crossplay::{duel, EvaderTeam, PursuerTeam};
 use crate::algorithms::meta_game;
@@ -72,12 +73,24 @@ fn check_request(run: &RunConfig, request: &LeagueRequest) -> Result<Algorithm> 
     Ok(algorithm)
 }
 
-/// `run` made a member's config: `rounds` training rounds, the noise schedule stretched.
-fn member_config(run: &RunConfig, rounds: u64) -> RunConfig {
+/// `run` made the self-play start's config: `rounds` training rounds, the noise schedule
+/// stretched over them.
+fn start_config(run: &RunConfig, rounds: u64) -> RunConfig {
     let mut member = run.clone();
     let decay = run.train.noise_decay_episodes as f64 * rounds as f64 / run.train.episodes.max(1) as f64;
     member.train.noise_decay_episodes = (decay.round() as u64).max(1);
     member.train.episodes = rounds;
+    member
+}
+
+/// `run` made a best response's config: it continues its side's newest member, so no
+/// warm-up of random actions and the exploration noise at the schedule's final level from
+/// the first round (a fresh schedule's wide noise and random warm-up undid what the member
+/// had learned in the short responses measured first, docs/experiments.md).
+fn response_config(run: &RunConfig, rounds: u64) -> RunConfig {
+    let mut member = start_config(run, rounds);
+    member.train.warmup_steps = 0;
+    member.train.noise_std_start = member.train.noise_std_end;
     member
 }
 
@@ -181,7 +194,7 @@ pub fn league(
         Some(state) => state,
         None => {
             let init = out.join("init");
-            let config = member_config(run, request.init_episodes);
+            let config = start_config(run, request.init_episodes);
             let seed = derive_seed(request.seed, 0);
             if !train_member(&init, request.init_episodes, stop, || {
                 Training::new(config, algorithm, seed, &init)
@@ -208,7 +221,7 @@ pub fn league(
         let k = state.iterations + 1;
         let folders = |names: &[String]| names.iter().map(|n| out.join(n)).collect::<Vec<PathBuf>>();
         let (pursuers, evaders) = (folders(&state.pursuers), folders(&state.evaders));
-        let config = member_config(run, request.episodes);
+        let config = response_config(run, request.episodes);
         let new_pursuer = out.join(format!("pursuers-{k}"));
         let new_evader = out.join(format!("evaders-{k}"));
         for (dir, side, members, weights, warm, stream) in [
