@@ -107,31 +107,40 @@ def worst(d):
             rounds = [e["rounds"] for e in got]
             plateau = sum(e["stopped_by"] == "plateau" for e in got)
             rows.append([side, label, len(got), _pm([e["score_against_own_opponent"] for e in got]),
-                         _pm([e["final_score"] for e in got]),
+                         _pm([e["final_score"] for e in got]), _pm([found(e) for e in got]),
                          f"{max(e['final_score_interval'] for e in got):.3f}",
                          f"{min(rounds)} - {max(rounds)} ({plateau} by the plateau rule)"])
     note = ("\n\n(The frozen side's share of the game: pursuers, the evaders caught; evaders, the evaders that "
             "lasted. `pursuit exploit` trains a fresh MADDPG opponent until 3 periodic evaluations, every 100 "
-            "rounds, gain no more than 0.02, or the cap; the final score is on 500 episodes of seed 1000000.)")
-    return _table(["frozen side", "trained by", "runs", "against its own partner", "worst case (final score)",
-                   "largest single-run interval", "exploiter rounds"], rows) + note
+            "rounds, gain no more than 0.02, or the cap; its final score is on 500 episodes of seed 1000000, the "
+            "episodes of the own-partner score too. The worst found is the lower of the two, per run.)")
+    return _table(["frozen side", "trained by", "runs", "against its own partner", "against the exploiter",
+                   "worst found", "largest single-run interval", "exploiter rounds"], rows) + note
+
+
+def found(e):
+    """The worst case found for one run's side: the lower of its scores against its own
+    training partner and against the trained exploiter (500 episodes of one seed each)."""
+    return min(e["score_against_own_opponent"], e["final_score"])
 
 
 def paired(d):
     rows = []
-    for side in ("pursuers", "evaders"):
-        for (a, la), (b, lb) in ((("maddpg", "MADDPG"), ("m3ddpg", "M3DDPG")), (("m3ddpg", "M3DDPG"), ("league", "league"))):
-            first = {seed_of(e["run"]): e["final_score"] for e in _exploits(d, a, side)}
-            second = {seed_of(e["run"]): e["final_score"] for e in _exploits(d, b, side)}
-            seeds = sorted(set(first) & set(second))
-            if len(seeds) < 2:
-                continue
-            diffs = [second[s] - first[s] for s in seeds]
-            m, h = mean_ci(diffs)
-            verdict = "neither" if abs(m) <= h else (lb if m > 0 else la)
-            rows.append([side, f"{lb} - {la}", len(seeds), f"{m:+.3f} ± {h:.3f}", verdict])
-    return _table(["worst case of", "difference", "seeds", "mean paired difference ± 95 %", "more robust at this power"],
-                  rows)
+    for measure, score in (("against the exploiter", lambda e: e["final_score"]), ("worst found", found)):
+        for side in ("pursuers", "evaders"):
+            for (a, la), (b, lb) in ((("maddpg", "MADDPG"), ("m3ddpg", "M3DDPG")),
+                                     (("m3ddpg", "M3DDPG"), ("league", "league"))):
+                first = {seed_of(e["run"]): score(e) for e in _exploits(d, a, side)}
+                second = {seed_of(e["run"]): score(e) for e in _exploits(d, b, side)}
+                seeds = sorted(set(first) & set(second))
+                if len(seeds) < 2:
+                    continue
+                diffs = [second[s] - first[s] for s in seeds]
+                m, h = mean_ci(diffs)
+                verdict = "neither" if abs(m) <= h else (lb if m > 0 else la)
+                rows.append([side, measure, f"{lb} - {la}", len(seeds), f"{m:+.3f} ± {h:.3f}", verdict])
+    return _table(["side", "score", "difference", "seeds", "mean paired difference ± 95 %",
+                   "more robust at this power"], rows)
 
 
 def league(d):

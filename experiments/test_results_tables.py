@@ -155,6 +155,26 @@ class ResultsTables(unittest.TestCase):
         self.assertIn("| MADDPG | 2 | 0.040 | 0.875 ± 0.318 | 0 |", text)
         self.assertIn("| scripted flee evader | 1 | 0.010 | 0.400 |  |", text)
 
+    def test_worst_cases_and_their_paired_differences(self):
+        def line(run, side, own, final):
+            return {"run": f"runs/robust/{run}", "side": side, "score_against_own_opponent": own,
+                    "final_score": final, "final_score_interval": 0.03, "rounds": 800, "stopped_by": "plateau"}
+        exploits = [line("maddpg-s1", "pursuers", 0.8, 0.6), line("maddpg-s2", "pursuers", 0.7, 0.75),
+                    line("m3ddpg-s1", "pursuers", 0.9, 0.7), line("m3ddpg-s2", "pursuers", 0.6, 0.85)]
+        with open(os.path.join(self.root, "docs", "results", "data", "robustness.json"), "w") as f:
+            json.dump({"rounds": 1000, "crossplay": {}, "leagues": {}, "exploits": exploits}, f)
+        self.write("docs/results.md", MARK.format("duel-worst") + "\n<!-- /table -->\n"
+                   + MARK.format("duel-paired") + "\n<!-- /table -->\n")
+        self.assertEqual(self.run_script().returncode, 0)
+        text = self.read("docs/results.md")
+        # By hand. MADDPG: own 0.8, 0.7 (mean 0.75, sd 0.0707, t(1) 12.706: 0.635), exploiter
+        # 0.6, 0.75 (0.675 ± 0.953), worst found 0.6, 0.7 (0.65 ± 0.635).
+        self.assertIn("| pursuers | MADDPG | 2 | 0.750 ± 0.635 | 0.675 ± 0.953 | 0.650 ± 0.635 | 0.030 | 800 - 800 (2 by the plateau rule) |", text)
+        # Paired, M3DDPG - MADDPG: exploiter 0.1, 0.1 (+0.100 ± 0.000); worst found 0.1, -0.1
+        # (mean 0, sd 0.1414: ± 1.270), so neither.
+        self.assertIn("| pursuers | against the exploiter | M3DDPG - MADDPG | 2 | +0.100 ± 0.000 | M3DDPG |", text)
+        self.assertIn("| pursuers | worst found | M3DDPG - MADDPG | 2 | +0.000 ± 1.271 | neither |", text)
+
     def test_half_widths_and_differences_are_not_rates(self):
         self.assertEqual(results_tables.table_numbers("| 0.383 ± 0.007 | -0.008 ± 0.007 | +0.028 |"), {"0.383"})
 
