@@ -29,6 +29,10 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
+/// Updates in which a best response's critics alone learn, on its own fresh replay buffer,
+/// before its actor moves.
+const RESPONSE_CRITIC_UPDATES: u64 = 1000;
+
 /// The meta-game solver's tolerance on the exploitability gap of the matrix game.
 const SOLVER_TOLERANCE: f64 = 1e-4;
 /// The solver's iteration cap.
@@ -91,6 +95,7 @@ fn response_config(run: &RunConfig, rounds: u64) -> RunConfig {
     let mut member = start_config(run, rounds);
     member.train.warmup_steps = 0;
     member.train.noise_std_start = member.train.noise_std_end;
+    member.train.actor_warmup_updates = RESPONSE_CRITIC_UPDATES;
     member
 }
 
