@@ -174,7 +174,7 @@ def collect(folder, rounds):
             with open(path) as f:
                 exploits.append(json.load(f))
     leagues = {}
-    for name in sorted(os.listdir(folder)):
+    for name in sorted(n for n in os.listdir(folder) if n.startswith("league-s")):
         state = os.path.join(folder, name, "league.json")
         if os.path.isfile(state):
             with open(state) as f, open(os.path.join(folder, name, "league.jsonl")) as g:
