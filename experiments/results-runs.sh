@@ -224,7 +224,7 @@ case ${1:-} in
     # configs/duel-4v2.toml (both teams learn), issue 32: MADDPG and M3DDPG seeds 1-10 and
     # M3DDPG leagues seeds 1-5 at 1000 rounds each, every run's and league's worst case under
     # the plateau rule, the cross-play matrix, into robustness.json. About 2 hours on two cores.
-    for step in train league exploit crossplay data; do
+    for step in train league exploit crossplay timing data; do
       experiments/robustness.sh "$step"
     done
     ;;

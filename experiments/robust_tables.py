@@ -10,6 +10,7 @@ runs/robust ROUNDS`) from that script's runs:
     duel-worst       each group's worst case under `pursuit exploit` (final scores)
     duel-paired      M3DDPG minus MADDPG, seed by seed, on each side's worst case
     league           the leagues' exploitability and value per iteration
+    league-budget    one iteration at full size (1000-round responses) alone on one core
 """
 import json
 import os
@@ -153,12 +154,25 @@ def league(d):
                    "exploitability estimate", "wall s"], rows)
 
 
+def budget(d):
+    t = d.robust.get("timing")
+    if not t:
+        return "(no timing league: `experiments/robustness.sh timing`)"
+    r = t["rows"][0]
+    return _table(["responses", "payoff cells", "iteration wall s, one core", "the start's wall s", "pursuers' gain",
+                   "evaders' gain"],
+                  [[f"2 x {t['state']['request']['episodes']} rounds", len(r["payoff"]) * 2 - 1, f"{r['wall_s']:.0f}",
+                    f"{t['start_wall_s']:.0f} ({t['state']['request']['init_episodes']} rounds)",
+                    f"{r['pursuer_gain']:+.3f}", f"{r['evader_gain']:+.3f}"]])
+
+
 TABLES = {
     "duel-crossplay": crossplay,
     "duel-exits": exits,
     "duel-worst": worst,
     "duel-paired": paired,
     "league": league,
+    "league-budget": budget,
 }
 
 
@@ -179,10 +193,17 @@ def collect(folder, rounds):
         if os.path.isfile(state):
             with open(state) as f, open(os.path.join(folder, name, "league.jsonl")) as g:
                 leagues[name] = {"state": json.load(f), "rows": [json.loads(l) for l in g if l.strip()]}
+    timing = None
+    timed = os.path.join(folder, "timing-league")
+    if os.path.isfile(os.path.join(timed, "league.jsonl")):
+        with open(os.path.join(timed, "league.json")) as f, open(os.path.join(timed, "league.jsonl")) as g:
+            timing = {"state": json.load(f), "rows": [json.loads(l) for l in g if l.strip()]}
+        with open(os.path.join(timed, "init", "episodes.jsonl")) as f:
+            timing["start_wall_s"] = json.loads(f.readlines()[-1])["wall_s"]
     out = os.path.join(os.path.dirname(__file__), "..", "docs", "results", "data", DATA)
     with open(out + ".partial", "w") as f:
-        json.dump({"rounds": int(rounds), "crossplay": table, "exploits": exploits, "leagues": leagues}, f, indent=1,
-                  sort_keys=True)
+        json.dump({"rounds": int(rounds), "crossplay": table, "exploits": exploits, "leagues": leagues,
+                   "timing": timing}, f, indent=1, sort_keys=True)
         f.write("\n")
     os.replace(out + ".partial", out)
 

@@ -11,6 +11,7 @@
 #   league   `pursuit league` (M3DDPG) seeds 1..5 at the self-play runs' total budget (ROUNDS
 #            rounds: a ROUNDS/2-round self-play start, then 2 iterations of ROUNDS/8-round best
 #            responses per side), into runs/robust/league-sS (the exploit step then takes them)
+#   timing   one league iteration at full size (1000-round responses), alone on one core
 #   data     the results into docs/results/data/robustness.json (experiments/robust_tables.py)
 # Every step skips what is already there. $PURSUIT selects the binary; $NAMES (folder globs
 # under runs/robust, e.g. "league-s*") limits the exploit step.
@@ -18,7 +19,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin="${PURSUIT:-${CARGO_TARGET_DIR:-target}/release/pursuit}"
-step=${1:?usage: experiments/robustness.sh train|crossplay|exploit|league|data [ROUNDS] [EPISODES]}
+step=${1:?usage: experiments/robustness.sh train|league|exploit|crossplay|timing|data [ROUNDS] [EPISODES]}
 rounds=${2:-1000}
 episodes=${3:-200}
 out=runs/robust
@@ -66,6 +67,13 @@ league)
     RAYON_NUM_THREADS=1 nice "$bin" league --config configs/duel-4v2.toml --algo m3ddpg --seed $0 \
       --iterations 2 --init-episodes $((rounds / 2)) --episodes $((rounds / 8)) \
       --out "$dir" > "$dir.log" 2>&1'
+  ;;
+timing)
+  # One full-size iteration (1000-round responses after a 1000-round start), alone on core 1.
+  [ -f "$out/timing-league/league.jsonl" ] ||
+    taskset -c 1 env RAYON_NUM_THREADS=1 "$bin" league --config configs/duel-4v2.toml --algo m3ddpg \
+      --seed 11 --iterations 1 --init-episodes 1000 --episodes 1000 --out "$out/timing-league" \
+      > "$out/timing-league.log" 2>&1
   ;;
 data)
   python3 experiments/robust_tables.py collect "$out" "$rounds"
