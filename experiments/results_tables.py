@@ -88,6 +88,7 @@ class Data:
         self.clone = optional("clone.jsonl")
         self.clone_unseen = optional("clone-unseen.jsonl")
         self.robust = robust_tables.load(root)
+        self.robust_larger = robust_tables.load(root, robust_tables.LARGER)
         self.speed = optional("speed.jsonl")
         self.speed_compare = {}
         for name in ("numpy", "python", "torch", "avx512", "runs"):

@@ -11,6 +11,9 @@ runs/robust ROUNDS`) from that script's runs:
     duel-paired      M3DDPG minus MADDPG, seed by seed, on each side's worst case
     league           the leagues' exploitability and value per iteration
     league-budget    one iteration at full size (1000-round responses) alone on one core
+    duel-worst-3000, duel-paired-3000, league-3000
+                     the same from robustness-3000.json: M3DDPG at 3000 rounds against
+                     leagues of a 1000-round start and two iterations of 500-round responses
 """
 import json
 import os
@@ -22,9 +25,12 @@ GROUPS = (("maddpg", "MADDPG"), ("m3ddpg", "M3DDPG"), ("league", "league (M3DDPG
 DATA = "robustness.json"
 
 
-def load(root):
-    """robustness.json's content, or None where the step has not written it yet."""
-    path = os.path.join(root, DATA)
+LARGER = "robustness-3000.json"
+
+
+def load(root, name=DATA):
+    """A robustness data file's content, or None where the step has not written it yet."""
+    path = os.path.join(root, name)
     if not os.path.isfile(path):
         return None
     with open(path) as f:
@@ -93,16 +99,17 @@ def exits(d):
                    "runs caught no more than the flee evader"], rows)
 
 
-def _exploits(d, g, side):
-    return sorted((e for e in d.robust["exploits"] if group(e["run"]) == g and e["side"] == side),
+def _exploits(r, g, side):
+    return sorted((e for e in r["exploits"] if group(e["run"]) == g and e["side"] == side),
                   key=lambda e: seed_of(e["run"]))
 
 
-def worst(d):
+def worst(d, r=None):
+    r = r or d.robust
     rows = []
     for side in ("pursuers", "evaders"):
         for g, label in GROUPS:
-            got = _exploits(d, g, side)
+            got = _exploits(r, g, side)
             if not got:
                 continue
             rounds = [e["rounds"] for e in got]
@@ -113,8 +120,9 @@ def worst(d):
                          f"{min(rounds)} - {max(rounds)} ({plateau} by the plateau rule)"])
     note = ("\n\n(The frozen side's share of the game: pursuers, the evaders caught; evaders, the evaders that "
             "lasted. `pursuit exploit` trains a fresh MADDPG opponent until 3 periodic evaluations, every 100 "
-            "rounds, gain no more than 0.02, or the cap; its final score is on 500 episodes of seed 1000000, the "
-            "episodes of the own-partner score too. The worst found is the lower of the two, per run.)")
+            f"rounds, gain no more than 0.02, or {max(e['episodes'] for e in r['exploits'])} rounds; its final score "
+            "is on 500 episodes of seed 1000000, the episodes of the own-partner score too. The worst found is the "
+            "lower of the two, per run.)")
     return _table(["frozen side", "trained by", "runs", "against its own partner", "against the exploiter",
                    "worst found", "largest single-run interval", "exploiter rounds"], rows) + note
 
@@ -125,14 +133,15 @@ def found(e):
     return min(e["score_against_own_opponent"], e["final_score"])
 
 
-def paired(d):
+def paired(d, r=None):
+    r = r or d.robust
     rows = []
     for measure, score in (("against the exploiter", lambda e: e["final_score"]), ("worst found", found)):
         for side in ("pursuers", "evaders"):
             for (a, la), (b, lb) in ((("maddpg", "MADDPG"), ("m3ddpg", "M3DDPG")),
                                      (("m3ddpg", "M3DDPG"), ("league", "league"))):
-                first = {seed_of(e["run"]): score(e) for e in _exploits(d, a, side)}
-                second = {seed_of(e["run"]): score(e) for e in _exploits(d, b, side)}
+                first = {seed_of(e["run"]): score(e) for e in _exploits(r, a, side)}
+                second = {seed_of(e["run"]): score(e) for e in _exploits(r, b, side)}
                 seeds = sorted(set(first) & set(second))
                 if len(seeds) < 2:
                     continue
@@ -144,9 +153,10 @@ def paired(d):
                    "more robust at this power"], rows)
 
 
-def league(d):
+def league(d, r=None):
+    r = r or d.robust
     rows = []
-    for name, entry in sorted(d.robust["leagues"].items()):
+    for name, entry in sorted(r["leagues"].items()):
         for r in entry["rows"]:
             rows.append([name, r["iteration"], r["members"], f"{r['value']:.3f}", f"{r['pursuer_gain']:+.3f}",
                          f"{r['evader_gain']:+.3f}", f"{r['exploitability']:+.3f}", f"{r['wall_s']:.0f}"])
@@ -173,13 +183,19 @@ TABLES = {
     "duel-paired": paired,
     "league": league,
     "league-budget": budget,
+    "duel-worst-3000": lambda d: worst(d, d.robust_larger),
+    "duel-paired-3000": lambda d: paired(d, d.robust_larger),
+    "league-3000": lambda d: league(d, d.robust_larger),
 }
 
 
-def collect(folder, rounds):
-    """robustness.sh's runs into docs/results/data/robustness.json (written whole)."""
-    with open(os.path.join(folder, "crossplay.json")) as f:
-        table = json.load(f)
+def collect(folder, rounds, name=DATA):
+    """robustness.sh's runs into docs/results/data/NAME (written whole); the cross-play
+    matrix where that step ran."""
+    table = None
+    if os.path.isfile(os.path.join(folder, "crossplay.json")):
+        with open(os.path.join(folder, "crossplay.json")) as f:
+            table = json.load(f)
     exploits = []
     root = os.path.join(folder, "exploit")
     for name in sorted(os.listdir(root)):
@@ -200,7 +216,7 @@ def collect(folder, rounds):
             timing = {"state": json.load(f), "rows": [json.loads(l) for l in g if l.strip()]}
         with open(os.path.join(timed, "init", "episodes.jsonl")) as f:
             timing["start_wall_s"] = json.loads(f.readlines()[-1])["wall_s"]
-    out = os.path.join(os.path.dirname(__file__), "..", "docs", "results", "data", DATA)
+    out = os.path.join(os.path.dirname(__file__), "..", "docs", "results", "data", name)
     with open(out + ".partial", "w") as f:
         json.dump({"rounds": int(rounds), "crossplay": table, "exploits": exploits, "leagues": leagues,
                    "timing": timing}, f, indent=1, sort_keys=True)
@@ -209,6 +225,6 @@ def collect(folder, rounds):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 4 or sys.argv[1] != "collect":
-        sys.exit("usage: robust_tables.py collect RUNS_FOLDER ROUNDS")
-    collect(sys.argv[2], sys.argv[3])
+    if len(sys.argv) not in (4, 5) or sys.argv[1] != "collect":
+        sys.exit("usage: robust_tables.py collect RUNS_FOLDER ROUNDS [DATA_FILE]")
+    collect(*sys.argv[2:])

@@ -14,7 +14,11 @@
 #   timing   one league iteration at full size (1000-round responses), alone on one core
 #   data     the results into docs/results/data/robustness.json (experiments/robust_tables.py)
 # Every step skips what is already there. $PURSUIT selects the binary; $NAMES (folder globs
-# under runs/robust, e.g. "league-s*") limits the exploit step.
+# under the output folder, e.g. "league-s*") limits the exploit step. The larger budget's
+# comparison (M3DDPG seeds 1-5 at 3000 rounds against leagues of a 1000-round start and two
+# iterations of 500-round responses, exploiters capped at 1000 rounds, no cross-play) is
+#   OUT=runs/robust3000 SEEDS=5 ALGOS=m3ddpg LEAGUE_INIT=1000 LEAGUE_EPISODES=500 CAP=1000 \
+#     DATA=robustness-3000.json experiments/robustness.sh STEP 3000   (train, league, exploit, data)
 #   experiments/robustness.sh STEP [ROUNDS=1000] [EPISODES=200]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,15 +26,23 @@ bin="${PURSUIT:-${CARGO_TARGET_DIR:-target}/release/pursuit}"
 step=${1:?usage: experiments/robustness.sh train|league|exploit|crossplay|timing|data [ROUNDS] [EPISODES]}
 rounds=${2:-1000}
 episodes=${3:-200}
-out=runs/robust
+# The larger budget's comparison sets these (docs/results.md, "The two-sided game"):
+out=${OUT:-runs/robust}
+seeds=${SEEDS:-10}
+algos=${ALGOS:-maddpg m3ddpg}
+league_init=${LEAGUE_INIT:-$((rounds / 2))}
+league_iterations=${LEAGUE_ITERATIONS:-2}
+league_episodes=${LEAGUE_EPISODES:-$((rounds / 8))}
+cap=${CAP:-$rounds}
+data=${DATA:-robustness.json}
 mkdir -p "$out"
-export bin rounds episodes out
+export bin rounds episodes out league_init league_iterations league_episodes cap
 
 two_at_a_time() { xargs -P 2 -L 1 bash -c "$1"; }
 
 case "$step" in
 train)
-  for algo in maddpg m3ddpg; do for s in $(seq 1 10); do echo "$algo $s"; done; done |
+  for algo in $algos; do for s in $(seq 1 "$seeds"); do echo "$algo $s"; done; done |
     two_at_a_time '
       dir=$out/$0-s$1
       [ -f "$dir/checkpoint/meta.json" ] && exit 0
@@ -57,15 +69,15 @@ exploit)
   done | two_at_a_time '
     dest=$out/exploit/$(basename $0)-$1
     [ -f "$dest/exploit.json" ] && exit 0
-    RAYON_NUM_THREADS=1 nice "$bin" exploit --run $0 --side $1 --episodes "$rounds" \
+    RAYON_NUM_THREADS=1 nice "$bin" exploit --run $0 --side $1 --episodes "$cap" \
       --eval-every 100 --out "$dest" > "$dest.log" 2>&1'
   ;;
 league)
   for s in $(seq 1 5); do echo "$s"; done | two_at_a_time '
     dir=$out/league-s$0
-    [ -f "$dir/league.jsonl" ] && [ "$(wc -l < "$dir/league.jsonl")" -ge 2 ] && exit 0
+    [ -f "$dir/league.jsonl" ] && [ "$(wc -l < "$dir/league.jsonl")" -ge "$league_iterations" ] && exit 0
     RAYON_NUM_THREADS=1 nice "$bin" league --config configs/duel-4v2.toml --algo m3ddpg --seed $0 \
-      --iterations 2 --init-episodes $((rounds / 2)) --episodes $((rounds / 8)) \
+      --iterations "$league_iterations" --init-episodes "$league_init" --episodes "$league_episodes" \
       --out "$dir" > "$dir.log" 2>&1'
   ;;
 timing)
@@ -76,7 +88,7 @@ timing)
       > "$out/timing-league.log" 2>&1
   ;;
 data)
-  python3 experiments/robust_tables.py collect "$out" "$rounds"
+  python3 experiments/robust_tables.py collect "$out" "$rounds" "$data"
   ;;
 *)
   echo "unknown step $step" >&2

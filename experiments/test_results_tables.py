@@ -158,7 +158,8 @@ class ResultsTables(unittest.TestCase):
     def test_worst_cases_and_their_paired_differences(self):
         def line(run, side, own, final):
             return {"run": f"runs/robust/{run}", "side": side, "score_against_own_opponent": own,
-                    "final_score": final, "final_score_interval": 0.03, "rounds": 800, "stopped_by": "plateau"}
+                    "final_score": final, "final_score_interval": 0.03, "rounds": 800, "stopped_by": "plateau",
+                    "episodes": 1000}
         exploits = [line("maddpg-s1", "pursuers", 0.8, 0.6), line("maddpg-s2", "pursuers", 0.7, 0.75),
                     line("m3ddpg-s1", "pursuers", 0.9, 0.7), line("m3ddpg-s2", "pursuers", 0.6, 0.85)]
         with open(os.path.join(self.root, "docs", "results", "data", "robustness.json"), "w") as f:
