@@ -155,10 +155,7 @@ fn open_folder(out: &Path, run: &RunConfig, request: &LeagueRequest) -> Result<O
         }
         std::fs::create_dir_all(out).map_err(|e| LearnError::io(out, e))?;
         write_atomically(&config_path, run.to_toml_string().as_bytes())?;
-        write_atomically(
-            &out.join("league-request.json"),
-            (serde_json::to_string(request).expect("a request serialises") + "\n").as_bytes(),
-        )?;
+        write_request(out, request)?;
         return Ok(None);
     }
     let text = std::fs::read_to_string(&config_path).map_err(|e| LearnError::io(&config_path, e))?;
@@ -169,6 +166,10 @@ fn open_folder(out: &Path, run: &RunConfig, request: &LeagueRequest) -> Result<O
         )));
     }
     let request_path = out.join("league-request.json");
+    if !request_path.exists() && !LeagueState::is_league(out) {
+        // Killed between writing the config and the request: nothing else was started.
+        write_request(out, request)?;
+    }
     let text = std::fs::read_to_string(&request_path).map_err(|e| LearnError::io(&request_path, e))?;
     let recorded: LeagueRequest = serde_json::from_str(&text)
         .map_err(|e| LearnError::Request(format!("{}: {e}", request_path.display())))?;
@@ -182,6 +183,15 @@ fn open_folder(out: &Path, run: &RunConfig, request: &LeagueRequest) -> Result<O
         return Ok(Some(LeagueState::read(out)?));
     }
     Ok(None)
+}
+
+/// Writes `DIR/league-request.json`.
+fn write_request(out: &Path, request: &LeagueRequest) -> Result<()> {
+    let text = serde_json::to_string(request).expect("a request serialises") + "\n";
+    Ok(write_atomically(
+        &out.join("league-request.json"),
+        text.as_bytes(),
+    )?)
 }
 
 /// Grows the league in `out` (created, or resumed) to `iterations` iterations after its
