@@ -223,9 +223,15 @@ case ${1:-} in
   duel)
     # configs/duel-4v2.toml (both teams learn), issue 32: MADDPG and M3DDPG seeds 1-10 and
     # M3DDPG leagues seeds 1-5 at 1000 rounds each, every run's and league's worst case under
-    # the plateau rule, the cross-play matrix, into robustness.json. About 2 hours on two cores.
+    # the plateau rule, the cross-play matrix, into robustness.json. About 1.5 hours on two cores.
     for step in train league exploit crossplay timing data; do
       experiments/robustness.sh "$step"
+    done
+    # The larger budget: M3DDPG at 3000 rounds against leagues of 1000 + 2 x 2 x 500 rounds,
+    # exploiters capped at 1000 rounds, into robustness-3000.json (about 35 minutes more).
+    for step in train league exploit data; do
+      OUT=runs/robust3000 SEEDS=5 ALGOS=m3ddpg LEAGUE_INIT=1000 LEAGUE_EPISODES=500 CAP=1000 \
+        DATA=robustness-3000.json experiments/robustness.sh "$step" 3000
     done
     ;;
   figures)

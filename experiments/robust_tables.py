@@ -189,8 +189,8 @@ TABLES = {
 }
 
 
-def collect(folder, rounds, name=DATA):
-    """robustness.sh's runs into docs/results/data/NAME (written whole); the cross-play
+def collect(folder, rounds, data_file=DATA):
+    """robustness.sh's runs into docs/results/data/DATA_FILE (written whole); the cross-play
     matrix where that step ran."""
     table = None
     if os.path.isfile(os.path.join(folder, "crossplay.json")):
@@ -216,7 +216,7 @@ def collect(folder, rounds, name=DATA):
             timing = {"state": json.load(f), "rows": [json.loads(l) for l in g if l.strip()]}
         with open(os.path.join(timed, "init", "episodes.jsonl")) as f:
             timing["start_wall_s"] = json.loads(f.readlines()[-1])["wall_s"]
-    out = os.path.join(os.path.dirname(__file__), "..", "docs", "results", "data", name)
+    out = os.path.join(os.path.dirname(__file__), "..", "docs", "results", "data", data_file)
     with open(out + ".partial", "w") as f:
         json.dump({"rounds": int(rounds), "crossplay": table, "exploits": exploits, "leagues": leagues,
                    "timing": timing}, f, indent=1, sort_keys=True)
