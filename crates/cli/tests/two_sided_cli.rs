@@ -312,7 +312,9 @@ fn a_tiny_league_from_the_command_line() {
     let tmp = tempfile::tempdir().unwrap();
     let config = tiny_duel(tmp.path());
     let league = tmp.path().join("league").display().to_string();
-    let grow = |iterations: &str| {
+    // The league of these budgets; `warmup` set apart makes another config.
+    let grow = |iterations: &str, warmup: &str| {
+        let warmup = format!("train.warmup_steps={warmup}");
         pursuit(&[
             "league",
             "--config",
@@ -328,15 +330,15 @@ fn a_tiny_league_from_the_command_line() {
             "--payoff-episodes",
             "10",
             "--set",
-            "train.warmup_steps=100",
+            &warmup,
         ])
     };
-    let first = ok(&grow("1"));
+    let first = ok(&grow("1", "100"));
     let rows: Vec<Value> = first.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
     assert_eq!(rows.len(), 2, "one iteration row and the state: {first}");
     assert_eq!(rows[0]["iteration"], 1);
     // Extending the finished league to two iterations trains only the second.
-    let second = ok(&grow("2"));
+    let second = ok(&grow("2", "100"));
     let state: Value = serde_json::from_str(second.lines().last().unwrap()).unwrap();
     assert_eq!(state["iterations"], 2);
     assert_eq!(state["payoff"].as_array().unwrap().len(), 3);
@@ -419,23 +421,7 @@ fn a_tiny_league_from_the_command_line() {
     let err = pursuit(&["eval", "--pursuers", &league, "--episodes", "3"]);
     assert!(!err.status.success());
     assert!(String::from_utf8_lossy(&err.stderr).contains("is a league"));
-    let other = pursuit(&[
-        "league",
-        "--config",
-        &config,
-        "--out",
-        &league,
-        "--iterations",
-        "2",
-        "--episodes",
-        "6",
-        "--init-episodes",
-        "10",
-        "--payoff-episodes",
-        "10",
-        "--set",
-        "train.warmup_steps=200",
-    ]);
+    let other = grow("2", "200");
     assert!(!other.status.success());
     assert!(
         String::from_utf8_lossy(&other.stderr).contains("another config"),

@@ -119,21 +119,34 @@ impl Training {
     ) -> Result<Self> {
         let (mut run, trained) = crate::learners::exploit_source(source, episodes)?;
         run.train.eval_every = eval_every;
-        Self::create(
+        Self::against(
             run,
             Algorithm::Maddpg,
             seed,
             dir,
+            Frozen::Run(&trained),
+            side,
+            None,
+        )
+    }
+
+    /// A fresh run of an opponent learning against `side`, frozen as `frozen` says.
+    fn against(
+        run: RunConfig,
+        algorithm: Algorithm,
+        seed: u64,
+        dir: &Path,
+        frozen: Frozen<'_>,
+        side: Side,
+        warm: Option<&crate::algorithms::m3ddpg::M3ddpg>,
+    ) -> Result<Self> {
+        Self::create(
+            run,
+            algorithm,
+            seed,
+            dir,
             <Exploit as Learner>::check,
-            |core, init| {
-                Ok(Box::new(Exploit::against(
-                    core,
-                    init,
-                    Frozen::Run(&trained),
-                    side,
-                    None,
-                )?))
-            },
+            |core, init| Ok(Box::new(Exploit::against(core, init, frozen, side, warm)?)),
         )
     }
 
@@ -164,22 +177,8 @@ impl Training {
             }
             None => None,
         };
-        Self::create(
-            run,
-            algorithm,
-            seed,
-            dir,
-            <Exploit as Learner>::check,
-            |core, init| {
-                Ok(Box::new(Exploit::against(
-                    core,
-                    init,
-                    Frozen::Mixture(members, weights),
-                    side,
-                    warm.as_ref(),
-                )?))
-            },
-        )
+        let frozen = Frozen::Mixture(members, weights);
+        Self::against(run, algorithm, seed, dir, frozen, side, warm.as_ref())
     }
 
     /// Starts the run in `dir`, which has no checkpoint, again from episode 0 with the config,
