@@ -78,10 +78,15 @@ pub(crate) fn wall_shield(
     if margin <= 0.0 {
         return request;
     }
+    // Whether a heading has a component towards a wall within the margin.
+    let towards_near_wall = |heading: f64| {
+        let (sin, cos) = heading.sin_cos();
+        [(e.x, -cos), (width - e.x, cos), (e.y, -sin), (height - e.y, sin)]
+            .iter()
+            .any(|&(d, towards)| d < margin && towards > 0.0)
+    };
     let turn = request.1.clamp(limits.a_alpha[0], limits.a_alpha[1]);
-    let (sin, cos) = (e.heading + turn * dt).sin_cos();
-    let walls = [(e.x, -cos), (width - e.x, cos), (e.y, -sin), (height - e.y, sin)];
-    if !walls.iter().any(|&(d, towards)| d < margin && towards > 0.0) {
+    if !towards_near_wall(e.heading + turn * dt) {
         return request;
     }
     let to_centre = (0.5 * height - e.y).atan2(0.5 * width - e.x);
@@ -91,9 +96,7 @@ pub(crate) fn wall_shield(
         limits.a_alpha[0]
     };
     // Flying out already: also the full deceleration, for the tightest turn.
-    let (sin, cos) = e.heading.sin_cos();
-    let walls = [(e.x, -cos), (width - e.x, cos), (e.y, -sin), (height - e.y, sin)];
-    let flying_out = walls.iter().any(|&(d, towards)| d < margin && towards > 0.0);
+    let flying_out = towards_near_wall(e.heading);
     (if flying_out { limits.a_v[0] } else { request.0 }, towards_centre)
 }
 
