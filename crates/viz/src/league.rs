@@ -4,7 +4,7 @@
 //! estimate per iteration as an inline SVG line chart (both best responses' gains and their
 //! sum), drawn by hand so the page needs no script.
 
-use crate::html::escape;
+use crate::html::{escape, heat_cell};
 pub use pursuit_runs::league_file::{LeagueRow, LeagueState};
 
 /// The chart's size in pixels and its margins.
@@ -30,10 +30,7 @@ pub fn league_section(state: &LeagueState, rows: &[LeagueRow]) -> String {
     {
         h.push_str(&format!("<tr><td>{} ({p:.2})</td>", escape(name)));
         for &v in row {
-            let shade = (255.0 * (1.0 - v.clamp(0.0, 1.0))).round() as u8;
-            h.push_str(&format!(
-                "<td style=\"background:rgb(255,{shade},{shade})\">{v:.3}</td>"
-            ));
+            h.push_str(&heat_cell(v));
         }
         h.push_str("</tr>\n");
     }

@@ -60,11 +60,7 @@ fn crossplay_section(m: &CrossplayMatrix) -> String {
     for (p, row) in m.pursuers.iter().zip(&m.caught) {
         h.push_str(&format!("<tr><td>{}</td>", escape(p)));
         for &v in row {
-            let v = v.clamp(0.0, 1.0);
-            let shade = (255.0 * (1.0 - v)).round() as u8;
-            h.push_str(&format!(
-                "<td style=\"background:rgb(255,{shade},{shade})\">{v:.3}</td>"
-            ));
+            h.push_str(&crate::html::heat_cell(v));
         }
         h.push_str("</tr>\n");
     }
