@@ -137,26 +137,19 @@ fn two_sided_replays(source: &Path, figure_dir: &Path, seed: u64) -> Result<Vec<
     };
     eval_against_evaders(pursuers, EvaderTeam::Run(source), 2, seed, Some(&path))?;
     let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    let mut episodes: Vec<String> = Vec::new();
-    for line in text.lines() {
-        if line.contains("\"kind\":\"header\"") {
-            episodes.push(String::new());
-        }
-        if let Some(episode) = episodes.last_mut() {
-            episode.push_str(line);
-            episode.push('\n');
-        }
-    }
+    let episodes = pursuit_learn::tools::run_report::split_episodes(&text);
     Ok(episodes
         .into_iter()
         .enumerate()
-        .map(|(k, e)| {
+        .map(|(k, (outcome, steps, jsonl))| {
             (
                 format!(
-                    "two-sided: the pursuers of {} against its learned evaders, episode {k}",
-                    source.display()
+                    "two-sided: the pursuers of {} against its learned evaders, episode {k} ({}, {} steps)",
+                    source.display(),
+                    outcome.name(),
+                    steps.saturating_sub(1)
                 ),
-                e,
+                jsonl,
             )
         })
         .collect())

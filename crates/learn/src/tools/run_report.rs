@@ -137,11 +137,10 @@ fn evaluate_stopping(
     Ok(stats)
 }
 
-/// From a trajectory file of several episodes, the first success and a typical failure (the
-/// failure whose length is the median of the failures' lengths), each as its own JSON Lines
-/// text with a label; an episode kind that did not occur is left out.
-pub fn informative_episodes(text: &str) -> Vec<(String, String)> {
-    let mut episodes: Vec<(Outcome, usize, String)> = Vec::new();
+/// The episodes of a trajectory file, each as (outcome, its step lines, its own JSON Lines
+/// text), in file order; lines after the last `end` are left out.
+pub fn split_episodes(text: &str) -> Vec<(Outcome, usize, String)> {
+    let mut episodes = Vec::new();
     let mut current = String::new();
     let mut steps = 0usize;
     for line in text.lines() {
@@ -157,6 +156,14 @@ pub fn informative_episodes(text: &str) -> Vec<(String, String)> {
             _ => {}
         }
     }
+    episodes
+}
+
+/// From a trajectory file of several episodes, the first success and a typical failure (the
+/// failure whose length is the median of the failures' lengths), each as its own JSON Lines
+/// text with a label; an episode kind that did not occur is left out.
+pub fn informative_episodes(text: &str) -> Vec<(String, String)> {
+    let episodes = split_episodes(text);
     let mut picked = Vec::new();
     if let Some(ep) = episodes.iter().find(|e| e.0 == Outcome::Success) {
         picked.push((format!("a success ({} steps)", ep.1 - 1), ep.2.clone()));
