@@ -275,6 +275,11 @@ impl OffPolicy {
         self.opponent = Some((mixture, assigned));
     }
 
+    /// The mixture flying the frozen side, when one does.
+    pub(crate) fn frozen_mixture(&self) -> Option<&Mixture> {
+        self.opponent.as_ref().map(|(mixture, _)| mixture)
+    }
+
     /// Inside a step whose ended episodes are not all logged yet.
     pub(crate) fn mid_step(&self) -> bool {
         self.mid_step

@@ -305,6 +305,17 @@ pub fn duel_recorded<W: std::io::Write>(
     })
 }
 
+/// The two-sided game of the pursuers of one run or league folder against the evaders of
+/// another (each its last checkpoint), on the pursuers' scenario.
+pub fn folder_duel(pursuers: &Path, evaders: &Path, episodes: u64, seed: u64) -> Result<DuelStats> {
+    let team = PursuerTeam::Run {
+        dir: pursuers,
+        which: Some(Which::Last),
+        scenario: None,
+    };
+    Ok(duel(team, EvaderTeam::Run(evaders), episodes, seed)?.stats)
+}
+
 /// A column or row's group: a run's algorithm, `league` for a league.
 fn group_of_folder(dir: &Path) -> Result<String> {
     if LeagueState::is_league(dir) {
@@ -335,13 +346,8 @@ pub fn crossplay_matrix(runs: &[PathBuf], episodes: u64, seed: u64) -> Result<Cr
     pursuers.extend(["scripted".to_string(), "random".to_string()]);
     let mut evaders: Vec<String> = runs.iter().map(name).collect();
     evaders.push(EvaderBaseline::Flee.name().to_string());
-    let config = if LeagueState::is_league(first) {
-        read_config(first)?
-    } else {
-        let config_path = first.join("config.toml");
-        let text = std::fs::read_to_string(&config_path).map_err(|e| LearnError::io(&config_path, e))?;
-        RunConfig::from_toml_str(&text)?
-    };
+    // A run and a league both keep their resolved config as DIR/config.toml.
+    let config = read_config(first)?;
     let baseline_of = |row: usize| match row - runs.len() {
         0 => Baseline::Scripted,
         _ => Baseline::Random,

@@ -13,10 +13,10 @@
 //! (`train.noise_decay_episodes` x rounds / `train.episodes`); a best response continues its
 //! side's newest member, without a random warm-up and at the schedule's final noise.
 
-use super::crossplay::{duel, EvaderTeam, PursuerTeam};
+use super::crossplay::folder_duel;
 use crate::algorithms::meta_game;
 use crate::error::{LearnError, Result};
-use crate::run::checkpoint::{self, Which};
+use crate::run::checkpoint;
 use crate::training::Training;
 use pursuit_runs::atomic_file::write_atomically;
 use pursuit_runs::config::Algorithm;
@@ -124,18 +124,7 @@ fn train_member(
 
 /// The caught rate of `pursuers` against `evaders` (member folders) on the payoff episodes.
 fn cell(pursuers: &Path, evaders: &Path, request: &LeagueRequest) -> Result<f64> {
-    let team = PursuerTeam::Run {
-        dir: pursuers,
-        which: Some(Which::Last),
-        scenario: None,
-    };
-    let line = duel(
-        team,
-        EvaderTeam::Run(evaders),
-        request.payoff_episodes,
-        request.payoff_seed,
-    )?;
-    Ok(line.stats.caught_rate)
+    Ok(folder_duel(pursuers, evaders, request.payoff_episodes, request.payoff_seed)?.caught_rate)
 }
 
 /// The league's config in `out`, or the refusal of a folder made with another.
