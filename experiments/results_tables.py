@@ -26,7 +26,7 @@ import os
 import re
 import sys
 
-from stats import mean_ci
+from stats import markdown_table as table, mean_ci
 import robust_tables
 import swarm_tables
 
@@ -132,12 +132,6 @@ def pm(values):
 def wall_range(runs):
     walls = [r["wall_s"] for r in runs.values()]
     return f"{min(walls):.0f}-{max(walls):.0f}"
-
-
-def table(header, rows):
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(lines)
 
 
 FIVE = set(range(1, 6))

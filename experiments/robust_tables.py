@@ -19,7 +19,7 @@ import json
 import os
 import sys
 
-from stats import mean_ci
+from stats import markdown_table as _table, mean_ci
 
 GROUPS = (("maddpg", "MADDPG"), ("m3ddpg", "M3DDPG"), ("league", "league (M3DDPG)"))
 DATA = "robustness.json"
@@ -45,12 +45,6 @@ def group(side):
 
 def seed_of(side):
     return int(os.path.basename(side.rstrip("/")).rsplit("-s", 1)[1])
-
-
-def _table(header, rows):
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(lines)
 
 
 def _pm(values):

@@ -1,4 +1,5 @@
-"""Shared by the table scripts: mean and 95 % interval half-width (Student's t) of a sample."""
+"""Shared by the table scripts: mean and 95 % interval half-width (Student's t) of a sample,
+and a markdown table."""
 import math
 
 # Two-sided 97.5 % quantiles of Student's t for 1..10 degrees of freedom; normal beyond.
@@ -13,3 +14,10 @@ def mean_ci(values):
         return m, float("nan")
     sd = math.sqrt(sum((x - m) ** 2 for x in values) / (n - 1))
     return m, (T975[n - 2] if n - 2 < len(T975) else 1.96) * sd / math.sqrt(n)
+
+
+def markdown_table(header, rows):
+    """A markdown table: the header row, the rule, a line per row."""
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)

@@ -14,7 +14,7 @@ import json
 import os
 import statistics
 
-from stats import mean_ci
+from stats import markdown_table as _table, mean_ci
 
 SIZES = ["4v2", "16v8", "64v32", "256v128", "1024v512"]
 PRESETS = ["swarm-16v8", "swarm-64v32", "swarm-256v128"]
@@ -29,12 +29,6 @@ def load(root):
         with open(path) if os.path.isfile(path) else open(os.devnull) as f:
             files[key] = [json.loads(line) for line in f if line.strip()]
     return files
-
-
-def _table(header, rows):
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
-    return "\n".join(lines)
 
 
 def _rate(x):
