@@ -2,20 +2,16 @@
 //! log and solve; a league stopped mid-way and resumed ends where an unbroken one does; its
 //! payoff matrix is the cross-play cells played again; and the refusals.
 
+mod common;
+
 use pursuit_learn::run::checkpoint::Which;
 use pursuit_learn::tools::crossplay::{duel, EvaderTeam, PursuerTeam};
 use pursuit_learn::tools::league::{league, read_rows, LeagueEnd, LeagueRequest, LeagueState};
 use pursuit_runs::run_config::RunConfig;
-use pursuit_sim::SidePolicy;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 fn duel_config() -> RunConfig {
-    let text =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/smoke-1v1.toml")).unwrap();
-    let mut run = RunConfig::from_toml_str(&text).unwrap();
-    run.scenario.pursuers.count = 2;
-    run.scenario.evaders.policy = Some(SidePolicy::Learned);
-    run.train.warmup_steps = 100;
+    let mut run = common::smoke_duel();
     run.train.eval_every = 4;
     run.train.eval_episodes = 4;
     run

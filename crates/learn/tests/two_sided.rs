@@ -2,20 +2,16 @@
 //! networks in one checkpoint, per-side episode logs, periodic evaluations of the two learned
 //! teams, resume, and the refusals (PSO-M3DDPG, cloned starts, a one-sided checkpoint).
 
+mod common;
+
 use pursuit_learn::run::checkpoint;
 use pursuit_learn::Training;
 use pursuit_runs::config::Algorithm;
 use pursuit_runs::run_config::RunConfig;
-use pursuit_sim::SidePolicy;
 use std::sync::atomic::AtomicBool;
 
 fn duel_config() -> RunConfig {
-    let text =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/smoke-1v1.toml")).unwrap();
-    let mut run = RunConfig::from_toml_str(&text).unwrap();
-    run.scenario.pursuers.count = 2;
-    run.scenario.evaders.policy = Some(SidePolicy::Learned);
-    run.train.warmup_steps = 100;
+    let mut run = common::smoke_duel();
     run.train.checkpoint_every = 10;
     run.train.eval_every = 10;
     run.train.eval_episodes = 5;
