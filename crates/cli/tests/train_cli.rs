@@ -138,7 +138,7 @@ fn train_refuses_bad_requests_clearly() {
         "{stderr}"
     );
     let r = pursuit(&["train", "--resume", dir.path().to_str().unwrap()]);
-    assert!(String::from_utf8_lossy(&r.stderr).contains("no checkpoint"));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("holds no run yet"));
     let r = pursuit(&["eval", "--run", dir.path().to_str().unwrap()]);
     assert!(String::from_utf8_lossy(&r.stderr).contains("no checkpoint"));
 }

@@ -447,3 +447,82 @@ fn a_tiny_league_from_the_command_line() {
     let after = std::fs::read_to_string(std::path::Path::new(&league).join("league.json")).unwrap();
     assert_eq!(before, after);
 }
+
+#[test]
+fn a_run_a_league_and_an_exploit_each_keep_to_a_folder_of_their_own() {
+    let tmp = tempfile::tempdir().unwrap();
+    let config = tiny_duel(tmp.path());
+    let run = tmp.path().join("run").display().to_string();
+    let train = |out: &str| {
+        pursuit(&[
+            "train",
+            "--config",
+            &config,
+            "--algo",
+            "maddpg",
+            "--episodes",
+            "4",
+            "--out",
+            out,
+            "--set",
+            "train.warmup_steps=50",
+        ])
+    };
+    ok(&train(&run));
+    let before: Vec<_> = std::fs::read_dir(&run)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    let refused = |output: std::process::Output, expect: &str| {
+        assert!(!output.status.success());
+        let text = String::from_utf8_lossy(&output.stderr);
+        assert!(text.contains(expect), "{text}");
+    };
+    // A league or an exploit into a run folder: refused before anything is written.
+    refused(
+        pursuit(&[
+            "league",
+            "--config",
+            &config,
+            "--out",
+            &run,
+            "--iterations",
+            "1",
+            "--episodes",
+            "4",
+        ]),
+        "is a run folder, not a league folder",
+    );
+    let league_source = tmp.path().join("league");
+    std::fs::create_dir(&league_source).unwrap();
+    refused(
+        pursuit(&[
+            "exploit",
+            "--run",
+            &run,
+            "--side",
+            "pursuers",
+            "--episodes",
+            "4",
+            "--out",
+            &run,
+        ]),
+        "is a run folder, not an exploit folder",
+    );
+    let after: Vec<_> = std::fs::read_dir(&run)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(before, after, "nothing was added to the run folder");
+    ok(&pursuit(&["eval", "--run", &run, "--episodes", "2"]));
+    // A run into a league's folder, or into a folder of other files: refused too.
+    std::fs::write(league_source.join("league-request.json"), "{}").unwrap();
+    refused(
+        train(league_source.to_str().unwrap()),
+        "is a league folder, not a run folder",
+    );
+    let notes = tmp.path().join("notes");
+    std::fs::create_dir(&notes).unwrap();
+    std::fs::write(notes.join("todo.txt"), "x").unwrap();
+    refused(train(notes.to_str().unwrap()), "a folder of other files");
+}

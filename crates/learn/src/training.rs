@@ -13,6 +13,7 @@ use crate::run::evaluation::{better_eval, crossed};
 use crate::run::folder;
 use crate::run::learner::{Learner, Pause};
 use pursuit_runs::config::Algorithm;
+use pursuit_runs::folder_kind::{claim, folder_kind, FolderKind};
 use pursuit_runs::logging::{EpisodeRow, EvalRow};
 use pursuit_runs::run_config::RunConfig;
 use pursuit_sim::derive_seed;
@@ -82,6 +83,7 @@ pub struct Training {
 impl Training {
     /// Starts a fresh run of `algorithm` in `dir` (created; an existing run there is refused).
     pub fn new(run: RunConfig, algorithm: Algorithm, seed: u64, dir: &Path) -> Result<Self> {
+        claim(dir, FolderKind::Run)?;
         let kind = kind(algorithm, &run, false);
         Self::create(run, algorithm, seed, dir, kind.check, kind.fresh)
     }
@@ -233,6 +235,19 @@ impl Training {
                     identity.seed
                 )));
             }
+        }
+        match folder_kind(dir)? {
+            FolderKind::Unstarted | FolderKind::Other => {
+                return Err(LearnError::Request(format!(
+                    "{} holds no run yet (no run.json, logs or checkpoint: none was made there, or \
+                     it was stopped before its run.json was written): start it with \
+                     `pursuit train --config C --out {}`",
+                    dir.display(),
+                    dir.display()
+                )))
+            }
+            FolderKind::League | FolderKind::Exploit => claim(dir, FolderKind::Run)?,
+            FolderKind::Run => {}
         }
         let has_checkpoint = checkpoint::load(dir).is_ok();
         match (restart, has_checkpoint) {

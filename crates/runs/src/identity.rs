@@ -2,6 +2,7 @@
 //! `config.toml`, so that a folder with no checkpoint yet can be restarted exactly and a
 //! resume can refuse a conflicting `--algo` or `--seed`.
 
+use crate::atomic_file::write_atomically;
 use crate::error::{Result, RunError};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -19,11 +20,10 @@ pub struct RunIdentity {
 }
 
 impl RunIdentity {
-    /// Writes `dir/run.json`.
+    /// Writes `dir/run.json`, whole or not at all.
     pub fn write(&self, dir: &Path) -> Result<()> {
-        let path = dir.join(RUN_IDENTITY);
-        std::fs::write(&path, serde_json::to_string(self).expect("identity serialises"))
-            .map_err(|e| RunError::io(&path, e))
+        let text = serde_json::to_string(self).expect("identity serialises");
+        write_atomically(&dir.join(RUN_IDENTITY), text.as_bytes())
     }
 
     /// Reads `dir/run.json`.

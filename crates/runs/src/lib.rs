@@ -8,6 +8,7 @@
 //! * [`identity`]: `run.json`, the algorithm and seed a run was created with;
 //! * [`crossplay_file`]: `pursuit crossplay`'s table;
 //! * [`league_file`]: `pursuit league`'s state and iteration log;
+//! * [`folder_kind`]: what a folder holds, so that no command writes into another's;
 //! * [`atomic_file`]: every output written whole or not at all.
 
 #![deny(missing_docs)]
@@ -17,6 +18,7 @@ pub mod config;
 pub mod crossplay_file;
 pub mod error;
 pub mod eval_file;
+pub mod folder_kind;
 pub mod identity;
 pub mod league_file;
 pub mod logging;

@@ -6,7 +6,9 @@
 use super::checkpoint::{self, CheckpointMeta};
 use super::evaluation::better_eval;
 use crate::error::{LearnError, Result};
+use pursuit_runs::atomic_file::write_atomically;
 use pursuit_runs::config::Algorithm;
+use pursuit_runs::folder_kind::{claim, folder_kind, FolderKind};
 use pursuit_runs::identity::{RunIdentity, RUN_IDENTITY};
 use pursuit_runs::logging::{EpisodeLog, EvalLog};
 use pursuit_runs::run_config::RunConfig;
@@ -27,19 +29,19 @@ pub(crate) fn create(
             "it already holds a run; use --resume to continue it or choose another --out",
         ));
     }
+    match folder_kind(dir)? {
+        FolderKind::League | FolderKind::Other => claim(dir, FolderKind::Run)?,
+        FolderKind::Unstarted | FolderKind::Run | FolderKind::Exploit => {}
+    }
     std::fs::create_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
-    let config_path = dir.join("config.toml");
-    std::fs::write(&config_path, run.to_toml_string()).map_err(|e| LearnError::io(&config_path, e))?;
-    let identity = RunIdentity {
+    // Each file whole or not at all, `run.json` last: a folder killed before it is complete
+    // holds no run yet, and the command that made it starts it again.
+    write_atomically(&dir.join("config.toml"), run.to_toml_string().as_bytes())?;
+    RunIdentity {
         algorithm: algorithm.name().to_string(),
         seed,
-    };
-    let identity_path = dir.join(RUN_IDENTITY);
-    std::fs::write(
-        &identity_path,
-        serde_json::to_string(&identity).expect("identity serialises"),
-    )
-    .map_err(|e| LearnError::io(&identity_path, e))?;
+    }
+    .write(dir)?;
     let log = EpisodeLog::create_for(dir, run.scenario.learned_evaders())?;
     let eval_log = EvalLog::create(dir)?;
     Ok((log, eval_log))
@@ -70,7 +72,7 @@ pub(crate) fn prepare_restart(dir: &Path) -> Result<(RunConfig, Algorithm, u64)>
 }
 
 /// Removes a run folder's logs and checkpoints.
-fn clear_outputs(dir: &Path) -> Result<()> {
+pub(crate) fn clear_outputs(dir: &Path) -> Result<()> {
     for name in [
         "episodes.jsonl",
         "episodes.csv",

@@ -20,6 +20,7 @@ use crate::run::checkpoint;
 use crate::training::Training;
 use pursuit_runs::atomic_file::write_atomically;
 use pursuit_runs::config::Algorithm;
+use pursuit_runs::folder_kind::{claim, folder_kind, FolderKind};
 use pursuit_runs::league_file::LOG_FILE;
 pub use pursuit_runs::league_file::{LeagueRequest, LeagueRow, LeagueState};
 use pursuit_runs::run_config::RunConfig;
@@ -127,21 +128,12 @@ fn cell(pursuers: &Path, evaders: &Path, request: &LeagueRequest) -> Result<f64>
     Ok(folder_duel(pursuers, evaders, request.payoff_episodes, request.payoff_seed)?.caught_rate)
 }
 
-/// The league's config in `out`, or the refusal of a folder made with another.
+/// The league's config in `out`, or the refusal of a folder made with another. A folder that
+/// holds nothing yet (or only what a kill left of a start) gets the config and the request.
 fn open_folder(out: &Path, run: &RunConfig, request: &LeagueRequest) -> Result<Option<LeagueState>> {
+    claim(out, FolderKind::League)?;
     let config_path = out.join("config.toml");
-    if !config_path.exists() {
-        if out.exists()
-            && std::fs::read_dir(out)
-                .map_err(|e| LearnError::io(out, e))?
-                .next()
-                .is_some()
-        {
-            return Err(LearnError::Request(format!(
-                "{} exists and is not a league folder (no config.toml); give another --out",
-                out.display()
-            )));
-        }
+    if folder_kind(out)? == FolderKind::Unstarted {
         std::fs::create_dir_all(out).map_err(|e| LearnError::io(out, e))?;
         write_atomically(&config_path, run.to_toml_string().as_bytes())?;
         write_request(out, request)?;
@@ -155,23 +147,34 @@ fn open_folder(out: &Path, run: &RunConfig, request: &LeagueRequest) -> Result<O
         )));
     }
     let request_path = out.join("league-request.json");
-    if !request_path.exists() && !LeagueState::is_league(out) {
-        // Killed between writing the config and the request: nothing else was started.
-        write_request(out, request)?;
-    }
     let text = std::fs::read_to_string(&request_path).map_err(|e| LearnError::io(&request_path, e))?;
     let recorded: LeagueRequest = serde_json::from_str(&text)
         .map_err(|e| LearnError::Request(format!("{}: {e}", request_path.display())))?;
     if recorded != *request {
         return Err(LearnError::Request(format!(
-            "the league in {} was started with {recorded:?}; this asks for {request:?} (only --iterations may change): give another --out",
-            out.display()
+            "the league in {} was started with {}; this asks for {} (only --iterations may change): give another --out",
+            out.display(),
+            describe(&recorded),
+            describe(request)
         )));
     }
     if LeagueState::is_league(out) {
         return Ok(Some(LeagueState::read(out)?));
     }
     Ok(None)
+}
+
+/// A request as the command line spells it.
+fn describe(request: &LeagueRequest) -> String {
+    format!(
+        "--algo {} --seed {} --init-episodes {} --episodes {} --payoff-episodes {} --payoff-seed {}",
+        request.algorithm,
+        request.seed,
+        request.init_episodes,
+        request.episodes,
+        request.payoff_episodes,
+        request.payoff_seed
+    )
 }
 
 /// Writes `DIR/league-request.json`.
