@@ -454,6 +454,42 @@ mod tests {
         assert!((eq4_0 - eq4_1).abs() > 1.0);
     }
 
+    /// The local reallocation after pursuer 1, evader 1's only pursuer, left the game; the
+    /// others start on evaders `targets` (pursuer 2 is the nearest to evader 1, pursuer 0 the
+    /// next).
+    fn after_an_exit(targets: [usize; 3]) -> Vec<usize> {
+        let pursuers = [([0.0, 0.0], 30.0), ([500.0, 500.0], 30.0), ([60.0, 0.0], 30.0)];
+        let evaders = [([-300.0, 0.0], 20.0), ([120.0, 0.0], 20.0), ([0.0, 400.0], 20.0)];
+        let mut alloc = Allocation {
+            n: 3,
+            m: 3,
+            advantage: vec![0.0; 9],
+            target: targets.to_vec(),
+            team: vec![false; 3],
+        };
+        let rule = AllocationRule::RotationInvariant;
+        let active = [true, false, true];
+        reallocate_local(
+            rule,
+            &pursuers,
+            &evaders,
+            &active,
+            &[true, true, true],
+            &mut alloc,
+        );
+        alloc.target
+    }
+
+    #[test]
+    fn an_uncovered_evader_takes_only_a_pursuer_whose_evader_keeps_another() {
+        // Pursuers 0 and 2 share evader 0: the one nearer to evader 1 moves there.
+        assert_eq!(after_an_exit([0, 1, 0]), vec![0, 1, 1]);
+        // Each on an evader of its own: moving either would uncover its evader, so evader 1
+        // stays without a pursuer.
+        assert_eq!(after_an_exit([0, 1, 2]), vec![0, 1, 2]);
+        assert_eq!(after_an_exit([2, 1, 0]), vec![2, 1, 0]);
+    }
+
     #[test]
     fn team_flags_mark_shared_evaders() {
         assert_eq!(team_flags(&[0, 1, 0, 1], 2), vec![true; 4]);

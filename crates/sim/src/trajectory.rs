@@ -321,9 +321,10 @@ fn agent_records(env: &PursuitEnv, with_accelerations: bool) -> Vec<AgentRecord>
         .pursuers()
         .iter()
         .enumerate()
-        .map(|(i, s)| record(AgentId::Pursuer(i), s, true, i))
+        .map(|(i, s)| record(AgentId::Pursuer(i), s, env.pursuer_active()[i], i))
         .collect();
-    // An evader captured at this step is reported inactive at the state where it was caught.
+    // A UAV out of the game (an evader caught, a pursuer that left the field under the swarm
+    // rules) is reported inactive from the state where it left on.
     out.extend(
         env.evaders()
             .iter()

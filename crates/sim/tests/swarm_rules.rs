@@ -5,6 +5,7 @@
 //! swarm presets' episodes reporting captures, escapes and the time to catch half.
 
 use pursuit_sim::config::StrategyChoice;
+use pursuit_sim::trajectory::TrajectoryWriter;
 use pursuit_sim::{
     evaluate, AgentId, EvaderStrategy, EvalPlan, ExitPenaltyScope, ExitRule, Outcome, PursuitEnv,
     Reallocation, ScenarioConfig, ScriptedInterceptor, UavState,
@@ -108,7 +109,18 @@ fn a_pursuer_exit_takes_it_out_of_the_game() {
         -env.config().reward.exit_penalty
     );
     let left = env.pursuers()[0];
+    let mut writer = TrajectoryWriter::new(Vec::new());
+    writer.step(&env).unwrap();
     let step = env.step(&[[1.0, 1.0], COAST, COAST]).unwrap();
+    writer.step(&env).unwrap();
+    // Its trajectory says so from the step it left on, like the env.
+    let text = String::from_utf8(writer.finish().unwrap()).unwrap();
+    for line in text.lines() {
+        let line: serde_json::Value = serde_json::from_str(line).unwrap();
+        let agents = line["agents"].as_array().unwrap();
+        let active: Vec<bool> = agents.iter().map(|a| a["active"].as_bool().unwrap()).collect();
+        assert_eq!(&active[..3], &[false, true, true], "{line}");
+    }
     assert_eq!(env.pursuers()[0], left, "a pursuer out of the game does not move");
     assert_eq!(step.rewards[0], 0.0, "nor earns");
     assert!(step.observations[0].iter().all(|&x| x == 0.0), "and sees nothing");
