@@ -11,6 +11,11 @@ iterations=${1:-4}
 scripts/python-env.sh
 py=.venv/bin/python ray=.venv/bin/ray
 export RAY_USAGE_STATS_ENABLED=0
+# Token authentication (Ray 2.61's default; older Rays ignore it): one token for this cluster,
+# for both nodes and the driver, so that no ~/.ray/ token is needed or made.
+export RAY_AUTH_MODE=token
+RAY_AUTH_TOKEN=$($py -c 'import secrets; print(secrets.token_hex(32))')
+export RAY_AUTH_TOKEN
 port=$($py -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1",0)); print(s.getsockname()[1])')
 temp=$(mktemp -d /tmp/rayXXXX)
 out=$(mktemp)

@@ -9,7 +9,8 @@ there is one). At the end the best trial is printed.
         --seeds 1 2 3 --actor-lr 0.005 0.001 --episodes 3000
 
 On a Ray cluster, start it as usual (`ray start --head` on one machine, `ray start
---address=HEAD:6379` on the others) and pass `--address auto` (on a cluster machine) or
+--address=HEAD:6379` on the others, with the same RAY_AUTH_MODE=token and RAY_AUTH_TOKEN on
+every machine and the driver: Ray 2.61 and later require a token, docs/python.md) and pass `--address auto` (on a cluster machine) or
 `--address ray://HEAD:10001` (from outside). The preset's text travels with each trial; the
 `pursuit` binary must exist at the same path on every machine (`--pursuit-bin`, e.g. on a
 shared filesystem, or built with `cargo build --release` on each).
