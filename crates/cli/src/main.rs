@@ -143,12 +143,7 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
             let matrix = crossplay
-                .map(|path| -> Result<pursuit_viz::report::CrossplayMatrix> {
-                    let text = std::fs::read_to_string(&path)
-                        .with_context(|| format!("cannot read the cross-play table {}", path.display()))?;
-                    serde_json::from_str(&text)
-                        .with_context(|| format!("{} is not a `pursuit crossplay` table", path.display()))
-                })
+                .map(|path| pursuit_runs::crossplay_file::CrossplayMatrix::read(&path))
                 .transpose()?;
             let baselines = if baselines.is_empty() {
                 vec![Baseline::Scripted, Baseline::Random]

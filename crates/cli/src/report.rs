@@ -112,7 +112,7 @@ pub fn run(
     }
     if let Some(dir) = league {
         let state = pursuit_runs::league_file::LeagueState::read(dir)?;
-        let rows = pursuit_learn::tools::league::read_rows(dir).unwrap_or_default();
+        let rows = pursuit_runs::league_file::LeagueRow::read_all(dir).unwrap_or_default();
         report.league = Some((state, rows));
     }
     let mut file = AtomicFile::create(out)?;

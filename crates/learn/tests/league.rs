@@ -6,7 +6,8 @@ mod common;
 
 use pursuit_learn::run::checkpoint::Which;
 use pursuit_learn::tools::crossplay::{duel, EvaderTeam, PursuerTeam};
-use pursuit_learn::tools::league::{league, read_rows, LeagueEnd, LeagueRequest, LeagueState};
+use pursuit_learn::tools::league::{league, LeagueEnd, LeagueRequest, LeagueState};
+use pursuit_runs::league_file::LeagueRow;
 use pursuit_runs::run_config::RunConfig;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -47,7 +48,7 @@ fn two_iterations_train_log_resume_and_replay() {
     for strategy in [&state.pursuer_strategy, &state.evader_strategy] {
         assert!((strategy.iter().sum::<f64>() - 1.0).abs() < 1e-9 && strategy.iter().all(|&p| p >= 0.0));
     }
-    let rows = read_rows(whole.path()).unwrap();
+    let rows = LeagueRow::read_all(whole.path()).unwrap();
     assert_eq!(rows.len(), 2);
     for (k, row) in rows.iter().enumerate() {
         assert_eq!(row.iteration, k as u64 + 1);
@@ -99,7 +100,7 @@ fn two_iterations_train_log_resume_and_replay() {
         resumed.payoff, state.payoff,
         "a resumed league is the unbroken one"
     );
-    assert_eq!(read_rows(broken.path()).unwrap().len(), 2);
+    assert_eq!(LeagueRow::read_all(broken.path()).unwrap().len(), 2);
 }
 
 #[test]

@@ -277,3 +277,35 @@ fn value_check_measures_the_discounted_returns_of_the_episodes_it_flies() {
     assert!(check.mean_q.is_finite() && (-1.0..=1.0).contains(&check.correlation));
     assert_eq!(check.by_step.iter().map(|s| s.rows).sum::<usize>(), check.rows);
 }
+
+/// The formats' actor reader (`pursuit_runs::actor_file`, what Python flies a run's team
+/// with) gives the trained actor's actions on the states of an episode, to rounding.
+#[test]
+fn the_formats_actor_reader_flies_as_the_learner_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut run = smoke_config();
+    run.train.warmup_steps = 100;
+    train(run.clone(), Algorithm::Maddpg, dir.path(), 8);
+    let (mut policy, _, _) = ActorPolicy::from_run(dir.path(), "learner", Which::Last).unwrap();
+    let reader = pursuit_runs::actor_file::ActorWeights::read(dir.path(), 0, Which::Last).unwrap();
+    let mut env = PursuitEnv::new(run.scenario.clone()).unwrap();
+    let width = env.observation_dim();
+    let n = run.scenario.n_pursuers();
+    let mut obs: Vec<f32> = env.reset(4).concat();
+    let mut worst = 0.0f32;
+    for _ in 0..30 {
+        let mut actions = vec![0.0f32; 2 * n];
+        policy.act(&env.view(), &obs, &mut actions);
+        let read = reader.act(&obs, n, width).unwrap();
+        for (a, b) in actions.iter().zip(&read) {
+            worst = worst.max((a - b).abs());
+        }
+        let pairs: Vec<[f32; 2]> = actions.chunks(2).map(|c| [c[0], c[1]]).collect();
+        let step = env.step(&pairs).unwrap();
+        if step.info.outcome != pursuit_sim::Outcome::Running {
+            break;
+        }
+        obs = step.observations.concat();
+    }
+    assert!(worst < 1e-5, "the two actors differ by {worst}");
+}

@@ -1,5 +1,5 @@
 //! The native half of the `pursuit` Python package: a thin pyo3 layer over `pursuit-sim`
-//! (no simulation logic lives here). The Python half (`python/pursuit`) builds the
+//! and, for trained teams, `pursuit-runs`' readers (no simulation logic lives here). The Python half (`python/pursuit`) builds the
 //! PettingZoo `ParallelEnv` and the Gymnasium-style vector env on these classes.
 
 mod env;
@@ -7,6 +7,7 @@ mod errors;
 mod evaluation;
 mod frame;
 mod scenario;
+mod trained;
 mod vector;
 
 use pyo3::prelude::*;
@@ -49,6 +50,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(derive_seed, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_keys, m)?)?;
     m.add_function(wrap_pyfunction!(evaluation::evaluate, m)?)?;
+    m.add_class::<trained::RunActor>()?;
+    m.add_function(wrap_pyfunction!(trained::league_state, m)?)?;
     m.add("ConfigError", m.py().get_type::<errors::ConfigError>())?;
     m.add("ActionError", m.py().get_type::<errors::ActionError>())?;
     m.add("EpisodeOverError", m.py().get_type::<errors::EpisodeOverError>())?;

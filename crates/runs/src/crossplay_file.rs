@@ -3,7 +3,7 @@
 //! Written by `pursuit-learn`'s cross-play, read by the report (`pursuit-viz`).
 
 use crate::atomic_file::write_atomically;
-use crate::error::Result;
+use crate::error::{Result, RunError};
 use std::path::Path;
 
 /// A cross-play matrix (`pursuit crossplay` writes it as OUT.json): pursuer sides by evader
@@ -75,11 +75,30 @@ impl CrossplayMatrix {
         }
         write_atomically(&out.with_extension("csv"), csv.as_bytes())
     }
+
+    /// Reads a table `pursuit crossplay` wrote (its OUT.json), checking that its shapes agree.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| RunError::io(path, e))?;
+        let table: CrossplayMatrix = serde_json::from_str(&text).map_err(|e| RunError::Folder {
+            path: path.to_path_buf(),
+            reason: format!("not a `pursuit crossplay` table: {e}"),
+        })?;
+        let (rows, columns) = (table.pursuers.len(), table.evaders.len());
+        if table.caught.len() != rows || table.caught.iter().any(|r| r.len() != columns) {
+            return Err(RunError::Folder {
+                path: path.to_path_buf(),
+                reason: format!(
+                    "its matrix is not {rows} x {columns} (a row per pursuer side, a cell per evader side)"
+                ),
+            });
+        }
+        Ok(table)
+    }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::mean_interval;
+    use super::*;
 
     #[test]
     fn intervals_use_student_t_and_none_for_one_value() {
@@ -89,5 +108,28 @@ mod tests {
         // s = 0.1414, t(1) = 12.706: 12.706 * 0.1414 / sqrt(2) = 1.2706
         assert!((half - 1.2706).abs() < 1e-4, "{half}");
         assert!(mean_interval(&[]).0.is_nan());
+    }
+
+    #[test]
+    fn a_table_round_trips_and_a_ragged_one_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let table = CrossplayMatrix {
+            episodes: 3,
+            seed: 9,
+            pursuers: vec!["a".into(), "b".into()],
+            evaders: vec!["a".into()],
+            caught: vec![vec![0.5], vec![0.25]],
+            exit_episodes: vec![vec![0.0], vec![0.0]],
+            groups: Vec::new(),
+        };
+        table.write(&dir.path().join("t")).unwrap();
+        assert_eq!(CrossplayMatrix::read(&dir.path().join("t.json")).unwrap(), table);
+        let mut ragged = table.clone();
+        ragged.caught[1].push(0.1);
+        ragged.write(&dir.path().join("r")).unwrap();
+        let err = CrossplayMatrix::read(&dir.path().join("r.json"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("r.json") && err.contains("2 x 1"), "{err}");
     }
 }

@@ -32,6 +32,13 @@ pub enum RunError {
         /// What is wrong.
         reason: String,
     },
+    /// A checkpoint that cannot be used (missing, of another format version, unreadable).
+    Checkpoint {
+        /// The checkpoint's folder or file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
     /// The scenario config is invalid.
     Scenario(pursuit_sim::ConfigError),
 }
@@ -66,6 +73,9 @@ impl fmt::Display for RunError {
             // `source()` for callers that walk the chain.
             RunError::Io { path, source } => write!(f, "{}: {source}", path.display()),
             RunError::Folder { path, reason } => write!(f, "{}: {reason}", path.display()),
+            RunError::Checkpoint { path, reason } => {
+                write!(f, "cannot use checkpoint {}: {reason}", path.display())
+            }
             RunError::Scenario(e) => write!(f, "{e}"),
         }
     }

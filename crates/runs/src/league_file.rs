@@ -1,17 +1,21 @@
 //! A league folder's state (`pursuit league`, docs/design.md "The league"): `league.json`, the
 //! population of each side (member run folders, relative to the league folder), the empirical
 //! payoff matrix between them, the meta-game's solution, and the request the league was
-//! started with; `league.jsonl`, one [`LeagueRow`] per finished iteration. Written whole after
+//! started with; `league.jsonl`, one [`LeagueRow`] per finished iteration; `league-request.json`, the
+//! request, written first. Written whole after
 //! every stage, so a killed league resumes from its last finished stage.
 
 use crate::atomic_file::write_atomically;
 use crate::error::{Result, RunError};
+use crate::logging::read_jsonl;
 use std::path::Path;
 
 /// The state file's name in a league folder.
 pub const STATE_FILE: &str = "league.json";
 /// The iteration log's name in a league folder.
 pub const LOG_FILE: &str = "league.jsonl";
+/// The request's name in a league folder.
+pub const REQUEST_FILE: &str = "league-request.json";
 
 /// What a league was asked to do; a resume must ask the same (more iterations excepted).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -137,6 +141,64 @@ impl LeagueState {
             }
         }
         Ok(())
+    }
+}
+
+impl LeagueRow {
+    /// Appends `row` to `DIR/league.jsonl`, dropping a row of the same or a later iteration
+    /// that a killed call wrote before its state (so the log holds each iteration once). The
+    /// log is rewritten whole.
+    pub fn append(dir: &Path, row: &LeagueRow) -> Result<()> {
+        let path = dir.join(LOG_FILE);
+        let mut rows: Vec<LeagueRow> = if path.exists() {
+            read_jsonl(&path)?
+        } else {
+            Vec::new()
+        };
+        rows.retain(|r| r.iteration < row.iteration);
+        rows.push(row.clone());
+        let mut text = String::new();
+        for r in &rows {
+            text.push_str(&serde_json::to_string(r).expect("a row serialises"));
+            text.push('\n');
+        }
+        write_atomically(&path, text.as_bytes())
+    }
+
+    /// The iteration log of the league in `dir`.
+    pub fn read_all(dir: &Path) -> Result<Vec<LeagueRow>> {
+        read_jsonl(&dir.join(LOG_FILE))
+    }
+}
+
+impl LeagueRequest {
+    /// Writes `DIR/league-request.json`, whole or not at all.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let text = serde_json::to_string(self).expect("a request serialises") + "\n";
+        write_atomically(&dir.join(REQUEST_FILE), text.as_bytes())
+    }
+
+    /// Reads `DIR/league-request.json`.
+    pub fn read(dir: &Path) -> Result<Self> {
+        let path = dir.join(REQUEST_FILE);
+        let text = std::fs::read_to_string(&path).map_err(|e| RunError::io(&path, e))?;
+        serde_json::from_str(&text).map_err(|e| RunError::Folder {
+            path,
+            reason: format!("not a league request: {e}"),
+        })
+    }
+
+    /// The request as the command line spells it.
+    pub fn describe(&self) -> String {
+        format!(
+            "--algo {} --seed {} --init-episodes {} --episodes {} --payoff-episodes {} --payoff-seed {}",
+            self.algorithm,
+            self.seed,
+            self.init_episodes,
+            self.episodes,
+            self.payoff_episodes,
+            self.payoff_seed
+        )
     }
 }
 

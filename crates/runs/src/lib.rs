@@ -5,6 +5,8 @@
 //! * [`run_config`]: the resolved preset (`config.toml`), with `--set` overrides;
 //! * [`logging`]: `episodes.jsonl`/`.csv`, `generations.jsonl`, `evals.jsonl`, written so
 //!   that a kill loses nothing before the last checkpoint;
+//! * [`actor_file`]: a run's trained actor read from its checkpoint, for Python;
+//! * [`checkpoint`]: the checkpoint folders' layout and `meta.json`;
 //! * [`identity`]: `run.json`, the algorithm and seed a run was created with;
 //! * [`crossplay_file`]: `pursuit crossplay`'s table;
 //! * [`league_file`]: `pursuit league`'s state and iteration log;
@@ -13,7 +15,9 @@
 
 #![deny(missing_docs)]
 
+pub mod actor_file;
 pub mod atomic_file;
+pub mod checkpoint;
 pub mod config;
 pub mod crossplay_file;
 pub mod error;

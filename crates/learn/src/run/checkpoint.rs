@@ -1,101 +1,21 @@
-//! Checkpoints: every network and optimiser state in `networks.safetensors` plus
-//! `meta.json` (format version, algorithm, progress, config, random state), written into
-//! `checkpoint.partial/` and swapped in by renames, so that a kill at any moment leaves the
-//! last good checkpoint readable (`checkpoint/`, or `checkpoint.old/` mid-swap). The newest
-//! `train.checkpoint_keep` are kept, and the best periodic evaluation in `checkpoint/best/`.
+//! Checkpoints' tensors: every network and optimiser state of a learner in
+//! `networks.safetensors`, written and read through candle, inside the checkpoint folders whose
+//! layout and `meta.json` are `pursuit_runs::checkpoint`'s (swapped in by renames, so that a
+//! kill at any moment leaves the last good checkpoint readable).
 //!
-//! This is the file format only: which tensors a learner writes is its own layout, stated
-//! beside it in `learners/`. Every learner keeps its actors under `learner.net{s}.actor`
-//! ([`take_actors`]), so evaluation reads any run the same way.
+//! Which tensors a learner writes is its own layout, stated beside it in `learners/`. Every
+//! learner keeps its actors under `learner.net{s}.actor` ([`take_actors`]), so evaluation reads
+//! any run the same way.
 
 use crate::error::{LearnError, Result};
 use crate::nets::adam::Adam;
 use crate::nets::network::Mlp;
 use candle_core::{Device, Tensor};
-use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
+pub use pursuit_runs::checkpoint::{
+    default_which, has_best, CheckpointMeta, RngState, Which, BEST, FORMAT_VERSION, HISTORY,
+};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-
-/// The checkpoint format's version.
-pub const FORMAT_VERSION: u32 = 2;
-
-/// A ChaCha8 generator's position, enough to continue its stream exactly.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct RngState {
-    /// The 32-byte seed, hex.
-    pub seed: String,
-    /// The stream number.
-    pub stream: u64,
-    /// The word position, decimal (a u128).
-    pub word_pos: String,
-}
-
-impl RngState {
-    /// The state of `rng`.
-    pub fn of(rng: &ChaCha8Rng) -> Self {
-        RngState {
-            seed: rng.get_seed().iter().map(|b| format!("{b:02x}")).collect(),
-            stream: rng.get_stream(),
-            word_pos: rng.get_word_pos().to_string(),
-        }
-    }
-
-    /// A generator at this state.
-    pub fn restore(&self) -> Option<ChaCha8Rng> {
-        use rand::SeedableRng;
-        if self.seed.len() != 64 {
-            return None;
-        }
-        let mut seed = [0u8; 32];
-        for (k, byte) in seed.iter_mut().enumerate() {
-            *byte = u8::from_str_radix(&self.seed[2 * k..2 * k + 2], 16).ok()?;
-        }
-        let mut rng = ChaCha8Rng::from_seed(seed);
-        rng.set_stream(self.stream);
-        rng.set_word_pos(self.word_pos.parse().ok()?);
-        Some(rng)
-    }
-}
-
-/// `meta.json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct CheckpointMeta {
-    /// [`FORMAT_VERSION`] of the writer.
-    pub format_version: u32,
-    /// The algorithm, as named on the command line (`maddpg`, `m3ddpg`, `pso-m3ddpg`).
-    pub algorithm: String,
-    /// Episodes finished.
-    pub episode: u64,
-    /// Env steps collected.
-    pub env_steps: u64,
-    /// Wall seconds spent so far.
-    pub wall_s: f64,
-    /// The run's seed.
-    pub seed: u64,
-    /// The resolved config file (scenario and training sections), TOML.
-    pub config: String,
-    /// Agents.
-    pub agents: usize,
-    /// Network sets: 1 when the agents share networks, else one per agent.
-    pub nets: usize,
-    /// Learner updates taken (they decide which update moves the actors).
-    pub updates: u64,
-    /// Actor layer widths.
-    pub actor_widths: Vec<usize>,
-    /// Critic layer widths.
-    pub critic_widths: Vec<usize>,
-    /// Adam step counts: per network set (actor, critic; a twin critic has the critic's).
-    pub adam_steps: Vec<(u64, u64)>,
-    /// Random state of the trainer.
-    pub rng: RngState,
-    /// The best periodic evaluation so far: (capture rate, mean global return).
-    #[serde(default)]
-    pub best_eval: Option<[f64; 2]>,
-    /// Anything the algorithm keeps besides the learner (the PSO swarm's scalars).
-    #[serde(default)]
-    pub extra: serde_json::Value,
-}
 
 /// Tensors of a checkpoint by name.
 pub type TensorMap = HashMap<String, Tensor>;
@@ -184,190 +104,20 @@ pub fn take_actors(map: &TensorMap, prefix: &str, actors: &[Mlp], path: &Path) -
     Ok(())
 }
 
-fn dir_of(run: &Path, suffix: &str) -> PathBuf {
-    run.join(format!("checkpoint{suffix}"))
-}
-
 /// Writes `tensors` and `meta` as the run's checkpoint, replacing the previous one only
-/// once the new one is complete. The best checkpoint (`checkpoint/best/`) moves into the new
-/// folder before the swap. The previous checkpoint moves to
-/// `checkpoint.history/episode-N/`, where the newest `keep - 1` are kept. Files and the
-/// folders they are renamed in are synced, so the swap survives a crash.
+/// once the new one is complete and keeping the newest `keep` (`pursuit_runs::checkpoint::save`).
 pub fn save(run: &Path, tensors: &TensorMap, meta: &CheckpointMeta, keep: u64) -> Result<()> {
-    let (current, partial, old) = (dir_of(run, ""), dir_of(run, ".partial"), dir_of(run, ".old"));
-    // A kill between the two renames below can leave the best inside the partial folder.
-    if partial.join(BEST).exists() && current.exists() && !current.join(BEST).exists() {
-        rename(&partial.join(BEST), &current.join(BEST))?;
-    }
-    write_folder(&partial, tensors, meta)?;
-    if current.join(BEST).exists() {
-        rename(&current.join(BEST), &partial.join(BEST))?;
-    }
-    if old.exists() {
-        retire(run, &old, keep)?;
-    }
-    if current.exists() {
-        rename(&current, &old)?;
-    }
-    rename(&partial, &current)?;
-    sync_dir(run)?;
-    if old.exists() {
-        retire(run, &old, keep)?;
-    }
-    Ok(())
+    pursuit_runs::checkpoint::save(run, meta, keep, |path| write_networks(tensors, path))
 }
 
-/// The folder of older checkpoints.
-pub const HISTORY: &str = "checkpoint.history";
-
-/// Moves the replaced checkpoint `old` into the history (or deletes it when none is kept)
-/// and prunes the history to its newest `keep - 1` folders.
-fn retire(run: &Path, old: &Path, keep: u64) -> Result<()> {
-    let history = run.join(HISTORY);
-    let episode = std::fs::read_to_string(old.join("meta.json"))
-        .ok()
-        .and_then(|t| serde_json::from_str::<CheckpointMeta>(&t).ok())
-        .map(|m| m.episode);
-    match episode {
-        Some(episode) if keep > 1 => {
-            std::fs::create_dir_all(&history).map_err(|e| LearnError::io(&history, e))?;
-            let target = history.join(format!("episode-{episode:09}"));
-            if target.exists() {
-                std::fs::remove_dir_all(&target).map_err(|e| LearnError::io(&target, e))?;
-            }
-            rename(old, &target)?;
-            sync_dir(&history)?;
-        }
-        _ => std::fs::remove_dir_all(old).map_err(|e| LearnError::io(old, e))?,
-    }
-    if history.exists() {
-        let mut kept: Vec<PathBuf> = std::fs::read_dir(&history)
-            .map_err(|e| LearnError::io(&history, e))?
-            .filter_map(|entry| entry.ok().map(|e| e.path()))
-            .filter(|p| {
-                p.file_name()
-                    .is_some_and(|n| n.to_string_lossy().starts_with("episode-"))
-            })
-            .collect();
-        kept.sort();
-        let excess = kept.len().saturating_sub(keep.saturating_sub(1) as usize);
-        for dir in &kept[..excess] {
-            std::fs::remove_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
-        }
-    }
-    Ok(())
-}
-
-/// Syncs a folder, so that the renames inside it are on disk.
-fn sync_dir(dir: &Path) -> Result<()> {
-    std::fs::File::open(dir)
-        .and_then(|d| d.sync_all())
-        .map_err(|e| LearnError::io(dir, e))
-}
-
-/// The best checkpoint's folder name inside `checkpoint/`.
-pub const BEST: &str = "best";
-
-/// Writes `tensors` and `meta` as `checkpoint/best/` (the best periodic evaluation so far),
-/// through `checkpoint/best.partial/`; needs the run's checkpoint folder to exist.
+/// Writes `tensors` and `meta` as `checkpoint/best/` (the best periodic evaluation so far).
 pub fn save_best(run: &Path, tensors: &TensorMap, meta: &CheckpointMeta) -> Result<()> {
-    let current = dir_of(run, "");
-    std::fs::create_dir_all(&current).map_err(|e| LearnError::io(&current, e))?;
-    let (best, partial) = (current.join(BEST), current.join("best.partial"));
-    write_folder(&partial, tensors, meta)?;
-    if best.exists() {
-        std::fs::remove_dir_all(&best).map_err(|e| LearnError::io(&best, e))?;
-    }
-    rename(&partial, &best)?;
-    sync_dir(&current)
+    pursuit_runs::checkpoint::save_best(run, meta, |path| write_networks(tensors, path))
 }
 
-fn rename(from: &Path, to: &Path) -> Result<()> {
-    std::fs::rename(from, to).map_err(|e| LearnError::io(from, e))
-}
-
-fn write_folder(dir: &Path, tensors: &TensorMap, meta: &CheckpointMeta) -> Result<()> {
-    if dir.exists() {
-        std::fs::remove_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
-    }
-    std::fs::create_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
-    let networks = dir.join("networks.safetensors");
-    candle_core::safetensors::save(tensors, &networks).map_err(|e| {
-        LearnError::checkpoint(&networks, format!("cannot write the networks (disk full?): {e}"))
-    })?;
-    let meta_path = dir.join("meta.json");
-    let text = serde_json::to_string_pretty(meta).expect("meta serialises");
-    std::fs::write(&meta_path, text).map_err(|e| LearnError::io(&meta_path, e))?;
-    for f in [&networks, &meta_path] {
-        std::fs::File::open(f)
-            .and_then(|h| h.sync_all())
-            .map_err(|e| LearnError::io(f, e))?;
-    }
-    Ok(())
-}
-
-/// Which checkpoint of a run to read.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Which {
-    /// The last one written (`checkpoint/`).
-    Last,
-    /// The best periodic evaluation (`checkpoint/best/`).
-    Best,
-}
-
-impl Which {
-    /// Both, in the order the command line lists them.
-    pub const ALL: [Which; 2] = [Which::Best, Which::Last];
-
-    /// `last` or `best`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Which::Last => "last",
-            Which::Best => "best",
-        }
-    }
-}
-
-impl std::str::FromStr for Which {
-    type Err = String;
-
-    fn from_str(s: &str) -> std::result::Result<Self, Self::Err> {
-        Which::ALL
-            .into_iter()
-            .find(|w| w.name() == s)
-            .ok_or_else(|| format!("unknown checkpoint `{s}`: expected best or last"))
-    }
-}
-
-/// Whether the run in `run` has a best checkpoint.
-pub fn has_best(run: &Path) -> bool {
-    find(run, Which::Best).is_some()
-}
-
-/// The checkpoint an evaluation reads when none is named: the best periodic evaluation's
-/// when the run has one, else the last.
-pub fn default_which(run: &Path) -> Which {
-    if has_best(run) {
-        Which::Best
-    } else {
-        Which::Last
-    }
-}
-
-/// The folder holding the run's last or best checkpoint (`checkpoint.old/` stands in for
-/// `checkpoint/` when a kill hit between the renames of a save).
-fn find(run: &Path, which: Which) -> Option<PathBuf> {
-    let candidates = match which {
-        Which::Last => vec![dir_of(run, ""), dir_of(run, ".old")],
-        Which::Best => vec![
-            dir_of(run, "").join(BEST),
-            dir_of(run, ".old").join(BEST),
-            dir_of(run, ".partial").join(BEST),
-        ],
-    };
-    candidates
-        .into_iter()
-        .find(|d| d.join("meta.json").exists() && d.join("networks.safetensors").exists())
+fn write_networks(tensors: &TensorMap, path: &Path) -> Result<()> {
+    candle_core::safetensors::save(tensors, path)
+        .map_err(|e| LearnError::checkpoint(path, format!("cannot write the networks (disk full?): {e}")))
 }
 
 /// Reads the run's last good checkpoint; a missing, truncated or unreadable one is an error
@@ -376,10 +126,11 @@ pub fn load(run: &Path) -> Result<(TensorMap, CheckpointMeta, PathBuf)> {
     load_which(run, Which::Last)
 }
 
-/// Reads the run's last or best checkpoint (see `find` for where it is looked for).
+/// Reads the run's last or best checkpoint (`pursuit_runs::checkpoint::find` says where it is
+/// looked for).
 pub fn load_which(run: &Path, which: Which) -> Result<(TensorMap, CheckpointMeta, PathBuf)> {
     let (meta, dir) = read_meta(run, which)?;
-    let networks = dir.join("networks.safetensors");
+    let networks = dir.join(pursuit_runs::checkpoint::NETWORKS);
     let tensors = candle_core::safetensors::load(&networks, &Device::Cpu).map_err(|e| {
         LearnError::checkpoint(&networks, format!("truncated or corrupt safetensors file: {e}"))
     })?;
@@ -388,23 +139,5 @@ pub fn load_which(run: &Path, which: Which) -> Result<(TensorMap, CheckpointMeta
 
 /// The metadata of the run's last or best checkpoint, and its folder, without its tensors.
 pub fn read_meta(run: &Path, which: Which) -> Result<(CheckpointMeta, PathBuf)> {
-    let what = match which {
-        Which::Last => "no checkpoint/ folder with meta.json and networks.safetensors",
-        Which::Best => "no checkpoint/best/ folder (the run made no periodic evaluation; train.eval_every = 0 or too few episodes)",
-    };
-    let dir = find(run, which).ok_or_else(|| LearnError::checkpoint(run, what))?;
-    let meta_path = dir.join("meta.json");
-    let text = std::fs::read_to_string(&meta_path).map_err(|e| LearnError::io(&meta_path, e))?;
-    let meta: CheckpointMeta = serde_json::from_str(&text)
-        .map_err(|e| LearnError::checkpoint(&meta_path, format!("unreadable metadata: {e}")))?;
-    if meta.format_version != FORMAT_VERSION {
-        return Err(LearnError::checkpoint(
-            &meta_path,
-            format!(
-                "format version {} is not the supported {FORMAT_VERSION}",
-                meta.format_version
-            ),
-        ));
-    }
-    Ok((meta, dir))
+    Ok(pursuit_runs::checkpoint::read_meta(run, which)?)
 }

@@ -21,11 +21,9 @@ use crate::training::Training;
 use pursuit_runs::atomic_file::write_atomically;
 use pursuit_runs::config::Algorithm;
 use pursuit_runs::folder_kind::{claim, folder_kind, FolderKind};
-use pursuit_runs::league_file::LOG_FILE;
 pub use pursuit_runs::league_file::{LeagueRequest, LeagueRow, LeagueState};
 use pursuit_runs::run_config::RunConfig;
 use pursuit_sim::{derive_seed, Side};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -136,7 +134,7 @@ fn open_folder(out: &Path, run: &RunConfig, request: &LeagueRequest) -> Result<O
     if folder_kind(out)? == FolderKind::Unstarted {
         std::fs::create_dir_all(out).map_err(|e| LearnError::io(out, e))?;
         write_atomically(&config_path, run.to_toml_string().as_bytes())?;
-        write_request(out, request)?;
+        request.write(out)?;
         return Ok(None);
     }
     let text = std::fs::read_to_string(&config_path).map_err(|e| LearnError::io(&config_path, e))?;
@@ -146,44 +144,19 @@ fn open_folder(out: &Path, run: &RunConfig, request: &LeagueRequest) -> Result<O
             out.display()
         )));
     }
-    let request_path = out.join("league-request.json");
-    let text = std::fs::read_to_string(&request_path).map_err(|e| LearnError::io(&request_path, e))?;
-    let recorded: LeagueRequest = serde_json::from_str(&text)
-        .map_err(|e| LearnError::Request(format!("{}: {e}", request_path.display())))?;
+    let recorded = LeagueRequest::read(out)?;
     if recorded != *request {
         return Err(LearnError::Request(format!(
             "the league in {} was started with {}; this asks for {} (only --iterations may change): give another --out",
             out.display(),
-            describe(&recorded),
-            describe(request)
+            recorded.describe(),
+            request.describe()
         )));
     }
     if LeagueState::is_league(out) {
         return Ok(Some(LeagueState::read(out)?));
     }
     Ok(None)
-}
-
-/// A request as the command line spells it.
-fn describe(request: &LeagueRequest) -> String {
-    format!(
-        "--algo {} --seed {} --init-episodes {} --episodes {} --payoff-episodes {} --payoff-seed {}",
-        request.algorithm,
-        request.seed,
-        request.init_episodes,
-        request.episodes,
-        request.payoff_episodes,
-        request.payoff_seed
-    )
-}
-
-/// Writes `DIR/league-request.json`.
-fn write_request(out: &Path, request: &LeagueRequest) -> Result<()> {
-    let text = serde_json::to_string(request).expect("a request serialises") + "\n";
-    Ok(write_atomically(
-        &out.join("league-request.json"),
-        text.as_bytes(),
-    )?)
 }
 
 /// Grows the league in `out` (created, or resumed) to `iterations` iterations after its
@@ -306,34 +279,9 @@ pub fn league(
             exploitability: pursuer_gain + evader_gain,
             wall_s: started.elapsed().as_secs_f64(),
         };
-        append_row(out, &line)?;
+        LeagueRow::append(out, &line)?;
         state.write(out)?;
         on_row(&line);
     }
     Ok(LeagueEnd::Finished(state))
-}
-
-/// Appends `row` to `DIR/league.jsonl`, dropping a row of the same iteration a killed call
-/// wrote before its state (so the log holds each iteration once).
-fn append_row(out: &Path, row: &LeagueRow) -> Result<()> {
-    let path = out.join(LOG_FILE);
-    let mut rows: Vec<LeagueRow> = if path.exists() {
-        pursuit_runs::logging::read_jsonl(&path)?
-    } else {
-        Vec::new()
-    };
-    rows.retain(|r| r.iteration < row.iteration);
-    rows.push(row.clone());
-    let mut text = Vec::new();
-    for r in &rows {
-        serde_json::to_writer(&mut text, r).expect("a row serialises");
-        text.write_all(b"\n").expect("a Vec takes bytes");
-    }
-    write_atomically(&path, &text)?;
-    Ok(())
-}
-
-/// The iteration log of the league in `dir`.
-pub fn read_rows(dir: &Path) -> Result<Vec<LeagueRow>> {
-    Ok(pursuit_runs::logging::read_jsonl(&dir.join(LOG_FILE))?)
 }
