@@ -3,9 +3,9 @@
 
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use clap::{ArgGroup, Parser, Subcommand};
+use pursuit_learn::apps::reproduce::PRESETS;
+use pursuit_learn::parts::behaviour_clone::CloneConfig;
 use pursuit_learn::run::checkpoint::Which;
-use pursuit_learn::tools::behaviour_clone::CloneConfig;
-use pursuit_learn::tools::reproduce::PRESETS;
 use pursuit_learn::{Member, Side};
 use pursuit_runs::config::{Algorithm, UpdateBackend};
 use pursuit_sim::bench::Stepper;
@@ -204,11 +204,11 @@ pub enum Command {
         eval_every: u64,
         /// The plateau rule: stop after this many periodic evaluations without a gain (0:
         /// train to the cap).
-        #[arg(long, default_value_t = pursuit_learn::tools::exploit::PATIENCE)]
+        #[arg(long, default_value_t = pursuit_learn::apps::exploit::PATIENCE)]
         patience: usize,
         /// The plateau rule: the smallest gain of the opponent's best periodic score that
         /// counts.
-        #[arg(long, default_value_t = pursuit_learn::tools::exploit::MIN_DELTA)]
+        #[arg(long, default_value_t = pursuit_learn::apps::exploit::MIN_DELTA)]
         min_delta: f64,
     },
     /// A league for the two-sided game (docs/design.md, "The league"): a self-play start,

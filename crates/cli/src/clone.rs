@@ -1,9 +1,9 @@
 //! `pursuit clone`: clone a scripted teacher into an actor and evaluate both
-//! (`pursuit_learn::tools::clone_diagnostic`), one JSON line per DAgger round and then one per
+//! (`pursuit_learn::apps::clone_diagnostic`), one JSON line per DAgger round and then one per
 //! policy and strategy.
 
 use anyhow::Result;
-use pursuit_learn::tools::clone_diagnostic::{clone_beside_teacher, CloneRequest};
+use pursuit_learn::apps::clone_diagnostic::{clone_beside_teacher, CloneRequest};
 use serde_json::json;
 
 /// Runs the diagnostic and prints its lines.

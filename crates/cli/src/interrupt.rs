@@ -2,7 +2,7 @@
 //! evaluation, rendering and reporting poll between episodes, so that any phase stops within
 //! about an episode's time, leaving only complete files (outputs are written atomically).
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 
@@ -23,12 +23,4 @@ pub fn flag() -> Result<Arc<AtomicBool>> {
 /// Whether Ctrl-C was pressed.
 pub fn requested() -> bool {
     FLAG.get().is_some_and(|f| f.load(Ordering::Relaxed))
-}
-
-/// An error once Ctrl-C was pressed; `what` says what was stopped.
-pub fn check(what: &str) -> Result<()> {
-    if requested() {
-        bail!("interrupted by Ctrl-C during {what}");
-    }
-    Ok(())
 }

@@ -1,16 +1,16 @@
 //! `pursuit league`: reads the preset (with `--set` overrides), grows the league in its folder
-//! (`pursuit_learn::tools::league`), and prints each finished iteration's row and the final
+//! (`pursuit_learn::apps::league`), and prints each finished iteration's row and the final
 //! state as JSON lines. Ctrl-C stops it between units of work; the same command resumes it.
 
 use anyhow::{Context, Result};
-use pursuit_learn::tools::league::{league, LeagueEnd, LeagueRequest};
+use pursuit_learn::apps::league::{league, LeagueEnd, LeagueRequest};
 use std::path::Path;
 
 /// Grows the league in `out` to `iterations` iterations.
 pub fn run(config: &Path, set: &[String], out: &Path, request: LeagueRequest, iterations: u64) -> Result<()> {
     let run = crate::scenario_file::load_with(config, set)?;
     let stop = crate::interrupt::flag()?;
-    let mut print = |row: &pursuit_learn::tools::league::LeagueRow| {
+    let mut print = |row: &pursuit_learn::apps::league::LeagueRow| {
         println!("{}", serde_json::to_string(row).expect("a row serialises"));
     };
     let end = league(&run, out, &request, iterations, &stop, &mut print)

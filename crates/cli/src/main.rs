@@ -16,10 +16,10 @@ mod train;
 use anyhow::{ensure, Context, Result};
 use args::{BenchCommand, Cli, Command};
 use clap::Parser;
-use pursuit_learn::tools::behaviour_clone::CloneConfig;
-use pursuit_learn::tools::bench::{bench_train, TrainBenchRequest};
-use pursuit_learn::tools::crossplay::EvaderTeam;
-use pursuit_learn::tools::evaluate::{eval, eval_against_evaders, EvalRequest, Pursuers};
+use pursuit_learn::apps::bench::{bench_train, TrainBenchRequest};
+use pursuit_learn::parts::behaviour_clone::CloneConfig;
+use pursuit_learn::parts::crossplay::EvaderTeam;
+use pursuit_learn::parts::evaluate::{eval, eval_against_evaders, EvalRequest, Pursuers};
 use pursuit_learn::Member;
 use pursuit_sim::bench::{bench_env, bench_env_scaling, parse_sizes};
 use pursuit_sim::Baseline;
@@ -151,16 +151,16 @@ fn run(cli: Cli) -> Result<()> {
                 baselines
             };
             report::run(
-                &run,
-                &out,
-                episodes,
-                seed,
-                &note,
-                report::TwoSided {
+                &pursuit_learn::apps::report::ReportRequest {
+                    runs: &run,
+                    episodes,
+                    seed,
+                    subtitle: &note,
                     crossplay: matrix,
                     league: league.as_deref(),
+                    baselines: &baselines,
                 },
-                &baselines,
+                &out,
             )
         }
         Command::Render {
@@ -250,7 +250,7 @@ fn run(cli: Cli) -> Result<()> {
                 min_delta.is_finite() && min_delta >= 0.0,
                 "--min-delta must be a finite number at least 0, got {min_delta}"
             );
-            let request = pursuit_learn::tools::exploit::ExploitRequest {
+            let request = pursuit_learn::apps::exploit::ExploitRequest {
                 source: &run,
                 side,
                 episodes,
@@ -263,7 +263,7 @@ fn run(cli: Cli) -> Result<()> {
                 min_delta,
             };
             let stop = interrupt::flag()?;
-            let line = pursuit_learn::tools::exploit::exploit(&request, &stop)
+            let line = pursuit_learn::apps::exploit::exploit(&request, &stop)
                 .with_context(|| format!("cannot exploit the {side} of {}", run.display()))?;
             match line {
                 Some(line) => println!("{}", serde_json::to_string(&line)?),
@@ -289,7 +289,7 @@ fn run(cli: Cli) -> Result<()> {
             &config,
             &set,
             &out,
-            pursuit_learn::tools::league::LeagueRequest {
+            pursuit_learn::apps::league::LeagueRequest {
                 algorithm: algo.name().to_string(),
                 seed,
                 init_episodes: init_episodes.unwrap_or(episodes),
@@ -306,7 +306,7 @@ fn run(cli: Cli) -> Result<()> {
             out,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
-            let table = pursuit_learn::tools::crossplay::crossplay_matrix(&runs, episodes, seed)?;
+            let table = pursuit_learn::parts::crossplay::crossplay_matrix(&runs, episodes, seed)?;
             table.write(&out)?;
             println!("{}", serde_json::to_string(&table)?);
             Ok(())
@@ -333,8 +333,7 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
             let which = checkpoint.unwrap_or_else(|| pursuit_learn::run::checkpoint::default_which(&run));
-            let check =
-                pursuit_learn::tools::value_check::value_check(&run, which, strategy, episodes, seed)?;
+            let check = pursuit_learn::apps::value_check::value_check(&run, which, strategy, episodes, seed)?;
             println!("{}", serde_json::to_string(&check)?);
             Ok(())
         }
@@ -350,7 +349,7 @@ fn run(cli: Cli) -> Result<()> {
             lr,
             eval_episodes,
             eval_seed,
-        } => clone::run(&pursuit_learn::tools::clone_diagnostic::CloneRequest {
+        } => clone::run(&pursuit_learn::apps::clone_diagnostic::CloneRequest {
             run: &scenario_file::load_with(&config, &set)?,
             teacher,
             clone: CloneConfig {

@@ -1,18 +1,14 @@
 //! `pursuit reproduce`: the paper's experiment from one command. Trains MADDPG, M3DDPG and
-//! PSO-M3DDPG for K seeds on a shipped preset (`pursuit_learn::tools::reproduce`, in parallel over
+//! PSO-M3DDPG for K seeds on a shipped preset (`pursuit_learn::apps::reproduce`, in parallel over
 //! the cores) with a progress bar, renders a trajectory of the first PSO-M3DDPG run against
-//! each evader strategy, and writes the report (which evaluates every run and the scripted
+//! each evader strategy (`reproduce::fly_trajectories`), and writes the report (which evaluates every run and the scripted
 //! and random baselines).
 
 use crate::report;
 use anyhow::{bail, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
-use pursuit_learn::tools::evaluate::evaluate_into;
-use pursuit_learn::tools::reproduce;
-use pursuit_learn::{Member, RunPolicy};
+use pursuit_learn::apps::reproduce;
 use pursuit_runs::config::Algorithm;
-use pursuit_sim::{EvalPlan, StrategyChoice};
-use pursuit_viz::render::{read_trajectories, render_episode};
 use std::path::{Path, PathBuf};
 
 /// Runs the whole experiment into `out`: `runs/ALGO-sSEED/`, `trajectories/`, `report.html`.
@@ -49,42 +45,22 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
         .find(|j| j.algorithm == Algorithm::PsoM3ddpg)
         .expect("a PSO-M3DDPG run")
         .dir;
-    let mut trained = RunPolicy::load(pso_run, Member::Learner, None)?;
-    let plan = EvalPlan::new(1, 0).with_gamma(trained.run.train.gamma);
-    let traj_dir = out.join("trajectories");
-    std::fs::create_dir_all(&traj_dir)?;
-    for strategy in StrategyChoice::ALL {
-        let file = traj_dir.join(format!("pso-m3ddpg-{}.jsonl", strategy.name()));
-        evaluate_into(
-            &trained.run.scenario,
-            strategy,
-            &mut trained.policy,
-            plan,
-            Some(&file),
-            &stop,
-        )?;
-        let episodes = read_trajectories(&file)?;
-        let picture_dir = traj_dir.join(strategy.name());
-        for ep in &episodes {
-            crate::interrupt::check("rendering")?;
-            render_episode(ep, &picture_dir)?;
-        }
-    }
+    reproduce::fly_trajectories(pso_run, &out.join("trajectories"), &stop)?;
     let note = format!(
         "preset {preset}, {rounds} training rounds per run, seeds 1-{seeds}, {episodes} evaluation episodes per row; \
          made by `pursuit reproduce --preset {preset} --seeds {seeds} --rounds {rounds} --episodes {episodes}`"
     );
     let dirs: Vec<PathBuf> = jobs.into_iter().map(|j| j.dir).collect();
-    report::run(
-        &dirs,
-        &out.join("report.html"),
+    let request = pursuit_learn::apps::report::ReportRequest {
+        runs: &dirs,
         episodes,
-        0,
-        &note,
-        report::TwoSided::default(),
-        &[pursuit_sim::Baseline::Scripted, pursuit_sim::Baseline::Random],
-    )
-    .map_err(|e| {
+        seed: 0,
+        subtitle: &note,
+        crossplay: None,
+        league: None,
+        baselines: &[pursuit_sim::Baseline::Scripted, pursuit_sim::Baseline::Random],
+    };
+    report::run(&request, &out.join("report.html")).map_err(|e| {
         if crate::interrupt::requested() {
             e.context(format!(
                 "stopped; the runs are trained, run the same command again to evaluate and report into {}",

@@ -49,6 +49,8 @@ pub enum LearnError {
     /// A request that conflicts with the run folder it names (a resume's `--algo` or
     /// `--seed`, a resume of a folder without a checkpoint).
     Request(String),
+    /// A figure or the report page could not be read or drawn (`pursuit-viz`).
+    Figures(pursuit_viz::VizError),
     /// A `--device` that cannot be used.
     Device {
         /// The name as given.
@@ -100,6 +102,7 @@ impl fmt::Display for LearnError {
             LearnError::Scenario(e) => write!(f, "{e}"),
             LearnError::Episode(e) => write!(f, "episode stopped: {e}"),
             LearnError::Run(e) => write!(f, "{e}"),
+            LearnError::Figures(e) => write!(f, "{e}"),
             LearnError::Evaluation(e) => write!(f, "{e}"),
             LearnError::Mismatch(why) => write!(f, "{why}"),
             LearnError::Request(why) => write!(f, "{why}"),
@@ -129,6 +132,12 @@ impl From<candle_core::Error> for LearnError {
 impl From<pursuit_sim::SimError> for LearnError {
     fn from(e: pursuit_sim::SimError) -> Self {
         LearnError::Sim(e)
+    }
+}
+
+impl From<pursuit_viz::VizError> for LearnError {
+    fn from(e: pursuit_viz::VizError) -> Self {
+        LearnError::Figures(e)
     }
 }
 

@@ -11,18 +11,24 @@
 //! - `data/`: the replay buffer, n-step returns, noise;
 //! - `run/`: the run folder's state, the learner interface, checkpoints, trained actors as
 //!   policies;
-//! - `tools/`: behaviour cloning, the critic check, benchmarks, cross-play, exploit scoring, the league,
-//!   the paper's reproduction, the report's evaluations.
+//! - `parts/`: what learners and applications share: behaviour cloning of a teacher, teams
+//!   flown against each other (cross-play), evaluation;
+//! - `apps/`: what drives trainings and trained runs: the critic check, benchmarks, exploit
+//!   scoring, the league, the paper's reproduction, the report's evaluations.
+//!
+//! Each folder uses only those listed above it (`training.rs` sits between `learners/` and
+//! `apps/`), so no two folders depend on each other.
 
 #![deny(missing_docs)]
 
 pub mod algorithms;
+pub mod apps;
 pub mod data;
 pub mod error;
 pub mod learners;
 pub mod nets;
+pub mod parts;
 pub mod run;
-pub mod tools;
 pub mod training;
 
 pub use error::{LearnError, Result};

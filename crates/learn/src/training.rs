@@ -109,7 +109,7 @@ impl Training {
 
     /// `pursuit exploit`: a fresh run in `dir` on the two-sided run `source`'s config, in
     /// which `side` flies `source`'s trained actor, fixed and without noise, while a fresh
-    /// opponent learns against it (`learners/exploit.rs`) for `episodes` rounds, evaluated every
+    /// opponent learns against it (`learners/best_response.rs`) for `episodes` rounds, evaluated every
     /// `eval_every` of them.
     pub fn exploit(
         source: &Path,
@@ -155,7 +155,7 @@ impl Training {
     /// A best response: a fresh run of `algorithm` (MADDPG or M3DDPG) on the two-sided `run`
     /// in `dir`, in which `side` is flown by the mixture of `members`' teams of that side
     /// with probabilities `weights` while the other side learns, from the networks of that
-    /// side in `warm`'s last checkpoint when given (`learners/exploit.rs`).
+    /// side in `warm`'s last checkpoint when given (`learners/best_response.rs`).
     pub fn best_response(
         run: RunConfig,
         algorithm: Algorithm,
@@ -287,7 +287,17 @@ impl Training {
     /// The MADDPG / M3DDPG learner of an off-policy run (MADDPG, M3DDPG, PSO-M3DDPG, the
     /// two-sided learner, an exploit run), or None (MAPPO).
     pub fn m3ddpg(&self) -> Option<&crate::algorithms::m3ddpg::M3ddpg> {
-        self.learner.m3ddpg()
+        let any = self.learner.as_any();
+        if let Some(l) = any.downcast_ref::<OffPolicy>() {
+            return Some(l.learner());
+        }
+        if let Some(l) = any.downcast_ref::<PsoM3ddpg>() {
+            return Some(l.off_policy().learner());
+        }
+        if let Some(l) = any.downcast_ref::<TwoSided>() {
+            return Some(l.off_policy().learner());
+        }
+        any.downcast_ref::<Exploit>().map(|l| l.off_policy().learner())
     }
 
     /// Trains until `target` episodes are finished or `stop` is raised (checked at the end

@@ -4,9 +4,9 @@
 
 mod common;
 
+use pursuit_learn::apps::league::{league, LeagueEnd, LeagueRequest, LeagueState};
+use pursuit_learn::parts::crossplay::{duel, EvaderTeam, PursuerTeam};
 use pursuit_learn::run::checkpoint::Which;
-use pursuit_learn::tools::crossplay::{duel, EvaderTeam, PursuerTeam};
-use pursuit_learn::tools::league::{league, LeagueEnd, LeagueRequest, LeagueState};
 use pursuit_runs::league_file::LeagueRow;
 use pursuit_runs::run_config::RunConfig;
 use std::sync::atomic::{AtomicBool, Ordering};

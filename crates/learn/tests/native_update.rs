@@ -4,9 +4,9 @@
 //! learner shape the options give.
 
 use pursuit_learn::algorithms::m3ddpg::{M3ddpg, UpdateStats};
+use pursuit_learn::apps::bench::fill_with_random_play;
 use pursuit_learn::data::replay::{Batch, ReplayBuffer};
 use pursuit_learn::learners::transition_layout;
-use pursuit_learn::tools::bench::fill_with_random_play;
 use pursuit_runs::config::Algorithm;
 use pursuit_runs::config::{CriticInput, UpdateBackend};
 use pursuit_runs::run_config::RunConfig;

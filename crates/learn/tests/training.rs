@@ -234,7 +234,7 @@ fn value_check_measures_the_discounted_returns_of_the_episodes_it_flies() {
     let mut run = smoke_config();
     run.train.warmup_steps = 100;
     train(run.clone(), Algorithm::M3ddpg, dir.path(), 20);
-    let check = pursuit_learn::tools::value_check::value_check(
+    let check = pursuit_learn::apps::value_check::value_check(
         dir.path(),
         Which::Last,
         StrategyChoice::Straight,

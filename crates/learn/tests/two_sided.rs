@@ -102,8 +102,8 @@ fn what_the_two_sided_game_refuses() {
 
 #[test]
 fn cross_play_from_the_run_folder_plays_like_the_trainer_s_own_networks() {
+    use pursuit_learn::parts::crossplay::{CrossPlay, EvaderSide, PursuerSide, TeamActors};
     use pursuit_learn::run::checkpoint::Which;
-    use pursuit_learn::tools::crossplay::{CrossPlay, EvaderSide, PursuerSide, TeamActors};
     use pursuit_learn::ActorPolicy;
     use pursuit_sim::{evaluate_duel, EvalPlan};
     let dir = tempfile::tempdir().unwrap();

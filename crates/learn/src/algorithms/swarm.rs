@@ -2,11 +2,11 @@
 //! particle-swarm step over their flattened actor parameters, their episodes for the replay
 //! buffer. `learners/pso_m3ddpg.rs` runs the generations and checkpoints the swarm.
 
+use crate::algorithms::actor_policy::ActorPolicy;
 use crate::algorithms::m3ddpg::M3ddpg;
 use crate::data::noise::standard_normal;
 use crate::error::{LearnError, Result};
 use crate::nets::network::{Mlp, OutputActivation};
-use crate::run::policy::ActorPolicy;
 use candle_core::Device;
 use pursuit_runs::config::PsoConfig;
 use pursuit_sim::{play_episode, EpisodeObserver, EpisodeSummary, PursuitEnv, ScenarioConfig};

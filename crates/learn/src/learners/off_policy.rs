@@ -6,8 +6,17 @@
 //! actors against the run's manoeuvre.
 //!
 //! The same collection serves PSO-M3DDPG's learner episodes (`pso_m3ddpg.rs`), the two-sided
-//! learner (`two_sided.rs`) and an exploit run's opponent (`exploit.rs`), which keeps one side
-//! frozen: that side flies its deterministic actions while the other explores.
+//! learner (`two_sided.rs`) and a best response (`best_response.rs`), which keeps one side
+//! frozen: that side flies its deterministic actions while the other explores. What those
+//! wrappers use of it, and nothing else:
+//! - the [`Learner`] methods (`fresh`, `resume`, `advance`, `evaluate`, `save`, `to_device`);
+//! - [`OffPolicy::learner`] and `learner_mut`: the networks;
+//! - `freeze`: one side fixed, or flown by a mixture of other runs' teams;
+//! - for PSO-M3DDPG, which flies its population between the learner's steps, a step in
+//!   pieces: `advance_step` (with `mid_step` and `take_finished` for the episodes it ended),
+//!   `store_flown` (the population's transitions into the buffer), `train_for` (update rounds)
+//!   and `row_stats` (the noise and losses an episode row reports);
+//! - `check_buffer_memory`, to refuse a buffer too large before anything is allocated.
 //!
 //! Checkpoint layout: every network set `s` under `learner.net{s}.{actor, critic,
 //! target_actor, target_critic, actor_opt, critic_opt}` (and `critic2`, `target_critic2`,
@@ -19,13 +28,13 @@ use crate::data::noise::standard_normal;
 use crate::data::nstep::NStepAccumulator;
 use crate::data::replay::{Batch, ReplayBuffer, TransitionLayout};
 use crate::error::{LearnError, Result};
+use crate::parts::behaviour_clone::initial_actor;
 use crate::run::checkpoint::{put_adam, put_network, take_adam, take_network, CheckpointMeta, TensorMap};
 use crate::run::core::RunCore;
 use crate::run::core::{EpisodeEnd, LearnerMeta, Losses};
 use crate::run::evaluation::periodic_eval;
 use crate::run::learner::{Evaluation, Learner, Pause};
 use crate::run::mixture::Mixture;
-use crate::tools::behaviour_clone::initial_actor;
 use pursuit_runs::config::Algorithm;
 use pursuit_runs::logging::EpisodeRow;
 use pursuit_runs::run_config::RunConfig;
@@ -262,17 +271,16 @@ impl OffPolicy {
         &mut self.learner
     }
 
-    /// Keeps `side` fixed: its networks take no update and fly without noise.
-    pub(crate) fn freeze(&mut self, side: Side) {
+    /// Keeps `side` fixed: its networks take no update and fly without noise, or, with a
+    /// `mixture`, that side is flown by it (a member drawn per episode and environment)
+    /// instead of the learner's set.
+    pub(crate) fn freeze(&mut self, side: Side, mixture: Option<Mixture>) {
         self.frozen = Some(side);
         self.learner.freeze_set(side.index());
-    }
-
-    /// Flies the frozen side with `mixture` (a member drawn per episode and environment)
-    /// instead of the learner's set; call after [`OffPolicy::freeze`].
-    pub(crate) fn fly_frozen_side_with(&mut self, mut mixture: Mixture) {
-        let assigned = (0..self.vec_env.batch()).map(|_| mixture.draw()).collect();
-        self.opponent = Some((mixture, assigned));
+        if let Some(mut mixture) = mixture {
+            let assigned = (0..self.vec_env.batch()).map(|_| mixture.draw()).collect();
+            self.opponent = Some((mixture, assigned));
+        }
     }
 
     /// The mixture flying the frozen side, when one does.
@@ -513,9 +521,5 @@ impl Learner for OffPolicy {
 
     fn as_any(&self) -> &dyn Any {
         self
-    }
-
-    fn m3ddpg(&self) -> Option<&M3ddpg> {
-        Some(&self.learner)
     }
 }

@@ -31,7 +31,6 @@
 
 use super::off_policy::OffPolicy;
 use super::two_sided::refuse_two_sided;
-use crate::algorithms::m3ddpg::M3ddpg;
 use crate::algorithms::swarm::{actors_from, fly_members, learner_theta, Member, Swarm};
 use crate::error::{LearnError, Result};
 use crate::run::checkpoint::{put_network, CheckpointMeta, TensorMap};
@@ -289,10 +288,6 @@ impl Learner for PsoM3ddpg {
 
     fn as_any(&self) -> &dyn Any {
         self
-    }
-
-    fn m3ddpg(&self) -> Option<&M3ddpg> {
-        Some(self.inner.learner())
     }
 }
 

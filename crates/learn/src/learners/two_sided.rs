@@ -7,7 +7,6 @@
 //! `off_policy.rs`.
 
 use super::off_policy::{check_buffer_memory, OffPolicy};
-use crate::algorithms::m3ddpg::M3ddpg;
 use crate::error::{LearnError, Result};
 use crate::run::checkpoint::{CheckpointMeta, TensorMap};
 use crate::run::core::LearnerMeta;
@@ -118,9 +117,5 @@ impl Learner for TwoSided {
 
     fn as_any(&self) -> &dyn Any {
         self
-    }
-
-    fn m3ddpg(&self) -> Option<&M3ddpg> {
-        Some(self.inner.learner())
     }
 }

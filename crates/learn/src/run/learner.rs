@@ -137,9 +137,4 @@ pub(crate) trait Learner: Any {
 
     /// The learner as `Any`, for callers that know its type (tests, diagnostics).
     fn as_any(&self) -> &dyn Any;
-
-    /// The MADDPG / M3DDPG learner inside, for the learners built on it.
-    fn m3ddpg(&self) -> Option<&crate::algorithms::m3ddpg::M3ddpg> {
-        None
-    }
 }

@@ -1,49 +1,17 @@
-//! Trained actors as a `pursuit-sim` policy: deterministic mu_i(o_i), no noise, loaded from
-//! a run folder's checkpoint for evaluation.
+//! Trained actors loaded from a run folder's checkpoint for evaluation: a run's pursuers, or
+//! one team of a two-sided run, as an [`ActorPolicy`] (`algorithms/actor_policy.rs`).
 
-use crate::algorithms::m3ddpg::act_with;
+pub use crate::algorithms::actor_policy::{net_assignment, ActorPolicy};
 use crate::error::{LearnError, Result};
 use crate::nets::network::{Mlp, OutputActivation};
 use crate::run::checkpoint::{self, CheckpointMeta, Which};
 use candle_core::Device;
 use pursuit_runs::run_config::RunConfig;
-use pursuit_sim::{JointPolicy, Policy, StateView};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 
-/// The distinct actors of a policy and which pursuer uses which.
-pub struct ActorPolicy {
-    actors: Vec<Mlp>,
-    net_of: Vec<usize>,
-    obs_dim: usize,
-}
-
-/// Which actor serves each of `agents` pursuers when a policy has `nets` actors: one shared
-/// by all, or one each.
-pub fn net_assignment(agents: usize, nets: usize) -> Vec<usize> {
-    if nets == 1 {
-        vec![0; agents]
-    } else {
-        (0..agents).collect()
-    }
-}
-
 impl ActorPolicy {
-    /// Wraps actors for `agents` pursuers: one actor shared by all, or one per pursuer.
-    pub fn new(actors: Vec<Mlp>, agents: usize, obs_dim: usize) -> Self {
-        assert!(
-            actors.len() == 1 || actors.len() == agents,
-            "one shared actor or one per pursuer"
-        );
-        let net_of = net_assignment(agents, actors.len());
-        ActorPolicy {
-            actors,
-            net_of,
-            obs_dim,
-        }
-    }
-
     /// The actors of the run in `dir` (its last or best checkpoint), with the run's resolved
     /// config and the checkpoint's metadata. `prefix` selects whose actors (`learner` or
     /// `swarm.best`).
@@ -73,20 +41,6 @@ impl ActorPolicy {
         Ok((ActorPolicy::new(actors, meta.agents, widths[0]), run, meta))
     }
 
-    /// Wraps actors with an explicit assignment: agent i uses `actors[net_of[i]]` (the
-    /// two-sided game: the pursuers' set, then the evaders').
-    pub fn with_assignment(actors: Vec<Mlp>, net_of: Vec<usize>, obs_dim: usize) -> Self {
-        assert!(
-            net_of.iter().all(|&s| s < actors.len()),
-            "every agent has an actor"
-        );
-        ActorPolicy {
-            actors,
-            net_of,
-            obs_dim,
-        }
-    }
-
     /// One team of a two-sided run in `dir` (`side` 0: the pursuers, 1: the evaders) as a
     /// policy for that team's agents, with the run's config and the checkpoint's metadata. A
     /// one-sided run is refused for the evaders' side.
@@ -104,29 +58,6 @@ impl ActorPolicy {
         }
         let team = team_actor(&tensors, &meta, &path, &run, side)?;
         Ok((team, run, meta))
-    }
-
-    /// Copies of the distinct actors.
-    pub fn actors_cloned(&self) -> Vec<Mlp> {
-        self.actors
-            .iter()
-            .map(|a| a.deep_clone().expect("a CPU network copies"))
-            .collect()
-    }
-
-    /// Whether one actor serves every pursuer (then it flies any team size).
-    pub fn shared(&self) -> bool {
-        self.actors.len() == 1
-    }
-
-    /// Number of pursuers the policy drives.
-    pub fn agents(&self) -> usize {
-        self.net_of.len()
-    }
-
-    /// Observation length per pursuer.
-    pub fn obs_dim(&self) -> usize {
-        self.obs_dim
     }
 }
 
@@ -161,44 +92,4 @@ fn team_actor(
         run.scenario.n_evaders()
     };
     Ok(ActorPolicy::new(vec![actor], agents, widths[0]))
-}
-
-impl Policy for ActorPolicy {
-    fn act(&mut self, _state: &StateView<'_>, obs: &[f32], actions: &mut [f32]) {
-        let agents = self.net_of.len();
-        let given = obs.len() / agents.max(1);
-        if given < self.obs_dim {
-            // A two-sided run's actor reads zero-padded rows (the joint layout's width); the
-            // one-sided game's pursuer rows are shorter.
-            let mut padded = vec![0.0; agents * self.obs_dim];
-            for (row, o) in padded.chunks_exact_mut(self.obs_dim).zip(obs.chunks_exact(given)) {
-                row[..given].copy_from_slice(o);
-            }
-            return self.act_rows(&padded, actions);
-        }
-        self.act_rows(obs, actions);
-    }
-}
-
-impl ActorPolicy {
-    /// The actions of every agent's row of `obs` (agents x obs_dim, already the actors' width).
-    pub(crate) fn act_rows(&self, obs: &[f32], actions: &mut [f32]) {
-        act_with(
-            &self.actors,
-            &self.net_of,
-            self.obs_dim,
-            obs,
-            1,
-            actions,
-            &Device::Cpu,
-        )
-        .expect("actor shapes were checked against the checkpoint");
-    }
-}
-
-/// Both teams of the two-sided game from the learner's sets, through the joint layout.
-impl JointPolicy for ActorPolicy {
-    fn act(&mut self, _state: &StateView<'_>, obs: &[f32], actions: &mut [f32]) {
-        self.act_rows(obs, actions);
-    }
 }

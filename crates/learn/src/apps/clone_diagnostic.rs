@@ -5,9 +5,9 @@
 //! learning is.
 
 use crate::error::{LearnError, Result};
+use crate::parts::behaviour_clone::{clone_policy, CloneConfig, CloneRound};
+use crate::parts::evaluate::evaluate_into;
 use crate::run::policy::ActorPolicy;
-use crate::tools::behaviour_clone::{clone_policy, CloneConfig, CloneRound};
-use crate::tools::evaluate::evaluate_into;
 use pursuit_runs::run_config::RunConfig;
 use pursuit_sim::{Baseline, EvalPlan, EvalStats, Policy, StrategyChoice};
 use serde::Serialize;

@@ -5,9 +5,9 @@
 //! two-sided game ([`eval_against_evaders`], one cross-play pairing).
 
 use crate::error::{LearnError, Result};
+use crate::parts::crossplay::{duel, duel_recorded, DuelLine, EvaderTeam, PursuerTeam};
 use crate::run::checkpoint::Which;
 use crate::run::run_policy::{Member, RunPolicy};
-use crate::tools::crossplay::{duel, duel_recorded, DuelLine, EvaderTeam, PursuerTeam};
 use pursuit_runs::atomic_file::AtomicFile;
 use pursuit_runs::eval_file::write_eval_file;
 use pursuit_runs::run_config::RunConfig;

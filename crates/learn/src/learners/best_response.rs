@@ -17,6 +17,7 @@ use super::off_policy::{learner_from_checkpoint, OffPolicy};
 use super::two_sided::{duel_evaluation, TwoSided};
 use crate::algorithms::m3ddpg::M3ddpg;
 use crate::error::{LearnError, Result};
+use crate::parts::crossplay::{CrossPlay, EvaderSide, PursuerSide, TeamActors};
 use crate::run::checkpoint::{self, CheckpointMeta, TensorMap, Which};
 use crate::run::core::LearnerMeta;
 use crate::run::core::RunCore;
@@ -24,7 +25,6 @@ use crate::run::evaluation::periodic_plan;
 use crate::run::learner::{Evaluation, Learner, Pause};
 use crate::run::mixture::Mixture;
 use crate::run::policy::ActorPolicy;
-use crate::tools::crossplay::{CrossPlay, EvaderSide, PursuerSide, TeamActors};
 use pursuit_runs::logging::EpisodeRow;
 use pursuit_runs::run_config::RunConfig;
 use pursuit_sim::derive_seed;
@@ -88,6 +88,11 @@ fn most_probable(weights: &[f64]) -> usize {
 }
 
 impl Exploit {
+    /// The off-policy learner inside (the opponent's networks, with the frozen side's).
+    pub fn off_policy(&self) -> &OffPolicy {
+        &self.inner
+    }
+
     /// A fresh opponent against `side`, frozen as `frozen` says; with `warm`, the learning
     /// side starts from that learner's networks of its side and their optimisers' state (a
     /// league's previous member) instead of fresh ones.
@@ -147,10 +152,11 @@ impl Exploit {
         side: Side,
         opponents: Option<(Vec<PathBuf>, Vec<f64>)>,
     ) -> Result<Self> {
-        inner.freeze(side);
-        if let Some((folders, weights)) = &opponents {
-            inner.fly_frozen_side_with(load_mixture(core, folders, weights, side)?);
-        }
+        let mixture = match &opponents {
+            Some((folders, weights)) => Some(load_mixture(core, folders, weights, side)?),
+            None => None,
+        };
+        inner.freeze(side, mixture);
         Ok(Exploit {
             inner,
             side,
@@ -267,9 +273,5 @@ impl Learner for Exploit {
 
     fn as_any(&self) -> &dyn Any {
         self
-    }
-
-    fn m3ddpg(&self) -> Option<&M3ddpg> {
-        Some(self.inner.learner())
     }
 }

@@ -13,9 +13,9 @@
 //! (`train.noise_decay_episodes` x rounds / `train.episodes`); a best response continues its
 //! side's newest member, without a random warm-up and at the schedule's final noise.
 
-use super::crossplay::folder_duel;
 use crate::algorithms::meta_game;
 use crate::error::{LearnError, Result};
+use crate::parts::crossplay::folder_duel;
 use crate::run::checkpoint;
 use crate::training::Training;
 use pursuit_runs::atomic_file::write_atomically;

@@ -5,9 +5,13 @@
 //! same experiment.
 
 use crate::error::{LearnError, Result};
+use crate::parts::evaluate::evaluate_into;
 use crate::training::Training;
+use crate::{Member, RunPolicy};
 use pursuit_runs::config::Algorithm;
 use pursuit_runs::run_config::RunConfig;
+use pursuit_sim::{EvalPlan, StrategyChoice};
+use pursuit_viz::render::{read_trajectories, render_episode};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -150,6 +154,36 @@ fn first_difference(a: &toml::Table, b: &toml::Table, prefix: &str) -> Option<St
         }
     }
     None
+}
+
+/// One episode of the run in `run` (its best checkpoint, else its last) against each evader
+/// strategy: `DIR/ALGO-STRATEGY.jsonl` trajectories and their pictures in `DIR/STRATEGY/`.
+pub fn fly_trajectories(run: &Path, dir: &Path, stop: &AtomicBool) -> Result<()> {
+    let mut trained = RunPolicy::load(run, Member::Learner, None)?;
+    let plan = EvalPlan::new(1, 0).with_gamma(trained.run.train.gamma);
+    std::fs::create_dir_all(dir).map_err(|e| LearnError::io(dir, e))?;
+    let algorithm = trained.meta.algorithm.clone();
+    for strategy in StrategyChoice::ALL {
+        let file = dir.join(format!("{algorithm}-{}.jsonl", strategy.name()));
+        evaluate_into(
+            &trained.run.scenario,
+            strategy,
+            &mut trained.policy,
+            plan,
+            Some(&file),
+            stop,
+        )?;
+        let pictures = dir.join(strategy.name());
+        for episode in &read_trajectories(&file)? {
+            if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                return Err(LearnError::Request(
+                    "interrupted by Ctrl-C during rendering".into(),
+                ));
+            }
+            render_episode(episode, &pictures)?;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
