@@ -26,6 +26,9 @@ pub mod folder_kind;
 pub mod identity;
 pub mod league_file;
 pub mod logging;
+mod limits;
+mod mappo_config;
+mod pso_config;
 pub mod run_config;
 
 pub use config::{Algorithm, MappoConfig, PsoConfig, TrainConfig};

@@ -5,36 +5,33 @@
 //! (one episode at a time, PettingZoo-style) or a [`VecEnv`] (B environments in one call);
 //! [`baselines`] has the policies without learning and [`trajectory`] writes episodes as JSON Lines.
 //! The crate knows nothing of learning.
+//!
+//! Its rooms, one folder each: `world/` (the config, the dynamics, the env and `VecEnv`, the
+//! observations, rewards, allocation and spatial index), `flyers/` (the evaders' manoeuvres and
+//! the baselines, the search among them), `duel/` (the two-sided game: its rules, its config
+//! and the env's two-sided API), `evaluation/` (one evaluation for both games, and the
+//! reachability bound) and `formats/` (trajectories, overrides).
 
 #![deny(missing_docs)]
 
-pub mod allocation;
-pub mod baselines;
-pub mod bench;
-pub mod bound;
-pub mod config;
+// The crate in rooms (one folder each); the modules keep their flat paths
+// (`pursuit_sim::config`, `pursuit_sim::trajectory`, ...) through the re-exports below.
+mod flyers;
+mod formats;
+mod world;
+
 pub mod duel;
-pub mod duel_eval;
-pub mod dynamics;
-pub mod env;
-pub mod episode;
 pub mod error;
-pub(crate) mod evader;
 pub mod evaluation;
-pub mod geometry;
-pub mod observation;
-pub mod overrides;
-pub mod policy;
-pub mod reward;
-pub mod seed;
-pub mod side;
-pub mod spatial;
-pub mod state;
-pub(crate) mod steering;
-pub mod step_pool;
-pub mod targets;
-pub mod trajectory;
-pub mod vec_env;
+
+pub use evaluation::{bound, two_sided as duel_eval};
+pub use flyers::{baselines, targets};
+pub(crate) use flyers::{evader, steering};
+pub use formats::{overrides, trajectory};
+pub use world::{
+    allocation, bench, config, dynamics, env, episode, geometry, observation, policy, reward, seed, side,
+    spatial, state, step_pool, vec_env,
+};
 
 pub use baselines::{
     Baseline, EvaderBaseline, ExitAwareInterceptor, FleeEvaders, Planner, RandomPolicy, ScriptedInterceptor,

@@ -8,7 +8,14 @@ use crate::error::ConfigError;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+mod allocation_section;
+mod reward_section;
+mod strategy_section;
 mod validate;
+
+pub use allocation_section::{AllocationConfig, AllocationRule, Reallocation};
+pub use reward_section::{CaptureCredit, DistanceShaping, ExitPenaltyScope, RewardConfig, ShapingTarget};
+pub use strategy_section::{EvaderStrategy, EvaderStrategyConfig, StrategyChoice};
 
 /// Upper bounds of a valid scenario. They keep every state finite over the longest episode
 /// (top speed x dt x steps stays below 1e13 m) and the memory of one environment far below a
@@ -72,48 +79,7 @@ pub enum SidePolicy {
     Learned,
 }
 
-/// The two-sided game (docs/design.md, "The two-sided game"): an evader that leaves the field
-/// is caught by the wall, so the evaders must survive inside it until the step limit. Each
-/// evader's reward per step is the sum of the terms below (docs/model.md §9).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct DuelConfig {
-    /// Earned at every step the evader ends still in the game.
-    pub survive_reward: f64,
-    /// Paid (given as a positive magnitude) at the step the evader is captured.
-    pub capture_penalty: f64,
-    /// Paid (positive magnitude) at the step the evader leaves the field.
-    pub exit_penalty: f64,
-    /// Per metre the distance to the nearest pursuer grew this step (shaping).
-    pub distance_weight: f64,
-    /// The wall shield (m; 0: off): an evader this close to a wall cannot turn towards it;
-    /// one flying towards it turns away at its full rate and slows (docs/model.md §9).
-    pub wall_margin: f64,
-}
-
-impl Default for DuelConfig {
-    fn default() -> Self {
-        // Measured on paper-4v2's scenario with M3DDPG on both sides, 3000 rounds (configs/duel-4v2.toml
-        // says why): with 0.1 / 10 / 10 / 0.01 the evaders learn to leave the field and are
-        // caught 0.9 of the time; these make staying in worth more than any penalty.
-        DuelConfig {
-            survive_reward: 1.0,
-            capture_penalty: 20.0,
-            exit_penalty: 20.0,
-            distance_weight: 0.05,
-            // Turning a top-speed evader through a right angle moves it at most about 15 m
-            // towards a wall (docs/model.md §9); 40 m leaves room for a corner.
-            wall_margin: 40.0,
-        }
-    }
-}
-
-impl DuelConfig {
-    /// All defaults (then the resolved TOML leaves the section out).
-    pub fn is_default(&self) -> bool {
-        *self == DuelConfig::default()
-    }
-}
+pub use crate::duel::config::DuelConfig;
 
 /// The most evader slots `observation.evader_slots` may ask for.
 pub const MAX_EVADER_SLOTS: usize = 16;
@@ -176,59 +142,6 @@ impl Default for ObservationConfig {
             length_scale: 0.0,
         }
     }
-}
-
-/// Who earns r_final when an evader is captured.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum CaptureCredit {
-    /// Only the pursuer that captured its own evader (the paper's r_final).
-    #[serde(rename = "captor")]
-    Captor,
-    /// Every pursuer assigned to the captured evader: the sub-team shares the capture.
-    #[serde(rename = "sub-team")]
-    SubTeam,
-    /// Every pursuer, for every capture: the whole team shares each outcome, so a pursuer
-    /// gains by helping with any evader, not only its allocated one.
-    #[serde(rename = "team")]
-    Team,
-}
-
-/// How r_d turns the distance to the pursuer's evader into a reward.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum DistanceShaping {
-    /// eq. 32: beta (dis - dis_next), the metres closed this step.
-    #[serde(rename = "difference")]
-    Difference,
-    /// Potential-based (Ng, Harada and Russell 1999; docs/model.md §7b, eq. M9):
-    /// gamma_s Phi(s') - Phi(s) with
-    /// Phi = -beta dis to the pursuer's evader (0 without one and after a termination), so
-    /// the shaping adds the same constant to every policy's discounted return and leaves the
-    /// best policy that of the other terms.
-    #[serde(rename = "potential")]
-    Potential,
-}
-
-/// Which evader r_d and r_a measure a pursuer against.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum ShapingTarget {
-    /// Its allocated evader (docs/model.md §3), as eqs. 32-33 read.
-    #[serde(rename = "allocated")]
-    Allocated,
-    /// The evader the exit-aware interceptor would chase with it this step: the reachable
-    /// evader that would leave the field first (`policy::ExitAwareInterceptor`).
-    #[serde(rename = "exit-aware")]
-    ExitAware,
-}
-
-/// Who pays r_bound when a UAV leaves the field.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum ExitPenaltyScope {
-    /// The paper's reading: a pursuer pays for its own exit and for its own evader's.
-    #[serde(rename = "own")]
-    Own,
-    /// Every pursuer pays for every exit (the mission fails for the whole team).
-    #[serde(rename = "team")]
-    Team,
 }
 
 /// The battlefield rectangle.
@@ -319,198 +232,6 @@ pub struct SensingConfig {
     pub team_radius: f64,
 }
 
-/// One evader manoeuvre (docs/model.md §4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum EvaderStrategy {
-    /// Keeps its heading, speed varies (eqs. 9-10).
-    Straight,
-    /// Sinusoid about its initial heading at constant speed (eqs. 11-15).
-    Curve,
-    /// Flees perpendicular to the centroid of the pursuers it detects (eqs. 16-19).
-    Intelligent,
-}
-
-impl EvaderStrategy {
-    /// All strategies, in the order used by mix weights.
-    pub const ALL: [EvaderStrategy; 3] = [
-        EvaderStrategy::Straight,
-        EvaderStrategy::Curve,
-        EvaderStrategy::Intelligent,
-    ];
-
-    /// The lowercase name used in configs and trajectory files.
-    pub fn name(self) -> &'static str {
-        match self {
-            EvaderStrategy::Straight => "straight",
-            EvaderStrategy::Curve => "curve",
-            EvaderStrategy::Intelligent => "intelligent",
-        }
-    }
-}
-
-/// Which manoeuvre evaders fly: one fixed, or a per-episode random mix.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum StrategyChoice {
-    /// Every evader flies straight.
-    Straight,
-    /// Every evader flies the curve.
-    Curve,
-    /// Every evader is intelligent.
-    Intelligent,
-    /// Each evader draws a manoeuvre each episode with the mix weights.
-    Mix,
-}
-
-impl StrategyChoice {
-    /// Every choice, in the order tables list them (`--strategy all`).
-    pub const ALL: [StrategyChoice; 4] = [
-        StrategyChoice::Straight,
-        StrategyChoice::Curve,
-        StrategyChoice::Intelligent,
-        StrategyChoice::Mix,
-    ];
-
-    /// Parses `straight|curve|intelligent|mix`.
-    pub fn parse(name: &str) -> Option<Self> {
-        match name {
-            "straight" => Some(StrategyChoice::Straight),
-            "curve" => Some(StrategyChoice::Curve),
-            "intelligent" => Some(StrategyChoice::Intelligent),
-            "mix" => Some(StrategyChoice::Mix),
-            _ => None,
-        }
-    }
-
-    /// The lowercase name.
-    pub fn name(self) -> &'static str {
-        match self {
-            StrategyChoice::Straight => "straight",
-            StrategyChoice::Curve => "curve",
-            StrategyChoice::Intelligent => "intelligent",
-            StrategyChoice::Mix => "mix",
-        }
-    }
-}
-
-impl std::str::FromStr for StrategyChoice {
-    type Err = String;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        StrategyChoice::parse(s).ok_or_else(|| {
-            format!("unknown evader strategy `{s}`: expected straight, curve, intelligent or mix")
-        })
-    }
-}
-
-/// Evader behaviour parameters.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct EvaderStrategyConfig {
-    /// `straight`, `curve`, `intelligent` or `mix`.
-    pub kind: StrategyChoice,
-    /// Mix weights of (straight, curve, intelligent); used when `kind = "mix"`.
-    pub mix_weights: [f64; 3],
-    /// k_c (m): amplitude and wavelength scale of the curve, offset k_c sin((s - m_c) / k_c).
-    pub curve_k: f64,
-    /// m_c (m): phase of the curve along the initial heading.
-    pub curve_m: f64,
-}
-
-/// Advantage rule used by the allocation (docs/model.md §3, docs/model.md §8).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum AllocationRule {
-    /// Eq. 4 as printed: X = C_x - R, the circle's left-most x.
-    #[serde(rename = "paper-eq4")]
-    PaperEq4,
-    /// X = -(|C - P| + R): minus the distance from the pursuer to the circle's far side.
-    #[serde(rename = "rotation-invariant")]
-    RotationInvariant,
-}
-
-impl AllocationRule {
-    /// The name used in configs and trajectory headers.
-    pub fn name(self) -> &'static str {
-        match self {
-            AllocationRule::PaperEq4 => "paper-eq4",
-            AllocationRule::RotationInvariant => "rotation-invariant",
-        }
-    }
-}
-
-/// Task allocation settings.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct AllocationConfig {
-    /// `paper-eq4` or `rotation-invariant`.
-    pub rule: AllocationRule,
-    /// Run the allocation again among the active evaders after every capture (docs/model.md §3); false
-    /// keeps the reset allocation for the whole episode (the earlier rule, for comparison).
-    pub reallocate_after_capture: bool,
-    /// How the allocation is run again (docs/model.md §3): `exact` (default) solves eqs. 7-8
-    /// again over every pursuer and active evader; `local` moves only the pursuers whose evader
-    /// left the game (each to its best active evader) and covers an evader left without
-    /// pursuers, so its cost grows with the pursuers affected, not n x m (the swarms').
-    #[serde(skip_serializing_if = "Reallocation::is_exact")]
-    pub reallocation: Reallocation,
-}
-
-/// How the allocation is run again after a capture or an exit (`allocation.reallocation`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Reallocation {
-    /// eqs. 7-8 solved again, exactly, over every active pursuer and evader.
-    #[default]
-    Exact,
-    /// Only the affected pursuers move (docs/model.md §3, "Local reallocation").
-    Local,
-}
-
-impl Reallocation {
-    /// The exact rule (then the resolved TOML leaves the key out).
-    pub fn is_exact(&self) -> bool {
-        *self == Reallocation::Exact
-    }
-}
-
-/// Reward weights and distances of eqs. 31-39.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct RewardConfig {
-    /// beta of r_d = beta (dis - dis_next), per metre closed.
-    pub distance_weight: f64,
-    /// gamma_r of r_a = gamma_r cos(phi).
-    pub alignment_weight: f64,
-    /// r_final when the pursuer captures its evader (paper: +20).
-    pub capture_bonus: f64,
-    /// r_bound when the pursuer leaves the field (paper: -20), given as a positive magnitude.
-    pub exit_penalty: f64,
-    /// r_bound for the pursuers assigned to an evader that leaves the field (paper: -20).
-    pub evader_exit_penalty: f64,
-    /// r_team, once per sub-team when it forms (paper: +10).
-    pub team_bonus: f64,
-    /// r_danger inside d_danger (paper: -20), given as a positive magnitude.
-    pub danger_penalty: f64,
-    /// d_danger (m): another pursuer closer than this costs the full danger penalty.
-    pub danger_distance: f64,
-    /// d_safe (m): beyond it no danger penalty; linear in between.
-    pub safe_distance: f64,
-    /// `sub-team` (every pursuer on the captured evader earns r_final), `captor` or `team`
-    /// (every pursuer earns r_final for every capture).
-    pub capture_credit: CaptureCredit,
-    /// `team` (every pursuer pays for every exit) or `own` (own exit and own evader's exit).
-    pub exit_penalty_scope: ExitPenaltyScope,
-    /// Experimental (docs/defaults.md, "Experimental options"): `difference` (eq. 32) or
-    /// `potential` (r_d = beta (dis - gamma_s dis_next), potential-based).
-    pub distance_shaping: DistanceShaping,
-    /// Experimental: gamma_s of the potential-based r_d; keep it the learner's discount.
-    pub shaping_discount: f64,
-    /// Experimental: `allocated` (eqs. 32-33) or `exit-aware`, the evader r_d and r_a are
-    /// measured against.
-    pub shaping_target: ShapingTarget,
-}
-
 impl Default for FieldConfig {
     fn default() -> Self {
         FieldConfig {
@@ -566,48 +287,6 @@ impl Default for SensingConfig {
             detection_radius: 100.0,
             comm_range: 250.0,
             team_radius: 60.0,
-        }
-    }
-}
-
-impl Default for EvaderStrategyConfig {
-    fn default() -> Self {
-        EvaderStrategyConfig {
-            kind: StrategyChoice::Mix,
-            mix_weights: [1.0, 1.0, 1.0],
-            curve_k: 40.0,
-            curve_m: 20.0 * PI,
-        }
-    }
-}
-
-impl Default for AllocationConfig {
-    fn default() -> Self {
-        AllocationConfig {
-            rule: AllocationRule::RotationInvariant,
-            reallocate_after_capture: true,
-            reallocation: Reallocation::Exact,
-        }
-    }
-}
-
-impl Default for RewardConfig {
-    fn default() -> Self {
-        RewardConfig {
-            distance_weight: 1.0,
-            alignment_weight: 0.1,
-            capture_bonus: 20.0,
-            exit_penalty: 20.0,
-            evader_exit_penalty: 20.0,
-            team_bonus: 10.0,
-            danger_penalty: 20.0,
-            danger_distance: 5.0,
-            safe_distance: 15.0,
-            capture_credit: CaptureCredit::SubTeam,
-            exit_penalty_scope: ExitPenaltyScope::Team,
-            distance_shaping: DistanceShaping::Difference,
-            shaping_discount: 0.98,
-            shaping_target: ShapingTarget::Allocated,
         }
     }
 }

@@ -1,9 +1,15 @@
-//! The evader side of the two-sided game (docs/model.md §9, `evaders.policy = "learned"`):
-//! what a learned evader observes and what it earns. The rules themselves (an exit is a catch,
-//! the evaders win by lasting to the step limit) live in `env.rs` beside the one-sided ones.
+//! The two-sided game (docs/model.md §9, `evaders.policy = "learned"`), in one place: what a
+//! learned evader observes and what it earns (here), its `[duel]` settings ([`config`]), and
+//! the env's two-sided API, the evaders' actions and the joint layout (`env_api.rs`, a part of
+//! the env's module for its private state). The step's rules (an exit is a catch, the evaders
+//! win by lasting to the step limit) are the env's, beside the one-sided ones; both games'
+//! evaluation is `evaluation/`.
 
-use crate::config::{DuelConfig, ScenarioConfig};
+pub mod config;
+
+use crate::config::ScenarioConfig;
 use crate::dynamics::{wrap_angle, Limits, UavState};
+use config::DuelConfig;
 use serde::Serialize;
 
 /// The terms of one evader's reward for one step; `total()` is the reward.

@@ -1,6 +1,6 @@
 //! The reward assembly of a step (docs/model.md §6, eqs. 31-39, and the potential shaping of
 //! eq. M9): each pursuer's terms from the step's events and `reward.rs`'s term functions,
-//! recorded whole in `RewardTerms`, and in the two-sided game the evaders' (`duel.rs`).
+//! recorded whole in `RewardTerms`, and in the two-sided game the evaders' (`duel/mod.rs`).
 
 use super::{distance, AgentId, Outcome, PursuitEnv};
 use crate::config::{CaptureCredit, DistanceShaping, ExitPenaltyScope};

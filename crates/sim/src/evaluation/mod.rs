@@ -8,6 +8,12 @@
 //!
 //! Episode k of an evaluation with seed s is the episode `derive_seed(s, k)`: two policies
 //! evaluated with the same seed meet the same initial states and evader draws.
+//!
+//! Beside it: [`two_sided`], the same for the two-sided game (both teams' policies), and
+//! [`bound`], the reachability bound every policy's capture rate stays under.
+
+pub mod bound;
+pub mod two_sided;
 
 use crate::config::{ScenarioConfig, StrategyChoice};
 use crate::env::{Outcome, PursuitEnv};
