@@ -24,6 +24,11 @@ for line in open(sys.argv[1]):
     echo "rollout $policy $(sha256sum < "$work/$policy.jsonl")"
   done
   "$bin" rollout --config configs/paper-2v2.toml --policy scripted-exit-aware --episodes 4 --out "$work/exit.jsonl" >/dev/null && echo "rollout exit-aware $(sha256sum < "$work/exit.jsonl")"
+  # The swarm rules' trajectories (pursuers that leave the field), and the search's choices.
+  "$bin" rollout --config configs/swarm-16v8.toml --policy scripted --episodes 3 --seed 5 --out "$work/swarm.jsonl" >/dev/null && echo "rollout swarm-16v8 $(sha256sum < "$work/swarm.jsonl")"
+  for policy in search belief-planner; do
+    echo "eval $policy $("$bin" eval --config configs/paper-4v2.toml --policy "$policy" --strategy mix --episodes 6 2>/dev/null | sha256sum)"
+  done
   train() { # name, extra args
     local name=$1; shift
     "$bin" train --seed 3 --out "$work/$name" "$@" >/dev/null 2>&1
