@@ -99,7 +99,9 @@ pub enum Command {
         /// --resume it must match the run's own, if given.
         #[arg(long)]
         seed: Option<u64>,
-        /// Total training episodes (default: the preset's train.episodes).
+        /// Total training episodes (default: the preset's train.episodes). A new run records it
+        /// as its train.episodes, so that `--resume` continues to it; with --resume, a new
+        /// total for this call only.
         #[arg(long)]
         episodes: Option<u64>,
         /// Run folder to create.
@@ -368,10 +370,11 @@ pub enum Command {
     },
     /// One self-contained HTML report: figures, evaluation table, configs, animated replays.
     Report {
-        /// A run folder; repeat for several seeds or algorithms.
-        #[arg(long, required = true)]
+        /// A run folder; repeat for several seeds or algorithms (a league goes to --league).
+        #[arg(long, required_unless_present = "league")]
         run: Vec<PathBuf>,
-        /// The HTML file to write (figures also go to FILE.figures/).
+        /// The HTML file to write; its figures also go to a folder beside it, named as the
+        /// file without its extension plus `.figures` (report.html: report.figures/).
         #[arg(long)]
         out: PathBuf,
         /// Evaluation episodes per run and strategy.
@@ -427,11 +430,11 @@ pub enum BenchCommand {
         /// Scenario TOML file.
         #[arg(long)]
         config: PathBuf,
-        /// Batch size B.
-        #[arg(long, default_value_t = 1024)]
+        /// Batch size B (not with --scaling, which sizes each batch itself).
+        #[arg(long, default_value_t = 1024, conflicts_with = "scaling")]
         envs: usize,
-        /// Steps of the whole batch.
-        #[arg(long, default_value_t = 1000)]
+        /// Steps of the whole batch (not with --scaling, which times each size itself).
+        #[arg(long, default_value_t = 1000, conflicts_with = "scaling")]
         steps: u64,
         /// Worker threads (default: all cores).
         #[arg(long)]
@@ -462,8 +465,9 @@ pub enum BenchCommand {
         /// Preset TOML file (its [train] gives the batch size and network widths).
         #[arg(long)]
         config: PathBuf,
-        /// The learner (pso-m3ddpg's learner update is M3DDPG's).
-        #[arg(long, value_parser = algorithms(), default_value = "m3ddpg")]
+        /// The learner (pso-m3ddpg's learner update is M3DDPG's; MAPPO's update is not timed
+        /// here).
+        #[arg(long, default_value = "m3ddpg", value_parser = one_of::<Algorithm>([Algorithm::Maddpg.name(), Algorithm::M3ddpg.name(), Algorithm::PsoM3ddpg.name()]))]
         algo: Algorithm,
         /// Timed updates.
         #[arg(long, default_value_t = 200)]

@@ -42,10 +42,29 @@ fn configure_threads() {
 /// Errors are printed as one line, `error: what: why: cause`, and exit with status 1; no
 /// backtrace whatever RUST_BACKTRACE says (a user's bad input is not a bug report).
 fn main() {
-    if let Err(e) = run(Cli::parse()) {
-        eprintln!("error: {}", one_line(&e));
+    let result = run(Cli::parse());
+    if let Err(e) = &result {
+        eprintln!("error: {}", one_line(e));
+    }
+    // Every command stopped by Ctrl-C exits as the shell's convention for SIGINT has it
+    // (130), after writing what it keeps (a run's checkpoint): a script can tell it from a
+    // finished command (0) and a failed one (1).
+    if interrupt::requested() {
+        std::process::exit(130);
+    }
+    if result.is_err() {
         std::process::exit(1);
     }
+}
+
+/// Says that a two-sided preset given without learned evaders plays the one-sided game.
+pub(crate) fn one_sided_note(config: &std::path::Path) {
+    eprintln!(
+        "note: {}'s evaders learn (evaders.policy = \"learned\"); without --evaders this plays the \
+         one-sided game, the pursuers against the scripted manoeuvres. For the two-sided game: \
+         `pursuit eval --config C --policy P --evaders RUN|LEAGUE|flee`.",
+        config.display()
+    );
 }
 
 /// The error and its causes as `what: why: cause`, each cause once: errors that already
@@ -210,12 +229,21 @@ fn run(cli: Cli) -> Result<()> {
                 println!("{}", serde_json::to_string(&line)?);
                 return Ok(());
             }
+            match &pursuers {
+                Pursuers::Baseline { run, .. } if run.scenario.learned_evaders() => {
+                    one_sided_note(config.as_deref().expect("a baseline has --config"))
+                }
+                _ => {}
+            }
             if let Pursuers::Run { dir, .. } = &pursuers {
                 ensure!(
                     !pursuit_runs::league_file::LeagueState::is_league(dir),
                     "{} is a league: its meta-strategy plays the two-sided game; give --evaders (a two-sided run, a league, or `flee`)",
                     dir.display()
                 );
+            }
+            for path in out.iter().chain(trajectories.iter()) {
+                pursuit_runs::atomic_file::prepare_output(path)?;
             }
             let request = EvalRequest {
                 strategies: &args::strategy_set(&strategy),
@@ -306,6 +334,9 @@ fn run(cli: Cli) -> Result<()> {
             out,
         } => {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
+            for path in [out.with_extension("json"), out.with_extension("csv")] {
+                pursuit_runs::atomic_file::prepare_output(&path)?;
+            }
             let table = pursuit_learn::parts::crossplay::crossplay_matrix(&runs, episodes, seed)?;
             table.write(&out)?;
             println!("{}", serde_json::to_string(&table)?);

@@ -40,6 +40,22 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
         );
     }
 
+    // Rounds that all fall inside the warm-up leave every learner untrained: say so, since
+    // the report's rows would read like a result.
+    let updates: Vec<u64> = jobs
+        .iter()
+        .map(|j| {
+            pursuit_learn::run::checkpoint::read_meta(&j.dir, pursuit_learn::run::checkpoint::Which::Last)
+        })
+        .map(|m| m.map(|(meta, _)| meta.updates))
+        .collect::<std::result::Result<_, _>>()?;
+    if updates.iter().all(|&u| u == 0) {
+        eprintln!(
+            "warning: no learner took an update: all {rounds} rounds fell inside train.warmup_steps = {} \
+             (uniform random actions); the report shows untrained networks. Give more --rounds.",
+            config.train.warmup_steps
+        );
+    }
     let pso_run = &jobs
         .iter()
         .find(|j| j.algorithm == Algorithm::PsoM3ddpg)

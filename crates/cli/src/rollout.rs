@@ -16,7 +16,12 @@ pub fn run(
     episodes: u64,
     out: &Path,
 ) -> Result<()> {
-    let file = scenario_file::load_with(config, overrides)?;
+    let mut file = scenario_file::load_with(config, overrides)?;
+    if file.scenario.learned_evaders() {
+        // As `eval` does without --evaders: the one-sided game, said out loud.
+        crate::one_sided_note(config);
+        file.scenario.evaders.policy = None;
+    }
     let mut policy = policy.policy(seed);
     let mut env = PursuitEnv::new(file.scenario)?;
     let mut output = AtomicFile::create(out)?;

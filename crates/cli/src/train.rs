@@ -2,7 +2,7 @@
 //! checkpoint is written), continue with `--resume`.
 
 use crate::scenario_file;
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, ensure, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use pursuit_learn::{TrainSummary, Training};
 use pursuit_runs::config::Algorithm;
@@ -65,7 +65,13 @@ pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result
             out,
             overrides,
         } => {
-            let run = scenario_file::load_with(&config, &overrides)?;
+            let mut run = scenario_file::load_with(&config, &overrides)?;
+            // The total asked for is the run's own: its config.toml records it, so that a
+            // resume continues to it.
+            if let Some(episodes) = episodes {
+                ensure!(episodes >= 1, "--episodes must be at least 1, got 0");
+                run.train.episodes = episodes;
+            }
             let Some(algo) = algo.or(run.train.algorithm) else {
                 bail!(
                     "{} names no train.algorithm: give --algo maddpg|m3ddpg|pso-m3ddpg|mappo",

@@ -595,3 +595,100 @@ fn bound_prints_one_line_at_or_above_what_the_interceptor_captures() {
     assert!(!refused.status.success());
     assert!(String::from_utf8_lossy(&refused.stderr).contains("invalid value 'intelligent'"));
 }
+
+#[test]
+fn outputs_go_into_missing_folders_and_a_file_in_the_way_is_refused_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let traj = dir.path().join("new/sub/t.jsonl");
+    let out = pursuit(&[
+        "rollout",
+        "--config",
+        "configs/duel-4v2.toml",
+        "--policy",
+        "scripted",
+        "--episodes",
+        "1",
+        "--out",
+        traj.to_str().unwrap(),
+    ]);
+    ok(&out);
+    assert!(traj.is_file(), "the rollout made its folder");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("plays the") && stderr.contains("one-sided game"),
+        "{stderr}"
+    );
+    let eval_out = dir.path().join("x/y/eval.jsonl");
+    ok(&pursuit(&[
+        "eval",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--policy",
+        "random",
+        "--episodes",
+        "2",
+        "--out",
+        eval_out.to_str().unwrap(),
+    ]));
+    assert!(eval_out.is_file(), "eval made its folder");
+    std::fs::write(dir.path().join("file"), "x").unwrap();
+    let blocked = dir.path().join("file/eval.jsonl");
+    let start = std::time::Instant::now();
+    let refused = pursuit(&[
+        "eval",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--policy",
+        "search",
+        "--episodes",
+        "100000",
+        "--out",
+        blocked.to_str().unwrap(),
+    ]);
+    assert!(!refused.status.success());
+    assert!(
+        start.elapsed() < std::time::Duration::from_secs(20),
+        "refused only after the work"
+    );
+    assert!(
+        String::from_utf8_lossy(&refused.stderr).contains("file"),
+        "{:?}",
+        refused
+    );
+}
+
+#[test]
+fn bench_s_help_lists_only_what_it_does() {
+    let help = ok(&pursuit(&["bench", "train", "--help"]));
+    let algo = help
+        .lines()
+        .skip_while(|l| !l.contains("--algo"))
+        .take(4)
+        .collect::<String>();
+    assert!(algo.contains("pso-m3ddpg") && !algo.contains("mappo"), "{algo}");
+    let refused = pursuit(&[
+        "bench",
+        "train",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--algo",
+        "mappo",
+    ]);
+    assert!(!refused.status.success());
+    let scaling = pursuit(&[
+        "bench",
+        "env",
+        "--config",
+        "configs/paper-4v2.toml",
+        "--scaling",
+        "--steps",
+        "5",
+    ]);
+    assert!(
+        !scaling.status.success(),
+        "--steps with --scaling is refused, not ignored"
+    );
+    assert!(String::from_utf8_lossy(&scaling.stderr).contains("cannot be used with"));
+    let report = ok(&pursuit(&["report", "--help"]));
+    assert!(report.contains("report.figures/"), "{report}");
+}

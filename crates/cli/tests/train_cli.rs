@@ -225,6 +225,12 @@ fn reproduce_trains_every_algorithm_renders_and_reports() {
         out.to_str().unwrap(),
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    // Ten rounds of paper-2v2 stay inside its 2000 warm-up steps: the command says so.
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        stderr.contains("no learner took an update") && stderr.contains("train.warmup_steps = 2000"),
+        "{stderr}"
+    );
     for algo in ["maddpg", "m3ddpg", "pso-m3ddpg"] {
         assert!(
             out.join(format!("runs/{algo}-s1/checkpoint/meta.json")).exists(),
@@ -321,7 +327,7 @@ fn ctrl_c_stops_evaluation_within_two_seconds() {
         );
         std::thread::sleep(Duration::from_millis(10));
     };
-    assert!(!status.success());
+    assert_eq!(status.code(), Some(130), "Ctrl-C's exit status");
     let mut stderr = String::new();
     std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut stderr).unwrap();
     assert!(
@@ -495,4 +501,99 @@ fn a_preset_that_names_mappo_trains_without_algo_and_eval_plot_resume_read_it() 
     // MAPPO's networks are the CPU MLP.
     let r = pursuit(&["train", "--resume", run_s, "--episodes", "80", "--device", "cuda"]);
     assert!(!r.status.success());
+}
+
+#[test]
+fn a_resume_continues_to_the_total_the_run_was_started_with() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let run_s = run.to_str().unwrap();
+    let rows = || {
+        std::fs::read_to_string(run.join("episodes.jsonl"))
+            .unwrap()
+            .lines()
+            .count()
+    };
+    ok(&pursuit(&[
+        "train",
+        "--config",
+        SMOKE,
+        "--algo",
+        "maddpg",
+        "--episodes",
+        "4",
+        "--out",
+        run_s,
+        "--set",
+        "train.warmup_steps=50",
+    ]));
+    assert_eq!(rows(), 4);
+    let config = std::fs::read_to_string(run.join("config.toml")).unwrap();
+    assert!(
+        config.contains("episodes = 4"),
+        "the total is the run's own: {config}"
+    );
+    // The preset says 300: the resume keeps to the run's 4.
+    common::ok(&pursuit(&["train", "--resume", run_s]));
+    assert_eq!(rows(), 4, "a finished run trains no further");
+    common::ok(&pursuit(&["train", "--resume", run_s, "--episodes", "6"]));
+    assert_eq!(
+        rows(),
+        6,
+        "--episodes with --resume sets a new total for that call"
+    );
+}
+
+#[test]
+fn ctrl_c_stops_a_run_with_130_after_its_checkpoint() {
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pursuit"))
+        .args([
+            "train",
+            "--config",
+            SMOKE,
+            "--algo",
+            "maddpg",
+            "--episodes",
+            "100000",
+            "--out",
+            run.to_str().unwrap(),
+            "--set",
+            "train.warmup_steps=50",
+            "--set",
+            "train.checkpoint_every=5",
+        ])
+        .current_dir(common::repo_root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !run.join("checkpoint/meta.json").exists() {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no checkpoint after a minute"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert_eq!(child.wait().unwrap().code(), Some(130), "Ctrl-C's exit status");
+    let stopped = std::fs::read_to_string(run.join("episodes.jsonl"))
+        .unwrap()
+        .lines()
+        .count();
+    let meta: Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("checkpoint/meta.json")).unwrap()).unwrap();
+    assert_eq!(
+        meta["episode"].as_u64().unwrap() as usize,
+        stopped,
+        "the checkpoint is of the last episode"
+    );
 }

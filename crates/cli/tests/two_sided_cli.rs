@@ -415,6 +415,33 @@ fn a_tiny_league_from_the_command_line() {
     assert_eq!(html.matches("<polyline class=\"series\"").count(), 3);
     assert!(html.contains("two-sided: the pursuers of"));
     assert!(html.contains("\\\"strategy\\\":\\\"learned\\\"") || html.contains("\"strategy\":\"learned\""));
+    // A league alone is a report too; a league given as a run is refused with the flag to use.
+    let alone = tmp.path().join("league-report.html");
+    ok(&pursuit(&[
+        "report",
+        "--league",
+        &league,
+        "--episodes",
+        "2",
+        "--out",
+        alone.to_str().unwrap(),
+    ]));
+    assert!(std::fs::read_to_string(&alone)
+        .unwrap()
+        .contains("<h2>League</h2>"));
+    assert!(
+        tmp.path().join("league-report.figures").is_dir(),
+        "the figures' folder --help names"
+    );
+    let wrong = pursuit(&[
+        "report",
+        "--run",
+        &league,
+        "--out",
+        tmp.path().join("w.html").to_str().unwrap(),
+    ]);
+    assert!(!wrong.status.success());
+    assert!(String::from_utf8_lossy(&wrong.stderr).contains("give it as --league"));
 
     // Refusals, each naming the thing; nothing of the league is touched.
     let before = std::fs::read_to_string(std::path::Path::new(&league).join("league.json")).unwrap();

@@ -16,8 +16,9 @@ pub struct AtomicFile {
 }
 
 impl AtomicFile {
-    /// Starts writing `target` (its folder must exist).
+    /// Starts writing `target`; its folder is created when missing.
     pub fn create(target: &Path) -> Result<Self> {
+        create_parent(target)?;
         let mut name = target
             .file_name()
             .ok_or_else(|| RunError::Folder {
@@ -59,6 +60,26 @@ impl Drop for AtomicFile {
     }
 }
 
+/// Creates the folder `path` goes into when it is missing (an error names a parent that is
+/// a file).
+fn create_parent(path: &Path) -> Result<()> {
+    match path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        Some(parent) if !parent.is_dir() => {
+            std::fs::create_dir_all(parent).map_err(|e| RunError::io(parent, e))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// What every command does with an output file before any work: its folder is created when
+/// missing, and the file is refused when it cannot be written there (a sibling is made and
+/// removed), so that a long computation never ends in a refusal.
+pub fn prepare_output(path: &Path) -> Result<()> {
+    let file = AtomicFile::create(path)?;
+    drop(file);
+    Ok(())
+}
+
 /// Writes `text` to `path` atomically.
 pub fn write_atomically(path: &Path, text: &[u8]) -> Result<()> {
     let mut file = AtomicFile::create(path)?;
@@ -84,5 +105,22 @@ mod tests {
         assert!(!dir.path().join("out.txt.partial").exists());
         write_atomically(&path, b"new").unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), b"new");
+    }
+
+    #[test]
+    fn an_output_s_missing_folder_is_made_and_a_file_in_the_way_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a/b/out.txt");
+        prepare_output(&path).unwrap();
+        assert!(
+            dir.path().join("a/b").is_dir() && !path.exists(),
+            "the folder, not the file"
+        );
+        write_atomically(&dir.path().join("c/d.txt"), b"x").unwrap();
+        std::fs::write(dir.path().join("file"), "x").unwrap();
+        let err = prepare_output(&dir.path().join("file/out.txt"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("file"), "{err}");
     }
 }

@@ -68,10 +68,15 @@ mod tests {
     }
 
     #[test]
-    fn a_write_into_a_missing_folder_names_the_file() {
+    fn a_missing_folder_is_made_and_a_file_in_the_way_named() {
         let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("nowhere").join(EVAL_FILE);
-        let err = write_eval_file(&path, &[]).unwrap_err().to_string();
-        assert!(err.contains("eval.jsonl.partial"), "{err}");
+        let path = dir.path().join("new").join(EVAL_FILE);
+        write_eval_file(&path, &[]).unwrap();
+        assert!(path.is_file());
+        std::fs::write(dir.path().join("blocker"), "x").unwrap();
+        let err = write_eval_file(&dir.path().join("blocker").join(EVAL_FILE), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("blocker"), "{err}");
     }
 }

@@ -1,8 +1,8 @@
 //! The `[mappo]` section of a preset: MAPPO's rollout and PPO update (docs/training.md),
 //! validated with errors that name the key and the value.
 
-use crate::limits::{in_range, MAX_ENVS};
 use crate::error::{Result, RunError};
+use crate::limits::{in_range, MAX_ENVS};
 use serde::{Deserialize, Serialize};
 
 /// The `[mappo]` section: MAPPO's rollout and PPO update (`--algo mappo`; docs/training.md has

@@ -11,6 +11,7 @@ use crate::parts::evaluate::{eval_against_evaders, Pursuers};
 use crate::Member;
 use pursuit_runs::atomic_file::AtomicFile;
 use pursuit_runs::crossplay_file::CrossplayMatrix;
+use pursuit_runs::folder_kind::{folder_kind, FolderKind};
 use pursuit_runs::league_file::{LeagueRow, LeagueState};
 use pursuit_sim::Baseline;
 use pursuit_viz::report::{render_html, EvalRow, Report};
@@ -55,6 +56,15 @@ pub fn write_report(
 
 /// The report's contents, its figures written into `figures/`.
 pub fn build(request: &ReportRequest<'_>, figures: &Path, stop: &AtomicBool) -> Result<Report> {
+    for dir in request.runs {
+        if folder_kind(dir)? == FolderKind::League {
+            return Err(LearnError::Request(format!(
+                "{} is a league folder: give it as --league (its members are runs: {}/init, ...)",
+                dir.display(),
+                dir.display()
+            )));
+        }
+    }
     let mut report = Report {
         title: "pursuit: training report".to_string(),
         subtitle: request.subtitle.to_string(),
