@@ -38,8 +38,9 @@ pub struct CrossplayGroup {
     pub cells: usize,
     /// Mean caught rate.
     pub mean: f64,
-    /// 95 % half-width.
-    pub interval: f64,
+    /// 95 % half-width over the cells; none (`null`) for a group of one cell.
+    #[serde(default)]
+    pub interval: Option<f64>,
 }
 
 /// Mean and half-width of a 95 % interval (Student's t over the values; 0 for one value).
@@ -120,10 +121,21 @@ mod tests {
             evaders: vec!["a".into()],
             caught: vec![vec![0.5], vec![0.25]],
             exit_episodes: vec![vec![0.0], vec![0.0]],
-            groups: Vec::new(),
+            groups: vec![CrossplayGroup {
+                pursuers: "maddpg".into(),
+                evaders: "maddpg".into(),
+                cells: 1,
+                mean: 0.5,
+                interval: None,
+            }],
         };
         table.write(&dir.path().join("t")).unwrap();
         assert_eq!(CrossplayMatrix::read(&dir.path().join("t.json")).unwrap(), table);
+        let text = std::fs::read_to_string(dir.path().join("t.json")).unwrap();
+        assert!(
+            text.contains("\"interval\": null"),
+            "a group of one cell has no interval: {text}"
+        );
         let mut ragged = table.clone();
         ragged.caught[1].push(0.1);
         ragged.write(&dir.path().join("r")).unwrap();

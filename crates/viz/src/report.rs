@@ -67,8 +67,8 @@ fn crossplay_section(m: &CrossplayMatrix) -> String {
     h.push_str("</table>\n<h3>By algorithm</h3>\n<table><tr><th>pursuers</th><th>evaders</th><th>pairings</th><th>caught (mean ± 95 %)</th></tr>\n");
     for g in &m.groups {
         // One pairing has no spread to show.
-        let interval = if g.cells > 1 {
-            format!(" ± {:.3}", g.interval)
+        let interval = if let Some(interval) = g.interval.filter(|_| g.cells > 1) {
+            format!(" ± {interval:.3}")
         } else {
             String::new()
         };
@@ -235,7 +235,7 @@ mod tests {
                     evaders: "m3ddpg".into(),
                     cells: 1,
                     mean: 0.0,
-                    interval: 0.0,
+                    interval: None,
                 }],
             }),
             ..Report::default()

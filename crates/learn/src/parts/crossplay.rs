@@ -405,7 +405,7 @@ pub fn crossplay_matrix(runs: &[PathBuf], episodes: u64, seed: u64) -> Result<Cr
                 evaders: e.clone(),
                 cells: values.len(),
                 mean,
-                interval,
+                interval: (values.len() > 1).then_some(interval),
             }
         })
         .collect();
