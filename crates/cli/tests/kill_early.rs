@@ -60,7 +60,7 @@ fn next_train_command(first: &[String], run: &Path) -> Vec<String> {
         }
         return first.to_vec();
     }
-    if !run.join("checkpoint").join("meta.json").exists() {
+    if !has_checkpoint(run) {
         let refused = pursuit(&["train", "--resume", run_s]);
         assert!(!refused.status.success());
         let text = String::from_utf8_lossy(&refused.stderr);
@@ -143,13 +143,17 @@ fn killed_early_then_finished(algo: &str, extra: &[&str]) {
     ]));
 }
 
+/// Whether the run has a checkpoint a resume reads: `checkpoint/`, or `checkpoint.old/` when
+/// the kill fell between the two renames of a save.
+fn has_checkpoint(run: &Path) -> bool {
+    ["checkpoint", "checkpoint.old"]
+        .iter()
+        .any(|d| run.join(d).join("meta.json").exists() && run.join(d).join("networks.safetensors").exists())
+}
+
 /// What a kill left of the run folder `run`.
 fn state(run: &Path) -> &'static str {
-    match (
-        run.exists(),
-        run.join("run.json").exists(),
-        run.join("checkpoint/meta.json").exists(),
-    ) {
+    match (run.exists(), run.join("run.json").exists(), has_checkpoint(run)) {
         (false, ..) => "no folder",
         (true, false, _) => "no run.json",
         (true, true, false) => "no checkpoint",
