@@ -102,8 +102,10 @@ fn killed_early_then_finished(algo: &str, extra: &[&str]) {
     first.extend(strings(extra));
     let mut command = first.clone();
     let mut states = Vec::new();
+    let mut finished = false;
     for delay in DELAYS_MS {
         if !run_and_kill(&command, Duration::from_millis(delay)) {
+            finished = true;
             break;
         }
         states.push(state(&run));
@@ -114,7 +116,10 @@ fn killed_early_then_finished(algo: &str, extra: &[&str]) {
         states.len() >= 3,
         "{algo}: the run finished before its third kill"
     );
-    ok(&pursuit(&command.iter().map(String::as_str).collect::<Vec<_>>()));
+    // The last command may have finished within its delay; else the one the state calls for.
+    if !finished {
+        ok(&pursuit(&command.iter().map(String::as_str).collect::<Vec<_>>()));
+    }
     let text = std::fs::read_to_string(run.join("episodes.jsonl")).unwrap();
     let episodes: Vec<u64> = text
         .lines()
