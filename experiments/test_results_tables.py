@@ -180,5 +180,24 @@ class ResultsTables(unittest.TestCase):
         self.assertEqual(results_tables.table_numbers("| 0.383 ± 0.007 | -0.008 ± 0.007 | +0.028 |"), {"0.383"})
 
 
+class SpeedRecordTest(unittest.TestCase):
+    """The benchmarks write the committed data only when asked to (PURSUIT_RECORD=1)."""
+
+    def test_the_data_folder_is_the_repository_s_only_when_recording(self):
+        sys.path.insert(0, os.path.join(os.path.dirname(HERE), "scripts"))
+        import speed_record
+
+        saved = os.environ.pop("PURSUIT_RECORD", None)
+        try:
+            self.assertNotEqual(speed_record.data_dir(), speed_record.COMMITTED)
+            self.assertTrue(os.path.isdir(speed_record.data_dir()))
+            os.environ["PURSUIT_RECORD"] = "1"
+            self.assertEqual(speed_record.data_dir(), speed_record.COMMITTED)
+        finally:
+            os.environ.pop("PURSUIT_RECORD", None)
+            if saved is not None:
+                os.environ["PURSUIT_RECORD"] = saved
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -8,12 +8,14 @@
 #   docs/results/data/swarm-python.jsonl after a line naming the machine.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# docs/results/data/ only with PURSUIT_RECORD=1 (scripts/speed_record.py).
+data_dir=$(python3 scripts/speed_record.py --dir)
 scripts/python-env.sh bench
 if [[ ${1:-} == --swarm ]]; then
   shift
   out=$(mktemp)
   .venv/bin/python crates/py/bench/bench_swarm.py "$@" | tee "$out"
-  { python3 -c 'import json,sys; sys.path.insert(0,"scripts"); import speed_record; print(json.dumps(speed_record.machine()))'; cat "$out"; } > docs/results/data/swarm-python.jsonl
+  { python3 -c 'import json,sys; sys.path.insert(0,"scripts"); import speed_record; print(json.dumps(speed_record.machine()))'; cat "$out"; } > "$data_dir/swarm-python.jsonl"
   rm -f "$out"
   exit 0
 fi

@@ -7,6 +7,8 @@
 #   scripts/bench-ray-cluster.sh [ITERATIONS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# docs/results/data/ only with PURSUIT_RECORD=1 (scripts/speed_record.py).
+data_dir=$(python3 scripts/speed_record.py --dir)
 iterations=${1:-4}
 scripts/python-env.sh
 py=.venv/bin/python ray=.venv/bin/ray
@@ -36,5 +38,5 @@ $ray start --head --node-ip-address=127.0.0.1 --port="$port" --num-cpus=1 --incl
 run 1
 $ray start --address="127.0.0.1:$port" --node-ip-address=127.0.0.1 --num-cpus=1 --disable-usage-stats >/dev/null
 run 2
-{ python3 -c 'import json,sys; sys.path.insert(0,"scripts"); import speed_record; print(json.dumps(speed_record.machine()))'; cat "$out"; } > docs/results/data/ray-cluster.jsonl
-cat docs/results/data/ray-cluster.jsonl
+{ python3 -c 'import json,sys; sys.path.insert(0,"scripts"); import speed_record; print(json.dumps(speed_record.machine()))'; cat "$out"; } > "$data_dir/ray-cluster.jsonl"
+cat "$data_dir/ray-cluster.jsonl"

@@ -8,6 +8,8 @@
 #   scripts/bench-speed.sh [REPEATS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# docs/results/data/ only with PURSUIT_RECORD=1 (scripts/speed_record.py).
+data_dir=$(python3 scripts/speed_record.py --dir)
 repeats=${1:-3}
 cargo build --release --locked --quiet -p pursuit-cli
 bin=${CARGO_TARGET_DIR:-target}/release/pursuit
@@ -24,7 +26,7 @@ for _ in $(seq "$repeats"); do
   done
   $bin bench train --config $cfg --updates 200 --threads 1 --all-shapes | sed 's/^/{"row":"update shapes","line":/; s/$/}/' >> "$out"
 done
-data=docs/results/data/speed.jsonl
+data="$data_dir/speed.jsonl"
 python3 - "$out" "$repeats" > "$data.partial" <<'PY'
 import collections, json, sys
 sys.path.insert(0, "scripts")

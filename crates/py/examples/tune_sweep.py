@@ -36,12 +36,32 @@ REPO = pathlib.Path(__file__).resolve().parents[3]
 RECENT = 50
 
 
-def default_binary() -> str:
-    for candidate in (REPO / "target" / "release" / "pursuit", REPO / "target" / "debug" / "pursuit"):
+def default_binary() -> str | None:
+    """`pursuit` on the PATH, else the checkout's build (cargo's target directory:
+    $CARGO_TARGET_DIR when set, else target/ in the checkout), release before debug."""
+    found = shutil.which("pursuit")
+    if found:
+        return found
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", REPO / "target"))
+    if not target.is_absolute():
+        target = REPO / target
+    for candidate in (target / "release" / "pursuit", target / "debug" / "pursuit"):
         if candidate.exists():
             return str(candidate)
-    found = shutil.which("pursuit")
-    return found or str(REPO / "target" / "release" / "pursuit")
+    return None
+
+
+def check_requests(binary: str, preset: str, param: str, values: list[str], extra: list[str]) -> None:
+    """Each trial's preset and overrides, checked by the binary before Ray starts (one random
+    episode each), so that a bad preset or value is one clear error, not failed trials."""
+    for value in values:
+        command = [binary, "eval", "--config", preset, "--policy", "random", "--episodes", "1",
+                   "--set", f"{param}={value}"]
+        for item in extra:
+            command += ["--set", item]
+        checked = subprocess.run(command, capture_output=True, text=True)
+        if checked.returncode != 0:
+            sys.exit(f"tune_sweep.py: {param}={value}: {checked.stderr.strip()}")
 
 
 def train_trial(config: dict, preset_text: str) -> None:
@@ -109,15 +129,21 @@ def main(argv: list[str] | None = None) -> tune.ResultGrid:
     parser.add_argument("--param", default="train.actor_lr", help="the swept key, as for `pursuit train --set`")
     parser.add_argument("--values", "--actor-lr", dest="values", nargs="+", default=["0.005", "0.001"], help="values of --param")
     parser.add_argument("--set", dest="extra_set", action="append", default=[], help="a fixed KEY=VALUE for every trial")
-    parser.add_argument("--pursuit-bin", default=default_binary())
+    parser.add_argument("--pursuit-bin", default=default_binary(),
+                        help="the pursuit binary (default: `pursuit` on the PATH, else the checkout's cargo build)")
     parser.add_argument("--address", default=None, help="Ray cluster address (`auto`, `ray://host:10001`); none starts Ray here")
     parser.add_argument("--cpus-per-trial", type=float, default=1.0)
-    parser.add_argument("--storage", default=str(REPO / "runs" / "tune"), help="where Tune keeps the trial folders")
+    parser.add_argument("--storage", default=None,
+                        help="where Tune keeps the trial folders (default: Ray's own, ~/ray_results)")
     parser.add_argument("--name", default="pursuit-sweep")
     args = parser.parse_args(argv)
 
-    if not os.access(args.pursuit_bin, os.X_OK):
-        parser.error(f"--pursuit-bin {args.pursuit_bin} is not an executable; build it with `cargo build --release`")
+    if args.pursuit_bin is None or not os.access(args.pursuit_bin, os.X_OK):
+        parser.error(f"--pursuit-bin {args.pursuit_bin} is not an executable; build it with `cargo build --release`"
+                     " or give its path")
+    if not pathlib.Path(args.config).is_file():
+        parser.error(f"--config {args.config}: no such file")
+    check_requests(args.pursuit_bin, args.config, args.param, args.values, args.extra_set)
     preset_text = pathlib.Path(args.config).read_text()
     if args.address:
         ray.init(address=args.address)
@@ -138,14 +164,20 @@ def main(argv: list[str] | None = None) -> tune.ResultGrid:
         tune.with_resources(tune.with_parameters(train_trial, preset_text=preset_text), {"cpu": args.cpus_per_trial}),
         param_space=param_space,
         tune_config=tune.TuneConfig(metric="recent_captures", mode="max"),
-        run_config=tune.RunConfig(name=args.name, storage_path=os.path.abspath(args.storage), verbose=1),
+        run_config=tune.RunConfig(
+            name=args.name, storage_path=os.path.abspath(args.storage) if args.storage else None, verbose=1
+        ),
     )
     results = tuner.fit()
     summary = {"trials": len(results)}
     errors = [r.error for r in results if r.error]
     if errors:
         print(f"{len(errors)} trial(s) failed; the first: {errors[0]}", file=sys.stderr)
+    if len(errors) == len(results):
+        sys.exit("tune_sweep.py: every trial failed; no best trial to report")
     best = results.get_best_result(metric="recent_captures", mode="max", scope="last")
+    if "recent_captures" not in best.metrics:
+        sys.exit("tune_sweep.py: no trial reported an episode; no best trial to report")
     print(
         json.dumps(
             {

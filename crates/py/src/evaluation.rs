@@ -87,7 +87,12 @@ pub fn evaluate(
     let stats = if let Ok(name) = policy.extract::<String>() {
         let baseline = Baseline::parse(&name).ok_or_else(|| {
             PyValueError::new_err(format!(
-                "policy='{name}': expected 'random', 'scripted', 'scripted-exit-aware', 'planner' or a callable"
+                "policy='{name}': expected one of {} or a callable",
+                Baseline::ALL
+                    .iter()
+                    .map(|b| format!("'{}'", b.name()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ))
         })?;
         evaluate_episodes(&config, strategy, baseline.policy(seed).as_mut(), plan, &mut ())

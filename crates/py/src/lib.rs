@@ -19,7 +19,8 @@ fn derive_seed(seed: u64, index: u64) -> u64 {
     pursuit_sim::derive_seed(seed, index)
 }
 
-/// The dotted keys a scenario file has, each with its default value as TOML text.
+/// The dotted keys a scenario file has, each with its default value as JSON text (the Python
+/// half turns it into a Python value).
 #[pyfunction]
 fn scenario_keys() -> Vec<(String, String)> {
     // The keys a scripted scenario leaves out of its TOML at their defaults are keys too.
@@ -34,13 +35,17 @@ fn scenario_keys() -> Vec<(String, String)> {
         match value {
             toml::Value::Table(inner) => {
                 for (key, v) in inner {
-                    keys.push((format!("{section}.{key}"), v.to_string()));
+                    keys.push((format!("{section}.{key}"), json_text(&v)));
                 }
             }
-            other => keys.push((section, other.to_string())),
+            other => keys.push((section, json_text(&other))),
         }
     }
     keys
+}
+
+fn json_text(value: &toml::Value) -> String {
+    serde_json::to_string(value).expect("a scenario value is JSON")
 }
 
 #[pymodule]

@@ -108,8 +108,9 @@ def test_bad_evader_actions_are_refused_and_change_nothing(paper_4v2):
 
 def test_scenario_keys_list_the_two_sided_keys():
     keys = pursuit.scenario_keys()
-    assert keys["evaders.policy"] == '"scripted"'
-    assert keys["duel.survive_reward"] == "1.0" and keys["duel.capture_penalty"] == "20.0"
+    assert keys["evaders.policy"] == "scripted"
+    assert keys["duel.survive_reward"] == 1.0 and keys["duel.capture_penalty"] == 20.0
+    assert isinstance(keys["pursuers.count"], int) and isinstance(keys["evaders.speed_range"], list)
     with pytest.raises(pursuit.ConfigError, match="duel.exit_penalty"):
         pursuit.parallel_env(duel_exit_penalty=float("nan"))
 

@@ -55,8 +55,11 @@ def test_a_callable_policy_scores_what_its_episodes_replayed_by_hand_score(paper
 
 
 def test_bad_policies_strategies_and_plans_are_refused_by_name():
-    with pytest.raises(ValueError, match="policy='clever'"):
+    with pytest.raises(ValueError, match="policy='clever'") as refused:
         pursuit.evaluate("clever")
+    # The refusal lists every name evaluate accepts.
+    for name in ("random", "scripted", "scripted-exit-aware", "planner", "belief-planner", "search", "search-oracle"):
+        assert f"'{name}'" in str(refused.value), str(refused.value)
     with pytest.raises(ValueError, match="strategy='zigzag'"):
         pursuit.evaluate("scripted", strategy="zigzag")
     with pytest.raises(ValueError, match="episodes=0"):

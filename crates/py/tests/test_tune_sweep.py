@@ -38,3 +38,17 @@ def test_two_trials_report_every_episode(pursuit_bin, paper_4v2, tmp_path):
         assert [r["episode"] for r in reported] == [json.loads(e)["episode"] for e in episodes]
         # The override reached the run's resolved config.
         assert "actor_lr = 0.001" in (trial / "run" / "config.toml").read_text()
+
+
+def test_a_bad_value_is_refused_before_ray_starts(pursuit_bin, paper_4v2, tmp_path):
+    done = subprocess.run(
+        [sys.executable, str(EXAMPLE), "--config", paper_4v2, "--episodes", "3", "--seeds", "1",
+         "--values", "-1", "--pursuit-bin", pursuit_bin, "--storage", str(tmp_path / "tune")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=dict(os.environ, RAY_USAGE_STATS_ENABLED="0"),
+    )
+    assert done.returncode != 0
+    assert "train.actor_lr=-1" in done.stderr and "train.actor_lr" in done.stderr, done.stderr[-2000:]
+    assert not (tmp_path / "tune").exists(), "no trial was started"

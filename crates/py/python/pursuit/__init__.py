@@ -16,6 +16,8 @@ validated exactly like the file. Errors are :class:`ConfigError`, :class:`Action
 
 from __future__ import annotations
 
+import json
+
 from ._native import ActionError, ConfigError, EpisodeOverError
 from ._native import scenario_keys as _scenario_keys
 from .evaluation import evaluate, evaluate_duel
@@ -39,6 +41,7 @@ __all__ = [
 ]
 
 
-def scenario_keys() -> dict[str, str]:
-    """Every dotted scenario key with its default value as TOML text."""
-    return dict(_scenario_keys())
+def scenario_keys() -> dict[str, object]:
+    """Every dotted scenario key with its default value, as a Python value (a number, a
+    string, a bool or a list): what ``parallel_env(**{key.replace('.', '_'): value})`` takes."""
+    return {key: json.loads(value) for key, value in _scenario_keys()}
