@@ -413,6 +413,10 @@ fn a_tiny_league_from_the_command_line() {
         "{html}"
     );
     assert_eq!(html.matches("<polyline class=\"series\"").count(), 3);
+    assert!(
+        html.contains("Each row: 2 episodes per strategy, evaluation seed 0"),
+        "the report states its episodes"
+    );
     assert!(html.contains("two-sided: the pursuers of"));
     assert!(html.contains("\\\"strategy\\\":\\\"learned\\\"") || html.contains("\"strategy\":\"learned\""));
     // A league alone is a report too; a league given as a run is refused with the flag to use.
@@ -542,6 +546,19 @@ fn a_run_a_league_and_an_exploit_each_keep_to_a_folder_of_their_own() {
         .collect();
     assert_eq!(before, after, "nothing was added to the run folder");
     ok(&pursuit(&["eval", "--run", &run, "--episodes", "2"]));
+    // Flown on a swarm preset, the refusal names the real cause: its evaders learned.
+    let swarm = pursuit(&[
+        "eval",
+        "--run",
+        &run,
+        "--config",
+        "configs/swarm-16v8.toml",
+        "--episodes",
+        "1",
+    ]);
+    assert!(!swarm.status.success());
+    let text = String::from_utf8_lossy(&swarm.stderr);
+    assert!(text.contains("trained both teams"), "{text}");
     // A run into a league's folder, or into a folder of other files: refused too.
     std::fs::write(league_source.join("league-request.json"), "{}").unwrap();
     refused(

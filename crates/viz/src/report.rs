@@ -34,6 +34,9 @@ pub struct Report {
     pub figures: Vec<(String, String)>,
     /// The evaluation table.
     pub eval: Vec<EvalRow>,
+    /// What the evaluation table's rows were flown on (episodes, seed, checkpoint), shown
+    /// under its heading.
+    pub eval_note: String,
     /// (name, TOML text) of each run's config.
     pub configs: Vec<(String, String)>,
     /// (caption, trajectory JSON Lines of one episode) of each replay.
@@ -98,7 +101,7 @@ pub use crate::html::escape;
 
 /// The aggregated table (per group and strategy: mean and 95 % interval over its rows, the
 /// row count) with every row folded below it.
-fn eval_tables(rows: &[EvalRow]) -> String {
+fn eval_tables(rows: &[EvalRow], note: &str) -> String {
     let mut groups: Vec<&str> = Vec::new();
     let mut strategies: Vec<&str> = Vec::new();
     for r in rows {
@@ -118,7 +121,13 @@ fn eval_tables(rows: &[EvalRow]) -> String {
         }
     };
     let mut h = String::from(
-        "<h2>Evaluation</h2>\n<p>Mean over runs with a 95 % interval (Student's t) where a group has several seeds; every run's own rows are folded below.</p>\n<table><tr><th>policy</th><th>strategy</th><th>runs</th><th>success</th><th>capture</th><th>failure</th></tr>\n",
+        "<h2>Evaluation</h2>\n<p>Mean over runs with a 95 % interval (Student's t) where a group has several seeds; every run's own rows are folded below.</p>\n",
+    );
+    if !note.is_empty() {
+        h.push_str(&format!("<p>{}</p>\n", escape(note)));
+    }
+    h.push_str(
+        "<table><tr><th>policy</th><th>strategy</th><th>runs</th><th>success</th><th>capture</th><th>failure</th></tr>\n",
     );
     for g in &groups {
         for s in &strategies {
@@ -180,7 +189,7 @@ pub fn render_html(report: &Report) -> String {
         }
         h.push_str("</ul>\n");
     }
-    h.push_str(&eval_tables(&report.eval));
+    h.push_str(&eval_tables(&report.eval, &report.eval_note));
     if let Some(matrix) = &report.crossplay {
         h.push_str(&crossplay_section(matrix));
     }
@@ -268,11 +277,18 @@ mod tests {
             failure_rate: 1.0 - c,
             mean_steps_to_success: Some(40.0),
         };
-        let html = eval_tables(&[
-            row("m3ddpg", "m3ddpg (seed 1)", 0.1),
-            row("m3ddpg", "m3ddpg (seed 2)", 0.3),
-            row("scripted", "scripted", 0.5),
-        ]);
+        let html = eval_tables(
+            &[
+                row("m3ddpg", "m3ddpg (seed 1)", 0.1),
+                row("m3ddpg", "m3ddpg (seed 2)", 0.3),
+                row("scripted", "scripted", 0.5),
+            ],
+            "100 episodes of seed 7 <per row>",
+        );
+        assert!(
+            html.contains("<p>100 episodes of seed 7 &lt;per row&gt;</p>"),
+            "the note, escaped: {html}"
+        );
         assert!(html.contains("<td>m3ddpg</td><td>mix</td><td>2</td>"), "{html}");
         assert!(html.contains("0.200 &plusmn;"), "{html}");
         assert!(

@@ -125,6 +125,12 @@ pub fn build(request: &ReportRequest<'_>, figures: &Path, stop: &AtomicBool) -> 
         }
     }
     report.replays = evaluation.replays;
+    report.eval_note = format!(
+        "Each row: {} episodes per strategy, evaluation seed {} (episode k is derive_seed({}, k), the same \
+         for every policy); each run flies its best checkpoint (its best periodic evaluation), or its \
+         last when it has none.",
+        request.episodes, request.seed, request.seed
+    );
     // The two-sided game's own replays: the league's meta-strategies against each other, or
     // else the first two-sided run's own pairing.
     let two_sided = request

@@ -111,7 +111,10 @@ impl RunPolicy {
             self.policy = ActorPolicy::new(self.policy.actors_cloned(), n, self.policy.obs_dim());
             return Ok(scenario.clone());
         }
-        let why = if shared {
+        let why = if own.learned_evaders() {
+            // Its actor reads the joint layout's padded rows of its own team sizes.
+            "the run trained both teams (evaders.policy = \"learned\"), and a two-sided run's pursuers fly only its own team sizes".to_string()
+        } else if shared {
             format!(
                 "its observation has {} numbers and the run's actor reads {} (give both the same observation.evader_slots and encoding)",
                 scenario.observation_dim(),
