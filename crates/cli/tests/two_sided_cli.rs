@@ -393,6 +393,17 @@ fn a_tiny_league_from_the_command_line() {
         tmp.path().join("x").to_str().unwrap(),
     ]);
     assert_eq!(exploit["rounds"], 6);
+    let check = line(&[
+        "value-check",
+        "--run",
+        tmp.path().join("x").to_str().unwrap(),
+        "--episodes",
+        "2",
+    ]);
+    assert!(
+        check["rows"].as_u64().unwrap() > 0,
+        "value-check reads an exploit's critics: {check}"
+    );
 
     // The report: the payoff heat map, the exploitability curve, two-sided replays.
     let page = tmp.path().join("report.html");
@@ -546,6 +557,14 @@ fn a_run_a_league_and_an_exploit_each_keep_to_a_folder_of_their_own() {
         .collect();
     assert_eq!(before, after, "nothing was added to the run folder");
     ok(&pursuit(&["eval", "--run", &run, "--episodes", "2"]));
+    // The critics of both teams against their returns, in the units they learn in.
+    let check: Value =
+        serde_json::from_str(ok(&pursuit(&["value-check", "--run", &run, "--episodes", "2"])).trim())
+            .unwrap();
+    assert!(
+        check["rows"].as_u64().unwrap() > 0 && check["reward_scale"].as_f64().is_some(),
+        "{check}"
+    );
     // Flown on a swarm preset, the refusal names the real cause: its evaders learned.
     let swarm = pursuit(&[
         "eval",

@@ -30,6 +30,9 @@ pub struct ValueSpan {
 /// The whole comparison.
 #[derive(Debug, Clone, Serialize)]
 pub struct ValueCheck {
+    /// The critics' units: every return and Q value is in rewards times this (the run's
+    /// `train.reward_scale`, which the critics learn in).
+    pub reward_scale: f64,
     /// Episodes flown.
     pub episodes: u64,
     /// (pursuer, step) pairs compared.
@@ -62,7 +65,9 @@ pub fn value_check(
     let mut scenario = run.scenario.clone();
     scenario.evader_strategy.kind = strategy;
     let mut env = PursuitEnv::new(scenario)?;
-    let (n, obs_dim) = (env.n(), env.observation_dim());
+    // The joint layout: every agent the learner flies (the pursuers, and a two-sided run's or
+    // an exploit's evaders after them); one-sided it is the pursuers' own rows.
+    let (n, obs_dim) = (env.joint_agents(), env.joint_observation_dim());
     let (gamma, scale) = (run.train.gamma, run.train.reward_scale);
     let mut obs = vec![0.0f32; n * obs_dim];
     let mut actions = vec![0.0f32; n * ACTION_DIM];
@@ -70,13 +75,14 @@ pub fn value_check(
     // (q, g, step) for every pursuer and step of every episode.
     let mut pairs: Vec<(f64, f64, u32)> = Vec::new();
     for k in 0..episodes {
-        env.reset_into(derive_seed(seed, k), &mut obs)?;
+        env.reset(derive_seed(seed, k));
+        env.joint_observations_into(&mut obs)?;
         // Per step: each pursuer's Q and scaled reward.
         let mut steps: Vec<(Vec<f32>, Vec<f64>)> = Vec::new();
         while !env.outcome().is_done() {
             learner.act(&obs, 1, &mut actions)?;
             let q = learner.q_values(&obs, &actions, 1)?;
-            env.step_into(&actions, &mut obs, &mut rewards)
+            env.step_joint_into(&actions, &mut obs, &mut rewards)
                 .map_err(|e| LearnError::Episode(e.to_string()))?;
             steps.push((q, rewards.iter().map(|&r| r as f64 * scale).collect()));
         }
@@ -88,7 +94,10 @@ pub fn value_check(
             }
         }
     }
-    Ok(summarise(&pairs, episodes))
+    Ok(ValueCheck {
+        reward_scale: scale,
+        ..summarise(&pairs, episodes)
+    })
 }
 
 fn summarise(pairs: &[(f64, f64, u32)], episodes: u64) -> ValueCheck {
@@ -120,6 +129,7 @@ fn summarise(pairs: &[(f64, f64, u32)], episodes: u64) -> ValueCheck {
         })
         .collect();
     ValueCheck {
+        reward_scale: 1.0,
         episodes,
         rows: pairs.len(),
         mean_q,
