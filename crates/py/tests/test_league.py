@@ -43,6 +43,9 @@ def test_a_run_s_teams_play_the_binary_s_game(pursuit_bin, tiny_league):
     # binary's, which can move an episode that ends on a knife edge, so allow one of 40 evaders.
     assert abs(got["caught_rate"] - line["caught_rate"]) <= 1 / 40 + 1e-12, (got, line)
     assert abs(got["success_rate"] - line["success_rate"]) <= 1 / 20 + 1e-12, (got, line)
+    # The same key set as the binary's line (less the names of who played).
+    assert set(got) == set(line) - {"pursuers", "evaders"}, (sorted(got), sorted(line))
+    assert abs(got["mean_steps"] - line["mean_steps"]) <= 5, (got, line)
 
 
 def test_the_league_s_teams_draw_a_member_per_episode(tiny_league):

@@ -67,8 +67,10 @@ def evaluate_duel(env, pursuers: TeamPolicy, evaders: TeamPolicy, episodes: int 
     (SuperSuit's padding, say), episode k seeded ``derive_seed(seed, k)``. ``pursuers`` and
     ``evaders`` each take their team's observations stacked in agent order, (n, dim) and
     (m, dim), and return the team's actions; a policy with a ``reset()`` method (a
-    :class:`pursuit.league.LeagueTeam`) has it called at each episode's start. Returns the share of evaders caught (captured or
-    by the wall) and captured, the outcome rates and each team's mean return per agent."""
+    :class:`pursuit.league.LeagueTeam`) has it called at each episode's start. Returns the keys of ``pursuit eval --pursuers
+    --evaders``'s line: the share of evaders caught (captured or by the wall) with its 95 %
+    interval, captured and exited, the share of episodes with an exit, the outcome rates, the
+    mean length and each team's mean return per agent."""
     if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)) or episodes < 1:
         raise ValueError(f"episodes={episodes!r}: expected an integer >= 1")
     teams = {
@@ -79,7 +81,12 @@ def evaluate_duel(env, pursuers: TeamPolicy, evaders: TeamPolicy, episodes: int 
         raise ValueError("evaluate_duel needs a learned-evader scenario (evaders.policy = \"learned\"); use evaluate")
     policies = {"pursuer": pursuers, "evader": evaders}
     m = len(teams["evader"])
-    totals = dict.fromkeys(("caught", "captured", "success", "failure", "truncated", "pursuer", "evader"), 0.0)
+    totals = dict.fromkeys(
+        ("caught", "captured", "exited", "exit_episodes", "steps", "success", "failure", "truncated", "pursuer",
+         "evader"),
+        0.0,
+    )
+    shares = []
     for episode in range(int(episodes)):
         obs, _ = env.reset(seed=_native.derive_seed(int(seed), episode))
         # A mixed team (a league's meta-strategy) draws the member of this episode.
@@ -95,17 +102,28 @@ def evaluate_duel(env, pursuers: TeamPolicy, evaders: TeamPolicy, episodes: int 
             for team, agents in teams.items():
                 totals[team] += sum(rewards[a] for a in agents) / len(agents)
         info = infos[teams["evader"][0]]
-        totals["caught"] += (info["captures"] + info["exits"]) / m
+        shares.append((info["captures"] + info["exits"]) / m)
+        totals["caught"] += shares[-1]
         totals["captured"] += info["captures"] / m
+        totals["exited"] += info["exits"] / m
+        totals["exit_episodes"] += 1.0 if info["exits"] > 0 else 0.0
+        totals["steps"] += info["t"]
         totals[info["outcome"]] += 1
     k = int(episodes)
+    # The binary's interval (pursuit_sim's DuelStats): 1.96 standard errors of the
+    # per-episode caught shares, 0 for one episode.
+    interval = 1.96 * float(np.std(shares, ddof=1)) / np.sqrt(k) if k > 1 else 0.0
     return {
         "episodes": k,
         "caught_rate": totals["caught"] / k,
+        "caught_interval": interval,
         "capture_rate": totals["captured"] / k,
+        "exit_rate": totals["exited"] / k,
+        "exit_episode_rate": totals["exit_episodes"] / k,
         "success_rate": totals["success"] / k,
         "failure_rate": totals["failure"] / k,
         "truncated_rate": totals["truncated"] / k,
+        "mean_steps": totals["steps"] / k,
         "pursuer_mean_return": totals["pursuer"] / k,
         "evader_mean_return": totals["evader"] / k,
     }
