@@ -13,9 +13,10 @@
 //! - [`OffPolicy::learner`] and `learner_mut`: the networks;
 //! - `freeze`: one side fixed, or flown by a mixture of other runs' teams;
 //! - for PSO-M3DDPG, which flies its population between the learner's steps, a step in
-//!   pieces: `advance_step` (with `mid_step` and `take_finished` for the episodes it ended),
-//!   `store_flown` (the population's transitions into the buffer), `train_for` (update rounds)
-//!   and `row_stats` (the noise and losses an episode row reports);
+//!   pieces through `in_pieces()` ([`StepInPieces`]): `advance_step` (with `mid_step` and
+//!   `take_finished` for the episodes it ended), `store_flown` (the population's transitions
+//!   into the buffer), `train_for` (update rounds) and `row_stats` (the noise and losses an
+//!   episode row reports);
 //! - `check_buffer_memory`, to refuse a buffer too large before anything is allocated.
 //!
 //! Checkpoint layout: every network set `s` under `learner.net{s}.{actor, critic,
@@ -289,19 +290,19 @@ impl OffPolicy {
     }
 
     /// Inside a step whose ended episodes are not all logged yet.
-    pub(crate) fn mid_step(&self) -> bool {
+    fn mid_step(&self) -> bool {
         self.mid_step
     }
 
     /// The global returns of the episodes logged since the last call.
-    pub(crate) fn take_finished(&mut self) -> Vec<f64> {
+    fn take_finished(&mut self) -> Vec<f64> {
         std::mem::take(&mut self.finished)
     }
 
     /// Advances one step of every environment, in pieces: the step itself, then each ended
     /// episode's row (returning `per_episode` after each logged one), then the update rounds
     /// the step's env steps buy (returning [`Pause::BOUNDARY`]).
-    pub(crate) fn advance_step(
+    fn advance_step(
         &mut self,
         core: &mut RunCore,
         on_episode: &mut dyn FnMut(&EpisodeRow),
@@ -414,7 +415,7 @@ impl OffPolicy {
     }
 
     /// Adds `steps` env steps of update credit and takes the update rounds it buys.
-    pub(crate) fn train_for(&mut self, core: &mut RunCore, steps: u64) -> Result<()> {
+    fn train_for(&mut self, core: &mut RunCore, steps: u64) -> Result<()> {
         let train = &core.run.train;
         if core.env_steps < train.warmup_steps || self.buffer.len() < train.batch_size {
             return Ok(());
@@ -441,11 +442,7 @@ impl OffPolicy {
 
     /// Stores one whole episode flown elsewhere (joint states, actions, rewards and next
     /// states, row after row) as n-step returns and counts its env steps.
-    pub(crate) fn store_flown(
-        &mut self,
-        core: &mut RunCore,
-        episode: &crate::algorithms::swarm::FlownEpisode,
-    ) {
+    fn store_flown(&mut self, core: &mut RunCore, episode: &crate::algorithms::swarm::FlownEpisode) {
         let n = self.learner.n();
         let per_obs = n * self.learner.obs_dim();
         let steps = episode.summary.steps as usize;
@@ -468,8 +465,63 @@ impl OffPolicy {
 
     /// The logged row's actor statistics and the losses since the last row, for an episode
     /// flown elsewhere.
-    pub(crate) fn row_stats(&mut self) -> Result<((f64, f64), Losses)> {
+    fn row_stats(&mut self) -> Result<((f64, f64), Losses)> {
         Ok((self.learner.actor_of(0).weight_stats()?, self.losses.take()))
+    }
+}
+
+/// A step of the collection in pieces, for PSO-M3DDPG, which flies its population between the
+/// learner's steps (`pso_m3ddpg.rs`): the only way in to them, so that the rest of
+/// [`OffPolicy`] stays its own.
+pub(crate) struct StepInPieces<'a>(&'a mut OffPolicy);
+
+impl OffPolicy {
+    /// The collection's step in pieces ([`StepInPieces`]).
+    pub(crate) fn in_pieces(&mut self) -> StepInPieces<'_> {
+        StepInPieces(self)
+    }
+}
+
+impl StepInPieces<'_> {
+    /// One step of every environment: the step itself, then each ended episode's row
+    /// (returning `per_episode` after each logged one), then the update rounds its env steps
+    /// buy (returning [`Pause::BOUNDARY`]).
+    pub(crate) fn advance_step(
+        &mut self,
+        core: &mut RunCore,
+        on_episode: &mut dyn FnMut(&EpisodeRow),
+        per_episode: Pause,
+    ) -> Result<Pause> {
+        self.0.advance_step(core, on_episode, per_episode)
+    }
+
+    /// Inside a step whose ended episodes are not all logged yet.
+    pub(crate) fn mid_step(&self) -> bool {
+        self.0.mid_step()
+    }
+
+    /// The global returns of the episodes logged since the last call.
+    pub(crate) fn take_finished(&mut self) -> Vec<f64> {
+        self.0.take_finished()
+    }
+
+    /// Stores one whole episode flown elsewhere as n-step returns and counts its env steps.
+    pub(crate) fn store_flown(
+        &mut self,
+        core: &mut RunCore,
+        episode: &crate::algorithms::swarm::FlownEpisode,
+    ) {
+        self.0.store_flown(core, episode)
+    }
+
+    /// Adds `steps` env steps of update credit and takes the update rounds it buys.
+    pub(crate) fn train_for(&mut self, core: &mut RunCore, steps: u64) -> Result<()> {
+        self.0.train_for(core, steps)
+    }
+
+    /// The logged row's actor statistics and the losses since the last row.
+    pub(crate) fn row_stats(&mut self) -> Result<((f64, f64), Losses)> {
+        self.0.row_stats()
     }
 }
 

@@ -108,11 +108,11 @@ impl PsoM3ddpg {
         let mut steps = 0u64;
         for (m, episodes) in flown.iter().enumerate() {
             for episode in episodes {
-                self.inner.store_flown(core, episode);
+                self.inner.in_pieces().store_flown(core, episode);
                 steps += episode.summary.steps as u64;
                 if core.wants_episodes() {
                     let source = format!("member-{m}");
-                    let (weight_stats, losses) = self.inner.row_stats()?;
+                    let (weight_stats, losses) = self.inner.in_pieces().row_stats()?;
                     let row = core.log_episode(EpisodeEnd {
                         returns: &episode.returns,
                         captures: episode.summary.captures as u32,
@@ -132,7 +132,7 @@ impl PsoM3ddpg {
         }
         if flying < k {
             // The run ends inside this generation: no PSO step for members that did not fly.
-            self.inner.train_for(core, steps)?;
+            self.inner.in_pieces().train_for(core, steps)?;
             return Ok(Pause::UNIT_DONE);
         }
         self.swarm
@@ -148,8 +148,8 @@ impl PsoM3ddpg {
         let elite_rate = (self.learner_elite_checks > 0)
             .then(|| self.learner_elite_hits as f64 / self.learner_elite_checks as f64);
         // Step 6's credit for the members' env steps; Step 5's episodes follow.
-        self.inner.train_for(core, steps)?;
-        self.inner.take_finished();
+        self.inner.in_pieces().train_for(core, steps)?;
+        self.inner.in_pieces().take_finished();
         self.current = Some(Generation {
             fitness,
             elites,
@@ -245,9 +245,14 @@ impl Learner for PsoM3ddpg {
             return self.fly_members(core, on_episode);
         };
         // Step 5: whole vector steps until the generation's learner episodes are flown.
-        if self.inner.mid_step() || ((g.learner_returns.len() as u64) < g.wanted && core.wants_episodes()) {
-            let pause = self.inner.advance_step(core, on_episode, Pause::EVALUATE_ONLY)?;
-            g.learner_returns.extend(self.inner.take_finished());
+        if self.inner.in_pieces().mid_step()
+            || ((g.learner_returns.len() as u64) < g.wanted && core.wants_episodes())
+        {
+            let pause = self
+                .inner
+                .in_pieces()
+                .advance_step(core, on_episode, Pause::EVALUATE_ONLY)?;
+            g.learner_returns.extend(self.inner.in_pieces().take_finished());
             return Ok(match pause.boundary {
                 true => Pause::NONE,
                 false => pause,
