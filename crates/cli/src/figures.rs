@@ -18,6 +18,17 @@ pub fn plot(runs: &[PathBuf], out: &Path, references: &[String]) -> Result<()> {
         .iter()
         .map(|dir| RunLog::read(dir).with_context(|| format!("cannot plot the run in {}", dir.display())))
         .collect::<Result<Vec<_>>>()?;
+    let mut presets: Vec<&str> = logs.iter().map(|l| l.preset.as_str()).collect();
+    presets.sort();
+    presets.dedup();
+    if presets.len() > 1 {
+        eprintln!(
+            "note: these runs are of {} presets ({}); their curves share the axes, and their rates \
+             are of different games",
+            presets.len(),
+            presets.join(", ")
+        );
+    }
     for file in pursuit_viz::curves::plot_runs(&logs, out, &references)? {
         println!("{}", file.display());
     }

@@ -33,9 +33,21 @@ const PALETTE: [RGBColor; 6] = [
 /// One drawn curve: a label and its points (x, y, band low, band high).
 struct Curve {
     label: String,
+    /// Its palette entry, fixed by the algorithm (`colour_of`), so that an algorithm keeps its
+    /// colour in every figure whichever others have points there.
+    colour: usize,
     line: Vec<(f64, f64)>,
     band: Option<Vec<(f64, f64, f64)>>,
     raw: Vec<(f64, f64)>,
+}
+
+/// The palette entry of an algorithm: the toolkit's learners in a fixed order, any other name
+/// after them by its bytes.
+fn colour_of(algorithm: &str) -> usize {
+    const KNOWN: [&str; 4] = ["maddpg", "m3ddpg", "pso-m3ddpg", "mappo"];
+    KNOWN.iter().position(|k| *k == algorithm).unwrap_or_else(|| {
+        KNOWN.len() + algorithm.bytes().map(usize::from).sum::<usize>() % (PALETTE.len() - KNOWN.len())
+    })
 }
 
 /// A labelled horizontal line on the capture figures.
@@ -82,9 +94,11 @@ pub fn plot_runs(runs: &[RunLog], out: &Path, references: &[Reference]) -> Resul
                     if per_run.is_empty() {
                         return None;
                     }
+                    let colour = colour_of(algorithm);
                     Some(if per_run.len() == 1 {
                         Curve {
                             label: algorithm.to_string(),
+                            colour,
                             line: per_run[0].iter().map(|p| (p.0, p.2)).collect(),
                             band: None,
                             raw: if metric.smoothed() {
@@ -97,6 +111,7 @@ pub fn plot_runs(runs: &[RunLog], out: &Path, references: &[Reference]) -> Resul
                         let combined = combine(&per_run, GRID_POINTS);
                         Curve {
                             label: format!("{algorithm} (mean of {} runs, band min-max)", per_run.len()),
+                            colour,
                             line: combined.iter().map(|p| (p.0, p.1)).collect(),
                             band: Some(combined.iter().map(|p| (p.0, p.2, p.3)).collect()),
                             raw: Vec::new(),
@@ -229,8 +244,8 @@ fn draw_curves<DB: DrawingBackend>(
         .axis_desc_style((FAMILY, 14))
         .draw()
         .map_err(|e| err(&e))?;
-    for (k, curve) in curves.iter().enumerate() {
-        let color = PALETTE[k % PALETTE.len()];
+    for curve in curves {
+        let color = PALETTE[curve.colour % PALETTE.len()];
         if !curve.raw.is_empty() {
             chart
                 .draw_series(LineSeries::new(curve.raw.iter().copied(), color.mix(0.18)))
@@ -279,6 +294,16 @@ mod tests {
     use super::*;
 
     #[test]
+    fn an_algorithm_keeps_its_colour_whatever_else_is_drawn() {
+        let colours: Vec<usize> = ["maddpg", "m3ddpg", "pso-m3ddpg", "mappo"]
+            .iter()
+            .map(|a| colour_of(a))
+            .collect();
+        assert_eq!(colours, vec![0, 1, 2, 3]);
+        assert!((4..PALETTE.len()).contains(&colour_of("two-sided")));
+    }
+
+    #[test]
     fn tick_labels_have_no_useless_decimals() {
         let labels: Vec<String> = [40.0, 0.25, -1.5, 0.1 + 0.2, -0.0001, 1e-9]
             .iter()
@@ -301,6 +326,7 @@ mod tests {
     fn extents_cover_every_point_with_a_five_percent_margin() {
         let curve = Curve {
             label: "a".into(),
+            colour: 0,
             line: vec![(0.0, 10.0), (100.0, 30.0)],
             band: Some(vec![(0.0, 5.0, 12.0), (100.0, 25.0, 50.0)]),
             raw: vec![(50.0, -10.0)],
