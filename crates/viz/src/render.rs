@@ -143,10 +143,16 @@ pub fn render_episode(episode: &EpisodeTrace, out: &Path) -> Result<Vec<PathBuf>
     let stem = format!("episode-{}", episode.episode);
     let png = out.join(format!("{stem}.png"));
     let svg = out.join(format!("{stem}.svg"));
-    draw_episode(BitMapBackend::new(&png, (720, 760)).into_drawing_area(), episode)
-        .map_err(|e| draw(&png, e))?;
-    draw_episode(SVGBackend::new(&svg, (720, 760)).into_drawing_area(), episode)
-        .map_err(|e| draw(&svg, e))?;
+    draw_episode(
+        BitMapBackend::new(&png, (WIDTH, HEIGHT)).into_drawing_area(),
+        episode,
+    )
+    .map_err(|e| draw(&png, e))?;
+    draw_episode(
+        SVGBackend::new(&svg, (WIDTH, HEIGHT)).into_drawing_area(),
+        episode,
+    )
+    .map_err(|e| draw(&svg, e))?;
     Ok(vec![png, svg])
 }
 
@@ -188,12 +194,21 @@ impl Marks {
     }
 }
 
+/// The picture's size: the field's square panel, then the legend's column beside it (so that
+/// the legend never covers the field's corner or the start markers there).
+const FIELD_WIDTH: u32 = 720;
+const LEGEND_WIDTH: u32 = 190;
+const WIDTH: u32 = FIELD_WIDTH + LEGEND_WIDTH;
+const HEIGHT: u32 = 760;
+
 fn draw_episode<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
+    canvas: DrawingArea<DB, Shift>,
     ep: &EpisodeTrace,
 ) -> std::result::Result<(), String> {
     let err = |e: &dyn std::fmt::Display| e.to_string();
-    root.fill(&WHITE).map_err(|e| err(&e))?;
+    canvas.fill(&WHITE).map_err(|e| err(&e))?;
+    let (root, legend) = canvas.split_horizontally(FIELD_WIDTH);
+    let mut entries: Vec<(String, ShapeStyle)> = Vec::new();
     let (w, h) = ep.field;
     let crowd = ep.paths.len() > CROWD;
     let marks = Marks::of(ep);
@@ -256,13 +271,11 @@ fn draw_episode<DB: DrawingBackend>(
             }
         };
         let style = color.stroke_width(marks.trail);
-        let series = chart
+        chart
             .draw_series(LineSeries::new(points.iter().copied(), style))
             .map_err(|e| err(&e))?;
         if !crowd {
-            series
-                .label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            entries.push((label, style));
         }
         if let Some(&start) = points.first() {
             chart
@@ -296,15 +309,15 @@ fn draw_episode<DB: DrawingBackend>(
             )))
             .map_err(|e| err(&e))?;
     }
-    if !crowd {
-        chart
-            .configure_series_labels()
-            .label_font((FAMILY, 12))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()
+    // The legend in its own column, level with the field's top.
+    for (k, (label, style)) in entries.iter().enumerate() {
+        let y = 60 + 20 * k as i32;
+        legend
+            .draw(&PathElement::new(vec![(6, y), (28, y)], *style))
+            .map_err(|e| err(&e))?;
+        legend
+            .draw(&Text::new(label.clone(), (34, y - 7), (FAMILY, 12)))
             .map_err(|e| err(&e))?;
     }
-    root.present().map_err(|e| err(&e))
+    canvas.present().map_err(|e| err(&e))
 }
