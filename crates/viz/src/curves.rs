@@ -209,8 +209,21 @@ fn extent(curves: &[Curve]) -> ((f64, f64), (f64, f64)) {
         };
         (lo - d, hi + d)
     };
-    (if xs.1 > xs.0 { xs } else { pad(xs) }, pad(ys))
+    // The x axes count rounds, env steps or seconds, labelled as integers: a span of a few
+    // units (one periodic evaluation) would repeat one label, so it spans at least 10, from 0
+    // up when it starts there.
+    let xs = if xs.1 - xs.0 < MIN_X_SPAN {
+        let lo =
+            ((xs.0 + xs.1) / 2.0 - MIN_X_SPAN / 2.0).max(if xs.0 >= 0.0 { 0.0 } else { f64::NEG_INFINITY });
+        (lo, lo + MIN_X_SPAN)
+    } else {
+        xs
+    };
+    (xs, pad(ys))
 }
+
+/// The narrowest x axis drawn (see `extent`).
+const MIN_X_SPAN: f64 = 10.0;
 
 fn draw_curves<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
@@ -258,6 +271,12 @@ fn draw_curves<DB: DrawingBackend>(
                 .draw_series(std::iter::once(Polygon::new(outline, color.mix(0.2))))
                 .map_err(|e| err(&e))?;
         }
+        if let [only] = curve.line[..] {
+            // One point (a single periodic evaluation) draws no line: mark it.
+            chart
+                .draw_series(std::iter::once(Circle::new(only, 4, color.filled())))
+                .map_err(|e| err(&e))?;
+        }
         chart
             .draw_series(LineSeries::new(curve.line.iter().copied(), color.stroke_width(2)))
             .map_err(|e| err(&e))?
@@ -292,6 +311,24 @@ fn draw_curves<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_evaluation_gets_an_x_axis_of_distinct_integer_ticks() {
+        let curve = |line: Vec<(f64, f64)>| Curve {
+            label: "a".into(),
+            colour: 0,
+            line,
+            band: None,
+            raw: Vec::new(),
+        };
+        let ((x0, x1), _) = extent(&[curve(vec![(250.0, 0.4), (251.0, 0.5)])]);
+        assert!(
+            (x1 - x0 - MIN_X_SPAN).abs() < 1e-9 && x0 <= 250.0 && x1 >= 251.0,
+            "{x0} {x1}"
+        );
+        let ((x0, _), _) = extent(&[curve(vec![(1.0, 0.4)])]);
+        assert_eq!(x0, 0.0, "an axis of rounds does not go below 0");
+    }
 
     #[test]
     fn an_algorithm_keeps_its_colour_whatever_else_is_drawn() {
