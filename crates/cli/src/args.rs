@@ -126,7 +126,8 @@ pub enum Command {
     /// Evaluate a policy against one evader strategy and print one JSON line of rates.
     #[command(group(ArgGroup::new("who").required(true).args(["policy", "run"])))]
     Eval {
-        /// Scenario TOML file (required with --policy; with --run it replaces the run's own).
+        /// Scenario TOML file (required with --policy; with --run it replaces the run's own, and
+        /// its train.gamma discounts the returns, as for a baseline on it).
         #[arg(long)]
         config: Option<PathBuf>,
         /// Baseline policy.

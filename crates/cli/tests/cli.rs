@@ -692,3 +692,49 @@ fn bench_s_help_lists_only_what_it_does() {
     let report = ok(&pursuit(&["report", "--help"]));
     assert!(report.contains("report.figures/"), "{report}");
 }
+
+#[test]
+fn a_run_flown_on_another_config_discounts_as_that_config_s_baselines_do() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    ok(&pursuit(&[
+        "train",
+        "--config",
+        common::SMOKE,
+        "--algo",
+        "maddpg",
+        "--episodes",
+        "3",
+        "--out",
+        run.to_str().unwrap(),
+        "--set",
+        "train.warmup_steps=50",
+    ]));
+    let text = std::fs::read_to_string(common::repo_root().join(common::SMOKE)).unwrap();
+    let other = dir.path().join("other.toml");
+    std::fs::write(&other, text.replace("[train]\n", "[train]\ngamma = 0.9\n")).unwrap();
+    let line =
+        |args: &[&str]| -> serde_json::Value { serde_json::from_str(ok(&pursuit(args)).trim()).unwrap() };
+    let flown = line(&[
+        "eval",
+        "--run",
+        run.to_str().unwrap(),
+        "--config",
+        other.to_str().unwrap(),
+        "--episodes",
+        "2",
+    ]);
+    let baseline = line(&[
+        "eval",
+        "--config",
+        other.to_str().unwrap(),
+        "--policy",
+        "scripted",
+        "--episodes",
+        "2",
+    ]);
+    assert_eq!(flown["gamma"], 0.9, "{flown}");
+    assert_eq!(flown["gamma"], baseline["gamma"]);
+    let own = line(&["eval", "--run", run.to_str().unwrap(), "--episodes", "2"]);
+    assert_ne!(own["gamma"], 0.9, "on its own config a run keeps its own gamma");
+}

@@ -76,7 +76,12 @@ pub fn eval(pursuers: Pursuers, request: &EvalRequest<'_>, stop: &AtomicBool) ->
         } => {
             let mut trained = RunPolicy::load(&dir, member, which)?;
             let scenario = trained.scenario(other.as_ref().map(|(r, name)| (&r.scenario, name.as_str())))?;
-            (scenario, trained.run.train.gamma, None, Some(trained.policy))
+            // Flown on another config, a run's returns are discounted as that config's baselines
+            // are (its train.gamma), so that the two can be compared.
+            let gamma = other
+                .as_ref()
+                .map_or(trained.run.train.gamma, |(r, _)| r.train.gamma);
+            (scenario, gamma, None, Some(trained.policy))
         }
     };
     // A two-sided scenario's pursuers against the scripted manoeuvres: the one-sided game.
