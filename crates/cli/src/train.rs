@@ -50,6 +50,7 @@ struct Finished<'a> {
     env_steps: u64,
     wall_s: f64,
     env_steps_per_s: f64,
+    before_s: f64,
     interrupted: bool,
 }
 
@@ -78,6 +79,15 @@ pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result
                     config.display()
                 );
             };
+            if run.train.actor_init != pursuit_runs::config::ActorInit::Random {
+                // The clone runs before the first episode, with no progress bar of its own.
+                eprintln!(
+                    "cloning the teacher into the actor first (train.actor_init = {}, {} DAgger rounds); \
+                     training starts after it",
+                    run.train.actor_init.name(),
+                    run.train.clone_rounds
+                );
+            }
             (Training::new(run, algo, seed, &out)?, out)
         }
         TrainRequest::Resume {
@@ -134,10 +144,21 @@ pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result
         env_steps: summary.env_steps,
         wall_s: summary.wall_s,
         env_steps_per_s: summary.env_steps_per_s,
+        before_s: summary.before_s,
         interrupted: summary.interrupted,
     };
+    // The rate is of this call's stepping; the time before it (a clone, earlier calls) is
+    // named apart, so the two numbers do not seem to disagree.
+    let before = if summary.before_s >= 0.05 {
+        format!(
+            ", {:.1} s of them before this call's steps (setup or clone, earlier calls)",
+            summary.before_s
+        )
+    } else {
+        String::new()
+    };
     eprintln!(
-        "{} {} episodes, {} env steps in {:.1} s ({:.0} env-steps/s); run folder {}",
+        "{} {} episodes, {} env steps in {:.1} s{before} ({:.0} env-steps/s while stepping); run folder {}",
         if summary.interrupted {
             "stopped after"
         } else {

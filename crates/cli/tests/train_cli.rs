@@ -597,3 +597,39 @@ fn ctrl_c_stops_a_run_with_130_after_its_checkpoint() {
         "the checkpoint is of the last episode"
     );
 }
+
+#[test]
+fn a_clone_started_run_says_it_clones_and_counts_the_clone_apart_from_the_rate() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let out = pursuit(&[
+        "train",
+        "--config",
+        SMOKE,
+        "--algo",
+        "maddpg",
+        "--episodes",
+        "3",
+        "--out",
+        run.to_str().unwrap(),
+        "--set",
+        "train.actor_init=clone-interceptor",
+        "--set",
+        "train.clone_rounds=1",
+        "--set",
+        "train.warmup_steps=50",
+    ]);
+    let line = ok(&out);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("cloning the teacher into the actor first"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("before this call's steps") && stderr.contains("while stepping"),
+        "{stderr}"
+    );
+    let wall = line["wall_s"].as_f64().unwrap();
+    let before = line["before_s"].as_f64().unwrap();
+    assert!(before > 0.0 && before <= wall, "{line}");
+}

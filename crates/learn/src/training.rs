@@ -32,8 +32,11 @@ pub struct TrainSummary {
     pub env_steps: u64,
     /// Wall seconds in total (over resumes).
     pub wall_s: f64,
-    /// Env steps per second of this call.
+    /// Env steps per second of this call, over its stepping alone.
     pub env_steps_per_s: f64,
+    /// Wall seconds counted before this call's stepping: a fresh run's setup (a clone of its
+    /// teacher, `train.actor_init`) or a resumed run's earlier calls. `wall_s` includes them.
+    pub before_s: f64,
     /// Stopped by the stop flag before the target.
     pub interrupted: bool,
 }
@@ -328,6 +331,7 @@ impl Training {
             episodes: core.episodes_done,
             env_steps: core.env_steps,
             wall_s: core.wall_before + elapsed,
+            before_s: core.wall_before,
             env_steps_per_s: (core.env_steps - steps_before) as f64 / elapsed.max(1e-9),
             interrupted: core.episodes_done < target,
         })
