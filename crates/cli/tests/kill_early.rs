@@ -11,7 +11,7 @@
 
 mod common;
 
-use common::{ok, pursuit, repo_root, SMOKE};
+use common::{ok, pursuit, repo_root, tiny_duel, SMOKE};
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -148,12 +148,10 @@ fn killed_early_then_finished(algo: &str, extra: &[&str]) {
     ]));
 }
 
-/// Whether the run has a checkpoint a resume reads: `checkpoint/`, or `checkpoint.old/` when
-/// the kill fell between the two renames of a save.
+/// Whether the run has a checkpoint a resume reads (`checkpoint/`, or `checkpoint.old/` when
+/// the kill fell between the two renames of a save), as the binary looks for it.
 fn has_checkpoint(run: &Path) -> bool {
-    ["checkpoint", "checkpoint.old"]
-        .iter()
-        .any(|d| run.join(d).join("meta.json").exists() && run.join(d).join("networks.safetensors").exists())
+    pursuit_runs::checkpoint::find(run, pursuit_runs::checkpoint::Which::Last).is_some()
 }
 
 /// What a kill left of the run folder `run`.
@@ -196,19 +194,6 @@ fn mappo_run_killed_in_its_first_milliseconds_finishes_whole() {
         "mappo",
         &["--set", "mappo.envs=2", "--set", "mappo.rollout_steps=12"],
     );
-}
-
-/// The tiny two-sided preset of `two_sided_cli.rs`.
-fn tiny_duel(dir: &Path) -> String {
-    let text = std::fs::read_to_string(repo_root().join(SMOKE)).unwrap();
-    let text = text.replace("[pursuers]\ncount = 1", "[pursuers]\ncount = 2");
-    let text = text.replace(
-        "[evaders]\ncount = 1",
-        "[evaders]\npolicy = \"learned\"\ncount = 1",
-    );
-    let path = dir.join("duel.toml");
-    std::fs::write(&path, text).unwrap();
-    path.display().to_string()
 }
 
 #[test]

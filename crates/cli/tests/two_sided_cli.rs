@@ -7,20 +7,8 @@
 
 mod common;
 
-use common::{ok, pursuit};
+use common::{ok, pursuit, tiny_duel};
 use serde_json::Value;
-
-fn tiny_duel(dir: &std::path::Path) -> String {
-    let text = std::fs::read_to_string(common::repo_root().join(common::SMOKE)).unwrap();
-    let text = text.replace("[pursuers]\ncount = 1", "[pursuers]\ncount = 2");
-    let text = text.replace(
-        "[evaders]\ncount = 1",
-        "[evaders]\npolicy = \"learned\"\ncount = 1",
-    );
-    let path = dir.join("duel.toml");
-    std::fs::write(&path, text).unwrap();
-    path.display().to_string()
-}
 
 #[test]
 fn cross_play_of_two_tiny_runs() {

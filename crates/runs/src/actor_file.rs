@@ -25,38 +25,32 @@ pub struct ActorWeights {
     layers: Vec<Layer>,
 }
 
-fn bad(path: &Path, reason: impl Into<String>) -> RunError {
-    RunError::Checkpoint {
-        path: path.to_path_buf(),
-        reason: reason.into(),
-    }
-}
-
 impl ActorWeights {
     /// The actor of network set `net` in the run `run`'s `which` checkpoint.
     pub fn read(run: &Path, net: usize, which: Which) -> Result<Self> {
         let (meta, dir) = read_meta(run, which)?;
         if net >= meta.nets {
-            return Err(bad(
+            return Err(RunError::checkpoint(
                 &dir,
                 format!("it has {} network set(s); set {net} was asked for", meta.nets),
             ));
         }
         let path = dir.join(NETWORKS);
         let bytes = std::fs::read(&path).map_err(|e| RunError::io(&path, e))?;
-        let file = safetensors::SafeTensors::deserialize(&bytes)
-            .map_err(|e| bad(&path, format!("truncated or corrupt safetensors file: {e}")))?;
+        let file = safetensors::SafeTensors::deserialize(&bytes).map_err(|e| {
+            RunError::checkpoint(&path, format!("truncated or corrupt safetensors file: {e}"))
+        })?;
         let prefix = format!("learner.net{net}.actor");
         let mut layers = Vec::new();
         while let Ok(weight) = file.tensor(&format!("{prefix}.l{}.weight", layers.len())) {
             let k = layers.len();
-            let bias = file
-                .tensor(&format!("{prefix}.l{k}.bias"))
-                .map_err(|_| bad(&path, format!("tensor `{prefix}.l{k}.bias` is missing")))?;
+            let bias = file.tensor(&format!("{prefix}.l{k}.bias")).map_err(|_| {
+                RunError::checkpoint(&path, format!("tensor `{prefix}.l{k}.bias` is missing"))
+            })?;
             let (shape, bias_shape) = (weight.shape().to_vec(), bias.shape().to_vec());
             // The learners keep a bias as a (1, out) row.
             if shape.len() != 2 || (bias_shape != [shape[1]] && bias_shape != [1, shape[1]]) {
-                return Err(bad(
+                return Err(RunError::checkpoint(
                     &path,
                     format!("layer `{prefix}.l{k}` has weight {shape:?} and bias {bias_shape:?}"),
                 ));
@@ -69,7 +63,7 @@ impl ActorWeights {
             };
             if let Some(last) = layers.last().map(|l: &Layer| l.outputs) {
                 if last != layer.inputs {
-                    return Err(bad(
+                    return Err(RunError::checkpoint(
                         &path,
                         format!(
                             "layer {k} reads {} numbers, layer {} gives {last}",
@@ -82,7 +76,7 @@ impl ActorWeights {
             layers.push(layer);
         }
         if layers.is_empty() {
-            return Err(bad(&path, format!("it has no `{prefix}`")));
+            return Err(RunError::checkpoint(&path, format!("it has no `{prefix}`")));
         }
         Ok(ActorWeights { layers })
     }
@@ -143,7 +137,7 @@ impl ActorWeights {
 /// A tensor's numbers as f32 (the checkpoints hold f32 only).
 fn floats(path: &Path, name: &str, view: &safetensors::tensor::TensorView<'_>) -> Result<Vec<f32>> {
     if view.dtype() != safetensors::Dtype::F32 {
-        return Err(bad(
+        return Err(RunError::checkpoint(
             path,
             format!("tensor `{name}` is {:?}, not F32", view.dtype()),
         ));

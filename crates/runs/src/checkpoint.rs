@@ -7,8 +7,9 @@
 //!
 //! This is the layout and the metadata; what goes into `networks.safetensors` is the
 //! learners' (`pursuit-learn`, which writes and reads the tensors through `save` and
-//! [`find`]), and [`crate::actor_file`] reads a run's actors from it without them.
+//! [`find`]); `actor_file.rs` reads a run's actors from it without them.
 
+use crate::atomic_file::write_atomically;
 use crate::error::{Result, RunError};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -97,13 +98,6 @@ pub struct CheckpointMeta {
     /// Anything the algorithm keeps besides the learner (the PSO swarm's scalars).
     #[serde(default)]
     pub extra: serde_json::Value,
-}
-
-fn checkpoint_error(path: impl Into<PathBuf>, reason: impl Into<String>) -> RunError {
-    RunError::Checkpoint {
-        path: path.into(),
-        reason: reason.into(),
-    }
 }
 
 fn dir_of(run: &Path, suffix: &str) -> PathBuf {
@@ -230,14 +224,11 @@ fn write_folder<E: From<RunError>>(
     std::fs::create_dir_all(dir).map_err(|e| RunError::io(dir, e))?;
     let networks = dir.join(NETWORKS);
     write_networks(&networks)?;
-    let meta_path = dir.join(META);
+    std::fs::File::open(&networks)
+        .and_then(|h| h.sync_all())
+        .map_err(|e| RunError::io(&networks, e))?;
     let text = serde_json::to_string_pretty(meta).expect("meta serialises");
-    std::fs::write(&meta_path, text).map_err(|e| RunError::io(&meta_path, e))?;
-    for f in [&networks, &meta_path] {
-        std::fs::File::open(f)
-            .and_then(|h| h.sync_all())
-            .map_err(|e| RunError::io(f, e))?;
-    }
+    write_atomically(&dir.join(META), text.as_bytes())?;
     Ok(())
 }
 
@@ -311,13 +302,13 @@ pub fn read_meta(run: &Path, which: Which) -> Result<(CheckpointMeta, PathBuf)> 
         Which::Last => "no checkpoint/ folder with meta.json and networks.safetensors",
         Which::Best => "no checkpoint/best/ folder (the run made no periodic evaluation; train.eval_every = 0 or too few episodes)",
     };
-    let dir = find(run, which).ok_or_else(|| checkpoint_error(run, what))?;
+    let dir = find(run, which).ok_or_else(|| RunError::checkpoint(run, what))?;
     let meta_path = dir.join(META);
     let text = std::fs::read_to_string(&meta_path).map_err(|e| RunError::io(&meta_path, e))?;
     let meta: CheckpointMeta = serde_json::from_str(&text)
-        .map_err(|e| checkpoint_error(&meta_path, format!("unreadable metadata: {e}")))?;
+        .map_err(|e| RunError::checkpoint(&meta_path, format!("unreadable metadata: {e}")))?;
     if meta.format_version != FORMAT_VERSION {
-        return Err(checkpoint_error(
+        return Err(RunError::checkpoint(
             &meta_path,
             format!(
                 "format version {} is not the supported {FORMAT_VERSION}",

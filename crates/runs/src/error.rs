@@ -53,6 +53,14 @@ impl RunError {
         }
     }
 
+    /// A `Checkpoint` error on `path`.
+    pub fn checkpoint(path: impl Into<PathBuf>, reason: impl Into<String>) -> Self {
+        RunError::Checkpoint {
+            path: path.into(),
+            reason: reason.into(),
+        }
+    }
+
     /// An `Io` error on `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         RunError::Io {

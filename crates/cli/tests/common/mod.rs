@@ -30,3 +30,16 @@ pub fn ok(output: &Output) -> String {
     );
     String::from_utf8(output.stdout.clone()).unwrap()
 }
+
+/// The tiny two-sided preset: the smoke preset with two pursuers and one learned evader.
+pub fn tiny_duel(dir: &Path) -> String {
+    let text = std::fs::read_to_string(repo_root().join(SMOKE)).unwrap();
+    let text = text.replace("[pursuers]\ncount = 1", "[pursuers]\ncount = 2");
+    let text = text.replace(
+        "[evaders]\ncount = 1",
+        "[evaders]\npolicy = \"learned\"\ncount = 1",
+    );
+    let path = dir.join("duel.toml");
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
