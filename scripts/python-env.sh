@@ -31,8 +31,9 @@ extras="test,human,ray,sb3,rllib"
 if [ "$mode" = latest ] || [ "$mode" = refresh ]; then
   .venv/bin/python -m pip install --quiet --upgrade --upgrade-strategy eager "crates/py[$extras]"
 else
-  # PIP_CONSTRAINT reaches pip's isolated build environment too (maturin's version).
-  PIP_CONSTRAINT="$PWD/$constraints" .venv/bin/python -m pip install --quiet "crates/py[$extras]"
+  # -c pins the install; PIP_CONSTRAINT reaches pip's isolated build environment too
+  # (maturin's version).
+  PIP_CONSTRAINT="$PWD/$constraints" .venv/bin/python -m pip install --quiet -c "$constraints" "crates/py[$extras]"
 fi
 if [ "$mode" = refresh ]; then
   maturin=$(.venv/bin/python -m pip index versions maturin 2>/dev/null | head -1 | sed -E 's/^maturin \((.*)\)$/\1/')

@@ -11,7 +11,7 @@
 
 mod common;
 
-use common::{ok, pursuit, repo_root, tiny_duel, SMOKE};
+use common::{logged_episodes, ok, pursuit, repo_root, tiny_duel, SMOKE};
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -120,15 +120,7 @@ fn killed_early_then_finished(algo: &str, extra: &[&str]) {
     if !finished {
         ok(&pursuit(&command.iter().map(String::as_str).collect::<Vec<_>>()));
     }
-    let text = std::fs::read_to_string(run.join("episodes.jsonl")).unwrap();
-    let episodes: Vec<u64> = text
-        .lines()
-        .map(|l| {
-            serde_json::from_str::<serde_json::Value>(l).unwrap()["episode"]
-                .as_u64()
-                .unwrap()
-        })
-        .collect();
+    let episodes = logged_episodes(&run);
     assert_eq!(
         episodes,
         (0..12).collect::<Vec<_>>(),

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{ok, pursuit, repo_root};
+use common::{logged_episodes, ok, pursuit, repo_root};
 use rand::{Rng, SeedableRng};
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -131,14 +131,7 @@ fn kill_and_resume_until_done(algo: &str, seed: u64, extra: &[&str]) {
 fn check_run_folder(run: &Path) {
     let text = std::fs::read_to_string(run.join("episodes.jsonl")).unwrap();
     assert!(text.ends_with('\n'));
-    let episodes: Vec<u64> = text
-        .lines()
-        .map(|l| {
-            serde_json::from_str::<serde_json::Value>(l).unwrap()["episode"]
-                .as_u64()
-                .unwrap()
-        })
-        .collect();
+    let episodes = logged_episodes(run);
     assert_eq!(
         episodes,
         (0..EPISODES).collect::<Vec<_>>(),

@@ -43,3 +43,16 @@ pub fn tiny_duel(dir: &Path) -> String {
     std::fs::write(&path, text).unwrap();
     path.display().to_string()
 }
+
+/// The episode numbers of a run folder's `episodes.jsonl`, in file order.
+pub fn logged_episodes(run: &Path) -> Vec<u64> {
+    std::fs::read_to_string(run.join("episodes.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["episode"]
+                .as_u64()
+                .unwrap()
+        })
+        .collect()
+}
