@@ -9,7 +9,7 @@ use pursuit_learn::run::checkpoint::Which;
 use pursuit_learn::{Member, Side};
 use pursuit_runs::config::{Algorithm, UpdateBackend};
 use pursuit_sim::bench::Stepper;
-use pursuit_sim::{Baseline, StrategyChoice};
+use pursuit_sim::{Baseline, StrategyChoice, DEFAULT_EVAL_EPISODES, DEFAULT_EVAL_SEED};
 use std::path::PathBuf;
 use std::str::FromStr;
 
@@ -73,8 +73,9 @@ pub enum Command {
         /// Baseline policy.
         #[arg(long, value_parser = baselines(&Baseline::ALL), default_value = "scripted")]
         policy: Baseline,
-        /// Seed of the whole rollout; episode k uses a seed derived from it.
-        #[arg(long, default_value_t = 0)]
+        /// Seed of the whole rollout; episode k uses a seed derived from it, as episode k of an
+        /// `eval` with that seed (default: the evaluating commands' seed).
+        #[arg(long, default_value_t = DEFAULT_EVAL_SEED)]
         seed: u64,
         /// Number of episodes.
         #[arg(long, default_value_t = 1)]
@@ -153,11 +154,13 @@ pub enum Command {
         #[arg(long, default_value = "mix",
               value_parser = PossibleValuesParser::new(StrategyChoice::ALL.map(StrategyChoice::name).into_iter().chain(["all"])))]
         strategy: String,
-        /// Number of episodes.
-        #[arg(long, default_value_t = 200)]
+        /// Number of episodes (per strategy).
+        #[arg(long, default_value_t = DEFAULT_EVAL_EPISODES)]
         episodes: u64,
-        /// Seed of the evaluation.
-        #[arg(long, default_value_t = 0)]
+        /// Seed of the evaluation. Every evaluating command (and Python's `pursuit.evaluate`)
+        /// defaults to the report seed of experiments/seeds.toml, the results tables' episodes;
+        /// make choices on its development seed (1000000) instead.
+        #[arg(long, default_value_t = DEFAULT_EVAL_SEED)]
         seed: u64,
         /// Also write the episodes as trajectories to this file (one strategy only; with
         /// --evaders, the two-sided game's episodes).
@@ -196,10 +199,11 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
         /// Episodes of the before and after evaluations.
-        #[arg(long, default_value_t = 500)]
+        #[arg(long, default_value_t = DEFAULT_EVAL_EPISODES)]
         eval_episodes: u64,
-        /// Seed of the before and after evaluations.
-        #[arg(long, default_value_t = 1_000_000)]
+        /// Seed of the before and after evaluations (the evaluating commands' default: the
+        /// report seed of experiments/seeds.toml).
+        #[arg(long, default_value_t = DEFAULT_EVAL_SEED)]
         eval_seed: u64,
         /// Rounds between the opponent's periodic evaluations (100 episodes each), which the
         /// plateau rule reads.
@@ -260,10 +264,11 @@ pub enum Command {
         #[arg(long = "run", required = true)]
         runs: Vec<PathBuf>,
         /// Episodes per cell.
-        #[arg(long, default_value_t = 200)]
+        #[arg(long, default_value_t = DEFAULT_EVAL_EPISODES)]
         episodes: u64,
-        /// Seed of the evaluation (the same episodes in every cell).
-        #[arg(long, default_value_t = 0)]
+        /// Seed of the evaluation (the same episodes in every cell; the evaluating commands'
+        /// default: the report seed of experiments/seeds.toml).
+        #[arg(long, default_value_t = DEFAULT_EVAL_SEED)]
         seed: u64,
         /// Output path without extension: OUT.json and OUT.csv are written.
         #[arg(long)]
@@ -279,10 +284,11 @@ pub enum Command {
         #[arg(long, value_parser = strategies(&[StrategyChoice::Straight, StrategyChoice::Curve]))]
         strategy: StrategyChoice,
         /// Number of episodes.
-        #[arg(long, default_value_t = 500)]
+        #[arg(long, default_value_t = DEFAULT_EVAL_EPISODES)]
         episodes: u64,
-        /// Seed: episode k is the evaluation's episode k with this seed.
-        #[arg(long, default_value_t = 0)]
+        /// Seed: episode k is the evaluation's episode k with this seed (the evaluating
+        /// commands' default).
+        #[arg(long, default_value_t = DEFAULT_EVAL_SEED)]
         seed: u64,
         /// Override one value of --config (repeatable), as `train --set`.
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -319,10 +325,10 @@ pub enum Command {
         #[arg(long, default_value_t = CloneConfig::standard(0).lr)]
         lr: f64,
         /// Evaluation episodes per strategy, for the clone and for the interceptor.
-        #[arg(long, default_value_t = 500)]
+        #[arg(long, default_value_t = DEFAULT_EVAL_EPISODES)]
         eval_episodes: u64,
-        /// Seed of the evaluation episodes.
-        #[arg(long, default_value_t = 1000000)]
+        /// Seed of the evaluation episodes (the evaluating commands' default).
+        #[arg(long, default_value_t = DEFAULT_EVAL_SEED)]
         eval_seed: u64,
     },
     /// Compare a run's critics with the returns its actors measure on fresh episodes: mean
@@ -338,10 +344,10 @@ pub enum Command {
         #[arg(long, value_parser = strategies(&StrategyChoice::ALL), default_value = "mix")]
         strategy: StrategyChoice,
         /// Number of episodes.
-        #[arg(long, default_value_t = 200)]
+        #[arg(long, default_value_t = DEFAULT_EVAL_EPISODES)]
         episodes: u64,
-        /// Seed of the episodes.
-        #[arg(long, default_value_t = 1000000)]
+        /// Seed of the episodes (the evaluating commands' default).
+        #[arg(long, default_value_t = DEFAULT_EVAL_SEED)]
         seed: u64,
     },
     /// Training curves (Figs. 15-16, capture rate) of one or more run folders, PNG and SVG.
@@ -379,10 +385,10 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
         /// Evaluation episodes per run and strategy.
-        #[arg(long, default_value_t = 100)]
+        #[arg(long, default_value_t = DEFAULT_EVAL_EPISODES)]
         episodes: u64,
-        /// Evaluation seed.
-        #[arg(long, default_value_t = 0)]
+        /// Evaluation seed (the evaluating commands' default).
+        #[arg(long, default_value_t = DEFAULT_EVAL_SEED)]
         seed: u64,
         /// A line under the title (e.g. the budget and the command that made the runs).
         #[arg(long, default_value = "")]
@@ -410,8 +416,8 @@ pub enum Command {
         /// Training rounds per run (default: the preset's 3000).
         #[arg(long)]
         rounds: Option<u64>,
-        /// Evaluation episodes per run and strategy.
-        #[arg(long, default_value_t = 200)]
+        /// Evaluation episodes per run and strategy (on the evaluating commands' default seed).
+        #[arg(long, default_value_t = DEFAULT_EVAL_EPISODES)]
         episodes: u64,
         /// Output folder.
         #[arg(long)]

@@ -11,12 +11,12 @@ pub fn run(config: &Path, set: &[String], out: &Path, request: LeagueRequest, it
     let run = crate::scenario_file::load_with(config, set)?;
     let stop = crate::interrupt::flag()?;
     let mut print = |row: &pursuit_learn::apps::league::LeagueRow| {
-        println!("{}", serde_json::to_string(row).expect("a row serialises"));
+        println!("{}", pursuit_runs::printed::json_line(row));
     };
     let end = league(&run, out, &request, iterations, &stop, &mut print)
         .with_context(|| format!("cannot grow the league in {}", out.display()))?;
     match end {
-        LeagueEnd::Finished(state) => println!("{}", serde_json::to_string(&state)?),
+        LeagueEnd::Finished(state) => println!("{}", pursuit_runs::printed::json_line(&state)),
         LeagueEnd::Interrupted => eprintln!(
             "interrupted; the same command resumes the league in {}",
             out.display()

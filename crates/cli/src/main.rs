@@ -226,7 +226,7 @@ fn run(cli: Cli) -> Result<()> {
                 let team = EvaderTeam::parse(&evaders);
                 let line = eval_against_evaders(pursuers, team, episodes, seed, trajectories.as_deref())
                     .with_context(|| format!("cannot play the evaders {}", team.name()))?;
-                println!("{}", serde_json::to_string(&line)?);
+                println!("{}", pursuit_runs::printed::json_line(&line));
                 return Ok(());
             }
             match &pursuers {
@@ -254,7 +254,7 @@ fn run(cli: Cli) -> Result<()> {
                 out: out.as_deref(),
             };
             for stats in eval(pursuers, &request, &*interrupt::flag()?).with_context(|| "cannot evaluate")? {
-                println!("{}", serde_json::to_string(&stats)?);
+                println!("{}", pursuit_runs::printed::json_line(&stats));
             }
             Ok(())
         }
@@ -294,7 +294,7 @@ fn run(cli: Cli) -> Result<()> {
             let line = pursuit_learn::apps::exploit::exploit(&request, &stop)
                 .with_context(|| format!("cannot exploit the {side} of {}", run.display()))?;
             match line {
-                Some(line) => println!("{}", serde_json::to_string(&line)?),
+                Some(line) => println!("{}", pursuit_runs::printed::json_line(&line)),
                 None => eprintln!(
                     "interrupted; the same command resumes the exploit from {}'s checkpoint",
                     out.display()
@@ -339,7 +339,7 @@ fn run(cli: Cli) -> Result<()> {
             }
             let table = pursuit_learn::parts::crossplay::crossplay_matrix(&runs, episodes, seed)?;
             table.write(&out)?;
-            println!("{}", serde_json::to_string(&table)?);
+            println!("{}", pursuit_runs::printed::json_line(&table));
             Ok(())
         }
         Command::Bound {
@@ -352,7 +352,7 @@ fn run(cli: Cli) -> Result<()> {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
             let file = scenario_file::load_with(&config, &set)?;
             let bound = pursuit_sim::capture_bound(&file.scenario, strategy, episodes, seed)?;
-            println!("{}", serde_json::to_string(&bound)?);
+            println!("{}", pursuit_runs::printed::json_line(&bound));
             Ok(())
         }
         Command::ValueCheck {
@@ -365,7 +365,7 @@ fn run(cli: Cli) -> Result<()> {
             ensure!(episodes >= 1, "--episodes must be at least 1, got {episodes}");
             let which = checkpoint.unwrap_or_else(|| pursuit_learn::run::checkpoint::default_which(&run));
             let check = pursuit_learn::apps::value_check::value_check(&run, which, strategy, episodes, seed)?;
-            println!("{}", serde_json::to_string(&check)?);
+            println!("{}", pursuit_runs::printed::json_line(&check));
             Ok(())
         }
         Command::Clone {
@@ -414,11 +414,11 @@ fn run(cli: Cli) -> Result<()> {
                 for line in
                     bench_env_scaling(&scenario, &parse_sizes(&sizes)?, threads, stepper, keep_density)?
                 {
-                    println!("{}", serde_json::to_string(&line)?);
+                    println!("{}", pursuit_runs::printed::json_line(&line));
                 }
             } else {
                 let line = bench_env(&scenario, envs, steps, threads, stepper)?;
-                println!("{}", serde_json::to_string(&line)?);
+                println!("{}", pursuit_runs::printed::json_line(&line));
             }
             Ok(())
         }
@@ -444,7 +444,7 @@ fn run(cli: Cli) -> Result<()> {
                 device: &pursuit_learn::nets::device::parse_device(&device)?,
             };
             for line in bench_train(&request)? {
-                println!("{}", serde_json::to_string(&line)?);
+                println!("{}", pursuit_runs::printed::json_line(&line));
             }
             Ok(())
         }

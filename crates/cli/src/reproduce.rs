@@ -63,14 +63,15 @@ pub fn run(preset: &str, seeds: u64, rounds: Option<u64>, episodes: u64, out: &P
         .dir;
     reproduce::fly_trajectories(pso_run, &out.join("trajectories"), &stop)?;
     let note = format!(
-        "preset {preset}, {rounds} training rounds per run, seeds 1-{seeds}, {episodes} evaluation episodes per row; \
-         made by `pursuit reproduce --preset {preset} --seeds {seeds} --rounds {rounds} --episodes {episodes}`"
+        "preset {preset}, {rounds} training rounds per run, seeds 1-{seeds}, {episodes} evaluation episodes per row on seed {}; \
+         made by `pursuit reproduce --preset {preset} --seeds {seeds} --rounds {rounds} --episodes {episodes}`",
+        pursuit_sim::DEFAULT_EVAL_SEED
     );
     let dirs: Vec<PathBuf> = jobs.into_iter().map(|j| j.dir).collect();
     let request = pursuit_learn::apps::report::ReportRequest {
         runs: &dirs,
         episodes,
-        seed: 0,
+        seed: pursuit_sim::DEFAULT_EVAL_SEED,
         subtitle: &note,
         crossplay: None,
         league: None,

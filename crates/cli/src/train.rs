@@ -79,16 +79,18 @@ pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result
                     config.display()
                 );
             };
-            if run.train.actor_init != pursuit_runs::config::ActorInit::Random {
-                // The clone runs before the first episode, with no progress bar of its own.
+            let cloning = (run.train.actor_init != pursuit_runs::config::ActorInit::Random).then(|| {
                 eprintln!(
                     "cloning the teacher into the actor first (train.actor_init = {}, {} DAgger rounds); \
                      training starts after it",
                     run.train.actor_init.name(),
                     run.train.clone_rounds
                 );
-            }
-            (Training::new(run, algo, seed, &out)?, out)
+                CloneProgress::show(run.train.clone_rounds as u64 * run.train.clone_episodes_per_round)
+            });
+            let trainer = Training::new(run, algo, seed, &out);
+            drop(cloning);
+            (trainer?, out)
         }
         TrainRequest::Resume {
             dir,
@@ -170,6 +172,48 @@ pub fn run(request: TrainRequest, episodes: Option<u64>, device: &str) -> Result
         summary.env_steps_per_s,
         dir.display()
     );
-    println!("{}", serde_json::to_string(&finished)?);
+    println!("{}", pursuit_runs::printed::json_line(&finished));
     Ok(())
+}
+
+/// A progress bar over a clone's episodes while the learner's construction runs it
+/// (`pursuit_learn::parts::behaviour_clone::clone_episodes_flown`, polled from a thread);
+/// dropping it clears the bar and stops the thread.
+struct CloneProgress {
+    done: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    poller: Option<std::thread::JoinHandle<()>>,
+}
+
+impl CloneProgress {
+    fn show(episodes: u64) -> Self {
+        use pursuit_learn::parts::behaviour_clone::clone_episodes_flown;
+        use std::sync::atomic::Ordering;
+        let bar = ProgressBar::new(episodes);
+        bar.set_style(
+            ProgressStyle::with_template("cloning {bar:30} {pos}/{len} DAgger episodes [{elapsed_precise}]")
+                .expect("valid progress template"),
+        );
+        let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let before = clone_episodes_flown();
+        let poller = std::thread::spawn({
+            let done = done.clone();
+            move || {
+                while !done.load(Ordering::Relaxed) {
+                    bar.set_position(clone_episodes_flown() - before);
+                    std::thread::sleep(std::time::Duration::from_millis(200));
+                }
+                bar.finish_and_clear();
+            }
+        });
+        CloneProgress { done, poller: Some(poller) }
+    }
+}
+
+impl Drop for CloneProgress {
+    fn drop(&mut self) {
+        self.done.store(true, std::sync::atomic::Ordering::Relaxed);
+        if let Some(poller) = self.poller.take() {
+            let _ = poller.join();
+        }
+    }
 }

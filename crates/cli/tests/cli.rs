@@ -738,3 +738,49 @@ fn a_run_flown_on_another_config_discounts_as_that_config_s_baselines_do() {
     let own = line(&["eval", "--run", run.to_str().unwrap(), "--episodes", "2"]);
     assert_ne!(own["gamma"], 0.9, "on its own config a run keeps its own gamma");
 }
+
+/// Every evaluating command defaults to one seed and one episode count, the report seed of
+/// experiments/seeds.toml and the tables' 500 episodes, and says so in its help (issue 41).
+#[test]
+fn every_evaluating_command_states_one_seed_and_one_episode_default() {
+    let seed = pursuit_sim::DEFAULT_EVAL_SEED.to_string();
+    let episodes = pursuit_sim::DEFAULT_EVAL_EPISODES.to_string();
+    // (command, its seed flag, its episodes flag)
+    let commands: [(&[&str], &str, &str); 7] = [
+        (&["eval"], "--seed", "--episodes"),
+        (&["report"], "--seed", "--episodes"),
+        (&["crossplay"], "--seed", "--episodes"),
+        (&["bound"], "--seed", "--episodes"),
+        (&["value-check"], "--seed", "--episodes"),
+        (&["clone"], "--eval-seed", "--eval-episodes"),
+        (&["exploit"], "--eval-seed", "--eval-episodes"),
+    ];
+    let default_of = |help: &str, flag: &str| -> String {
+        let block: String = help
+            .lines()
+            .skip_while(|l| !l.trim_start().starts_with(&format!("{flag} ")))
+            .take_while({
+                let mut first = true;
+                move |l| std::mem::take(&mut first) || !l.trim_start().starts_with("--")
+            })
+            .collect::<Vec<_>>()
+            .join(" ");
+        let at = block
+            .find("[default: ")
+            .unwrap_or_else(|| panic!("no default stated for {flag}: {block}"));
+        block[at + 10..].split(']').next().unwrap().to_string()
+    };
+    for (command, seed_flag, episodes_flag) in commands {
+        let help = ok(&pursuit(&[command, &["--help"]].concat()));
+        assert_eq!(default_of(&help, seed_flag), seed, "{command:?} {seed_flag}");
+        assert_eq!(
+            default_of(&help, episodes_flag),
+            episodes,
+            "{command:?} {episodes_flag}"
+        );
+    }
+    let reproduce = ok(&pursuit(&["reproduce", "--help"]));
+    assert_eq!(default_of(&reproduce, "--episodes"), episodes);
+    let rollout = ok(&pursuit(&["rollout", "--help"]));
+    assert_eq!(default_of(&rollout, "--seed"), seed);
+}

@@ -413,7 +413,7 @@ fn a_tiny_league_from_the_command_line() {
     );
     assert_eq!(html.matches("<polyline class=\"series\"").count(), 3);
     assert!(
-        html.contains("Each row: 2 episodes per strategy, evaluation seed 0"),
+        html.contains("Each row: 2 episodes per strategy, evaluation seed 4000000"),
         "the report states its episodes"
     );
     assert!(html.contains("two-sided: the pursuers of"));

@@ -119,7 +119,8 @@ pub fn evaluate(
             "policy must be a baseline's name or a callable, got {type_name}"
         )));
     };
-    Ok(serde_json::to_string(&stats).expect("EvalStats serialises"))
+    // Rounded as `pursuit eval` prints it, so that the two agree to the digit.
+    Ok(pursuit_runs::printed::json_line(&stats))
 }
 
 fn eval_error(e: EvalError) -> PyErr {

@@ -56,6 +56,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario_keys, m)?)?;
     m.add_function(wrap_pyfunction!(evaluation::evaluate, m)?)?;
     m.add_class::<trained::RunActor>()?;
+    // The evaluating commands' defaults (experiments/seeds.toml's report seed), so that
+    // `pursuit.evaluate` with its defaults meets `pursuit eval`'s episodes.
+    m.add("DEFAULT_EVAL_SEED", pursuit_sim::DEFAULT_EVAL_SEED)?;
+    m.add("DEFAULT_EVAL_EPISODES", pursuit_sim::DEFAULT_EVAL_EPISODES)?;
     m.add_function(wrap_pyfunction!(trained::league_state, m)?)?;
     m.add("ConfigError", m.py().get_type::<errors::ConfigError>())?;
     m.add("ActionError", m.py().get_type::<errors::ActionError>())?;

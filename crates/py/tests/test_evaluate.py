@@ -47,8 +47,9 @@ def test_a_callable_policy_scores_what_its_episodes_replayed_by_hand_score(paper
         captures += infos["pursuer_0"]["captures"]
         steps += t
     assert stats["episodes"] == 15 and stats["strategy"] == "straight" and stats["gamma"] == 0.9
-    assert stats["capture_rate"] == captures / (15 * env.num_evaders)
-    assert stats["mean_steps"] == steps / 15
+    # The statistics are printed to 10 significant digits, as the binary prints them.
+    assert stats["capture_rate"] == pytest.approx(captures / (15 * env.num_evaders), rel=1e-9)
+    assert stats["mean_steps"] == pytest.approx(steps / 15, rel=1e-9)
     # The env hands out float32 rewards; the evaluation sums its float64 terms.
     assert stats["mean_return"] == pytest.approx(plain / 15, rel=1e-5, abs=1e-3)
     assert stats["mean_discounted_return"] == pytest.approx(discounted / 15, rel=1e-5, abs=1e-3)

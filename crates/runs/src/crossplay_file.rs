@@ -67,7 +67,7 @@ impl CrossplayMatrix {
     /// sides) beside `out`.
     pub fn write(&self, out: &Path) -> Result<()> {
         let json = out.with_extension("json");
-        let text = serde_json::to_string_pretty(self).expect("a table serialises") + "\n";
+        let text = crate::printed::json_pretty(self) + "\n";
         write_atomically(&json, text.as_bytes())?;
         let mut csv = format!("pursuers,{}\n", self.evaders.join(","));
         for (name, row) in self.pursuers.iter().zip(&self.caught) {

@@ -16,7 +16,7 @@ pub const EVAL_FILE: &str = "eval.jsonl";
 pub fn write_eval_file(path: &Path, rows: &[EvalStats]) -> Result<()> {
     let mut text = String::new();
     for row in rows {
-        text.push_str(&serde_json::to_string(row).expect("EvalStats serialises"));
+        text.push_str(&crate::printed::json_line(row));
         text.push('\n');
     }
     write_atomically(path, text.as_bytes())
@@ -61,9 +61,13 @@ mod tests {
             stats(StrategyChoice::Mix, 1.0 / 3.0),
         ];
         write_eval_file(&path, &rows).unwrap();
-        assert_eq!(read_eval_file(&path).unwrap(), rows);
+        // The file keeps 10 significant digits (crate::printed): 1/3 reads back as 0.3333333333.
+        let read = read_eval_file(&path).unwrap();
+        assert_eq!(read[0], rows[0]);
+        assert_eq!(read[1].capture_rate, 0.3333333333);
+        assert_eq!(StrategyChoice::Mix, read[1].strategy);
         write_eval_file(&path, &rows[1..]).unwrap();
-        assert_eq!(read_eval_file(&path).unwrap(), rows[1..]);
+        assert_eq!(read_eval_file(&path).unwrap(), read[1..]);
         assert!(!dir.path().join("eval.jsonl.partial").exists());
     }
 

@@ -11,7 +11,8 @@
 //! * [`crossplay_file`]: `pursuit crossplay`'s table;
 //! * [`league_file`]: `pursuit league`'s state and iteration log;
 //! * [`folder_kind`]: what a folder holds, so that no command writes into another's;
-//! * [`atomic_file`]: every output written whole or not at all.
+//! * [`atomic_file`]: every output written whole or not at all;
+//! * [`printed`]: JSON for people and tables, floats rounded to 10 significant digits.
 
 #![deny(missing_docs)]
 
@@ -29,6 +30,7 @@ mod limits;
 pub mod logging;
 mod mappo_config;
 mod pso_config;
+pub mod printed;
 pub mod run_config;
 
 pub use config::{Algorithm, MappoConfig, PsoConfig, TrainConfig};

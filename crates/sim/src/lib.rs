@@ -47,7 +47,10 @@ pub use dynamics::{Limits, UavState, ACTION_DIM};
 pub use env::{AgentId, Outcome, PursuitEnv, Step, StepInfo};
 pub use episode::{play_episode, EpisodeObserver, EpisodeSummary, Watch};
 pub use error::{ConfigError, SimError};
-pub use evaluation::{episode_seed, evaluate, evaluate_parallel, EvalError, EvalPlan, EvalStats};
+pub use evaluation::{
+    episode_seed, evaluate, evaluate_parallel, EvalError, EvalPlan, EvalStats, DEFAULT_EVAL_EPISODES,
+    DEFAULT_EVAL_SEED, DEVELOPMENT_EVAL_SEED,
+};
 pub use policy::Policy;
 pub use reward::RewardTerms;
 pub use seed::derive_seed;

@@ -222,6 +222,12 @@ fn extent(curves: &[Curve]) -> ((f64, f64), (f64, f64)) {
     (xs, pad(ys))
 }
 
+/// The share of the y span kept free above and below when references are drawn.
+const REFERENCE_PAD: f64 = 0.04;
+
+/// Grey level, dash and gap (pixels) of the k-th reference line.
+const REFERENCE_STYLES: [(u8, u32, u32); 4] = [(40, 10, 4), (90, 4, 4), (130, 14, 6), (70, 2, 3)];
+
 /// The narrowest x axis drawn (see `extent`).
 const MIN_X_SPAN: f64 = 10.0;
 
@@ -236,9 +242,15 @@ fn draw_curves<DB: DrawingBackend>(
     let err = |e: &dyn std::fmt::Display| e.to_string();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let ((x0, x1), (mut y0, mut y1)) = extent(curves);
-    for r in references {
-        y0 = y0.min(r.value);
-        y1 = y1.max(r.value);
+    if !references.is_empty() {
+        for r in references {
+            y0 = y0.min(r.value);
+            y1 = y1.max(r.value);
+        }
+        // A reference at the data's edge would lie on the axis frame, where its dashes vanish
+        // into the frame: keep every one inside the plotting area.
+        let pad = REFERENCE_PAD * (y1 - y0).max(1e-3);
+        (y0, y1) = (y0 - pad, y1 + pad);
     }
     let mut chart = ChartBuilder::on(&root)
         .caption(title, (FAMILY, 18))
@@ -284,15 +296,12 @@ fn draw_curves<DB: DrawingBackend>(
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
     }
     for (k, r) in references.iter().enumerate() {
-        // Grey shades, dashed, apart from the learners' palette.
-        let color = RGBColor(
-            60 + 50 * (k as u8 % 3),
-            60 + 50 * (k as u8 % 3),
-            60 + 50 * (k as u8 % 3),
-        );
-        let style = color.stroke_width(1);
+        // Grey shades apart from the learners' palette, each with its own dash pattern, so
+        // that two references tell apart in print too.
+        let (shade, dash, gap) = REFERENCE_STYLES[k % REFERENCE_STYLES.len()];
+        let style = RGBColor(shade, shade, shade).stroke_width(2);
         chart
-            .draw_series(DashedLineSeries::new([(x0, r.value), (x1, r.value)], 6, 4, style))
+            .draw_series(DashedLineSeries::new([(x0, r.value), (x1, r.value)], dash, gap, style))
             .map_err(|e| err(&e))?
             .label(format!("{} {}", r.label, tick_label(&r.value)))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));

@@ -19,6 +19,7 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The actor `train.actor_init` asks a fresh run to start from: a DAgger clone of a scripted
 /// teacher (on its own seed stream, apart from the VecEnv's), or none for random weights.
@@ -120,6 +121,16 @@ pub struct CloneRound {
     pub fitted_mse: f64,
 }
 
+/// Episodes flown so far by every clone of this process, so that a caller that starts one
+/// inside a learner's construction (`train` with `train.actor_init = "clone-..."`) can show its
+/// progress from another thread: read it before and poll the difference. The count only grows.
+static EPISODES_FLOWN: AtomicU64 = AtomicU64::new(0);
+
+/// [`EPISODES_FLOWN`]'s value now.
+pub fn clone_episodes_flown() -> u64 {
+    EPISODES_FLOWN.load(Ordering::Relaxed)
+}
+
 /// Clones `teacher` into an actor with `hidden` layers for the scenario's pursuers. Returns
 /// the fitted actor and one line per round.
 pub fn clone_policy(
@@ -165,6 +176,7 @@ pub fn clone_policy(
                 };
                 env.step_into(flown, &mut obs, &mut rewards)?;
             }
+            EPISODES_FLOWN.fetch_add(1, Ordering::Relaxed);
         }
         let new_rows = labels.len() / 2 - start;
         let fitted_mse = fit(&actor, &mut adam, &obs_rows, &labels, obs_dim, cfg, &mut rng)?;

@@ -20,12 +20,14 @@ import json
 
 from ._native import ActionError, ConfigError, EpisodeOverError
 from ._native import scenario_keys as _scenario_keys
-from .evaluation import evaluate, evaluate_duel
+from .evaluation import DEFAULT_EVAL_EPISODES, DEFAULT_EVAL_SEED, evaluate, evaluate_duel
 from .league import league_team, run_team
 from .parallel import PursuitParallelEnv, parallel_env
 from .vector import PursuitVectorEnv, vector_env
 
 __all__ = [
+    "DEFAULT_EVAL_EPISODES",
+    "DEFAULT_EVAL_SEED",
     "ActionError",
     "ConfigError",
     "EpisodeOverError",

@@ -2,7 +2,10 @@
 ``pursuit eval`` (``pursuit_sim::evaluate`` underneath, no second implementation).
 
 Episode k of an evaluation seeded with ``seed`` is ``derive_seed(seed, k)``, so two policies
-evaluated with one seed meet the same initial states and evader draws.
+evaluated with one seed meet the same initial states and evader draws. Both functions default
+to ``pursuit eval``'s episodes: ``DEFAULT_EVAL_EPISODES`` (500) episodes of
+``DEFAULT_EVAL_SEED`` (4000000, the report seed of experiments/seeds.toml, the results tables'
+episodes); make choices on the development seed 1000000 instead.
 """
 
 from __future__ import annotations
@@ -15,6 +18,9 @@ import numpy as np
 from . import _native
 from ._overrides import dotted_overrides
 
+DEFAULT_EVAL_SEED: int = _native.DEFAULT_EVAL_SEED
+DEFAULT_EVAL_EPISODES: int = _native.DEFAULT_EVAL_EPISODES
+
 STRATEGIES = ("straight", "curve", "intelligent", "mix")
 
 Policy = Union[str, Callable[[np.ndarray], Any]]
@@ -24,8 +30,8 @@ def evaluate(
     policy: Policy,
     config: str | None = None,
     strategy: str = "mix",
-    episodes: int = 200,
-    seed: int = 0,
+    episodes: int = DEFAULT_EVAL_EPISODES,
+    seed: int = DEFAULT_EVAL_SEED,
     gamma: float = 0.98,
     overrides: Mapping[str, Any] | None = None,
     **keywords: Any,
@@ -61,7 +67,13 @@ def evaluate(
 TeamPolicy = Callable[[np.ndarray], Any]
 
 
-def evaluate_duel(env, pursuers: TeamPolicy, evaders: TeamPolicy, episodes: int = 200, seed: int = 1_000_000) -> dict:
+def evaluate_duel(
+    env,
+    pursuers: TeamPolicy,
+    evaders: TeamPolicy,
+    episodes: int = DEFAULT_EVAL_EPISODES,
+    seed: int = DEFAULT_EVAL_SEED,
+) -> dict:
     """Plays ``episodes`` episodes of the two-sided game (``evaders.policy = "learned"``,
     docs/model.md §9) in ``env``, a ``pursuit.parallel_env`` or any PettingZoo wrapper of one
     (SuperSuit's padding, say), episode k seeded ``derive_seed(seed, k)``. ``pursuers`` and
@@ -113,7 +125,7 @@ def evaluate_duel(env, pursuers: TeamPolicy, evaders: TeamPolicy, episodes: int 
     # The binary's interval (pursuit_sim's DuelStats): 1.96 standard errors of the
     # per-episode caught shares, 0 for one episode.
     interval = 1.96 * float(np.std(shares, ddof=1)) / np.sqrt(k) if k > 1 else 0.0
-    return {
+    stats = {
         "episodes": k,
         "caught_rate": totals["caught"] / k,
         "caught_interval": interval,
@@ -127,3 +139,10 @@ def evaluate_duel(env, pursuers: TeamPolicy, evaders: TeamPolicy, episodes: int 
         "pursuer_mean_return": totals["pursuer"] / k,
         "evader_mean_return": totals["evader"] / k,
     }
+    return {key: value if key == "episodes" else _printed(value) for key, value in stats.items()}
+
+
+def _printed(x: float) -> float:
+    """``x`` rounded to 10 significant digits, as the binary prints its floats
+    (pursuit_runs::printed), so that 0.8325 reads 0.8325 here too."""
+    return float(f"{float(x):.9e}")

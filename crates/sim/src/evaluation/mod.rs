@@ -26,6 +26,20 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::io;
 
+/// The evaluation seed every evaluating command and Python function uses when none is given:
+/// the report seed of `experiments/seeds.toml`, the episodes the results tables are on, so that
+/// an evaluation with the defaults reads as the tables do. Choices (screening, tuning, defaults)
+/// belong on [`DEVELOPMENT_EVAL_SEED`] instead.
+pub const DEFAULT_EVAL_SEED: u64 = 4_000_000;
+
+/// The development evaluation seed of `experiments/seeds.toml`: the episodes every choice is
+/// measured on, kept apart from [`DEFAULT_EVAL_SEED`]'s report episodes.
+pub const DEVELOPMENT_EVAL_SEED: u64 = 1_000_000;
+
+/// Episodes (per evader strategy) an evaluation plays when none is given: the results tables'
+/// count.
+pub const DEFAULT_EVAL_EPISODES: u64 = 500;
+
 /// Which episodes an evaluation plays and how it discounts their returns.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EvalPlan {
