@@ -2,11 +2,12 @@
 # The behaviour-cloning diagnostic: the scripted interceptor cloned (DAgger,
 # `pursuit clone`) into actors of 64-64 and 128-128 units from the egocentric and the paper's
 # observation, three clone seeds each, evaluated beside the interceptor on 500 fresh
-# episodes per strategy (seed 1000000). One JSON line per clone into OUT (default
+# episodes per strategy (the development seed of experiments/seeds.toml). One JSON line per clone into OUT (default
 # runs/clone/diagnostic.jsonl), then a table.
 #   experiments/clone-diagnostic.sh [OUT] [PRESET ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+PROVENANCE=- source experiments/seeds.sh # a choice: the development seed, no data file
 out=${1:-runs/clone/diagnostic.jsonl}
 shift || true
 presets=("$@")
@@ -36,7 +37,7 @@ done
 mv "$out.partial" "$out"
 python3 - "$out" <<'PY'
 import json, sys
-sys.path.insert(0, "scripts")
+sys.path.insert(0, "experiments")
 from stats import mean_ci
 rows = [json.loads(l) for l in open(sys.argv[1])]
 groups = {}

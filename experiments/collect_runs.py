@@ -7,10 +7,12 @@ JOBS_FILE is run_jobs.py's (`OUT PRESET ALGO SEED [--set KEY=VALUE ...]`). Each 
 the run's folder name, preset, algorithm, seed and overrides, its training wall time, episodes
 and env steps (the last checkpoint's meta.json), the wall time of its first episode (a
 clone's rounds included), and its evaluations: `evals` maps an
-evaluation seed to the EvalStats lines of OUT/eval.jsonl (seed 1000000) and, when present,
-OUT/eval-fresh.jsonl (seed 2000000) and OUT/eval-last.jsonl (seed 1000000, the last
-checkpoint rather than the best); `periodic` holds the periodic evaluations
-(evals.jsonl). The tables are rendered from these lines alone
+evaluation seed to the EvalStats lines of OUT/eval.jsonl (the report seed of
+experiments/seeds.toml, each line with its episodes' captures) and, when present,
+OUT/eval-last.jsonl (the same episodes, the last checkpoint rather than the best); `periodic`
+holds the periodic evaluations (evals.jsonl). `provenance` is the evaluating binary's record
+(OUT/eval-provenance.json) and `train_provenance` the training binary's
+(OUT.train-provenance.json), experiments/provenance.py. The tables are rendered from these lines alone
 (experiments/results_tables.py), so the run folders themselves need not be kept.
 """
 import json
@@ -18,7 +20,16 @@ import os
 import shlex
 import sys
 
-EVAL_FILES = {"1000000": "eval.jsonl", "2000000": "eval-fresh.jsonl", "1000000-last": "eval-last.jsonl"}
+REPORT_SEED = os.environ.get("REPORT_SEED", "4000000")
+EVAL_FILES = {REPORT_SEED: "eval.jsonl", f"{REPORT_SEED}-last": "eval-last.jsonl"}
+
+
+def read_json(path):
+    """A provenance file's record, or None where the run predates them."""
+    if not os.path.isfile(path):
+        return None
+    with open(path) as f:
+        return json.load(f)
 
 
 def read_jsonl(path):
@@ -64,6 +75,8 @@ def main():
             "env_steps": meta.get("env_steps"),
             "evals": evals,
             "periodic": periodic,
+            "provenance": read_json(os.path.join(out, "eval-provenance.json")),
+            "train_provenance": read_json(out + ".train-provenance.json"),
         }, sort_keys=True))
     if missing:
         sys.exit("not evaluated yet: " + " ".join(missing))

@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Makes the raw results that the committed tables are rendered from (docs/results/data/,
 # rendered by experiments/results_tables.py): on the presets paper-4v2, paper-2v2 and
-# paper-4v2-inward, every evaluation on 500 fresh episodes per evader strategy of evaluation
-# seed 1000000 (configs/best's runs also on seed 2000000's).
-#   experiments/results-runs.sh baselines   # random, interceptors, planner: baselines.jsonl
+# paper-4v2-inward, every evaluation on 500 fresh episodes per evader strategy of the report
+# seed (experiments/seeds.toml: no choice reads those episodes), each line with its episodes'
+# captures (the tables' intervals resample them) and the binary's provenance (commit, clean
+# tree, build, machine; a binary built from uncommitted code is refused).
+#   experiments/results-runs.sh all         # every step below, in order, from scratch
+#   experiments/results-runs.sh baselines   # random, interceptors, planner, search: baselines.jsonl
 #   experiments/results-runs.sh bounds      # pursuit bound, straight and curve: bounds.jsonl
 #   experiments/results-runs.sh main        # M3DDPG, PSO-M3DDPG, 3000 rounds, 5 (10) seeds: runs/main.jsonl
 #   experiments/results-runs.sh best        # configs/best (MAPPO from the planner's clone): runs/best.jsonl
@@ -17,19 +20,25 @@
 #   experiments/results-runs.sh duel        # the two-sided game and the league: robustness.json
 #   experiments/results-runs.sh figures     # docs/results/time-to-skill-PRESET.png from main's and best's runs
 # Run folders go under runs/ (git ignores it); finished runs are skipped, so a stopped
-# command continues where it stopped. `main` takes about 35 minutes and `best` about 45 on two
-# cores (one run per core); baselines and bounds a few minutes.
+# command continues where it stopped. DATA=DIR writes the data files there instead of
+# docs/results/data (a look at new numbers before they replace the committed ones).
+# Times on this 2-core machine (one run per core): baselines about 25 minutes (the search is
+# most of it), bounds a few minutes, main about 35, best about 45, clone 10, ceiling about 60,
+# ablation about 40, unseen with its baselines about 50, best-unseen about 30, clone-unseen 5,
+# duel about 2 hours: `all` about 6 hours.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${CARGO_TARGET_DIR:-target}/release/pursuit
-data=docs/results/data
+source experiments/seeds.sh
+data=${DATA:-docs/results/data}
 presets=(paper-4v2 paper-2v2 paper-4v2-inward)
 mkdir -p "$data/runs" runs
-tagged() { # KEY=VALUE ...: adds the keys to every JSON line of stdin
-  python3 -c 'import json, sys
+tagged() { # KEY=VALUE ...: adds the keys, and the binary's provenance, to every JSON line of stdin
+  python3 -c 'import json, os, sys
 extra = dict(kv.split("=", 1) for kv in sys.argv[1:])
 for k, v in extra.items():
     extra[k] = int(v) if v.isdigit() else v
+extra["provenance"] = json.loads(os.environ["PROVENANCE"])
 for line in sys.stdin:
     d = json.loads(line); d.update(extra); print(json.dumps(d, sort_keys=True))' "$@"
 }
@@ -37,24 +46,18 @@ baseline() { # CONFIG NAME CACHE POLICY SEED EPISODES STRATEGY: one evaluation, 
   # in runs/baselines/CACHE-POLICY-SEED-EPISODES-STRATEGY.jsonl (a finished one is not made again)
   local f=runs/baselines/$3-$4-$5-$6-$7.jsonl
   mkdir -p runs/baselines
-  [ -f "$f" ] || { "$bin" eval --config "$1" --policy "$4" --episodes "$6" --strategy "$7" --seed "$5" |
+  [ -f "$f" ] || { "$bin" eval --config "$1" --policy "$4" --episodes "$6" --strategy "$7" --seed "$5" --per-episode |
     tagged preset="$2" policy="$4" seed="$5" > "$f.partial" && mv "$f.partial" "$f"; }
   cat "$f"
 }
 case ${1:-} in
   baselines)
-    # Seed 2000000's episodes are configs/best's second evaluation; a baseline's captures do
-    # not depend on the reward or [train] sections, the only ones configs/best changes. Each
-    # evaluation goes to its own file under runs/baselines/ (a finished one is not made
+    # Each evaluation goes to its own file under runs/baselines/ (a finished one is not made
     # again), then all of them, in this order, into the data file.
     one() { baseline "configs/$1.toml" "$1" "$1" "${@:2}"; } # PRESET POLICY SEED EPISODES STRATEGY
     for preset in "${presets[@]}"; do
       for policy in random scripted scripted-exit-aware planner belief-planner search search-oracle; do
-        for seed in 1000000 2000000; do
-          [[ $seed = 2000000 && $policy != scripted && $policy != planner && $policy != search ]] && continue
-          [[ $seed = 2000000 && $policy = search-oracle ]] && continue
-          one "$preset" "$policy" "$seed" 500 all
-        done
+        one "$preset" "$policy" "$REPORT_SEED" "$REPORT_EPISODES" all
       done
       # The interceptor and the planner on the periodic evaluations' own episodes
       # (run/evaluation.rs's PERIODIC_EVAL_SEED; 100 episodes for M3DDPG's presets, 500 for
@@ -71,8 +74,8 @@ case ${1:-} in
   bounds)
     for preset in "${presets[@]}"; do
       for strategy in straight curve; do
-        "$bin" bound --config "configs/$preset.toml" --strategy "$strategy" --episodes 500 \
-          --seed 1000000 | tagged preset="$preset" strategy="$strategy" seed=1000000
+        "$bin" bound --config "configs/$preset.toml" --strategy "$strategy" --episodes "$REPORT_EPISODES" \
+          --seed "$REPORT_SEED" | tagged preset="$preset" strategy="$strategy" seed="$REPORT_SEED"
       done
       # A larger sample of other episodes on the Table 1 presets, beside the outside
       # estimate of issue 30 (600 episodes of its own).
@@ -83,8 +86,8 @@ case ${1:-} in
     done > "$data/bounds.jsonl.partial"
     for config in configs/unseen/*.toml; do
       for strategy in straight curve; do
-        "$bin" bound --config "$config" --strategy "$strategy" --episodes 500 --seed 1000000 |
-          tagged preset="$(basename "$config" .toml)" strategy="$strategy" seed=1000000
+        "$bin" bound --config "$config" --strategy "$strategy" --episodes "$REPORT_EPISODES" --seed "$REPORT_SEED" |
+          tagged preset="$(basename "$config" .toml)" strategy="$strategy" seed="$REPORT_SEED"
       done
     done >> "$data/bounds.jsonl.partial"
     mv "$data/bounds.jsonl.partial" "$data/bounds.jsonl"
@@ -112,12 +115,6 @@ case ${1:-} in
       for s in 1 2 3 4 5; do echo "runs/best/$preset-s$s best/$preset mappo $s"; done
     done > runs/best/presets.txt
     experiments/run_jobs.py runs/best/presets.txt
-    for run in runs/best/paper-*-s*; do
-      [[ -d $run && ! -f $run/eval-fresh.jsonl ]] || continue
-      "$bin" eval --run "$run" --episodes 500 --strategy all --seed 2000000 --out "$run/eval-fresh.jsonl" >/dev/null &
-      while [ "$(jobs -r | wc -l)" -ge 2 ]; do sleep 1; done
-    done
-    wait
     experiments/collect_runs.py runs/best/presets.txt > "$data/runs/best.jsonl.partial"
     mv "$data/runs/best.jsonl.partial" "$data/runs/best.jsonl"
     ;;
@@ -129,8 +126,8 @@ case ${1:-} in
     experiments/run_jobs.py runs/ceiling/jobs.txt
     for run in runs/ceiling/*-mappo-s*; do
       [[ -d $run && ! -f $run/eval-last.jsonl ]] || continue
-      "$bin" eval --run "$run" --checkpoint last --episodes 500 --strategy all --seed 1000000 \
-        --out "$run/eval-last.jsonl" >/dev/null &
+      "$bin" eval --run "$run" --checkpoint last --episodes "$REPORT_EPISODES" --strategy all \
+        --seed "$REPORT_SEED" --per-episode --out "$run/eval-last.jsonl" >/dev/null &
       while [ "$(jobs -r | wc -l)" -ge 2 ]; do sleep 1; done
     done
     wait
@@ -145,8 +142,8 @@ case ${1:-} in
       for s in 1 2 3; do
         one=runs/clone/$preset-s$s.jsonl
         [ -f "$one" ] && continue
-        ( "$bin" clone --config "configs/$preset.toml" --teacher planner --seed "$s" --eval-episodes 500 \
-            --eval-seed 1000000 | grep '"kind":"eval"' | tagged preset="$preset" seed="$s" > "$one.partial" &&
+        ( "$bin" clone --config "configs/$preset.toml" --teacher planner --seed "$s" \
+            --eval-episodes "$REPORT_EPISODES" --eval-seed "$REPORT_SEED" | grep '"kind":"eval"' | tagged preset="$preset" seed="$s" > "$one.partial" &&
           mv "$one.partial" "$one" ) &
         while [ "$(jobs -r | wc -l)" -ge 2 ]; do sleep 1; done
       done
@@ -185,12 +182,12 @@ case ${1:-} in
     ;;
   unseen-baselines)
     # Every baseline but the search's oracle reference on the unseen scenarios, 500 episodes
-    # per strategy of seed 1000000 (the search costs minutes per scenario there), each
+    # per strategy of the report seed (the search costs minutes per scenario there), each
     # evaluation in its own file under runs/baselines/ (a finished one is not made again).
     for config in configs/unseen/*.toml; do
       name=$(basename "$config" .toml)
       for policy in random scripted scripted-exit-aware planner belief-planner search; do
-        baseline "$config" "$name" "unseen-$name" "$policy" 1000000 500 all
+        baseline "$config" "$name" "unseen-$name" "$policy" "$REPORT_SEED" "$REPORT_EPISODES" all
       done
     done > "$data/unseen-baselines.jsonl.partial"
     mv "$data/unseen-baselines.jsonl.partial" "$data/unseen-baselines.jsonl"
@@ -206,13 +203,13 @@ case ${1:-} in
     ;;
   clone-unseen)
     # The planner's clone (seed 1) and its teacher on each unseen scenario, 300 episodes of
-    # seed 777 per strategy.
+    # the report seed per strategy.
     mkdir -p runs/clone
     for config in configs/unseen/*.toml; do
       name=$(basename "$config" .toml)
       one=runs/clone/unseen-$name-s1.jsonl
       [ -f "$one" ] && continue
-      ( "$bin" clone --config "$config" --teacher planner --seed 1 --eval-episodes 300 --eval-seed 777 |
+      ( "$bin" clone --config "$config" --teacher planner --seed 1 --eval-episodes 300 --eval-seed "$REPORT_SEED" |
           grep '"kind":"eval"' | tagged preset="$name" seed=1 > "$one.partial" && mv "$one.partial" "$one" ) &
       while [ "$(jobs -r | wc -l)" -ge 2 ]; do sleep 1; done
     done
@@ -252,8 +249,20 @@ for l in open(sys.argv[1]):
       cp "runs/figures/$preset/eval_capture_rate_vs_wall_s.png" "docs/results/time-to-skill-$preset.png"
     done
     ;;
+  all)
+    # Everything from scratch on the report seed: the run folders of earlier commits are moved
+    # aside (runs/before-all-DATE), then every step in order.
+    if [ -d runs ] && [ -n "$(ls -A runs 2>/dev/null)" ]; then
+      mv runs "runs-before-all-$(date +%Y%m%d-%H%M%S)"
+      mkdir -p runs
+    fi
+    for step in baselines bounds main best clone ceiling ablation unseen best-unseen clone-unseen duel figures; do
+      echo "== $step ($(date +%H:%M:%S))" >&2
+      "$0" "$step"
+    done
+    ;;
   *)
-    echo "usage: $0 baselines|bounds|main|best|clone|ablation|unseen|unseen-baselines|best-unseen|clone-unseen|duel|figures" >&2
+    echo "usage: $0 all|baselines|bounds|main|best|clone|ablation|unseen|unseen-baselines|best-unseen|clone-unseen|duel|figures" >&2
     exit 2
     ;;
 esac

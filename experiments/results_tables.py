@@ -27,6 +27,7 @@ import re
 import sys
 
 from stats import markdown_table as table, mean_ci
+import provenance
 import robust_tables
 import swarm_tables
 
@@ -55,9 +56,7 @@ END = "<!-- /table -->"
 RATE = re.compile(r"(?<![\d.])0\.\d{3}(?!\d)")
 
 
-def read_jsonl(path):
-    with open(path) as f:
-        return [json.loads(line) for line in f if line.strip()]
+read_jsonl = provenance.load_jsonl
 
 
 class Data:
@@ -81,9 +80,7 @@ class Data:
             path = os.path.join(root, name)
             return load(path) if os.path.isfile(path) else missing
 
-        def load_json(path):
-            with open(path) as f:
-                return json.load(f)
+        load_json = provenance.load_json
 
         self.clone = optional("clone.jsonl")
         self.clone_unseen = optional("clone-unseen.jsonl")
@@ -657,7 +654,12 @@ def render_document(text, data, where):
             problems.append(f"{where}:{i + 1}: no table called {name} (known: {', '.join(TABLES)})")
             out.extend(lines[i:end + 1])
         else:
-            rendered = TABLES[name](data)
+            with provenance.reading() as touched:
+                rendered = TABLES[name](data)
+            note, unclean = provenance.footnote(touched)
+            problems += [f"{where}:{i + 1}: table {name}: {p}" for p in unclean]
+            if note:
+                rendered += "\n\n" + note
             for number in table_numbers(rendered):
                 numbers[-1].setdefault(number, name)
             out.extend([line, rendered, END])

@@ -19,6 +19,7 @@ import json
 import os
 import sys
 
+import provenance
 from stats import markdown_table as _table, mean_ci
 
 GROUPS = (("maddpg", "MADDPG"), ("m3ddpg", "M3DDPG"), ("league", "league (M3DDPG)"))
@@ -33,8 +34,7 @@ def load(root, name=DATA):
     path = os.path.join(root, name)
     if not os.path.isfile(path):
         return None
-    with open(path) as f:
-        return json.load(f)
+    return provenance.load_json(path)
 
 
 def group(side):
@@ -64,13 +64,22 @@ def crossplay(d):
     for j, e in enumerate(c["evaders"]):
         cols_of.setdefault(group(e), []).append(j)
     rows = []
+    def per_run(rs, cs):
+        # The cells of one run are not independent (its pursuers meet every column): the
+        # interval is over per-run means, the pursuer runs' when the row group has several,
+        # else the evader runs' (a baseline row against a group of runs).
+        if len(rs) >= 2:
+            return [sum(c["caught"][i][j] for j in cs) / len(cs) for i in rs]
+        return [sum(c["caught"][i][j] for i in rs) / len(rs) for j in cs]
+
     for g, rs in rows_of.items():
-        cells = [_pm([c["caught"][i][j] for i in rs for j in cs]) for cs in cols_of.values()]
+        cells = [_pm(per_run(rs, cs)) for cs in cols_of.values()]
         own = [c["caught"][i][c["evaders"].index(c["pursuers"][i])] for i in rs if c["pursuers"][i] in c["evaders"]]
         rows.append([_label(g)] + cells + [_pm(own) if own else ""])
     header = ["pursuers \\\\ evaders"] + [_label(h) for h in cols_of] + ["own pairing"]
-    note = (f"\n\n({c['episodes']} episodes of seed {c['seed']} per cell; mean ± 95 % interval over the cells of "
-            f"each pair of groups, {d.robust['rounds']} training rounds per run.)")
+    note = (f"\n\n({c['episodes']} episodes of seed {c['seed']} per cell; mean ± 95 % interval (Student's t) "
+            f"over per-run means: the pursuer runs' of a row group of runs, else the evader runs'; "
+            f"{d.robust['rounds']} training rounds per run.)")
     return _table(header, rows) + note
 
 
@@ -212,8 +221,10 @@ def collect(folder, rounds, data_file=DATA):
             timing["start_wall_s"] = json.loads(f.readlines()[-1])["wall_s"]
     out = os.path.join(os.path.dirname(__file__), "..", "docs", "results", "data", data_file)
     with open(out + ".partial", "w") as f:
+        # The binary's record (experiments/seeds.sh's PROVENANCE), for the tables' footnotes.
+        provenance_record = json.loads(os.environ["PROVENANCE"]) if os.environ.get("PROVENANCE", "-") != "-" else None
         json.dump({"rounds": int(rounds), "crossplay": table, "exploits": exploits, "leagues": leagues,
-                   "timing": timing}, f, indent=1, sort_keys=True)
+                   "timing": timing, "provenance": provenance_record}, f, indent=1, sort_keys=True)
         f.write("\n")
     os.replace(out + ".partial", out)
 

@@ -4,10 +4,10 @@
 #            over two thirds of them, as the preset's 2000 of 3000), two at a time with one
 #            thread each, into runs/robust/{maddpg,m3ddpg}-sS
 #   crossplay  the cross-play matrix of those 20 runs and the 5 leagues (with the interceptor,
-#            random and the scripted flee evader), EPISODES per cell on seed 1000000
+#            random and the scripted flee evader), EPISODES per cell on the report seed (experiments/seeds.toml)
 #   exploit  each run's and league's pursuers and evaders under `pursuit exploit` (plateau rule
 #            on evaluations every 100 rounds, a cap of ROUNDS rounds, the final score on 500
-#            episodes of seed 1000000), into runs/robust/exploit/NAME-SIDE
+#            episodes of the report seed (experiments/seeds.toml)), into runs/robust/exploit/NAME-SIDE
 #   league   `pursuit league` (M3DDPG) seeds 1..5 at the self-play runs' total budget (ROUNDS
 #            rounds: a ROUNDS/2-round self-play start, then 2 iterations of ROUNDS/8-round best
 #            responses per side), into runs/robust/league-sS (the exploit step then takes them)
@@ -23,6 +23,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin="${PURSUIT:-${CARGO_TARGET_DIR:-target}/release/pursuit}"
+source experiments/seeds.sh
 step=${1:?usage: experiments/robustness.sh train|league|exploit|crossplay|timing|data [ROUNDS] [EPISODES]}
 rounds=${2:-1000}
 episodes=${3:-200}
@@ -57,7 +58,7 @@ crossplay)
     [ -d "$r" ] && [[ "$r" != *.log ]] && args+=(--run "$r")
   done
   [ -f "$out/crossplay.json" ] ||
-    RAYON_NUM_THREADS=1 nice "$bin" crossplay "${args[@]}" --episodes "$episodes" --seed 1000000 \
+    RAYON_NUM_THREADS=1 nice "$bin" crossplay "${args[@]}" --episodes "$episodes" --seed "$REPORT_SEED" \
       --out "$out/crossplay" > /dev/null
   ;;
 exploit)

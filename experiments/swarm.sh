@@ -9,7 +9,7 @@
 #              each run flown on every swarm preset without retraining
 #   direct     the same file: configs/swarm-64v32.toml's learner trained at 64v32 itself on
 #              one core (its budget set to end within ten minutes), flown on swarm-64v32
-# Evaluation episodes are seed 1000000's (no training or periodic evaluation uses them):
+# Evaluation episodes are the report seed (experiments/seeds.toml)'s (no training or periodic evaluation uses them):
 # 200 at 16v8, 100 at 64v32, 50 at 256v128 (each has m evaders, so each rate is over 8 x 200,
 # 32 x 100 and 128 x 50 evaders). Runs go to runs/swarm/, two jobs at a time, one core each.
 #   experiments/swarm.sh [bench|baselines|transfer|direct|all] [SEEDS] [REPEATS]
@@ -18,6 +18,7 @@ cd "$(dirname "$0")/.."
 step=${1:-all} seeds=${2:-3} repeats=${3:-3}
 cargo build --release --locked --quiet -p pursuit-cli
 bin=${CARGO_TARGET_DIR:-target}/release/pursuit
+source experiments/seeds.sh
 data=docs/results/data
 mkdir -p runs/swarm
 declare -A episodes=([swarm-16v8]=200 [swarm-64v32]=100 [swarm-256v128]=50)
@@ -32,7 +33,7 @@ timed_eval() {
   local line
   line=$("$@" | tail -1)
   end=$(date +%s.%N)
-  python3 -c 'import json,sys; d=json.loads(sys.argv[1]); d.update(json.loads(sys.argv[2])); d["wall_s"]=round(float(sys.argv[4])-float(sys.argv[3]),2); print(json.dumps(d, sort_keys=True))' \
+  python3 -c 'import json,os,sys; d=json.loads(sys.argv[1]); d.update(json.loads(sys.argv[2])); d["wall_s"]=round(float(sys.argv[4])-float(sys.argv[3]),2); d["provenance"]=json.loads(os.environ["PROVENANCE"]); print(json.dumps(d, sort_keys=True))' \
     "$line" "$labels" "$start" "$end"
 }
 
@@ -54,9 +55,9 @@ if [[ $step == baselines || $step == all ]]; then
     for policy in random scripted planner; do
       pe=$e
       [[ $policy == planner && $preset == swarm-256v128 ]] && pe=20
-      jobs+=("{\"preset\":\"$preset\",\"policy\":\"$policy\",\"reallocation\":\"local\"}|$bin eval --config configs/$preset.toml --policy $policy --strategy mix --episodes $pe --seed 1000000")
+      jobs+=("{\"preset\":\"$preset\",\"policy\":\"$policy\",\"reallocation\":\"local\"}|$bin eval --config configs/$preset.toml --policy $policy --strategy mix --episodes $pe --seed $REPORT_SEED")
     done
-    jobs+=("{\"preset\":\"$preset\",\"policy\":\"scripted\",\"reallocation\":\"exact\"}|$bin eval --config configs/$preset.toml --policy scripted --strategy mix --episodes $e --seed 1000000 --set allocation.reallocation=exact")
+    jobs+=("{\"preset\":\"$preset\",\"policy\":\"scripted\",\"reallocation\":\"exact\"}|$bin eval --config configs/$preset.toml --policy scripted --strategy mix --episodes $e --seed $REPORT_SEED --set allocation.reallocation=exact")
   done
   out=$(mktemp -d)
   touch $data/swarm-baselines.jsonl
@@ -92,7 +93,7 @@ train_and_fly() {
   for target in $fly; do
     timed_eval "{\"kind\":\"$kind\",\"run\":\"$dir\",\"trained_on\":\"$preset\",\"seed\":$seed,\"preset\":\"$target\",\"train_wall_s\":$wall}" \
       taskset -c "$core" $bin eval --run "$dir" --config "configs/$target.toml" --strategy mix \
-      --episodes "${episodes[$target]}" --seed 1000000
+      --episodes "${episodes[$target]}" --seed "$REPORT_SEED"
   done
 }
 

@@ -14,6 +14,8 @@ import json
 import os
 import statistics
 
+import provenance
+
 from stats import markdown_table as _table, mean_ci
 
 SIZES = ["4v2", "16v8", "64v32", "256v128", "1024v512"]
@@ -26,8 +28,7 @@ def load(root):
     for key in ("bench", "baselines", "transfer", "python", "ray"):
         name = "ray-cluster.jsonl" if key == "ray" else f"swarm-{key}.jsonl"
         path = os.path.join(root, name)
-        with open(path) if os.path.isfile(path) else open(os.devnull) as f:
-            files[key] = [json.loads(line) for line in f if line.strip()]
+        files[key] = provenance.load_jsonl(path) if os.path.isfile(path) else []
     return files
 
 

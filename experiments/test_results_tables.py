@@ -144,11 +144,12 @@ class ResultsTables(unittest.TestCase):
                    + MARK.format("duel-exits") + "\n<!-- /table -->\n")
         self.assertEqual(self.run_script().returncode, 0)
         text = self.read("docs/results.md")
-        # By hand: the four MADDPG cells 0.5, 0.7, 0.6, 0.8 have mean 0.65 and sample sd
-        # sqrt(0.05 / 3); t(0.975, 3) = 3.182 gives 3.182 * 0.1291 / 2 = 0.205. The own
+        # By hand: the interval is over per-run means, not the four cells: the MADDPG pursuer
+        # runs average 0.6 (0.5, 0.7) and 0.7 (0.6, 0.8), mean 0.65, sample sd 0.0707, t(1) =
+        # 12.706: 12.706 * 0.0707 / sqrt(2) = 0.635 (the cells taken as independent gave 0.205). The own
         # pairings are the diagonal, 0.5 and 0.8 (mean 0.65, sd 0.2121, t(1) = 12.706:
         # 1.906); a group of one cell shows no interval.
-        self.assertIn("| MADDPG | 0.650 ± 0.205 | 0.325 ± 0.318 | 0.650 ± 1.906 |", text)
+        self.assertIn("| MADDPG | 0.650 ± 0.635 | 0.325 ± 0.318 | 0.650 ± 1.906 |", text)
         self.assertIn("| scripted interceptor | 0.875 ± 0.318 | 0.400 |  |", text)
         # Exits: the most against any row is the interceptor's 0.04 on maddpg-s1; the
         # interceptor catches both runs (0.9, 0.85) more than the flee evader (0.4).

@@ -22,5 +22,6 @@ target_dir=${CARGO_TARGET_DIR:-target}
 python3 scripts/layout-check.py
 # Every rendered results table against the raw results it is made from (docs/results/data/).
 python3 experiments/test_results_tables.py
+python3 experiments/test_stats.py
 python3 experiments/results_tables.py --check
 PURSUIT_BIN="$target_dir/debug/pursuit" .venv/bin/python -m pytest -q crates/py/tests "$@"

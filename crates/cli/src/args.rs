@@ -174,6 +174,10 @@ pub enum Command {
         /// config's `train.gamma`).
         #[arg(long)]
         gamma: Option<f64>,
+        /// Add each episode's captures to the lines (`episode_captures`, in episode order),
+        /// for intervals that resample whole episodes (experiments/stats.py).
+        #[arg(long)]
+        per_episode: bool,
         /// With --policy: override one value of --config (repeatable), as `train --set`.
         #[arg(long = "set", value_name = "KEY=VALUE", requires = "policy")]
         set: Vec<String>,
@@ -423,6 +427,10 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// What made this binary's numbers, as JSON: the commit, whether its code was committed
+    /// when built, the build profile and features, the version and the machine (the results
+    /// scripts attach it to every data row).
+    Provenance,
     /// Benchmarks.
     Bench {
         #[command(subcommand)]

@@ -7,6 +7,7 @@ mod clone;
 mod figures;
 mod interrupt;
 mod league;
+mod provenance;
 mod report;
 mod reproduce;
 mod rollout;
@@ -200,6 +201,7 @@ fn run(cli: Cli) -> Result<()> {
             trajectories,
             out,
             gamma,
+            per_episode,
             set,
         } => {
             let pursuers = match (policy, run) {
@@ -252,6 +254,7 @@ fn run(cli: Cli) -> Result<()> {
                 gamma,
                 trajectories: trajectories.as_deref(),
                 out: out.as_deref(),
+                per_episode,
             };
             for stats in eval(pursuers, &request, &*interrupt::flag()?).with_context(|| "cannot evaluate")? {
                 println!("{}", pursuit_runs::printed::json_line(&stats));
@@ -340,6 +343,10 @@ fn run(cli: Cli) -> Result<()> {
             let table = pursuit_learn::parts::crossplay::crossplay_matrix(&runs, episodes, seed)?;
             table.write(&out)?;
             println!("{}", pursuit_runs::printed::json_line(&table));
+            Ok(())
+        }
+        Command::Provenance => {
+            println!("{}", pursuit_runs::printed::json_line(&provenance::provenance()));
             Ok(())
         }
         Command::Bound {

@@ -205,7 +205,10 @@ impl CloneProgress {
                 bar.finish_and_clear();
             }
         });
-        CloneProgress { done, poller: Some(poller) }
+        CloneProgress {
+            done,
+            poller: Some(poller),
+        }
     }
 }
 

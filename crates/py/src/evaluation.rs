@@ -120,7 +120,7 @@ pub fn evaluate(
         )));
     };
     // Rounded as `pursuit eval` prints it, so that the two agree to the digit.
-    Ok(pursuit_runs::printed::json_line(&stats))
+    Ok(pursuit_runs::printed::json_line(&stats.summary()))
 }
 
 fn eval_error(e: EvalError) -> PyErr {

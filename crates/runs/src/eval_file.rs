@@ -49,6 +49,8 @@ mod tests {
             mean_return: -3.25,
             mean_discounted_return: -1.5,
             gamma: 0.98,
+            evaders: 2,
+            episode_captures: None,
         }
     }
 

@@ -29,8 +29,8 @@ pub mod league_file;
 mod limits;
 pub mod logging;
 mod mappo_config;
-mod pso_config;
 pub mod printed;
+mod pso_config;
 pub mod run_config;
 
 pub use config::{Algorithm, MappoConfig, PsoConfig, TrainConfig};

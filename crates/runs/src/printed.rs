@@ -53,14 +53,21 @@ mod tests {
     #[test]
     fn a_sum_of_small_steps_prints_as_its_decimal() {
         let sum: f64 = (0..333).map(|_| 0.0025).sum();
-        assert_ne!(sum.to_string(), "0.8325", "the case must be one that needs rounding");
+        assert_ne!(
+            sum.to_string(),
+            "0.8325",
+            "the case must be one that needs rounding"
+        );
         assert_eq!(json_line(&serde_json::json!({"rate": sum})), r#"{"rate":0.8325}"#);
     }
 
     #[test]
     fn integers_and_nested_values_keep_their_form() {
         let v = serde_json::json!({"n": 12345678901234u64, "xs": [1.0 / 3.0, -2.5e-12], "s": "a"});
-        assert_eq!(json_line(&v), r#"{"n":12345678901234,"s":"a","xs":[0.3333333333,-2.5e-12]}"#);
+        assert_eq!(
+            json_line(&v),
+            r#"{"n":12345678901234,"s":"a","xs":[0.3333333333,-2.5e-12]}"#
+        );
         assert!(json_pretty(&v).contains("0.3333333333"));
     }
 

@@ -168,3 +168,35 @@ fn a_policy_that_flies_nan_stops_the_evaluation_with_the_env_s_error() {
         "{text}"
     );
 }
+
+/// The per-episode captures are the episodes' own, in order: an evaluation of the first k
+/// episodes captures their sum, and together they give the capture rate.
+#[test]
+fn the_per_episode_captures_are_each_episode_s_own() {
+    let scenario = ScenarioConfig::paper(4, 2);
+    let run = |episodes: u64| {
+        let plan = EvalPlan::new(episodes, 9);
+        evaluate(
+            &scenario,
+            StrategyChoice::Mix,
+            Baseline::Scripted.policy(0).as_mut(),
+            plan,
+            &mut (),
+        )
+        .unwrap()
+    };
+    let stats = run(12);
+    let captures = stats.episode_captures.clone().expect("the evaluation keeps them");
+    assert_eq!((captures.len(), stats.evaders), (12, 2));
+    let total: u32 = captures.iter().sum();
+    assert!((stats.capture_rate - total as f64 / 24.0).abs() < 1e-12);
+    assert!(
+        captures.iter().any(|&c| c != captures[0]),
+        "a case whose episodes differ: {captures:?}"
+    );
+    for k in [1usize, 5, 11] {
+        let prefix = run(k as u64);
+        assert_eq!(prefix.episode_captures.as_deref(), Some(&captures[..k]));
+    }
+    assert!(stats.summary().episode_captures.is_none());
+}

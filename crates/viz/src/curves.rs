@@ -301,7 +301,12 @@ fn draw_curves<DB: DrawingBackend>(
         let (shade, dash, gap) = REFERENCE_STYLES[k % REFERENCE_STYLES.len()];
         let style = RGBColor(shade, shade, shade).stroke_width(2);
         chart
-            .draw_series(DashedLineSeries::new([(x0, r.value), (x1, r.value)], dash, gap, style))
+            .draw_series(DashedLineSeries::new(
+                [(x0, r.value), (x1, r.value)],
+                dash,
+                gap,
+                style,
+            ))
             .map_err(|e| err(&e))?
             .label(format!("{} {}", r.label, tick_label(&r.value)))
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));

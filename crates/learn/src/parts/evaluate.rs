@@ -52,6 +52,9 @@ pub struct EvalRequest<'a> {
     pub trajectories: Option<&'a Path>,
     /// A file that gets every line, replaced whole.
     pub out: Option<&'a Path>,
+    /// Keep each line's per-episode captures (`EvalStats::episode_captures`), which the
+    /// results tables' episode-resampling intervals read; else the lines are summaries.
+    pub per_episode: bool,
 }
 
 /// The statistics per strategy, in order; stops at `stop` between episodes.
@@ -98,14 +101,8 @@ pub fn eval(pursuers: Pursuers, request: &EvalRequest<'_>, stop: &AtomicBool) ->
             }
             (None, None) => unreachable!("a baseline or a run"),
         };
-        rows.push(evaluate_into(
-            &scenario,
-            strategy,
-            policy,
-            plan,
-            request.trajectories,
-            stop,
-        )?);
+        let row = evaluate_into(&scenario, strategy, policy, plan, request.trajectories, stop)?;
+        rows.push(if request.per_episode { row } else { row.summary() });
     }
     if let Some(out) = request.out {
         write_eval_file(out, &rows)?;
@@ -199,6 +196,7 @@ mod tests {
             gamma: None,
             trajectories: traj,
             out,
+            per_episode: false,
         }
     }
 

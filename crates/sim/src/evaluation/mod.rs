@@ -114,6 +114,14 @@ pub struct EvalStats {
     /// The discount of `mean_discounted_return`.
     #[serde(default)]
     pub gamma: f64,
+    /// Evaders per episode: the capture rate is the captures over `episodes * evaders`.
+    #[serde(default)]
+    pub evaders: usize,
+    /// Evaders captured in each episode, in episode order: what an interval that resamples
+    /// whole episodes reads (the evaders of one episode are not independent). Kept by the
+    /// evaluation; `pursuit eval` prints it only with `--per-episode` ([`EvalStats::summary`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub episode_captures: Option<Vec<u32>>,
 }
 
 impl EvalStats {
@@ -155,7 +163,15 @@ impl EvalStats {
             mean_return: mean(|s| s.global_return),
             mean_discounted_return: mean(|s| s.discounted_return),
             gamma,
+            evaders: m,
+            episode_captures: Some(summaries.iter().map(|s| s.captures as u32).collect()),
         }
+    }
+
+    /// The statistics without the per-episode captures: the line people read.
+    pub fn summary(mut self) -> Self {
+        self.episode_captures = None;
+        self
     }
 }
 
