@@ -17,8 +17,14 @@ of a table's own section repeats one of its rates (a number with three decimals,
 0.385, that is not an interval's half-width): prose cites the table instead, so that every
 number has one home.
 
-Rates are means over training seeds with the half-width of their 95 % interval (Student's t,
-stats.py); a baseline is one deterministic evaluation, so it has no interval.
+Every evaluation is on the report seed of experiments/seeds.toml, which no choice reads.
+A learner's capture rate is the mean over its training runs, with the half-width of a 95 %
+interval that resamples both the runs and the shared episodes (stats.runs_and_episodes); a
+baseline's resamples its episodes (stats.episodes); a difference on the same episodes is
+paired (stats.paired). Under every table a line names the builds its rows come from
+(provenance.py) and says when they are on the development seed's episodes instead (data made
+before the seeds' roles were set apart, to be remade by experiments/results-runs.sh); rows
+of a binary built from uncommitted code are refused.
 """
 import argparse
 import json
@@ -26,6 +32,7 @@ import os
 import re
 import sys
 
+import stats
 from stats import markdown_table as table, mean_ci
 import provenance
 import robust_tables
@@ -36,8 +43,26 @@ DATA = os.path.join(ROOT, "docs", "results", "data")
 DOCUMENTS = ["README.md", "docs/results.md", "docs/training.md", "docs/python.md"]
 PRESETS = ["paper-4v2", "paper-2v2", "paper-4v2-inward"]
 STRATEGIES = ["mix", "straight", "curve", "intelligent"]
-EVAL_SEED = "1000000"
-FRESH_SEED = "2000000"
+
+
+def _seed(section, key):
+    """A seed of experiments/seeds.toml (read by hand: tomllib is Python 3.11+)."""
+    current = None
+    with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "seeds.toml")) as f:
+        for line in f:
+            line = line.split("#", 1)[0].strip()
+            if line.startswith("["):
+                current = line.strip("[]")
+            elif current == section and line.split("=")[0].strip() == key:
+                return line.split("=", 1)[1].strip()
+    raise KeyError(f"seeds.toml has no {section}.{key}")
+
+
+EVAL_SEED = _seed("report", "eval_seed")
+# The development seed: the data made before the roles were set apart (issue 42) is on its
+# episodes. A table reads it only where the report seed's rows are not there yet, and says so.
+LEGACY_SEED = _seed("development", "eval_seed")
+_seeds_read = set()
 # The periodic evaluations' own episodes (crates/learn/src/run/evaluation.rs).
 PERIODIC_SEED = str(0x5EED_E7A1_0000_0001)
 INTERCEPTOR = "scripted"
@@ -71,8 +96,11 @@ class Data:
                 self.baselines[(d["preset"], d["policy"], str(d["seed"]), d["strategy"], d["episodes"])] = d
         self.bounds = {}
         for d in read_jsonl(os.path.join(root, "bounds.jsonl")):
-            if (d["seed"], d["episodes"]) == (int(EVAL_SEED), 500):
-                self.bounds[(d["preset"], d["strategy"])] = d
+            if (d["seed"], d["episodes"]) in ((int(EVAL_SEED), 500), (int(LEGACY_SEED), 500)):
+                # The report seed's row wins over the development seed's.
+                key = (d["preset"], d["strategy"])
+                if key not in self.bounds or d["seed"] == int(EVAL_SEED):
+                    self.bounds[key] = d
             else:
                 self.other_bounds.append(d)
         def optional(name, load=read_jsonl, missing=()):
@@ -99,8 +127,30 @@ class Data:
             if name.endswith(".jsonl"):
                 self.runs[name[: -len(".jsonl")]] = read_jsonl(os.path.join(runs_dir, name))
 
-    def baseline(self, preset, policy, strategy, seed=EVAL_SEED, episodes=500):
-        return self.baselines[(preset, policy, seed, strategy, episodes)]["capture_rate"]
+    def baseline_row(self, preset, policy, strategy, seed=None, episodes=500):
+        """A baseline's line: on the report seed's episodes, else (older data) the
+        development seed's, or on ``seed``'s."""
+        for s in [seed] if seed is not None else [EVAL_SEED, LEGACY_SEED]:
+            key = (preset, policy, s, strategy, episodes)
+            if key in self.baselines:
+                _seeds_read.add(s)
+                return self.baselines[key]
+        raise KeyError((preset, policy, seed or EVAL_SEED, strategy, episodes))
+
+    def has_baseline(self, preset, policy, strategy, episodes=500):
+        return any((preset, policy, s, strategy, episodes) in self.baselines for s in (EVAL_SEED, LEGACY_SEED))
+
+    def baseline(self, preset, policy, strategy, seed=None, episodes=500):
+        return self.baseline_row(preset, policy, strategy, seed, episodes)["capture_rate"]
+
+    def base(self, preset, policy, strategy):
+        """A baseline's capture rate as a table shows it, with its episodes' interval when the
+        line has its per-episode captures."""
+        row = self.baseline_row(preset, policy, strategy)
+        if row.get("episode_captures") is None:
+            return f"{row['capture_rate']:.3f}"
+        m, lo, hi = stats.episodes(stats.shares(row))
+        return f"{m:.3f} ± {(hi - lo) / 2:.3f}"
 
     def group(self, experiment, preset, algorithm=None, seeds=None):
         """The runs of one preset (and algorithm), by seed."""
@@ -113,12 +163,57 @@ class Data:
         }
 
 
-def evaluation(run, strategy, seed=EVAL_SEED):
-    return next(e for e in run["evals"][seed] if e["strategy"] == strategy)
+def evaluation(run, strategy, seed=None, suffix=""):
+    """A run's evaluation line: on the report seed's episodes, else (older data) the
+    development seed's; ``suffix`` "-last" for the last checkpoint's."""
+    for s in [seed] if seed is not None else [EVAL_SEED, LEGACY_SEED]:
+        if s + suffix in run["evals"]:
+            _seeds_read.add(s)
+            return next(e for e in run["evals"][s + suffix] if e["strategy"] == strategy)
+    raise KeyError(f"{run['run']}: no evaluation on seed {EVAL_SEED}{suffix}")
 
 
-def rates(runs, strategy, key="capture_rate", seed=EVAL_SEED):
+def has_evaluation(run, suffix=""):
+    return any(s + suffix in run["evals"] for s in (EVAL_SEED, LEGACY_SEED))
+
+
+def rates(runs, strategy, key="capture_rate", seed=None):
     return [evaluation(r, strategy, seed)[key] for _, r in sorted(runs.items())]
+
+
+def _shares(runs, strategy, suffix=""):
+    """Each run's per-episode capture shares, or None where a line lacks them (older data)."""
+    lines = [evaluation(r, strategy, suffix=suffix) for _, r in sorted(runs.items())]
+    if not lines or any(e.get("episode_captures") is None for e in lines):
+        return None
+    return [stats.shares(e) for e in lines]
+
+
+def rate_pm(runs, strategy):
+    """A learner's capture rate over its runs: mean ± the half-width of the interval that
+    resamples runs and episodes; older data without per-episode captures, Student's t over
+    the runs."""
+    shares = _shares(runs, strategy)
+    if shares is None:
+        return pm(rates(runs, strategy))
+    m, lo, hi = stats.runs_and_episodes(shares)
+    return f"{m:.3f} ± {(hi - lo) / 2:.3f}"
+
+
+def paired_pm(runs, reference, strategy):
+    """The paired difference runs - reference on the same episodes, signed: ``reference``
+    another group of runs (paired by seed) or a baseline line; None without per-episode data."""
+    shares = _shares(runs, strategy)
+    if "capture_rate" in reference:
+        other = stats.shares(reference) if reference.get("episode_captures") is not None else None
+    else:
+        common = sorted(set(runs) & set(reference))
+        shares = _shares({s: runs[s] for s in common}, strategy)
+        other = _shares({s: reference[s] for s in common}, strategy)
+    if shares is None or other is None:
+        return None
+    m, lo, hi = stats.paired(shares, other)
+    return f"{m:+.3f} ± {(hi - lo) / 2:.3f}"
 
 
 def pm(values):
@@ -142,13 +237,13 @@ def headline(d):
         pso = d.group("main", p, "pso-m3ddpg", FIVE)
         rows.append([
             names[p],
-            f"{d.baseline(p, 'random', 'mix'):.3f}",
-            f"{d.baseline(p, INTERCEPTOR, 'mix'):.3f}",
-            f"{d.baseline(p, 'planner', 'mix'):.3f}",
-            f"{d.baseline(p, 'search', 'mix'):.3f}",
-            pm(rates(d.group("main", p, "m3ddpg", FIVE), "mix")),
-            pm(rates(pso, "mix")) if pso else "-",
-            pm(rates(d.group("best", p), "mix")),
+            d.base(p, 'random', 'mix'),
+            d.base(p, INTERCEPTOR, 'mix'),
+            d.base(p, 'planner', 'mix'),
+            d.base(p, 'search', 'mix'),
+            rate_pm(d.group("main", p, "m3ddpg", FIVE), "mix"),
+            rate_pm(pso, "mix") if pso else "-",
+            rate_pm(d.group("best", p), "mix"),
             f"{d.bounds[(p, 'straight')]['bound']:.3f} / {d.bounds[(p, 'curve')]['bound']:.3f}",
         ])
     return table(["preset", "random", "scripted interceptor", "planner", "search", "M3DDPG", "PSO-M3DDPG",
@@ -167,7 +262,7 @@ def presets(d):
                 rnd, scr = d.baseline(p, "random", s), d.baseline(p, INTERCEPTOR, s)
                 gap = (mean_ci(cap)[0] - rnd) / (scr - rnd)
                 wall = sum(r["wall_s"] for r in runs.values()) / len(runs)
-                rows.append([p, f"{algo} ({len(runs)} seeds)", s, pm(cap), pm(rates(runs, s, "success_rate")),
+                rows.append([p, f"{algo} ({len(runs)} seeds)", s, rate_pm(runs, s), pm(rates(runs, s, "success_rate")),
                              f"{rnd:.3f} / {scr:.3f}", f"{gap:.2f}", f"{wall:.0f}"])
     return table(["preset", "algorithm", "strategy", "capture", "success", "random / scripted capture",
                   "gap closed", "wall s"], rows)
@@ -180,8 +275,8 @@ def bound(d):
             b = d.bounds[(p, s)]
             rows.append([p, s, f"{b['bound']:.3f} / {b['turn_aware']:.3f}",
                          f"{b['removed_by_exit_rule']} / {b['removed_by_exit_rule_turn_aware']} of {b['evaders']}",
-                         f"{d.baseline(p, INTERCEPTOR, s):.3f}", f"{d.baseline(p, 'planner', s):.3f}",
-                         f"{d.baseline(p, 'search', s):.3f}", pm(rates(d.group('main', p, 'm3ddpg', FIVE), s))])
+                         d.base(p, INTERCEPTOR, s), d.base(p, 'planner', s),
+                         d.base(p, 'search', s), rate_pm(d.group('main', p, 'm3ddpg', FIVE), s)])
     return table(["preset", "strategy", "bound / turn-aware", "evaders the exit rule removed", "interceptor", "planner",
                   "search", "M3DDPG (5 seeds)"], rows)
 
@@ -206,7 +301,7 @@ def planner(d):
         for policy, label in (("random", "random"), (INTERCEPTOR, "interceptor"),
                               ("scripted-exit-aware", "exit-aware interceptor"), ("planner", "planner"),
                               ("search", "search")):
-            rows.append([p, label] + [f"{d.baseline(p, policy, s):.3f}" for s in ("straight", "curve", "intelligent", "mix")])
+            rows.append([p, label] + [d.base(p, policy, s) for s in ("straight", "curve", "intelligent", "mix")])
     return table(["preset", "policy", "straight", "curve", "intelligent", "mix"], rows)
 
 
@@ -220,11 +315,11 @@ def ceiling(d, g):
                           ("belief-planner", "belief planner (the search's first candidate)"),
                           ("search", "search"), ("search-oracle", "search told the manoeuvres (reference)")):
         # The oracle reference is evaluated on the presets only (results-runs.sh).
-        if policy != "search-oracle" or (g, policy, EVAL_SEED, "mix", 500) in d.baselines:
-            rows.append([label] + [f"{d.baseline(g, policy, s):.3f}" for s in strategies])
+        if policy != "search-oracle" or d.has_baseline(g, policy, "mix"):
+            rows.append([label] + [d.base(g, policy, s) for s in strategies])
     runs = d.group("best", g) if g in PRESETS else d.group("best-unseen", "unseen-" + g)
     if runs:
-        rows.append([f"configs/best learner ({len(runs)} seeds)"] + [pm(rates(runs, s)) for s in strategies])
+        rows.append([f"configs/best learner ({len(runs)} seeds)"] + [rate_pm(runs, s) for s in strategies])
     if (g, "straight") in d.bounds:
         rows.append(["exit-aware bound / turn-aware"] + [
             f"{d.bounds[(g, s)]['bound']:.3f} / {d.bounds[(g, s)]['turn_aware']:.3f}" for s in ("straight", "curve")
@@ -238,7 +333,7 @@ def ten_seeds(d):
         runs = d.group("main", p, "m3ddpg")
         cap = rates(runs, "mix")
         rnd, scr = d.baseline(p, "random", "mix"), d.baseline(p, INTERCEPTOR, "mix")
-        rows.append([p, ", ".join(f"{c:.3f}" for c in cap), f"{len(cap)}", pm(cap), f"{scr:.3f}",
+        rows.append([p, ", ".join(f"{c:.3f}" for c in cap), f"{len(cap)}", rate_pm(runs, "mix"), d.base(p, INTERCEPTOR, "mix"),
                      f"{(mean_ci(cap)[0] - rnd) / (scr - rnd):.2f}"])
     return table(["preset", "M3DDPG mix capture by seed", "seeds", "mean ± interval", "interceptor", "gap closed"], rows)
 
@@ -258,8 +353,12 @@ def pso_vs_m3ddpg(d):
                           (f"equal env steps ({budget}), periodic eval, {periodic_episodes} episodes", at_budget)):
             common = sorted(set(by["m3ddpg"]) & set(by["pso-m3ddpg"]))
             diff = mean_ci([by["pso-m3ddpg"][s] - by["m3ddpg"][s] for s in common])
-            rows.append([p, label, pm(list(by["m3ddpg"].values())), pm(list(by["pso-m3ddpg"].values())),
-                         f"{diff[0]:+.3f} ± {diff[1]:.3f}", len(common)])
+            paired = paired_pm(runs["pso-m3ddpg"], runs["m3ddpg"], "mix") if by is final else None
+            if by is final:
+                cells = [rate_pm(runs["m3ddpg"], "mix"), rate_pm(runs["pso-m3ddpg"], "mix")]
+            else:
+                cells = [pm(list(by["m3ddpg"].values())), pm(list(by["pso-m3ddpg"].values()))]
+            rows.append([p, label] + cells + [paired or f"{diff[0]:+.3f} ± {diff[1]:.3f}", len(common)])
     return table(["preset", "comparison", "M3DDPG capture", "PSO-M3DDPG capture", "PSO - M3DDPG", "seeds"], rows)
 
 
@@ -267,7 +366,7 @@ def best(d):
     rows = []
     for p in PRESETS:
         runs = d.group("best", p)
-        rows.append([p] + [pm(rates(runs, s)) for s in ("straight", "curve", "intelligent", "mix")] + [
+        rows.append([p] + [rate_pm(runs, s) for s in ("straight", "curve", "intelligent", "mix")] + [
             f"{d.baseline(p, INTERCEPTOR, 'straight'):.3f} / {d.baseline(p, INTERCEPTOR, 'mix'):.3f}",
             f"{d.baseline(p, 'planner', 'straight'):.3f} / {d.baseline(p, 'planner', 'mix'):.3f}",
             wall_range(runs)])
@@ -280,15 +379,16 @@ def best_bars(d):
     for p in PRESETS:
         runs = d.group("best", p)
         for s in ("mix", "straight"):
-            for seed in (EVAL_SEED, FRESH_SEED):
-                cap = rates(runs, s, seed=seed)
-                scr, pl = d.baseline(p, INTERCEPTOR, s, seed), d.baseline(p, "planner", s, seed)
-                margin = BAR_MARGINS.get((p, s))
-                m = mean_ci(cap)[0]
-                bar, met = ("", "") if margin is None else (f"{scr + margin:.3f}", "yes" if m >= scr + margin else "no")
-                rows.append([p, s, seed, f"{pm(cap)} ({len(cap)})", f"{scr:.3f}", f"{pl:.3f}", f"{m - scr:+.3f}", bar, met])
-    return table(["preset", "strategy", "episodes' seed", "learner (seeds)", "interceptor", "planner", "margin", "bar",
-                  "met"], rows)
+            cap = rates(runs, s)
+            scr, pl = d.baseline(p, INTERCEPTOR, s), d.baseline(p, "planner", s)
+            margin = BAR_MARGINS.get((p, s))
+            m = mean_ci(cap)[0]
+            bar, met = ("", "") if margin is None else (f"{scr + margin:.3f}", "yes" if m >= scr + margin else "no")
+            paired = paired_pm(runs, d.baseline_row(p, INTERCEPTOR, s), s) or f"{m - scr:+.3f}"
+            rows.append([p, s, f"{rate_pm(runs, s)} ({len(cap)})", d.base(p, INTERCEPTOR, s), d.base(p, "planner", s),
+                         paired, bar, met])
+    return table(["preset", "strategy", "learner (seeds)", "interceptor", "planner", "margin (paired)", "bar", "met"],
+                 rows)
 
 
 def time_to_skill(d):
@@ -387,8 +487,8 @@ def ablation(d):
             else:
                 m, h = mean_ci([evaluation(runs[s], "mix")["capture_rate"] - evaluation(reference[s], "mix")["capture_rate"]
                                 for s in common])
-                diff = f"{m:+.3f} ± {h:.3f}"
-            rows.append([p, f"{variant}: {what}", len(runs), pm(cap), pm(rates(runs, "mix", "success_rate")), diff,
+                diff = paired_pm(runs, reference, "mix") or f"{m:+.3f} ± {h:.3f}"
+            rows.append([p, f"{variant}: {what}", len(runs), rate_pm(runs, "mix"), pm(rates(runs, "mix", "success_rate")), diff,
                          f"{(mean_ci(cap)[0] - rnd) / (scr - rnd):.2f}"])
     return table(["preset", "variant", "seeds", "mix capture", "mix success", "capture - all (paired)", "gap closed"], rows)
 
@@ -405,7 +505,7 @@ def unseen(d):
             cap = rates(runs, s)
             rnd, scr = d.baseline(g, "random", s), d.baseline(g, INTERCEPTOR, s)
             wall = sum(r["wall_s"] for r in runs.values()) / len(runs)
-            rows.append([g, s, len(runs), pm(cap), pm(rates(runs, s, "success_rate")), f"{rnd:.3f} / {scr:.3f}",
+            rows.append([g, s, len(runs), rate_pm(runs, s), pm(rates(runs, s, "success_rate")), f"{rnd:.3f} / {scr:.3f}",
                          f"{(mean_ci(cap)[0] - rnd) / (scr - rnd):.2f}", f"{wall:.0f}"])
     return table(["scenario", "strategy", "seeds", "capture", "success", "random / scripted capture", "gap closed",
                   "wall s"], rows)
@@ -420,12 +520,12 @@ def unseen_g4(d):
     rows = []
     for label, group in (("M3DDPG, every evader slot", every), ("M3DDPG, `evader_slots = 2`", slots)):
         cap = rates(group, "mix")
-        rows.append([label, f"{pm(cap)} ({', '.join(f'{c:.3f}' for c in cap)})", pm(rates(group, "mix", "success_rate")),
+        rows.append([label, f"{rate_pm(group, 'mix')} ({', '.join(f'{c:.3f}' for c in cap)})", pm(rates(group, "mix", "success_rate")),
                      " / ".join(f"{mean_ci(rates(group, s))[0]:.3f}" for s in ("straight", "curve", "intelligent")),
                      wall_range(group)])
     for policy, label in ((INTERCEPTOR, "scripted interceptor"), ("scripted-exit-aware", "scripted-exit-aware"),
                           ("random", "random")):
-        b = {s: d.baselines[(g, policy, EVAL_SEED, s, 500)] for s in STRATEGIES}
+        b = {s: d.baseline_row(g, policy, s) for s in STRATEGIES}
         rows.append([label, f"{b['mix']['capture_rate']:.3f}", f"{b['mix']['success_rate']:.3f}",
                      " / ".join(f"{b[s]['capture_rate']:.3f}" for s in ("straight", "curve", "intelligent")), ""])
     return table(["g4 (8v4, 700 m)", "mix capture", "mix success", "straight / curve / intelligent",
@@ -576,9 +676,9 @@ def learner_ablation(d):
         for label, runs in methods:
             mix = rates(runs, "mix")
             m, h = mean_ci(mix)
-            last = [evaluation(r, "mix", "1000000-last")["capture_rate"]
-                    for _, r in sorted(runs.items()) if "1000000-last" in r["evals"]]
-            rows.append([p, label, len(mix), pm(mix) if len(mix) > 1 else f"{m:.3f}",
+            last = [evaluation(r, "mix", suffix="-last")["capture_rate"]
+                    for _, r in sorted(runs.items()) if has_evaluation(r, "-last")]
+            rows.append([p, label, len(mix), rate_pm(runs, "mix") if len(mix) > 1 or _shares(runs, "mix") else f"{m:.3f}",
                          " / ".join(f"{sum(rates(runs, s)) / len(mix):.3f}" for s in ("straight", "curve", "intelligent")),
                          f"{m - planner_mix:+.3f}", f"{sum(last) / len(last):.3f}" if last else "",
                          wall_range(runs)])
@@ -654,9 +754,15 @@ def render_document(text, data, where):
             problems.append(f"{where}:{i + 1}: no table called {name} (known: {', '.join(TABLES)})")
             out.extend(lines[i:end + 1])
         else:
+            _seeds_read.clear()
             with provenance.reading() as touched:
                 rendered = TABLES[name](data)
             note, unclean = provenance.footnote(touched)
+            if LEGACY_SEED in _seeds_read:
+                legacy = (f"<sub>**Development-seed episodes** (seed {LEGACY_SEED}, which choices also read): made "
+                          "before the seeds' roles were set apart (issue 42); "
+                          f"`experiments/results-runs.sh` remakes them on the report seed {EVAL_SEED}.</sub>")
+                note = legacy if note is None else note + " " + legacy
             problems += [f"{where}:{i + 1}: table {name}: {p}" for p in unclean]
             if note:
                 rendered += "\n\n" + note

@@ -115,6 +115,65 @@ class ResultsTables(unittest.TestCase):
         self.assertIn("| 0.620 / 0.580 | - | 0.600 | -0.020 | 0.400 | 101 - 102 |", text)
         self.assertIn("(not measured yet: `scripts/bench-python.sh --swarm`)", text)
 
+    def test_report_seed_rows_win_and_carry_intervals_and_provenance(self):
+        # The same bound table once the report seed's data is there: the baselines' rows on
+        # seed 4000000 (each episode's captures: 1 of 2 evaders in every episode, so the
+        # episodes' interval is 0.500 ± 0.000) and the runs' per-episode lines (run s catches
+        # both evaders in the first s tenths of 10 episodes, 1 of 2 elsewhere) replace the
+        # development seed's, and the table names its build and no development episodes.
+        data = os.path.join(self.root, "docs", "results", "data")
+        prov = {"commit": "f" * 40, "clean": True, "profile": "release", "features": ""}
+        with open(os.path.join(data, "baselines.jsonl"), "a") as f:
+            for preset in results_tables.PRESETS:
+                for policy in ("scripted", "planner", "search"):
+                    for s in results_tables.STRATEGIES:
+                        row = dict(stats(s, 0.5), preset=preset, policy=policy, seed=4000000, evaders=2,
+                                   episode_captures=[1] * 500, provenance=prov)
+                        f.write(json.dumps(row) + "\n")
+        with open(os.path.join(data, "bounds.jsonl"), "a") as f:
+            for preset in results_tables.PRESETS:
+                for s in ("straight", "curve"):
+                    f.write(json.dumps({"preset": preset, "strategy": s, "bound": 0.7, "turn_aware": 0.65,
+                                        "evaders": 1000, "seed": 4000000, "episodes": 500, "provenance": prov,
+                                        "removed_by_exit_rule": 1, "removed_by_exit_rule_turn_aware": 2}) + "\n")
+        main = os.path.join(data, "runs", "main.jsonl")
+        with open(main) as f:
+            runs = [json.loads(line) for line in f]
+        for r in runs:
+            captures = [2] * r["seed"] + [1] * (10 - r["seed"])
+            r["evals"]["4000000"] = [dict(stats(s, sum(captures) / 20), evaders=2, episode_captures=captures)
+                                     for s in results_tables.STRATEGIES]
+            r["provenance"] = prov
+        with open(main, "w") as f:
+            f.write("".join(json.dumps(r) + "\n" for r in runs))
+        self.write("docs/results.md", MARK.format("bound") + "\n<!-- /table -->\n")
+        self.assertEqual(self.run_script().returncode, 0)
+        text = self.read("docs/results.md")
+        # Seeds 1-3 catch 11, 12 and 13 of 20 evaders: mean 0.600.
+        self.assertIn("| paper-4v2 | straight | 0.700 / 0.650 | 1 / 2 of 1000 | 0.500 ± 0.000 | 0.500 ± 0.000 | "
+                      "0.500 ± 0.000 | 0.600 ± ", text)
+        self.assertIn("Rows: commit ffffffffff (release).", text)
+        self.assertNotIn("Development-seed", text)
+
+    def test_development_seed_rows_are_marked(self):
+        self.write("docs/results.md", MARK.format("planner") + "\n<!-- /table -->\n")
+        self.assertEqual(self.run_script().returncode, 0)
+        self.assertIn("**Development-seed episodes** (seed 1000000", self.read("docs/results.md"))
+
+    def test_rows_of_an_unclean_build_are_refused(self):
+        data = os.path.join(self.root, "docs", "results", "data")
+        with open(os.path.join(data, "bounds.jsonl"), "a") as f:
+            for preset in results_tables.PRESETS:
+                for s in ("straight", "curve"):
+                    f.write(json.dumps({"preset": preset, "strategy": s, "bound": 0.7, "turn_aware": 0.65,
+                                        "evaders": 1000, "seed": 4000000, "episodes": 500,
+                                        "provenance": {"commit": "e" * 40, "clean": False, "profile": "release"},
+                                        "removed_by_exit_rule": 1, "removed_by_exit_rule_turn_aware": 2}) + "\n")
+        self.write("docs/results.md", MARK.format("bound") + "\n<!-- /table -->\n")
+        result = self.run_script("--check")
+        self.assertEqual(result.returncode, 1)
+        self.assertIn("unclean build (commit eeeeeeeeee", result.stderr)
+
     def test_unknown_and_unclosed_markers_fail(self):
         self.write("docs/results.md", MARK.format("no-such-table") + "\n<!-- /table -->\n")
         self.assertIn("no table called no-such-table", self.run_script("--check").stderr)
