@@ -8,6 +8,7 @@
 #   experiments/results-runs.sh all         # every step below, in order, from scratch
 #   experiments/results-runs.sh baselines   # random, interceptors, planner, search: baselines.jsonl
 #   experiments/results-runs.sh bounds      # pursuit bound, straight and curve: bounds.jsonl
+#   experiments/results-runs.sh allocation  # the interceptor under both allocation rules: allocation.jsonl
 #   experiments/results-runs.sh main        # M3DDPG, PSO-M3DDPG, 3000 rounds, 5 (10) seeds: runs/main.jsonl
 #   experiments/results-runs.sh best        # configs/best (MAPPO from the planner's clone): runs/best.jsonl
 #   experiments/results-runs.sh clone       # the planner's DAgger clone beside the planner: clone.jsonl
@@ -23,7 +24,7 @@
 # command continues where it stopped. DATA=DIR writes the data files there instead of
 # docs/results/data (a look at new numbers before they replace the committed ones).
 # Times on this 2-core machine (one run per core): baselines about 25 minutes (the search is
-# most of it), bounds a few minutes, main about 35, best about 45, clone 10, ceiling about 60,
+# most of it), bounds a few minutes, allocation two, main about 35, best about 45, clone 10, ceiling about 60,
 # ablation about 40, unseen with its baselines about 50, best-unseen about 30, clone-unseen 5,
 # duel about 2 hours: `all` about 6 hours.
 set -euo pipefail
@@ -91,6 +92,18 @@ case ${1:-} in
       done
     done >> "$data/bounds.jsonl.partial"
     mv "$data/bounds.jsonl.partial" "$data/bounds.jsonl"
+    ;;
+  allocation)
+    # docs/defaults.md's allocation table: the scripted interceptor under eq. 4 as printed and
+    # under the rotation-invariant rule (the default), on every paper preset, mix.
+    for preset in paper-2v2 paper-4v2 paper-2v2-inward paper-4v2-inward; do
+      for rule in paper-eq4 rotation-invariant; do
+        "$bin" eval --config "configs/$preset.toml" --policy scripted --strategy mix --episodes "$REPORT_EPISODES" \
+          --seed "$REPORT_SEED" --per-episode --set "allocation.rule=$rule" |
+          tagged preset="$preset" policy=scripted rule="$rule" seed="$REPORT_SEED"
+      done
+    done > "$data/allocation.jsonl.partial"
+    mv "$data/allocation.jsonl.partial" "$data/allocation.jsonl"
     ;;
   main)
     mkdir -p runs/main
@@ -256,7 +269,7 @@ for l in open(sys.argv[1]):
       mv runs "runs-before-all-$(date +%Y%m%d-%H%M%S)"
       mkdir -p runs
     fi
-    for step in baselines bounds main best clone ceiling ablation unseen best-unseen clone-unseen duel figures; do
+    for step in baselines bounds allocation main best clone ceiling ablation unseen best-unseen clone-unseen duel figures; do
       echo "== $step ($(date +%H:%M:%S))" >&2
       "$0" "$step"
     done

@@ -40,7 +40,7 @@ import swarm_tables
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DATA = os.path.join(ROOT, "docs", "results", "data")
-DOCUMENTS = ["README.md", "docs/results.md", "docs/training.md", "docs/python.md"]
+DOCUMENTS = ["README.md", "docs/results.md", "docs/training.md", "docs/python.md", "docs/defaults.md", "docs/pso.md"]
 PRESETS = ["paper-4v2", "paper-2v2", "paper-4v2-inward"]
 STRATEGIES = ["mix", "straight", "curve", "intelligent"]
 
@@ -111,6 +111,7 @@ class Data:
         load_json = provenance.load_json
 
         self.clone = optional("clone.jsonl")
+        self.allocation = optional("allocation.jsonl")
         self.clone_unseen = optional("clone-unseen.jsonl")
         self.robust = robust_tables.load(root)
         self.robust_larger = robust_tables.load(root, robust_tables.LARGER)
@@ -277,7 +278,7 @@ def bound(d):
                          f"{b['removed_by_exit_rule']} / {b['removed_by_exit_rule_turn_aware']} of {b['evaders']}",
                          d.base(p, INTERCEPTOR, s), d.base(p, 'planner', s),
                          d.base(p, 'search', s), rate_pm(d.group('main', p, 'm3ddpg', FIVE), s)])
-    return table(["preset", "strategy", "bound / turn-aware", "evaders the exit rule removed", "interceptor", "planner",
+    return table(["preset", "strategy", "bound / turn-aware estimate", "evaders the exit rule removed", "interceptor", "planner",
                   "search", "M3DDPG (5 seeds)"], rows)
 
 
@@ -292,7 +293,7 @@ def bound_samples(d):
         outside = OUTSIDE_BOUND.get(b["preset"])
         rows.append([b["preset"], b["strategy"], b["episodes"], b["seed"], f"{b['bound']:.3f} / {b['turn_aware']:.3f}",
                      f"{outside[0]:.3f} / {outside[1]:.3f}" if outside else ""])
-    return table(["preset", "strategy", "episodes", "seed", "bound / turn-aware", "outside estimate (600 episodes)"], rows)
+    return table(["preset", "strategy", "episodes", "seed", "bound / turn-aware estimate", "outside estimate (600 episodes)"], rows)
 
 
 def planner(d):
@@ -303,6 +304,36 @@ def planner(d):
                               ("search", "search")):
             rows.append([p, label] + [d.base(p, policy, s) for s in ("straight", "curve", "intelligent", "mix")])
     return table(["preset", "policy", "straight", "curve", "intelligent", "mix"], rows)
+
+
+def allocation_rules(d):
+    """The scripted interceptor under eq. 4 as printed and under the rotation-invariant rule
+    (results-runs.sh allocation): mix, each with its episodes' interval, and the paired
+    difference on the same episodes."""
+    by = {(r["preset"], r["rule"]): r for r in d.allocation}
+    rows = []
+    for p in sorted({p for p, _ in by}, key=lambda p: (p.endswith("inward"), p)):
+        eq4, inv = by[(p, "paper-eq4")], by[(p, "rotation-invariant")]
+        cell = lambda r: f"{r['capture_rate']:.3f} ± {(lambda m, lo, hi: (hi - lo) / 2)(*stats.episodes(stats.shares(r))):.3f}"
+        m, lo, hi = stats.paired(stats.shares(inv), stats.shares(eq4))
+        rows.append([p, f"{eq4['success_rate']:.3f}", cell(eq4), f"{inv['success_rate']:.3f}", cell(inv),
+                     f"{m:+.3f} ± {(hi - lo) / 2:.3f}"])
+    return table(["preset", "eq. 4 success", "eq. 4 capture", "rotation-invariant success",
+                  "rotation-invariant capture", "capture difference (paired)"], rows)
+
+
+def interceptor_outcomes(d):
+    """How episodes end for the scripted interceptor and random pursuers, per strategy."""
+    rows = []
+    for p in PRESETS:
+        for s in STRATEGIES:
+            for policy, label in ((INTERCEPTOR, "interceptor"), ("random", "random")):
+                r = d.baseline_row(p, policy, s)
+                steps = r["mean_steps_to_success"]
+                rows.append([p, s, label, f"{r['success_rate']:.3f}", d.base(p, policy, s), f"{r['failure_rate']:.3f}",
+                             f"{r['truncated_rate']:.3f}", "-" if steps is None else f"{steps:.0f}"])
+    return table(["preset", "strategy", "policy", "success", "capture", "failure", "truncated",
+                  "mean steps to success"], rows)
 
 
 def ceiling(d, g):
@@ -321,7 +352,7 @@ def ceiling(d, g):
     if runs:
         rows.append([f"configs/best learner ({len(runs)} seeds)"] + [rate_pm(runs, s) for s in strategies])
     if (g, "straight") in d.bounds:
-        rows.append(["exit-aware bound / turn-aware"] + [
+        rows.append(["exit-aware bound / turn-aware estimate"] + [
             f"{d.bounds[(g, s)]['bound']:.3f} / {d.bounds[(g, s)]['turn_aware']:.3f}" for s in ("straight", "curve")
         ] + ["", ""])
     return table(["policy", "straight", "curve", "intelligent", "mix"], rows)
@@ -696,6 +727,8 @@ TABLES = {
     "bound": bound,
     "bound-samples": bound_samples,
     "planner": planner,
+    "allocation-rules": allocation_rules,
+    "interceptor-outcomes": interceptor_outcomes,
     **{f"ceiling-{g}": (lambda d, g=g: ceiling(d, g)) for g in PRESETS + UNSEEN + ["g4-8v4"]},
     "learner-ablation": learner_ablation,
     "clone-unseen": clone_unseen,
@@ -779,6 +812,53 @@ def render_document(text, data, where):
     return "\n".join(out), problems
 
 
+# The dated log: its numbers are the record of their day, typed as they were measured.
+LOG = "docs/experiments.md"
+
+
+def prose_lines(text):
+    """(line number, line) of every line outside the rendered tables' markers."""
+    inside = False
+    for k, line in enumerate(text.split("\n"), 1):
+        if START.match(line):
+            inside = True
+        elif line == END:
+            inside = False
+        elif not inside:
+            yield k, line
+
+
+def untabled_numbers(root, data):
+    """Every three-decimal number in the prose of README.md and docs/*.md (the dated log
+    aside) that no rendered table holds: a number typed by hand, which could drift from
+    the data. Such a number cites a table, or moves to the dated log."""
+    docs = ["README.md"] + sorted(os.path.join("docs", f) for f in os.listdir(os.path.join(root, "docs"))
+                                  if f.endswith(".md"))
+    rendered = set()
+    texts = {}
+    for doc in docs:
+        with open(os.path.join(root, doc)) as f:
+            texts[doc] = f.read()
+        inside = False
+        for line in texts[doc].split("\n"):
+            if START.match(line):
+                inside = True
+            elif line == END:
+                inside = False
+            elif inside:
+                rendered.update(RATE.findall(line))
+    problems = []
+    for doc in docs:
+        if doc == LOG:
+            continue
+        for k, line in prose_lines(texts[doc]):
+            for number in RATE.findall(line):
+                if number not in rendered:
+                    problems.append(f"{doc}:{k}: {number} is typed in prose and no rendered table holds it; "
+                                    f"cite a table, or move the measurement to {LOG}")
+    return problems
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--check", action="store_true", help="fail when a table and its data disagree")
@@ -799,6 +879,7 @@ def main():
             else:
                 with open(path, "w") as f:
                     f.write(rendered)
+    failures += untabled_numbers(args.root, data)
     for f in failures:
         print(f, file=sys.stderr)
     sys.exit(1 if failures else 0)

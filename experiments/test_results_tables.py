@@ -61,6 +61,8 @@ class ResultsTables(unittest.TestCase):
         make_data(self.root)
         self.write("docs/training.md", "# T\n")
         self.write("docs/python.md", "# P\n")
+        self.write("docs/defaults.md", "# D\n")
+        self.write("docs/pso.md", "# S\n")
         self.write("README.md", "# R\n")
 
     def tearDown(self):
@@ -173,6 +175,20 @@ class ResultsTables(unittest.TestCase):
         result = self.run_script("--check")
         self.assertEqual(result.returncode, 1)
         self.assertIn("unclean build (commit eeeeeeeeee", result.stderr)
+
+    def test_a_number_typed_in_any_doc_s_prose_must_be_a_rendered_one(self):
+        # docs/design.md renders no table; its 0.777 is in none, its 0.401 is the bound table's
+        # interceptor; the dated log may type anything.
+        os.makedirs(os.path.join(self.root, "docs"), exist_ok=True)
+        self.write("docs/results.md", "## Bound\n\n" + MARK.format("bound") + "\n<!-- /table -->\n")
+        self.write("docs/design.md", "The interceptor catches 0.401; a typed 0.777.\n")
+        self.write("docs/experiments.md", "On 2026-01-01 it caught 0.888.\n")
+        self.run_script()
+        result = self.run_script("--check")
+        self.assertEqual(result.returncode, 1)
+        self.assertIn("docs/design.md:1: 0.777 is typed in prose", result.stderr)
+        self.assertNotIn("0.401 is typed", result.stderr)
+        self.assertNotIn("0.888", result.stderr)
 
     def test_unknown_and_unclosed_markers_fail(self):
         self.write("docs/results.md", MARK.format("no-such-table") + "\n<!-- /table -->\n")
