@@ -217,6 +217,7 @@ pub fn evaluate(
     plan: EvalPlan,
     observer: &mut dyn EpisodeObserver,
 ) -> Result<EvalStats, EvalError> {
+    policy.check_budget(scenario).map_err(EvalError::Plan)?;
     let mut env = PursuitEnv::new(against(scenario, strategy, plan)?)?;
     let mut summaries = Vec::with_capacity(plan.episodes as usize);
     for k in 0..plan.episodes {
@@ -241,6 +242,7 @@ pub fn evaluate_parallel<P: Policy>(
     policy: impl Fn() -> P + Sync,
     plan: EvalPlan,
 ) -> Result<EvalStats, EvalError> {
+    policy().check_budget(scenario).map_err(EvalError::Plan)?;
     let scenario = against(scenario, strategy, plan)?;
     let m = scenario.n_evaders();
     let summaries: Vec<EpisodeSummary> = (0..plan.episodes)

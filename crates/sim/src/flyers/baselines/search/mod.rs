@@ -20,6 +20,15 @@
 //!    (any exit ends it), earlier catches a little better. The best is kept.
 //! 5. Each pursuer flies toward its chosen point with the scripted steering.
 //!
+//! **At swarm size** (more active evaders or pursuers than the planner's `CANDIDATES`) the search plans
+//! locally, so that a step costs about what n small searches cost, not one search over every
+//! pair: each pursuer plans interceptions of its `CANDIDATES` nearest evaders only (as the
+//! planner does), its alternatives are its `LOCAL_ALTERNATIVES` nearest evaders, and a
+//! candidate is scored by rollouts of the sub-team it touches alone: those evaders, the
+//! pursuer, and the pursuers whose current aim is one of them (`LocalBudget`). Exits follow
+//! the scenario's rule in every rollout (under the swarm rule a UAV that leaves is out, the
+//! rollout goes on).
+//!
 //! `Search::oracle` (`--policy search-oracle`) is the same search told every evader's hidden
 //! manoeuvre: a reference for what the belief costs, labelled as such, never a teacher.
 //! `Search::belief_planner` (`--policy belief-planner`) stops after step 3: the planner's
@@ -31,8 +40,9 @@
 //! and the state it acts on, so it flies the same whichever env or order it is called in.
 
 use super::belief::{belief, Belief, CurveFlight};
-use super::planner::soonest_assignment;
+use super::planner::{soonest_assignment, CANDIDATES};
 use crate::config::EvaderStrategy;
+use crate::config::ScenarioConfig;
 use crate::dynamics::{step_eq2, wrap_angle, UavState, ACTION_DIM};
 use crate::evader::{evader_accelerations, EvaderContext, EvaderPlan};
 use crate::geometry::{interception_point, nearest_active, Reach};
@@ -71,6 +81,14 @@ impl Default for SearchBudget {
         }
     }
 }
+
+/// The longest an episode of the search may be expected to take before an evaluation refuses
+/// to start it (seconds, on one core of the machine docs/results.md names).
+pub const MAX_EPISODE_SECONDS: f64 = 900.0;
+
+/// Seconds per UAV-step of a rollout, measured: 64 vs 32 at the local budget, about 25 ms a
+/// step for about 100 000 rollout UAV-steps (docs/results.md, "Swarms").
+const SECONDS_PER_ROLLOUT_UAV_STEP: f64 = 2.5e-7;
 
 /// Where one pursuer flies in a candidate plan.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -141,7 +159,63 @@ struct Problem<'v, 'a> {
     earliest: Vec<Vec<Option<usize>>>,
 }
 
+impl Search {
+    /// The expected seconds of one whole episode of `scenario` (at its step limit), from the
+    /// rollouts a step runs: the whole search tries every pursuer at every evader's aims and
+    /// simulates both teams, the local one every `stride`-th pursuer at its nearest evaders'
+    /// aims with its sub-team (about two pursuers per evader).
+    pub fn expected_episode_seconds(&self, scenario: &ScenarioConfig) -> f64 {
+        let (n, m) = (scenario.pursuers.count as f64, scenario.evaders.count as f64);
+        let steps = scenario.episode.max_steps as f64;
+        if self.budget.sweeps == 0 {
+            return 0.0;
+        }
+        let per_step = if scenario.evaders.count > CANDIDATES || scenario.pursuers.count > CANDIDATES {
+            let local = LocalBudget::default();
+            let near = (LOCAL_ALTERNATIVES + 1) as f64;
+            let team = near * (1.0 + 2.0 * (n / m).max(1.0));
+            n / local.stride.max(1) as f64 * (near + 1.0) * local.samples as f64 * local.horizon as f64 * team
+        } else {
+            let aims = m * (self.budget.slack.len() as f64 + 2.0);
+            n * aims
+                * self.budget.sweeps as f64
+                * self.budget.samples as f64
+                * self.budget.horizon as f64
+                * (n + m)
+        };
+        per_step * steps * SECONDS_PER_ROLLOUT_UAV_STEP
+    }
+}
+
 impl Policy for Search {
+    fn check_budget(&self, scenario: &ScenarioConfig) -> Result<(), String> {
+        let seconds = self.expected_episode_seconds(scenario);
+        if seconds > MAX_EPISODE_SECONDS {
+            return Err(format!(
+                "the search's budget ({} rollouts per candidate, {} steps each, at swarm size every {}-th pursuer a step) \
+                 would take about {:.0} s per episode of a {} vs {} scenario with {} steps, above the {:.0} s it may; \
+                 fly `planner` or `belief-planner` there",
+                if scenario.evaders.count > CANDIDATES || scenario.pursuers.count > CANDIDATES {
+                    LocalBudget::default().samples
+                } else {
+                    self.budget.samples
+                },
+                if scenario.evaders.count > CANDIDATES || scenario.pursuers.count > CANDIDATES {
+                    LocalBudget::default().horizon
+                } else {
+                    self.budget.horizon
+                },
+                LocalBudget::default().stride,
+                seconds,
+                scenario.pursuers.count,
+                scenario.evaders.count,
+                scenario.episode.max_steps,
+                MAX_EPISODE_SECONDS
+            ));
+        }
+        Ok(())
+    }
+
     fn act(&mut self, view: &StateView<'_>, _obs: &[f32], actions: &mut [f32]) {
         let cfg = view.config();
         let active: Vec<usize> = (0..view.evaders().len())
@@ -151,7 +225,11 @@ impl Policy for Search {
             let centre = [cfg.field.width * 0.5, cfg.field.height * 0.5];
             return fly_toward(view, actions, |_| centre);
         }
-        let problem = Problem::new(view, active, self.oracle);
+        // A swarm: more evaders or more pursuers than the planner plans for in full.
+        if active.len() > CANDIDATES || view.pursuers().len() > CANDIDATES {
+            return self.act_local(view, active, actions);
+        }
+        let problem = Problem::new(view, active, self.oracle, None);
         let base = problem.assignment();
         if self.budget.sweeps == 0 {
             return fly_toward(view, actions, |i| problem.aim_point(base[i], &view.pursuers()[i]));
@@ -191,10 +269,13 @@ impl Policy for Search {
 }
 
 impl<'v, 'a> Problem<'v, 'a> {
-    fn new(view: &'v StateView<'a>, active: Vec<usize>, oracle: bool) -> Self {
+    /// The step's problem. `local`: plan only each pursuer's `CANDIDATES` nearest evaders,
+    /// on paths of at most that many steps (the swarm search); else every pair.
+    fn new(view: &'v StateView<'a>, active: Vec<usize>, oracle: bool, local: Option<usize>) -> Self {
         let cfg = view.config();
         let dt = cfg.episode.dt;
-        let horizon = cfg.episode.max_steps.saturating_sub(view.t()).max(1) as usize;
+        let remaining = cfg.episode.max_steps.saturating_sub(view.t()).max(1) as usize;
+        let horizon = local.map_or(remaining, |cap| remaining.min(cap));
         let beliefs: Vec<Belief> = active
             .iter()
             .map(|&j| match oracle {
@@ -210,15 +291,33 @@ impl<'v, 'a> Problem<'v, 'a> {
             .collect();
         let limits = view.pursuer_limits();
         let radius = cfg.sensing.capture_radius;
+        let evader_top = view.evader_limits().speed[1];
         let earliest = view
             .pursuers()
             .iter()
             .map(|p| {
                 let reach = Reach::new(p, limits.speed[1], limits.a_v[1], limits.a_alpha[1], dt, horizon);
-                paths
-                    .iter()
-                    .map(|path| (1..path.len()).find(|&s| reach.can_reach(path[s], s, radius, true)))
-                    .collect()
+                let Some(_) = local else {
+                    return paths
+                        .iter()
+                        .map(|path| (1..path.len()).find(|&s| reach.can_reach(path[s], s, radius, true)))
+                        .collect();
+                };
+                let mut row = vec![None; paths.len()];
+                for k in nearest_of(p, &active, view.evaders(), CANDIDATES) {
+                    let path = &paths[k];
+                    // No step before `first` can make it: the gap closes by at most both top
+                    // speeds per step (less one step for rounding).
+                    let gap = (path[0][0] - p.x).hypot(path[0][1] - p.y) - radius;
+                    let closing = (limits.speed[1] + evader_top) * dt;
+                    let first = if gap > 0.0 && closing > 0.0 {
+                        ((gap / closing).floor() as usize).saturating_sub(1).max(1)
+                    } else {
+                        1
+                    };
+                    row[k] = (first..path.len()).find(|&s| reach.can_reach(path[s], s, radius, true));
+                }
+                row
             })
             .collect();
         Problem {
@@ -462,98 +561,9 @@ fn state_key(view: &StateView<'_>) -> u64 {
     key
 }
 
+mod local;
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::config::ScenarioConfig;
-    use crate::env::PursuitEnv;
+mod tests;
 
-    /// A paper-4v2 episode (seed 21) after `steps` steps of the search flying it.
-    fn flown(steps: usize) -> PursuitEnv {
-        let mut env = PursuitEnv::new(ScenarioConfig::paper(4, 2)).unwrap();
-        env.reset(21);
-        let mut search = Search::new(5);
-        let (mut actions, mut obs, mut rewards) =
-            (vec![0.0; 8], vec![0.0; 4 * env.observation_dim()], vec![0.0; 4]);
-        for _ in 0..steps {
-            search.act(&env.view(), &[], &mut actions);
-            env.step_into(&actions, &mut obs, &mut rewards).unwrap();
-        }
-        env
-    }
-
-    /// The view's evader plans with every manoeuvre set to `strategy`, origins kept.
-    fn relabelled(view: &StateView<'_>, strategy: EvaderStrategy) -> Vec<EvaderPlan> {
-        view.plans.iter().map(|p| EvaderPlan { strategy, ..*p }).collect()
-    }
-
-    #[test]
-    fn swapping_the_hidden_manoeuvres_leaves_every_plan_unchanged() {
-        for (steps, mut search) in [0, 1, 6]
-            .into_iter()
-            .flat_map(|steps| [(steps, Search::new(5)), (steps, Search::belief_planner())])
-        {
-            let env = flown(steps);
-            let view = env.view();
-            let mut told = vec![0.0; 8];
-            search.act(&view, &[], &mut told);
-            // The same track labelled with every other manoeuvre, origins kept.
-            for relabel in EvaderStrategy::ALL {
-                let plans = relabelled(&view, relabel);
-                let relabelled = StateView {
-                    plans: &plans,
-                    ..view
-                };
-                let mut actions = vec![0.0; 8];
-                search.act(&relabelled, &[], &mut actions);
-                assert_eq!(actions, told, "step {steps}, every evader labelled {relabel:?}");
-            }
-        }
-        // The check can fail: the oracle, which reads the labels, flies otherwise under some.
-        let env = flown(6);
-        let view = env.view();
-        let mut oracle = Search::oracle(5);
-        let mut told = vec![0.0; 8];
-        oracle.act(&view, &[], &mut told);
-        let differs = EvaderStrategy::ALL.into_iter().any(|relabel| {
-            let plans = relabelled(&view, relabel);
-            let mut actions = vec![0.0; 8];
-            oracle.act(
-                &StateView {
-                    plans: &plans,
-                    ..view
-                },
-                &[],
-                &mut actions,
-            );
-            actions != told
-        });
-        assert!(differs, "the oracle should read the labels");
-    }
-
-    #[test]
-    fn the_same_state_gets_the_same_actions_whatever_came_before() {
-        let (early, late) = (flown(2), flown(9));
-        let mut search = Search::new(5);
-        let (mut first, mut other, mut again) = (vec![0.0; 8], vec![0.0; 8], vec![0.0; 8]);
-        search.act(&early.view(), &[], &mut first);
-        search.act(&late.view(), &[], &mut other);
-        search.act(&early.view(), &[], &mut again);
-        assert_eq!(first, again);
-        assert_ne!(first, other);
-        // Another seed draws other rollouts, but flies the same kind of actions.
-        Search::new(6).act(&early.view(), &[], &mut other);
-        assert!(other.iter().all(|a| (-1.0..=1.0).contains(a)));
-    }
-
-    #[test]
-    fn a_draw_follows_the_cumulative_belief() {
-        let b = [0.5, 0.0, 0.5];
-        assert_eq!(draw(&b, 0.0), EvaderStrategy::Straight);
-        assert_eq!(draw(&b, 0.49), EvaderStrategy::Straight);
-        assert_eq!(draw(&b, 0.5), EvaderStrategy::Intelligent);
-        assert_eq!(draw(&[0.0; 3], 0.3), EvaderStrategy::Straight);
-        assert_eq!(most_probable(&[0.2, 0.5, 0.3]), Some(EvaderStrategy::Curve));
-        assert_eq!(most_probable(&[0.0; 3]), None);
-    }
-}
+use local::nearest_of;
+pub use local::{LocalBudget, LOCAL_ALTERNATIVES};
