@@ -25,7 +25,7 @@ PRESETS = ["swarm-16v8", "swarm-64v32", "swarm-256v128"]
 def load(root):
     """Each swarm data file's lines, or [] where no step has written it yet."""
     files = {}
-    for key in ("bench", "baselines", "transfer", "python", "ray"):
+    for key in ("bench", "baselines", "transfer", "python", "ray", "search"):
         name = "ray-cluster.jsonl" if key == "ray" else f"swarm-{key}.jsonl"
         path = os.path.join(root, name)
         files[key] = provenance.load_jsonl(path) if os.path.isfile(path) else []
@@ -130,6 +130,33 @@ def ray_cluster(d):
     return _table(header, rows) + note
 
 
+def search(d):
+    """The search at swarm size beside the planner and the belief planner on the same
+    episodes (experiments/swarm-search.sh): capture with its episodes' interval, the paired
+    difference to the planner, and the time per step against the planner's."""
+    import stats
+
+    rows_of = {(r["preset"], r["policy"]): r for r in d.swarm["search"]}
+    rows = []
+    for preset in PRESETS:
+        planner = rows_of.get((preset, "planner"))
+        if planner is None:
+            continue
+        for policy in ("planner", "belief-planner", "search"):
+            r = rows_of[(preset, policy)]
+            m, lo, hi = stats.episodes(stats.shares(r))
+            if policy == "planner":
+                diff = "-"
+            else:
+                dm, dlo, dhi = stats.paired(stats.shares(r), stats.shares(planner))
+                diff = f"{dm:+.3f} ± {(dhi - dlo) / 2:.3f}"
+            rows.append([preset, policy, r["episodes"], f"{m:.3f} ± {(hi - lo) / 2:.3f}", diff,
+                         f"{r['escape_rate']:.3f}", f"{r['ms_per_step']:.1f}",
+                         f"{r['ms_per_step'] / planner['ms_per_step']:.1f}x"])
+    return _table(["preset", "policy", "episodes", "mix capture", "against the planner (paired)", "escaped",
+                   "ms per step, one thread", "time against the planner"], rows)
+
+
 def _measured(render, key, command):
     """`render`, or a line naming the command when its data file is not written yet."""
     return lambda d: render(d) if d.swarm[key] else f"(not measured yet: `{command}`)"
@@ -141,4 +168,5 @@ TABLES = {
     "swarm-baselines": _measured(baselines, "baselines", "experiments/swarm.sh baselines"),
     "swarm-transfer": _measured(transfer, "transfer", "experiments/swarm.sh transfer"),
     "swarm-python": _measured(python, "python", "scripts/bench-python.sh --swarm"),
+    "swarm-search": _measured(search, "search", "experiments/swarm-search.sh"),
 }

@@ -190,6 +190,21 @@ class ResultsTables(unittest.TestCase):
         self.assertNotIn("0.401 is typed", result.stderr)
         self.assertNotIn("0.888", result.stderr)
 
+    def test_the_swarm_search_table_pairs_each_policy_with_the_planner(self):
+        # By hand: the planner catches 1 of 2 evaders in each of 4 episodes (0.500 ± 0.000),
+        # the search both (1.000, +0.500 ± 0.000 paired), at 10 ms a step against 2 ms: 5.0x.
+        data = os.path.join(self.root, "docs", "results", "data")
+        with open(os.path.join(data, "swarm-search.jsonl"), "w") as f:
+            for policy, captures, ms in (("planner", 1, 2.0), ("belief-planner", 1, 2.5), ("search", 2, 10.0)):
+                f.write(json.dumps({"preset": "swarm-64v32", "policy": policy, "episodes": 4, "evaders": 2,
+                                    "episode_captures": [captures] * 4, "capture_rate": captures / 2,
+                                    "escape_rate": 0.0, "ms_per_step": ms}) + "\n")
+        self.write("docs/results.md", MARK.format("swarm-search") + "\n<!-- /table -->\n")
+        self.assertEqual(self.run_script().returncode, 0)
+        text = self.read("docs/results.md")
+        self.assertIn("| swarm-64v32 | search | 4 | 1.000 ± 0.000 | +0.500 ± 0.000 | 0.000 | 10.0 | 5.0x |", text)
+        self.assertIn("| swarm-64v32 | planner | 4 | 0.500 ± 0.000 | - | 0.000 | 2.0 | 1.0x |", text)
+
     def test_unknown_and_unclosed_markers_fail(self):
         self.write("docs/results.md", MARK.format("no-such-table") + "\n<!-- /table -->\n")
         self.assertIn("no table called no-such-table", self.run_script("--check").stderr)
