@@ -159,6 +159,11 @@ struct Problem<'v, 'a> {
     earliest: Vec<Vec<Option<usize>>>,
 }
 
+/// Whether the search plans `scenario` locally (the module doc's "At swarm size").
+fn plans_locally(scenario: &ScenarioConfig) -> bool {
+    scenario.evaders.count > CANDIDATES || scenario.pursuers.count > CANDIDATES
+}
+
 impl Search {
     /// The expected seconds of one whole episode of `scenario` (at its step limit), from the
     /// rollouts a step runs: the whole search tries every pursuer at every evader's aims and
@@ -170,7 +175,7 @@ impl Search {
         if self.budget.sweeps == 0 {
             return 0.0;
         }
-        let per_step = if scenario.evaders.count > CANDIDATES || scenario.pursuers.count > CANDIDATES {
+        let per_step = if plans_locally(scenario) {
             let local = LocalBudget::default();
             let near = (LOCAL_ALTERNATIVES + 1) as f64;
             let team = near * (1.0 + 2.0 * (n / m).max(1.0));
@@ -191,26 +196,19 @@ impl Policy for Search {
     fn check_budget(&self, scenario: &ScenarioConfig) -> Result<(), String> {
         let seconds = self.expected_episode_seconds(scenario);
         if seconds > MAX_EPISODE_SECONDS {
+            let local = LocalBudget::default();
+            let (samples, horizon) = match plans_locally(scenario) {
+                true => (local.samples, local.horizon),
+                false => (self.budget.samples, self.budget.horizon),
+            };
             return Err(format!(
-                "the search's budget ({} rollouts per candidate, {} steps each, at swarm size every {}-th pursuer a step) \
-                 would take about {:.0} s per episode of a {} vs {} scenario with {} steps, above the {:.0} s it may; \
-                 fly `planner` or `belief-planner` there",
-                if scenario.evaders.count > CANDIDATES || scenario.pursuers.count > CANDIDATES {
-                    LocalBudget::default().samples
-                } else {
-                    self.budget.samples
-                },
-                if scenario.evaders.count > CANDIDATES || scenario.pursuers.count > CANDIDATES {
-                    LocalBudget::default().horizon
-                } else {
-                    self.budget.horizon
-                },
-                LocalBudget::default().stride,
-                seconds,
+                "the search's budget ({samples} rollouts per candidate, {horizon} steps each, at swarm size 1 in {} \
+                 pursuers searching a step) would take about {seconds:.0} s per episode of a {} vs {} scenario with {} \
+                 steps, above the {MAX_EPISODE_SECONDS:.0} s it may; fly `planner` or `belief-planner` there",
+                local.stride,
                 scenario.pursuers.count,
                 scenario.evaders.count,
                 scenario.episode.max_steps,
-                MAX_EPISODE_SECONDS
             ));
         }
         Ok(())
@@ -226,7 +224,7 @@ impl Policy for Search {
             return fly_toward(view, actions, |_| centre);
         }
         // A swarm: more evaders or more pursuers than the planner plans for in full.
-        if active.len() > CANDIDATES || view.pursuers().len() > CANDIDATES {
+        if plans_locally(view.config()) {
             return self.act_local(view, active, actions);
         }
         let problem = Problem::new(view, active, self.oracle, None);
