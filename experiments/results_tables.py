@@ -269,12 +269,17 @@ def presets(d):
                   "gap closed", "wall s"], rows)
 
 
+def estimate(b):
+    """A bound line's turn-aware estimate (named `turn_aware` in lines made before issue 42)."""
+    return b["turn_aware_estimate"] if "turn_aware_estimate" in b else b["turn_aware"]
+
+
 def bound(d):
     rows = []
     for p in PRESETS:
         for s in ("straight", "curve"):
             b = d.bounds[(p, s)]
-            rows.append([p, s, f"{b['bound']:.3f} / {b['turn_aware']:.3f}",
+            rows.append([p, s, f"{b['bound']:.3f} / {estimate(b):.3f}",
                          f"{b['removed_by_exit_rule']} / {b['removed_by_exit_rule_turn_aware']} of {b['evaders']}",
                          d.base(p, INTERCEPTOR, s), d.base(p, 'planner', s),
                          d.base(p, 'search', s), rate_pm(d.group('main', p, 'm3ddpg', FIVE), s)])
@@ -291,7 +296,7 @@ def bound_samples(d):
     rows = []
     for b in sorted(d.other_bounds, key=lambda b: PRESETS.index(b["preset"])):
         outside = OUTSIDE_BOUND.get(b["preset"])
-        rows.append([b["preset"], b["strategy"], b["episodes"], b["seed"], f"{b['bound']:.3f} / {b['turn_aware']:.3f}",
+        rows.append([b["preset"], b["strategy"], b["episodes"], b["seed"], f"{b['bound']:.3f} / {estimate(b):.3f}",
                      f"{outside[0]:.3f} / {outside[1]:.3f}" if outside else ""])
     return table(["preset", "strategy", "episodes", "seed", "bound / turn-aware estimate", "outside estimate (600 episodes)"], rows)
 
@@ -353,7 +358,7 @@ def ceiling(d, g):
         rows.append([f"configs/best learner ({len(runs)} seeds)"] + [rate_pm(runs, s) for s in strategies])
     if (g, "straight") in d.bounds:
         rows.append(["exit-aware bound / turn-aware estimate"] + [
-            f"{d.bounds[(g, s)]['bound']:.3f} / {d.bounds[(g, s)]['turn_aware']:.3f}" for s in ("straight", "curve")
+            f"{d.bounds[(g, s)]['bound']:.3f} / {estimate(d.bounds[(g, s)]):.3f}" for s in ("straight", "curve")
         ] + ["", ""])
     return table(["policy", "straight", "curve", "intelligent", "mix"], rows)
 

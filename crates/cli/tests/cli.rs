@@ -578,7 +578,7 @@ fn bound_prints_one_line_at_or_above_what_the_interceptor_captures() {
     let eval: Value = serde_json::from_str(eval.trim()).unwrap();
     let (b, t, c) = (
         bound["bound"].as_f64().unwrap(),
-        bound["turn_aware"].as_f64().unwrap(),
+        bound["turn_aware_estimate"].as_f64().unwrap(),
         eval["capture_rate"].as_f64().unwrap(),
     );
     assert!(

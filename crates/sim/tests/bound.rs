@@ -14,7 +14,7 @@ fn the_scripted_policies_capture_no_more_than_the_bound() {
         for strategy in [StrategyChoice::Straight, StrategyChoice::Curve] {
             let bound = capture_bound(&scenario, strategy, 150, 7).unwrap();
             assert_eq!(bound.evaders, 150 * m as u64);
-            assert!(bound.turn_aware <= bound.bound, "{bound:?}");
+            assert!(bound.turn_aware_estimate <= bound.bound, "{bound:?}");
             for baseline in [Baseline::Scripted, Baseline::ScriptedExitAware, Baseline::Planner] {
                 let plan = EvalPlan::new(150, 7);
                 let stats =
@@ -39,7 +39,7 @@ fn a_capture_radius_as_large_as_the_field_reaches_every_evader() {
     let mut scenario = ScenarioConfig::paper(2, 2);
     scenario.sensing.capture_radius = 1000.0;
     let bound = capture_bound(&scenario, StrategyChoice::Curve, 20, 1).unwrap();
-    assert_eq!((bound.bound, bound.turn_aware), (1.0, 1.0));
+    assert_eq!((bound.bound, bound.turn_aware_estimate), (1.0, 1.0));
 }
 
 #[test]
@@ -83,7 +83,7 @@ proptest! {
         }
         let strategy = if curve { StrategyChoice::Curve } else { StrategyChoice::Straight };
         let bound = capture_bound(&scenario, strategy, 8, seed).unwrap();
-        prop_assert!(bound.turn_aware <= bound.bound);
+        prop_assert!(bound.turn_aware_estimate <= bound.bound);
         for baseline in Baseline::ALL {
             let stats = evaluate(&scenario, strategy, baseline.policy(seed).as_mut(), EvalPlan::new(8, seed), &mut ())
                 .unwrap();

@@ -55,8 +55,10 @@ pub struct CaptureBound {
     /// The upper bound: the fraction of evaders some pursuer could reach before the evader's
     /// own exit and before the exit of every evader no pursuer can reach.
     pub bound: f64,
-    /// The turn-aware estimate: the same, each pursuer first turning toward the point.
-    pub turn_aware: f64,
+    /// The turn-aware estimate: the same, each pursuer first turning toward the point. An
+    /// estimate, not a bound (a pursuer may do better than turning first; the data files made
+    /// before issue 42 call it `turn_aware`).
+    pub turn_aware_estimate: f64,
     /// Evaders reachable before their own exit that the exit rule removed (reachable only
     /// after an unreachable evader's exit has ended the episode), over all episodes.
     pub removed_by_exit_rule: u64,
@@ -125,7 +127,7 @@ pub fn capture_bound(
         strategy,
         evaders: total.evaders,
         bound: total.counted[0] as f64 / evaders,
-        turn_aware: total.counted[1] as f64 / evaders,
+        turn_aware_estimate: total.counted[1] as f64 / evaders,
         removed_by_exit_rule: total.removed[0],
         removed_by_exit_rule_turn_aware: total.removed[1],
     })
