@@ -72,16 +72,16 @@ fn provenance_names_the_commit_and_the_tree_s_state() {
         return;
     };
     assert_eq!(line["commit"], head.as_str());
-    let changes = git(&[
-        "status",
-        "--porcelain",
-        "--",
-        "crates",
-        "Cargo.toml",
-        "Cargo.lock",
-    ])
-    .unwrap();
-    assert_eq!(line["clean"], changes.is_empty(), "{changes}");
+    // Changes to tracked files decide it; an untracked file may have appeared since the build
+    // (CI builds the Python package beside the tests), so with one the check is one-sided.
+    let code = ["--", "crates", "Cargo.toml", "Cargo.lock"];
+    let tracked = git(&[&["status", "--porcelain", "--untracked-files=no"][..], &code].concat()).unwrap();
+    let all = git(&[&["status", "--porcelain"][..], &code].concat()).unwrap();
+    if !tracked.is_empty() {
+        assert_eq!(line["clean"], false, "{tracked}");
+    } else if all.is_empty() {
+        assert_eq!(line["clean"], true);
+    }
     assert_eq!(line["profile"], "debug");
     assert!(line["machine"]["cores"].as_u64().unwrap() >= 1);
 }
