@@ -131,9 +131,9 @@ impl<'v, 'a> Problem<'v, 'a> {
     /// The sub-team's game: pursuers `team` (indices into the view's) flying `aims` (one
     /// each), against the active evaders `evs` (indices into `active`) flying their `plans`
     /// (indexed as `active`), nobody else, for up to `horizon` steps; the catches of `evs`,
-    /// scored as [`Problem::rollout`] scores. Exits follow the scenario's rule: under the
+    /// each worth 1 - CATCH_DELAY * (its step). Exits follow the scenario's rule: under the
     /// paper's any exit ends it, under the swarm rule the UAV that left is out.
-    fn rollout_team(
+    pub(super) fn rollout_team(
         &self,
         team: &[usize],
         evs: &[usize],
@@ -151,7 +151,8 @@ impl<'v, 'a> Problem<'v, 'a> {
         let capture2 = cfg.sensing.capture_radius.powi(2);
         let swarm = cfg.episode.exit_rule == ExitRule::Swarm;
         let mut pursuers: Vec<UavState> = team.iter().map(|&i| view.pursuers()[i]).collect();
-        let mut flying = vec![true; team.len()];
+        // A pursuer already out of the game (swarm rule) stays out.
+        let mut flying: Vec<bool> = team.iter().map(|&i| view.pursuer_active()[i]).collect();
         let mut evaders: Vec<UavState> = evs.iter().map(|&k| view.evaders()[self.active[k]]).collect();
         let local_plans: Vec<EvaderPlan> = evs.iter().map(|&k| plans[k]).collect();
         let local_of = |e: usize| evs.iter().position(|&k| k == e);

@@ -17,7 +17,7 @@
 //!    game (each evader's manoeuvre drawn from its belief, the straight evader's speed drawn
 //!    as eq. 10 draws it, the intelligent one reacting to the simulated pursuers; the same
 //!    draws for every candidate), counting the evaders caught before the episode would end
-//!    (any exit ends it), earlier catches a little better. The best is kept.
+//!    (under the paper's rule any exit ends it), earlier catches a little better. The best is kept.
 //! 5. Each pursuer flies toward its chosen point with the scripted steering.
 //!
 //! **At swarm size** (more active evaders or pursuers than the planner's `CANDIDATES`) the search plans
@@ -43,9 +43,9 @@ use super::belief::{belief, Belief, CurveFlight};
 use super::planner::{soonest_assignment, CANDIDATES};
 use crate::config::EvaderStrategy;
 use crate::config::ScenarioConfig;
-use crate::dynamics::{step_eq2, wrap_angle, UavState, ACTION_DIM};
-use crate::evader::{evader_accelerations, EvaderContext, EvaderPlan};
-use crate::geometry::{interception_point, nearest_active, Reach};
+use crate::dynamics::{step_eq2, wrap_angle, UavState};
+use crate::evader::EvaderPlan;
+use crate::geometry::{interception_point, Reach};
 use crate::policy::Policy;
 use crate::seed::derive_seed;
 use crate::state::StateView;
@@ -401,93 +401,15 @@ impl<'v, 'a> Problem<'v, 'a> {
             .collect()
     }
 
-    /// The game simulated forward from the view for up to `horizon` steps with the
-    /// pursuers flying `aims` (lead pursuit of their evader once its planned step has
-    /// passed, of the nearest one once it is caught) and the active evaders flying `plans`:
-    /// the catches, each worth 1 - CATCH_DELAY * (its step), until any exit, the step limit
-    /// or the last catch.
+    /// The game simulated forward from the view for up to `horizon` steps with every
+    /// pursuer flying `aims` (lead pursuit of its evader once its planned step has passed, of
+    /// the nearest one once it is caught) and every active evader flying `plans`: the catches,
+    /// each worth 1 - CATCH_DELAY * (its step), until an exit (under the paper's rule), the
+    /// step limit or the last catch. The whole team's [`Problem::rollout_team`].
     fn rollout(&self, aims: &[Aim], plans: &[EvaderPlan], seed: u64, horizon: usize) -> f64 {
-        let view = self.view;
-        let cfg = view.config();
-        let dt = cfg.episode.dt;
-        let (width, height) = (cfg.field.width, cfg.field.height);
-        let (p_limits, e_limits) = (view.pursuer_limits(), view.evader_limits());
-        let top_speed = p_limits.speed[1];
-        let capture2 = cfg.sensing.capture_radius.powi(2);
-        let mut pursuers = view.pursuers().to_vec();
-        let mut evaders: Vec<UavState> = self.active.iter().map(|&j| view.evaders()[j]).collect();
-        let mut active = vec![true; evaders.len()];
-        let mut actions = vec![0.0f32; ACTION_DIM * pursuers.len()];
-        let mut requests = vec![(0.0, 0.0); evaders.len()];
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let steps = horizon.min(cfg.episode.max_steps.saturating_sub(view.t()) as usize);
-        let outside = |s: &UavState| !(0.0..=width).contains(&s.x) || !(0.0..=height).contains(&s.y);
-        let mut caught = 0.0;
-        for step in 1..=steps {
-            let ctx = EvaderContext {
-                pursuers: &pursuers,
-                detection_radius: cfg.sensing.detection_radius,
-                params: &cfg.evader_strategy,
-                limits: e_limits,
-                dt,
-            };
-            for k in 0..evaders.len() {
-                if active[k] {
-                    requests[k] = evader_accelerations(&plans[k], &evaders[k], &ctx, &mut rng);
-                }
-            }
-            let here = StateView {
-                config: cfg,
-                t: view.t() + step as u32 - 1,
-                pursuers: &pursuers,
-                evaders: &evaders,
-                evader_active: &active,
-                pursuer_active: view.pursuer_active,
-                allocation: view.allocation,
-                pursuer_limits: p_limits,
-                evader_limits: e_limits,
-                plans,
-            };
-            fly_toward(&here, &mut actions, |i| {
-                let p = &pursuers[i];
-                let chase = |e: usize| interception_point(p, top_speed, &evaders[e]);
-                match aims[i] {
-                    Aim::Point { e, k } if active[e] && step <= k => self.paths[e][k],
-                    Aim::Point { e, .. } | Aim::Lead { e } if active[e] => chase(e),
-                    _ => nearest_active(p, &evaders, &active).map_or([width * 0.5, height * 0.5], chase),
-                }
-            });
-            for (i, p) in pursuers.iter_mut().enumerate() {
-                let (u_v, u_alpha) = (actions[ACTION_DIM * i] as f64, actions[ACTION_DIM * i + 1] as f64);
-                let (a_v, a_alpha) = p_limits.scale_normalised(u_v, u_alpha);
-                step_eq2(p, a_v, a_alpha, p_limits, dt);
-                p.heading = wrap_angle(p.heading);
-            }
-            for k in 0..evaders.len() {
-                if active[k] {
-                    let (a_v, a_alpha) = requests[k];
-                    step_eq2(&mut evaders[k], a_v, a_alpha, e_limits, dt);
-                    evaders[k].heading = wrap_angle(evaders[k].heading);
-                }
-            }
-            for k in 0..evaders.len() {
-                let e = evaders[k];
-                if active[k]
-                    && pursuers
-                        .iter()
-                        .any(|p| (p.x - e.x).powi(2) + (p.y - e.y).powi(2) <= capture2)
-                {
-                    active[k] = false;
-                    caught += 1.0 - CATCH_DELAY * step as f64;
-                }
-            }
-            let exit =
-                pursuers.iter().any(outside) || evaders.iter().zip(&active).any(|(e, &a)| a && outside(e));
-            if exit || !active.iter().any(|&a| a) {
-                break;
-            }
-        }
-        caught
+        let team: Vec<usize> = (0..self.view.pursuers().len()).collect();
+        let evs: Vec<usize> = (0..self.active.len()).collect();
+        self.rollout_team(&team, &evs, aims, plans, seed, horizon)
     }
 }
 
